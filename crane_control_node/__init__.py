@@ -1,0 +1,1 @@
+"""crane_control_node"""

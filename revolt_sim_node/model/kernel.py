@@ -1,0 +1,558 @@
+"""Hot path of the plant: state derivative and fixed-step RK4, compiled with numba.
+
+Everything that runs every physics sub-step is here, written as scalar/small-array code
+that numba compiles once (``cache=True``) and that also runs as plain Python with
+``NUMBA_DISABLE_JIT=1`` for debugging.
+
+Formulation (DESIGN.md §3).  Quasi-velocities ω = [v_b, ω_b, q̇_c]; kinetic energy
+T = ½ ωᵀ B(q_c) ω with B = B_ship + Σ B_i; the added mass A adds to the ship block.
+The crane joints are velocity sources, so only the ship's 6 rows are dynamic.  The state
+holds the ship's generalized momentum p = (B_ss + A) ν + B_sc q̇_c (body frame, about the
+body origin) and integrates the Kirchhoff / Boltzmann–Hamel equations
+
+    ṗ_v = p_v × ω_b + F_b,      ṗ_ω = p_ω × ω_b + p_v × v_b + M_b,
+
+then recovers ν = (B_ss + A)⁻¹ (p − B_sc q̇_c).  A step in q̇_c therefore conserves
+momentum exactly (the ship recoils), which is what an ideal velocity source does.
+
+State vector x (world frame unless said):
+    0:6   η = [x, y, z, φ, θ, ψ] of the body origin (zyx Euler angles, rad)
+    6:12  p = [p_v, p_ω] ship generalized momentum (body frame)
+    12:15 q_c = [slew, luff, knuckle] (rad)
+    15    L, unstretched wire length (m)
+    16:19 spreader CoG position (m)
+    19:22 spreader CoG velocity (m/s)
+Input vector u (held constant over a control tick):
+    0:3   q̇_c command (rad/s)      3   L̇ winch payout (m/s)
+    4:7   external force on the ship at the body origin, world frame (N)
+    7:10  external moment on the ship, world frame (N m)
+    10:13 external force on the spreader, world frame (N)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is a declared dependency; the fallback keeps the module importable for docs
+    from numba import njit as _njit
+
+    def jit(fn):
+        return _njit(cache=True, nogil=True)(fn)
+except ImportError:  # pragma: no cover
+    def jit(fn):
+        return fn
+
+# ---------------------------------------------------------------- layouts
+NX = 22
+X_ETA, X_P, X_Q, X_L, X_RS, X_VS = 0, 6, 12, 15, 16, 19
+NU = 13
+U_QD, U_LD, U_FSHIP, U_MSHIP, U_FSPR = 0, 3, 4, 7, 10
+
+# parameter vector P
+P_G = 0
+P_MSHIP = 1
+P_RCG = 2          # 3
+P_IG = 5           # 9, row-major, about CoG
+P_A = 14           # 36, row-major
+P_D = 50           # 36, row-major
+P_C33, P_C44, P_C55, P_Z0 = 86, 87, 88, 89
+P_L1, P_L2, P_H, P_BOFF, P_KCOG, P_NCOG = 90, 91, 92, 93, 94, 95
+P_M1, P_M2, P_M3 = 96, 97, 98
+P_I1, P_I2, P_I3 = 99, 102, 105   # 3 each (joint/luff axis, along arm, third)
+P_MS, P_SLEN, P_SWID, P_SHGT, P_DRAG = 108, 109, 110, 111, 112
+P_WIND = 113       # 3
+P_EA, P_WZETA = 116, 117
+P_CTOP = 118       # 3
+P_CLEN, P_CWID, P_CHGT = 121, 122, 123
+P_KC, P_ZC, P_MU, P_VEPS = 124, 125, 126, 127
+P_GRAV_ON, P_HYDRO_ON, P_FIXED_SHIP, P_CONTACT_ON = 128, 129, 130, 131
+NP = 132
+
+# observation vector (see observe())
+O_TIP = 0          # 3 tip position, world
+O_VTIP = 3         # 3 tip velocity, world
+O_NU = 6           # 6 ship body twist
+O_TENSION = 12
+O_STRETCH = 13
+O_CONTACT = 14     # normal contact force on the spreader, N
+O_WIRELEN = 15     # tip-to-spreader distance, m
+NO = 16
+
+
+# ---------------------------------------------------------------- small math
+@jit
+def rot_zyx(phi, theta, psi):
+    """R_world_body = Rz(ψ) Ry(θ) Rx(φ) (thesis eq. 11, Fossen)."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    R = np.empty((3, 3))
+    R[0, 0] = cp * ct
+    R[0, 1] = -sp * cf + cp * st * sf
+    R[0, 2] = sp * sf + cp * cf * st
+    R[1, 0] = sp * ct
+    R[1, 1] = cp * cf + sf * st * sp
+    R[1, 2] = -cp * sf + st * sp * cf
+    R[2, 0] = -st
+    R[2, 1] = ct * sf
+    R[2, 2] = ct * cf
+    return R
+
+
+@jit
+def euler_rate_matrix(phi, theta):
+    """T(Θ) with Θ̇ = T(Θ) ω_b (zyx Euler angles; singular at θ = ±90°)."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, tt = math.cos(theta), math.tan(theta)
+    T = np.empty((3, 3))
+    T[0, 0] = 1.0
+    T[0, 1] = sf * tt
+    T[0, 2] = cf * tt
+    T[1, 0] = 0.0
+    T[1, 1] = cf
+    T[1, 2] = -sf
+    T[2, 0] = 0.0
+    T[2, 1] = sf / ct
+    T[2, 2] = cf / ct
+    return T
+
+
+@jit
+def cross(a, b):
+    out = np.empty(3)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
+
+
+@jit
+def mv(A, x):
+    """3x3 matrix times 3-vector (A may be any layout)."""
+    out = np.empty(3)
+    for r in range(3):
+        out[r] = A[r, 0] * x[0] + A[r, 1] * x[1] + A[r, 2] * x[2]
+    return out
+
+
+@jit
+def mtv(A, x):
+    """Transpose of a 3x3 matrix times 3-vector."""
+    out = np.empty(3)
+    for c in range(3):
+        out[c] = A[0, c] * x[0] + A[1, c] * x[1] + A[2, c] * x[2]
+    return out
+
+
+@jit
+def solve_spd(A, b):
+    """Solve A x = b for a small symmetric positive definite A (Cholesky, no pivoting)."""
+    n = A.shape[0]
+    Lc = np.zeros((n, n))
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= Lc[j, k] * Lc[j, k]
+        Lc[j, j] = math.sqrt(s)
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= Lc[i, k] * Lc[j, k]
+            Lc[i, j] = s / Lc[j, j]
+    y = np.empty(n)
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= Lc[i, k] * y[k]
+        y[i] = s / Lc[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= Lc[k, i] * x[k]
+        x[i] = s / Lc[i, i]
+    return x
+
+
+# ---------------------------------------------------------------- crane kinematics
+@jit
+def crane_frames(q, P):
+    """Crane geometry in the ship body frame for joint angles q = [slew, luff, knuckle].
+
+    Returns (G, E): G rows are points [luff joint p2, knuckle p3, tip, base CoG r1,
+    boom CoG r2, jib CoG r3]; E rows are unit vectors [slew axis a1 (= body z),
+    luff/knuckle axis a2, boom direction u2, jib direction u3, horizontal boom
+    direction xs, slew-frame lateral ys].
+    """
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    c23, s23 = math.cos(q[1] + q[2]), math.sin(q[1] + q[2])
+    L1, L2, h = P[P_L1], P[P_L2], P[P_H]
+    E = np.empty((6, 3))
+    # a1 = body z
+    E[0, 0] = 0.0
+    E[0, 1] = 0.0
+    E[0, 2] = 1.0
+    # a2 = -ys, positive luff raises the boom
+    E[1, 0] = s1
+    E[1, 1] = -c1
+    E[1, 2] = 0.0
+    # u2 = c2 xs + s2 z
+    E[2, 0] = c2 * c1
+    E[2, 1] = c2 * s1
+    E[2, 2] = s2
+    # u3 = c23 xs + s23 z
+    E[3, 0] = c23 * c1
+    E[3, 1] = c23 * s1
+    E[3, 2] = s23
+    E[4, 0] = c1
+    E[4, 1] = s1
+    E[4, 2] = 0.0
+    E[5, 0] = -s1
+    E[5, 1] = c1
+    E[5, 2] = 0.0
+    G = np.empty((6, 3))
+    for k in range(3):
+        p2 = h * E[0, k]
+        p3 = p2 + L1 * E[2, k]
+        G[0, k] = p2
+        G[1, k] = p3
+        G[2, k] = p3 + L2 * E[3, k]
+        G[3, k] = -P[P_BOFF] * E[4, k]
+        G[4, k] = p2 + P[P_KCOG] * E[2, k]
+        G[5, k] = p3 + P[P_NCOG] * E[3, k]
+    return G, E
+
+
+@jit
+def link_inertias_body(E, P):
+    """Inertia tensors (3x3 each) of base, boom and jib about their CoGs, body axes."""
+    I = np.zeros((3, 3, 3))
+    # principal axes per link: (x, y, z) of the app. A link frames
+    ax = np.empty((3, 3, 3))
+    # base: x = luff-axis direction (ys), y = horizontal along the boom (xs), z = slew axis
+    for k in range(3):
+        ax[0, 0, k] = E[5, k]
+        ax[0, 1, k] = E[4, k]
+        ax[0, 2, k] = E[0, k]
+    # boom: x = joint axis a2, y = u2, z = a2 x u2
+    n2 = cross(E[1], E[2])
+    n3 = cross(E[1], E[3])
+    for k in range(3):
+        ax[1, 0, k] = E[1, k]
+        ax[1, 1, k] = E[2, k]
+        ax[1, 2, k] = n2[k]
+        ax[2, 0, k] = E[1, k]
+        ax[2, 1, k] = E[3, k]
+        ax[2, 2, k] = n3[k]
+    base = (P_I1, P_I2, P_I3)
+    for i in range(3):
+        for a in range(3):
+            Ia = P[base[i] + a]
+            for r in range(3):
+                for c in range(3):
+                    I[i, r, c] += Ia * ax[i, a, r] * ax[i, a, c]
+    return I
+
+
+@jit
+def joint_velocity_jacobians(G, E):
+    """Joint-space Jacobians (body frame) of the three link CoGs and the tip.
+
+    Returns (Jv, Jw): Jv[i] is the 3x3 map q̇_c → linear velocity of point i
+    (i = base CoG, boom CoG, jib CoG, tip) relative to the ship; Jw[i] the 3x3 map
+    q̇_c → angular velocity of link i (i = base, boom, jib).
+    """
+    Jv = np.zeros((4, 3, 3))
+    Jw = np.zeros((3, 3, 3))
+    a1 = E[0]
+    a2 = E[1]
+    pts = (G[3], G[4], G[5], G[2])
+    for i in range(4):
+        r = pts[i]
+        c1 = cross(a1, r)
+        for k in range(3):
+            Jv[i, k, 0] = c1[k]
+        if i >= 1:
+            d = r - G[0]
+            c2 = cross(a2, d)
+            for k in range(3):
+                Jv[i, k, 1] = c2[k]
+        if i >= 2:
+            d = r - G[1]
+            c3 = cross(a2, d)
+            for k in range(3):
+                Jv[i, k, 2] = c3[k]
+    for i in range(3):
+        for k in range(3):
+            Jw[i, k, 0] = a1[k]
+        if i >= 1:
+            for k in range(3):
+                Jw[i, k, 1] = a2[k]
+        if i >= 2:
+            for k in range(3):
+                Jw[i, k, 2] = a2[k]
+    return Jv, Jw
+
+
+@jit
+def ship_block(G, Ilinks, P):
+    """Rigid-body ship block B_ss (6x6, about the body origin) of ship + crane, no added mass."""
+    masses = (P[P_M1], P[P_M2], P[P_M3])
+    cogs = (G[3], G[4], G[5])
+    mtot = P[P_MSHIP]
+    c = np.empty(3)
+    IO = np.empty((3, 3))
+    rcg = P[P_RCG:P_RCG + 3]
+    for k in range(3):
+        c[k] = P[P_MSHIP] * rcg[k]
+    for r in range(3):
+        for cc in range(3):
+            IO[r, cc] = P[P_IG + 3 * r + cc]
+    _add_point_inertia(IO, P[P_MSHIP], rcg)
+    for i in range(3):
+        m = masses[i]
+        mtot += m
+        for k in range(3):
+            c[k] += m * cogs[i][k]
+        for r in range(3):
+            for cc in range(3):
+                IO[r, cc] += Ilinks[i, r, cc]
+        _add_point_inertia(IO, m, cogs[i])
+    B = np.zeros((6, 6))
+    for k in range(3):
+        B[k, k] = mtot
+    # [[M I, -S(c)], [S(c), I_O]]
+    B[0, 4] = c[2]
+    B[0, 5] = -c[1]
+    B[1, 3] = -c[2]
+    B[1, 5] = c[0]
+    B[2, 3] = c[1]
+    B[2, 4] = -c[0]
+    for r in range(3):
+        for cc in range(3):
+            B[3 + r, cc] = B[cc, 3 + r]
+            B[3 + r, 3 + cc] = IO[r, cc]
+    return B
+
+
+@jit
+def _add_point_inertia(IO, m, r):
+    rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    for a in range(3):
+        for b in range(3):
+            IO[a, b] += m * ((rr if a == b else 0.0) - r[a] * r[b])
+
+
+@jit
+def crane_relative_momentum(G, Ilinks, Jv, Jw, qd, P):
+    """B_sc q̇_c: momentum about the body origin of the crane's motion relative to the ship."""
+    masses = (P[P_M1], P[P_M2], P[P_M3])
+    cogs = (G[3], G[4], G[5])
+    pc = np.zeros(6)
+    for i in range(3):
+        m = masses[i]
+        vr = mv(Jv[i], qd)
+        wr = mv(Jw[i], qd)
+        rxv = cross(cogs[i], vr)
+        Iw = mv(Ilinks[i], wr)
+        for k in range(3):
+            pc[k] += m * vr[k]
+            pc[3 + k] += m * rxv[k] + Iw[k]
+    return pc
+
+
+# ---------------------------------------------------------------- dynamics
+@jit
+def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P):
+    """Wire tension and unit vector, contact force; returns (tension, u, stretch, F_contact, dist)."""
+    d = rs - rtip
+    dist = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    u = d / dist if dist > 1e-12 else np.array([0.0, 0.0, -1.0])
+    stretch = dist - L
+    tension = 0.0
+    if stretch > 0.0:
+        k = P[P_EA] / L
+        c = 2.0 * P[P_WZETA] * math.sqrt(k * P[P_MS])
+        rate = (u[0] * (vs[0] - vtip[0]) + u[1] * (vs[1] - vtip[1]) + u[2] * (vs[2] - vtip[2])) - Ldot
+        tension = k * stretch + c * rate
+        if tension < 0.0:
+            tension = 0.0
+    Fc = np.zeros(3)
+    if P[P_CONTACT_ON] != 0.0:
+        top = P[P_CTOP + 2]
+        bottom = rs[2] - 0.5 * P[P_SHGT]
+        pen = top - bottom
+        if pen > 0.0 and pen < P[P_CHGT]:
+            dx = abs(rs[0] - P[P_CTOP])
+            dy = abs(rs[1] - P[P_CTOP + 1])
+            if dx < 0.5 * (P[P_SLEN] + P[P_CLEN]) and dy < 0.5 * (P[P_SWID] + P[P_CWID]):
+                cc = 2.0 * P[P_ZC] * math.sqrt(P[P_KC] * P[P_MS])
+                fn = P[P_KC] * pen - cc * vs[2]
+                if fn > 0.0:
+                    Fc[2] = fn
+                    vt = math.sqrt(vs[0] * vs[0] + vs[1] * vs[1] + P[P_VEPS] * P[P_VEPS])
+                    Fc[0] = -P[P_MU] * fn * vs[0] / vt
+                    Fc[1] = -P[P_MU] * fn * vs[1] / vt
+    return tension, u, stretch, Fc, dist
+
+
+@jit
+def _evaluate(x, u, P, dx, obs):
+    """Core of the model: fills dx = ẋ(x, u) and the observation vector obs."""
+    g = P[P_G] * P[P_GRAV_ON]
+    eta = x[X_ETA:X_ETA + 6]
+    q = x[X_Q:X_Q + 3]
+    qd = u[U_QD:U_QD + 3]
+    L = x[X_L]
+    Ldot = u[U_LD]
+    rs = x[X_RS:X_RS + 3]
+    vs = x[X_VS:X_VS + 3]
+    fixed = P[P_FIXED_SHIP] != 0.0
+
+    R = rot_zyx(eta[3], eta[4], eta[5])
+    G, E = crane_frames(q, P)
+    Ilinks = link_inertias_body(E, P)
+    Jv, Jw = joint_velocity_jacobians(G, E)
+    tip = G[2]
+
+    # ship twist from momentum
+    nu = np.zeros(6)
+    if not fixed:
+        B = ship_block(G, Ilinks, P)
+        for r in range(6):
+            for c in range(6):
+                B[r, c] += P[P_A + 6 * r + c]
+        pc = crane_relative_momentum(G, Ilinks, Jv, Jw, qd, P)
+        nu = solve_spd(B, x[X_P:X_P + 6] - pc)
+    v = nu[0:3]
+    w = nu[3:6]
+
+    # crane tip in world
+    vr_tip = mv(Jv[3], qd)
+    rtip = eta[0:3] + mv(R, tip)
+    vtip = mv(R, v + cross(w, tip) + vr_tip)
+
+    tension, uw, stretch, Fc, dist = _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P)
+
+    # spreader
+    Fs = -tension * uw + Fc
+    Fs[2] -= P[P_MS] * g
+    for k in range(3):
+        Fs[k] += -P[P_DRAG] * (vs[k] - P[P_WIND + k]) + u[U_FSPR + k]
+        dx[X_RS + k] = vs[k]
+        dx[X_VS + k] = Fs[k] / P[P_MS]
+
+    # ship
+    for k in range(3):
+        dx[X_Q + k] = qd[k]
+    dx[X_L] = Ldot
+    if fixed:
+        for k in range(12):
+            dx[k] = 0.0
+    else:
+        # gravity vector in body frame: R^T (0, 0, -g) = -g * third row of R
+        gb = np.empty(3)
+        for k in range(3):
+            gb[k] = -g * R[2, k]
+        Fb = np.zeros(3)
+        Mb = np.zeros(3)
+        masses = (P[P_M1], P[P_M2], P[P_M3])
+        cogs = (G[3], G[4], G[5])
+        for i in range(3):
+            f = masses[i] * gb
+            Fb += f
+            Mb += cross(cogs[i], f)
+        # wire reaction at the tip (pulls the tip toward the spreader) and external wrench
+        ftip = mtv(R, tension * uw)
+        Fb += ftip
+        Mb += cross(tip, ftip)
+        Fext = np.empty(3)
+        Mext = np.empty(3)
+        for k in range(3):
+            Fext[k] = u[U_FSHIP + k]
+            Mext[k] = u[U_MSHIP + k]
+        Fb += mtv(R, Fext)
+        Mb += mtv(R, Mext)
+        # hydrostatics: ship weight balanced by design buoyancy; linear restoring
+        if P[P_HYDRO_ON] != 0.0:
+            fz = -P[P_C33] * (eta[2] - P[P_Z0])
+            for k in range(3):
+                Fb[k] += R[2, k] * fz
+            T = euler_rate_matrix(eta[3], eta[4])
+            m_phi = P[P_C44] * eta[3]
+            m_theta = P[P_C55] * eta[4]
+            for k in range(3):
+                Mb[k] -= T[0, k] * m_phi + T[1, k] * m_theta
+        # linear damping on body-origin velocities
+        for r in range(3):
+            for c in range(6):
+                Fb[r] -= P[P_D + 6 * r + c] * nu[c]
+                Mb[r] -= P[P_D + 6 * (r + 3) + c] * nu[c]
+        pv = x[X_P:X_P + 3]
+        pw = x[X_P + 3:X_P + 6]
+        dpv = cross(pv, w) + Fb
+        dpw = cross(pw, w) + cross(pv, v) + Mb
+        rdot = mv(R, v)
+        T = euler_rate_matrix(eta[3], eta[4])
+        edot = mv(T, w)
+        for k in range(3):
+            dx[X_ETA + k] = rdot[k]
+            dx[X_ETA + 3 + k] = edot[k]
+            dx[X_P + k] = dpv[k]
+            dx[X_P + 3 + k] = dpw[k]
+
+    for k in range(3):
+        obs[O_TIP + k] = rtip[k]
+        obs[O_VTIP + k] = vtip[k]
+    for k in range(6):
+        obs[O_NU + k] = nu[k]
+    obs[O_TENSION] = tension
+    obs[O_STRETCH] = stretch
+    obs[O_CONTACT] = Fc[2]
+    obs[O_WIRELEN] = dist
+
+
+@jit
+def derivative(x, u, P):
+    dx = np.empty(NX)
+    obs = np.empty(NO)
+    _evaluate(x, u, P, dx, obs)
+    return dx
+
+
+@jit
+def observe(x, u, P):
+    dx = np.empty(NX)
+    obs = np.empty(NO)
+    _evaluate(x, u, P, dx, obs)
+    return obs
+
+
+@jit
+def advance(x, u, P, dt, n):
+    """n classical RK4 steps of size dt with the input u held (zero-order hold)."""
+    dx = np.empty(NX)
+    obs = np.empty(NO)
+    k1 = np.empty(NX)
+    k2 = np.empty(NX)
+    k3 = np.empty(NX)
+    k4 = np.empty(NX)
+    xt = np.empty(NX)
+    y = x.copy()
+    for _ in range(n):
+        _evaluate(y, u, P, k1, obs)
+        for i in range(NX):
+            xt[i] = y[i] + 0.5 * dt * k1[i]
+        _evaluate(xt, u, P, k2, obs)
+        for i in range(NX):
+            xt[i] = y[i] + 0.5 * dt * k2[i]
+        _evaluate(xt, u, P, k3, obs)
+        for i in range(NX):
+            xt[i] = y[i] + dt * k3[i]
+        _evaluate(xt, u, P, k4, obs)
+        for i in range(NX):
+            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    _evaluate(y, u, P, dx, obs)
+    return y, obs

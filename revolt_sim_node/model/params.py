@@ -1,0 +1,246 @@
+"""Typed, frozen parameters of the plant (ship, crane, wire, spreader, container, contact).
+
+Values and provenance live in ``revolt_sim_node/params/model.yaml``; this module only
+declares the shapes (with units in the field comments) and loads them.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..parameters import ParameterError, build_dataclass, load_sections  # noqa: F401
+
+DEFAULT_MODEL_FILE = Path(__file__).resolve().parent.parent / "params" / "model.yaml"
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class EnvironmentParams:
+    gravity: float        # m/s^2
+    water_density: float  # kg/m^3
+
+
+@dataclass(frozen=True)
+class ShipParams:
+    mass: float      # kg
+    depth: float     # m, keel to deck (body origin on deck)
+    draught: float   # m, design draught
+    length: float    # m, visualisation
+    beam: float      # m, visualisation
+    vcg: float       # m above keel
+    lcg: float       # m, CoG x in body frame
+    Ixx: float       # kg m^2 about CoG
+    Iyy: float
+    Izz: float
+    Ixy: float
+    Ixz: float
+    Iyz: float
+    C33: float       # N/m
+    C44: float       # N m/rad
+    C55: float       # N m/rad
+    D11: float       # N s/m
+    D22: float
+    D33: float
+    D44: float       # N m s/rad
+    D55: float
+    D66: float
+    A11: float       # kg
+    A22: float
+    A33: float
+    A44: float       # kg m^2
+    A55: float
+    A66: float
+
+    @property
+    def cog_body(self) -> np.ndarray:
+        """Ship CoG in the body frame (origin on deck): (lcg, 0, vcg - depth), m."""
+        return np.array([self.lcg, 0.0, self.vcg - self.depth])
+
+    @property
+    def inertia_cog(self) -> np.ndarray:
+        """3x3 inertia tensor about the CoG in body axes (app. A I_g_ship sign convention)."""
+        return np.array([[self.Ixx, -self.Ixy, -self.Ixz],
+                         [-self.Ixy, self.Iyy, -self.Iyz],
+                         [-self.Ixz, -self.Iyz, self.Izz]])
+
+    @property
+    def added_mass(self) -> np.ndarray:
+        """6x6 zero-frequency added mass on body-origin velocities."""
+        return np.diag([self.A11, self.A22, self.A33, self.A44, self.A55, self.A66])
+
+    @property
+    def damping(self) -> np.ndarray:
+        """6x6 linear damping D on body-origin velocities."""
+        return np.diag([self.D11, self.D22, self.D33, self.D44, self.D55, self.D66])
+
+    @property
+    def deck_height(self) -> float:
+        """Height of the body origin above calm water at the design draught, m."""
+        return self.depth - self.draught
+
+
+@dataclass(frozen=True)
+class CraneParams:
+    L1: float               # m, boom length (luff joint to knuckle)
+    L2: float               # m, jib length (knuckle to tip)
+    h: float                # m, luff joint height above deck on the slew axis
+    base_cog_offset: float  # m, base CoG behind the slew axis (opposite the boom)
+    boom_cog: float         # m, boom CoG from the luff joint
+    jib_cog: float          # m, jib CoG from the knuckle
+    base_mass: float        # kg
+    boom_mass: float        # kg
+    jib_mass: float         # kg
+    base_inertia: Vec3      # kg m^2, (luff-axis dir, along boom, slew axis)
+    boom_inertia: Vec3      # kg m^2, (joint axis, along arm, third)
+    jib_inertia: Vec3       # kg m^2, (joint axis, along arm, third)
+
+    @property
+    def link_masses(self) -> np.ndarray:
+        return np.array([self.base_mass, self.boom_mass, self.jib_mass])
+
+
+@dataclass(frozen=True)
+class SpreaderParams:
+    mass: float              # kg
+    length: float            # m (along world x)
+    width: float             # m (along world y)
+    height: float            # m
+    drag_coefficient: float  # N s/m, linear wind drag per axis
+
+
+@dataclass(frozen=True)
+class WireParams:
+    youngs_modulus: float   # Pa
+    diameter: float         # m
+    damping_ratio: float    # -, c = 2 zeta sqrt(k m)
+    initial_length: float   # m, unstretched
+
+    @property
+    def EA(self) -> float:
+        """Axial stiffness E*A, N."""
+        return self.youngs_modulus * math.pi * (0.5 * self.diameter) ** 2
+
+
+@dataclass(frozen=True)
+class ContainerParams:
+    length: float      # m (along world x)
+    width: float       # m (along world y)
+    height: float      # m
+    top_centre: Vec3   # m, world
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    stiffness: float             # N/m
+    damping_ratio: float         # -
+    friction_coefficient: float  # -
+    friction_velocity: float     # m/s
+
+
+@dataclass(frozen=True)
+class SimulationParams:
+    control_period: float  # s
+    physics_step: float    # s
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """All plant parameters; ``provenance[section][name] = (unit, source)``."""
+    environment: EnvironmentParams
+    ship: ShipParams
+    crane: CraneParams
+    spreader: SpreaderParams
+    wire: WireParams
+    container: ContainerParams
+    contact: ContactParams
+    simulation: SimulationParams
+    source_files: tuple[str, ...] = ()
+    provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
+
+    def replace(self, **sections) -> "ModelParams":
+        """Copy with whole sections or ``section__field=value`` entries replaced.
+
+        >>> p = load_params().replace(ship__D33=0.0)
+        """
+        out = {}
+        nested: dict[str, dict] = {}
+        for key, val in sections.items():
+            if "__" in key:
+                sec, field = key.split("__", 1)
+                nested.setdefault(sec, {})[field] = val
+            else:
+                out[key] = val
+        for sec, fields in nested.items():
+            out[sec] = dataclasses.replace(out.get(sec, getattr(self, sec)), **fields)
+        return dataclasses.replace(self, **out)
+
+
+_SECTIONS = {
+    "environment": EnvironmentParams,
+    "ship": ShipParams,
+    "crane": CraneParams,
+    "spreader": SpreaderParams,
+    "wire": WireParams,
+    "container": ContainerParams,
+    "contact": ContactParams,
+    "simulation": SimulationParams,
+}
+
+
+def load_params(path: str | Path | None = None) -> ModelParams:
+    """Thesis defaults, or the defaults overlaid with the YAML file at ``path``.
+
+    Raises :class:`ParameterError` (a ``ValueError``) naming the key and the file for a
+    missing, non-numeric, non-finite or (where not allowed) negative value.
+    """
+    values, provenance = load_sections(DEFAULT_MODEL_FILE, path)
+    sections = {}
+    for name, cls in _SECTIONS.items():
+        if name not in values:
+            raise ParameterError(f"{DEFAULT_MODEL_FILE}: missing section '{name}'")
+        sections[name] = build_dataclass(cls, values[name], name, DEFAULT_MODEL_FILE)
+    files = (str(DEFAULT_MODEL_FILE),) + ((str(path),) if path is not None else ())
+    params = ModelParams(**sections, source_files=files, provenance=provenance)
+    _check_consistency(params, files[-1])
+    return params
+
+
+def _check_consistency(p: ModelParams, path: str) -> None:
+    """Checks that involve more than one value (each names the keys involved)."""
+    positive = [
+        ("environment.gravity", p.environment.gravity), ("ship.mass", p.ship.mass),
+        ("ship.C33", p.ship.C33), ("crane.L1", p.crane.L1), ("crane.L2", p.crane.L2),
+        ("spreader.mass", p.spreader.mass), ("spreader.height", p.spreader.height),
+        ("wire.youngs_modulus", p.wire.youngs_modulus), ("wire.diameter", p.wire.diameter),
+        ("wire.initial_length", p.wire.initial_length),
+        ("simulation.control_period", p.simulation.control_period),
+        ("simulation.physics_step", p.simulation.physics_step),
+    ]
+    for key, val in positive:
+        if not val > 0.0:
+            raise ParameterError(f"{path}: '{key}' must be positive, got {val!r}")
+    if p.ship.draught >= p.ship.depth:
+        raise ParameterError(f"{path}: 'ship.draught' ({p.ship.draught}) must be below 'ship.depth' ({p.ship.depth})")
+    compute_substeps(p.simulation.control_period, p.simulation.physics_step)
+
+
+def compute_substeps(control_period: float, physics_step: float) -> int:
+    """Number of physics sub-steps per control tick; refuses a non-integer ratio.
+
+    Same rule as dm_control's ``compute_n_steps``: the control period must be an
+    integer multiple of the physics step (to 1e-9 relative), else ``ValueError``.
+    """
+    if not (control_period > 0 and physics_step > 0):
+        raise ParameterError(f"control period {control_period!r} s and physics step {physics_step!r} s must be positive")
+    ratio = control_period / physics_step
+    n = int(round(ratio))
+    if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        raise ParameterError(
+            f"control period {control_period} s is not an integer multiple of the physics step {physics_step} s"
+            f" (ratio {ratio:.6g})")
+    return n

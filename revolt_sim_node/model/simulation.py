@@ -1,0 +1,323 @@
+"""Fixed-step simulation of ship + crane + wire + spreader, one control tick per ``step``.
+
+The physics (``kernel.advance``) integrates ``n = control_period / physics_step`` RK4
+sub-steps with the commands held (zero-order hold), exactly what the lockstep node
+graph does between two ticks (DESIGN.md §6).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernel as K
+from .params import ModelParams, compute_substeps, load_params
+from .ship_crane import ShipCraneModel, pack_parameters
+
+#: Thesis start pose of the crane (Table 7/8 q_i) in this project's convention:
+#: slew π = boom over the stern (DESIGN §2), luff 0.663 rad, knuckle −0.995 rad.
+THESIS_START_JOINTS = (math.pi, 0.663, -0.995)
+
+
+class SimulationDiverged(FloatingPointError):
+    """The integration produced a non-finite state; the state before the step is kept."""
+
+
+def _vector(value, n: int, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {n} numbers, got {value!r}") from None
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got shape {arr.shape}: {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def _scalar(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if isinstance(value, (list, tuple, np.ndarray)) and np.ndim(value) != 0:
+        raise ValueError(f"{name} must be a scalar, got {value!r}")
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """Static floating position of the ship for a given crane pose and hanging load."""
+    heave: float   # m, body-origin z in world
+    roll: float    # rad
+    pitch: float   # rad
+
+
+def static_equilibrium(params: ModelParams, q_c, wire_length: float, *, with_spreader: bool = True) -> Equilibrium:
+    """Solve for the upright-free static pose: buoyancy + restoring = weights.
+
+    The spreader hangs at rest below the tip, so its weight acts at the tip.  Heave has
+    a closed form; roll and pitch solve ∂V/∂φ = ∂V/∂θ = 0 with
+    V = ½C44φ² + ½C55θ² + g Σ m_i z_i(φ, θ) (the ship weight is balanced by the design
+    buoyancy and acts through the body origin).
+    """
+    from scipy.optimize import fsolve
+
+    model = ShipCraneModel(params)
+    g = params.environment.gravity
+    s = params.ship
+    cogs = model.link_cogs(q_c)
+    masses = params.crane.link_masses
+    first_moment = masses @ cogs
+    total = masses.sum()
+    if with_spreader:
+        first_moment = first_moment + params.spreader.mass * model.crane_tip(q_c)
+        total += params.spreader.mass
+    heave = s.deck_height - g * total / s.C33
+    Sx, Sy, Sz = first_moment
+
+    def residual(a):
+        phi, theta = a
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        return [s.C44 * phi + g * ct * (cf * Sy - sf * Sz),
+                s.C55 * theta - g * (ct * Sx + st * sf * Sy + st * cf * Sz)]
+
+    sol, info, ier, msg = fsolve(residual, [0.0, 0.0], full_output=True, xtol=1e-14)
+    if ier != 1:
+        raise RuntimeError(f"static equilibrium did not converge: {msg}")
+    return Equilibrium(heave=heave, roll=float(sol[0]), pitch=float(sol[1]))
+
+
+class Simulation:
+    """Ship–crane–wire–spreader plant advanced one control tick at a time.
+
+    Parameters
+    ----------
+    params : ModelParams, optional
+        Plant parameters (``load_params()`` by default).
+    joints : 3 floats, rad
+        Initial [slew, luff, knuckle]; default the thesis start over the stern.
+    wire_length : float, m
+        Initial unstretched wire length; default ``params.wire.initial_length``.
+    ship_pose : 6 floats, optional
+        Initial η = [x, y, z, φ, θ, ψ]; default the static equilibrium for the initial
+        crane pose with the spreader hanging (no start-up transient).
+    ship_twist : 6 floats, optional
+        Initial body twist ν; default zero.
+    spreader_offset : 3 floats, m
+        Offset (world) of the spreader from its static hanging position under the tip.
+    spreader_velocity : 3 floats, m/s
+        Initial spreader velocity (world).
+    fixed_ship : bool
+        Hold the ship still (a crane on a quay; the pendulum test).
+    gravity, hydrostatics, contact : bool
+        Verification switches; all on for normal use.
+    """
+
+    def __init__(self, params: ModelParams | None = None, *, joints=THESIS_START_JOINTS,
+                 wire_length: float | None = None, ship_pose=None, ship_twist=None,
+                 spreader_offset=(0.0, 0.0, 0.0), spreader_velocity=(0.0, 0.0, 0.0),
+                 fixed_ship: bool = False, gravity: bool = True, hydrostatics: bool = True,
+                 contact: bool = True, control_period: float | None = None,
+                 physics_step: float | None = None):
+        self.params = params if params is not None else load_params()
+        self.model = ShipCraneModel(self.params)
+        self.control_period = float(control_period if control_period is not None else self.params.simulation.control_period)
+        self.physics_step = float(physics_step if physics_step is not None else self.params.simulation.physics_step)
+        self.substeps = compute_substeps(self.control_period, self.physics_step)
+        self.fixed_ship = bool(fixed_ship)
+        self.gravity_on = bool(gravity)
+        self.hydrostatics_on = bool(hydrostatics)
+        self._P = pack_parameters(self.params, gravity=gravity, hydrostatics=hydrostatics,
+                                  fixed_ship=fixed_ship, contact=contact)
+        q0 = _vector(joints, 3, "joints")
+        L0 = _scalar(self.params.wire.initial_length if wire_length is None else wire_length, "wire_length")
+        if not L0 > 0:
+            raise ValueError(f"wire_length must be positive, got {L0}")
+        if ship_pose is None:
+            if fixed_ship or not hydrostatics:
+                eta0 = np.array([0.0, 0.0, self.params.ship.deck_height, 0.0, 0.0, 0.0])
+            else:
+                eq = static_equilibrium(self.params, q0, L0)
+                eta0 = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
+        else:
+            eta0 = _vector(ship_pose, 6, "ship_pose")
+        nu0 = np.zeros(6) if ship_twist is None or fixed_ship else _vector(ship_twist, 6, "ship_twist")
+
+        x = np.zeros(K.NX)
+        x[K.X_ETA:K.X_ETA + 6] = eta0
+        x[K.X_Q:K.X_Q + 3] = q0
+        x[K.X_L] = L0
+        # spreader hanging at rest under the tip, statically stretched by m g L / EA
+        tip_w = eta0[0:3] + K.rot_zyx(*eta0[3:6]) @ self.model.crane_tip(q0)
+        hang = L0 * (1.0 + self.params.spreader.mass * self.params.environment.gravity * float(gravity) / self.params.wire.EA)
+        x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang]) + _vector(spreader_offset, 3, "spreader_offset")
+        x[K.X_VS:K.X_VS + 3] = _vector(spreader_velocity, 3, "spreader_velocity")
+        # generalized momentum for the initial twist with joints at rest
+        if not fixed_ship:
+            B = self.model.mass_matrix(q0)[0:6, 0:6] + self.params.ship.added_mass
+            x[K.X_P:K.X_P + 6] = B @ nu0
+        self._x = x
+        self._u = np.zeros(K.NU)
+        self._tick = 0
+        self._obs = K.observe(self._x, self._u, self._P)
+
+    # -- stepping -----------------------------------------------------------------
+    def step(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
+             spreader_force=None) -> None:
+        """Advance one control tick with the commands held.
+
+        joint_rates : q̇_c command [slew, luff, knuckle], rad/s.
+        winch_speed : wire payout L̇, m/s (positive lowers the spreader).
+        external : 6 numbers, world-frame force (N) and moment (N m) on the ship at the
+            body origin (scenario excitation), or None.
+        spreader_force : 3 numbers, world-frame force on the spreader (N), or None.
+
+        A wrongly shaped or non-finite command raises ``ValueError`` naming it and leaves
+        the state untouched; a diverged integration raises :class:`SimulationDiverged`.
+        """
+        u = np.zeros(K.NU)
+        u[K.U_QD:K.U_QD + 3] = _vector(joint_rates, 3, "joint_rates")
+        u[K.U_LD] = _scalar(winch_speed, "winch_speed")
+        if external is not None:
+            u[K.U_FSHIP:K.U_FSHIP + 6] = _vector(external, 6, "external")
+        if spreader_force is not None:
+            u[K.U_FSPR:K.U_FSPR + 3] = _vector(spreader_force, 3, "spreader_force")
+        if u[K.U_LD] < 0.0 and self._x[K.X_L] + u[K.U_LD] * self.control_period <= 0.0:
+            raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
+                             f"(length {self._x[K.X_L]:.3f} m)")
+        x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
+        if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(obs))):
+            raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
+        self._x = x_new
+        self._u = u
+        self._obs = obs
+        self._tick += 1
+
+    # -- named accessors (copies) ---------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulation time, s (tick count times the control period, no drift)."""
+        return self._tick * self.control_period
+
+    @property
+    def tick(self) -> int:
+        return self._tick
+
+    @property
+    def ship_pose(self) -> np.ndarray:
+        """η = [x, y, z, φ, θ, ψ] of the body origin in world (m, rad)."""
+        return self._x[K.X_ETA:K.X_ETA + 6].copy()
+
+    @property
+    def ship_twist(self) -> np.ndarray:
+        """ν = [u, v, w, p, q, r], body-frame velocity of the body origin (m/s, rad/s)."""
+        return self._obs[K.O_NU:K.O_NU + 6].copy()
+
+    @property
+    def ship_rotation(self) -> np.ndarray:
+        """R_world_body (3x3)."""
+        return K.rot_zyx(*self._x[K.X_ETA + 3:K.X_ETA + 6])
+
+    @property
+    def ship_momentum(self) -> np.ndarray:
+        """Generalized momentum p of the ship rows (body frame)."""
+        return self._x[K.X_P:K.X_P + 6].copy()
+
+    @property
+    def joint_angles(self) -> np.ndarray:
+        return self._x[K.X_Q:K.X_Q + 3].copy()
+
+    @property
+    def joint_rates(self) -> np.ndarray:
+        """The joint-rate command held over the last tick, rad/s."""
+        return self._u[K.U_QD:K.U_QD + 3].copy()
+
+    @property
+    def crane_tip(self) -> np.ndarray:
+        """Crane tip position in world, m."""
+        return self._obs[K.O_TIP:K.O_TIP + 3].copy()
+
+    @property
+    def crane_tip_velocity(self) -> np.ndarray:
+        return self._obs[K.O_VTIP:K.O_VTIP + 3].copy()
+
+    @property
+    def spreader_position(self) -> np.ndarray:
+        """Spreader CoG in world, m."""
+        return self._x[K.X_RS:K.X_RS + 3].copy()
+
+    @property
+    def spreader_velocity(self) -> np.ndarray:
+        return self._x[K.X_VS:K.X_VS + 3].copy()
+
+    @property
+    def wire_length(self) -> float:
+        """Unstretched wire length L, m."""
+        return float(self._x[K.X_L])
+
+    @property
+    def winch_speed(self) -> float:
+        return float(self._u[K.U_LD])
+
+    @property
+    def wire_tension(self) -> float:
+        """Wire tension, N (0 when slack)."""
+        return float(self._obs[K.O_TENSION])
+
+    @property
+    def contact_force(self) -> float:
+        """Normal force of the container top on the spreader, N."""
+        return float(self._obs[K.O_CONTACT])
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of the full state vector (layout in :mod:`revolt_sim_node.model.kernel`)."""
+        return self._x.copy()
+
+    # -- invariants for verification --------------------------------------------------
+    def energy(self) -> float:
+        """Total mechanical energy: kinetic (incl. added mass) + hydrostatic + gravity + wire, J.
+
+        Gravity potential is referred to z = 0 (world); hydrostatic to the design
+        floating position.
+        """
+        p = self.params
+        g = p.environment.gravity * float(self.gravity_on)
+        eta = self._x[K.X_ETA:K.X_ETA + 6]
+        q = self.joint_angles
+        qd = self.joint_rates
+        nu = self.ship_twist
+        omega = np.concatenate([nu, qd])
+        B = self.model.mass_matrix(q)
+        kin = 0.5 * omega @ B @ omega + 0.5 * nu @ p.ship.added_mass @ nu
+        vs = self.spreader_velocity
+        kin += 0.5 * p.spreader.mass * vs @ vs
+        R = self.ship_rotation
+        pot = 0.0
+        if self.hydrostatics_on and not self.fixed_ship:
+            pot += 0.5 * p.ship.C33 * (eta[2] - p.ship.deck_height) ** 2
+            pot += 0.5 * p.ship.C44 * eta[3] ** 2 + 0.5 * p.ship.C55 * eta[4] ** 2
+        cogs_w = eta[0:3] + self.model.link_cogs(q) @ R.T
+        pot += g * p.crane.link_masses @ cogs_w[:, 2]
+        pot += g * p.spreader.mass * self.spreader_position[2]
+        stretch = float(self._obs[K.O_STRETCH])
+        if stretch > 0:
+            pot += 0.5 * p.wire.EA / self.wire_length * stretch ** 2
+        return float(kin + pot)
+
+    def momentum(self) -> tuple[np.ndarray, np.ndarray]:
+        """World-frame linear momentum and angular momentum about the world origin of ship
+        (incl. added-mass impulse), crane and spreader."""
+        R = self.ship_rotation
+        p = self._x[K.X_P:K.X_P + 6]
+        r_b = self._x[K.X_ETA:K.X_ETA + 3]
+        lin_ship = R @ p[0:3]
+        ms = self.params.spreader.mass
+        vs = self.spreader_velocity
+        lin = lin_ship + ms * vs
+        ang = R @ p[3:6] + np.cross(r_b, lin_ship) + np.cross(self.spreader_position, ms * vs)
+        return lin, ang

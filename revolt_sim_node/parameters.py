@@ -1,0 +1,128 @@
+"""Parameters with provenance: YAML files of ``{value, unit, source}`` leaves → frozen dataclasses.
+
+Every physical constant of the project lives in a YAML file next to the package that
+uses it (``revolt_sim_node/params/model.yaml`` for the plant).  This module is the one
+generic loader: it validates each leaf (present, numeric, finite, non-negative unless the
+leaf says ``allow_negative: true``), overlays an optional user file on the defaults and
+builds the dataclasses.  Errors name the key and the file.
+
+Other packages (controllers, FSM) reuse :func:`load_sections` for their own YAML files.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+
+class ParameterError(ValueError):
+    """A parameter file is missing a value, or has a non-numeric or out-of-range one."""
+
+
+def _read_yaml(path: Path) -> dict:
+    try:
+        with open(path, "r", encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise ParameterError(f"parameter file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"{path}: not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ParameterError(f"{path}: top level must be a mapping of sections")
+    return data
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _leaf_value(leaf: Any, key: str, path: Path, default_leaf: Mapping | None):
+    """Return the validated numeric value (float or tuple of floats) of one leaf."""
+    if isinstance(leaf, Mapping):
+        if "value" not in leaf or leaf["value"] is None:
+            raise ParameterError(f"{path}: '{key}' has no value")
+        value = leaf["value"]
+        allow_negative = bool(leaf.get("allow_negative", (default_leaf or {}).get("allow_negative", False)))
+    else:  # a bare number in a user override file is accepted
+        if leaf is None:
+            raise ParameterError(f"{path}: '{key}' has no value")
+        value = leaf
+        allow_negative = bool((default_leaf or {}).get("allow_negative", False))
+
+    def check(v, where):
+        if isinstance(v, str):  # PyYAML (YAML 1.1) reads '2.4e6' as a string
+            try:
+                v = float(v)
+            except ValueError:
+                raise ParameterError(f"{path}: '{where}' must be a number, got {v!r}") from None
+        if not _is_number(v):
+            raise ParameterError(f"{path}: '{where}' must be a number, got {v!r}")
+        v = float(v)
+        if not math.isfinite(v):
+            raise ParameterError(f"{path}: '{where}' must be finite, got {v!r}")
+        if v < 0.0 and not allow_negative:
+            raise ParameterError(f"{path}: '{where}' must not be negative, got {v!r}")
+        return v
+
+    if isinstance(value, (list, tuple)):
+        if default_leaf is not None and isinstance(default_leaf.get("value"), (list, tuple)):
+            n = len(default_leaf["value"])
+            if len(value) != n:
+                raise ParameterError(f"{path}: '{key}' must have {n} elements, got {len(value)}")
+        return tuple(check(v, f"{key}[{i}]") for i, v in enumerate(value))
+    if default_leaf is not None and isinstance(default_leaf.get("value"), (list, tuple)):
+        raise ParameterError(f"{path}: '{key}' must be a list of {len(default_leaf['value'])} numbers, got {value!r}")
+    return check(value, key)
+
+
+def load_sections(default_path: Path, override_path: str | Path | None = None) -> tuple[dict, dict]:
+    """Load ``default_path`` and overlay ``override_path``.
+
+    Returns ``(values, provenance)``: ``values[section][name]`` is a float or a tuple of
+    floats, ``provenance[section][name]`` is ``(unit, source)``.
+    """
+    default_path = Path(default_path)
+    defaults = _read_yaml(default_path)
+    values: dict[str, dict[str, Any]] = {}
+    provenance: dict[str, dict[str, tuple[str, str]]] = {}
+    for section, leaves in defaults.items():
+        if not isinstance(leaves, Mapping):
+            raise ParameterError(f"{default_path}: section '{section}' must be a mapping")
+        values[section] = {}
+        provenance[section] = {}
+        for name, leaf in leaves.items():
+            key = f"{section}.{name}"
+            values[section][name] = _leaf_value(leaf, key, default_path, leaf if isinstance(leaf, Mapping) else None)
+            if not isinstance(leaf, Mapping) or "unit" not in leaf or "source" not in leaf:
+                raise ParameterError(f"{default_path}: '{key}' needs a unit and a source")
+            provenance[section][name] = (str(leaf["unit"]), str(leaf["source"]))
+    if override_path is not None:
+        override_path = Path(override_path)
+        user = _read_yaml(override_path)
+        for section, leaves in user.items():
+            if section not in defaults:
+                raise ParameterError(f"{override_path}: unknown section '{section}' (known: {', '.join(defaults)})")
+            if not isinstance(leaves, Mapping):
+                raise ParameterError(f"{override_path}: section '{section}' must be a mapping")
+            for name, leaf in leaves.items():
+                key = f"{section}.{name}"
+                if name not in defaults[section]:
+                    raise ParameterError(f"{override_path}: unknown key '{key}'")
+                values[section][name] = _leaf_value(leaf, key, override_path, defaults[section][name])
+                if isinstance(leaf, Mapping) and "source" in leaf:
+                    provenance[section][name] = (str(leaf.get("unit", provenance[section][name][0])), str(leaf["source"]))
+    return values, provenance
+
+
+def build_dataclass(cls, section_values: Mapping[str, Any], section: str, path: Path):
+    """Instantiate ``cls`` from one section; every dataclass field must be present."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    missing = names - set(section_values)
+    if missing:
+        raise ParameterError(f"{path}: section '{section}' is missing {', '.join(sorted(missing))}")
+    return cls(**{n: section_values[n] for n in names})

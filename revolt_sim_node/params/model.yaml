@@ -1,0 +1,103 @@
+# Physical model of ReVolt + knuckle-boom crane + wire + spreader + container.
+#
+# Every value carries its unit and its source in the thesis
+# ("Autonomous Loading Operations with a Shipboard Knuckle-boom Crane", shared/seed).
+# Where the thesis contradicts itself the choice follows DESIGN.md §4 and the
+# source line says which alternative was not taken.  A YAML file passed to
+# `load_params(path)` may override any subset of these keys with the same shape.
+#
+# Frames (DESIGN.md §2): world z up, origin on the calm-water surface; ship body
+# frame `revolt` at deck level, midship, centreline, x forward, y port, z up.
+
+environment:
+  gravity: {value: 9.81, unit: m/s^2, source: "F.1 g"}
+  water_density: {value: 1025.0, unit: kg/m^3, source: "F.1 Rho_w; app. C relative density 1.025"}
+
+ship:
+  mass: {value: 2.4e6, unit: kg, source: "Table 4; F.1 Mass; app. C displacement 2400.21 t"}
+  depth: {value: 12.5, unit: m, source: "F.1 H; Table 4 H (keel to deck; body origin is on deck)"}
+  draught: {value: 5.045, unit: m, source: "Table 4; app. C design draft; F.1 Draught"}
+  length: {value: 56.82, unit: m, source: "F.1 Lpp (visualisation only; Table 4 Loa 60 m)"}
+  beam: {value: 14.5, unit: m, source: "Table 4 B; app. C design beam (F.1 says 14.4; visualisation only)"}
+  vcg: {value: 7.493, unit: m, source: "app. C/D VCG above keel (Delftship); F.1 vcg_ship"}
+  lcg: {value: 0.0, unit: m, allow_negative: true, source: "DESIGN §2: CoG on the midship section (app. B LCG 28.76 m of 56.82 m Lpp ~ midship)"}
+  # Inertia about the ship CoG, body axes (Table 4 / app. B, Autodesk Inventor).
+  # The tensor is [[Ixx,-Ixy,-Ixz],[-Ixy,Iyy,-Iyz],[-Ixz,-Iyz,Izz]] as in app. A (I_g_ship).
+  Ixx: {value: 5.902e7, unit: kg*m^2, source: "Table 4; app. B 5.9107e7"}
+  Iyy: {value: 5.870e8, unit: kg*m^2, source: "Table 4; app. B"}
+  Izz: {value: 5.986e8, unit: kg*m^2, source: "Table 4; app. B"}
+  Ixy: {value: 1852.0, unit: kg*m^2, allow_negative: true, source: "Table 4 I_yx; app. B"}
+  Ixz: {value: 9.621e6, unit: kg*m^2, allow_negative: true, source: "Table 4 I_zx; app. B"}
+  Iyz: {value: -527.0, unit: kg*m^2, allow_negative: true, source: "Table 4 I_zy; app. B"}
+  # Linear hydrostatics about the design floating position (DESIGN §4).
+  C33: {value: 4.667e6, unit: N/m, source: "Table 4; app. D eq. 32 m*g/T. Not used: rho*g*A_wp = 7.425e6 (app. D eq. 31, A_wp 738.46 m^2)"}
+  C44: {value: 6.442e6, unit: N*m/rad, source: "Table 4; app. D eq. 25 (mean GM_T 0.2736 m)"}
+  C55: {value: 1.624e9, unit: N*m/rad, source: "Table 4; app. D eq. 30"}
+  # Linear damping on body-origin velocities (Table 4 R-elements).  F.1 prints an
+  # OCR-damaged "10-2*[...]" (a 10^2 factor); Table 4 is used (DESIGN §4).
+  D11: {value: 1.5e8, unit: N*s/m, source: "Table 4 R11"}
+  D22: {value: 2.86e7, unit: N*s/m, source: "Table 4 R22"}
+  D33: {value: 1.0e9, unit: N*s/m, source: "Table 4 R33"}
+  D44: {value: 3.84e7, unit: N*m*s/rad, source: "Table 4 R44"}
+  D55: {value: 1.0e10, unit: N*m*s/rad, source: "Table 4 R55"}
+  D66: {value: 1.614e7, unit: N*m*s/rad, source: "Table 4 R66"}
+  # Zero-frequency added mass, diagonal, on body-origin velocities.
+  A11: {value: 1.4e6, unit: kg, source: "Table 4; F.3 B_A"}
+  A22: {value: 7.2e6, unit: kg, source: "Table 4; F.3 B_A"}
+  A33: {value: 1.11e8, unit: kg, source: "Table 4; F.3 B_A"}
+  A44: {value: 1.75e8, unit: kg*m^2, source: "Table 4; F.3 B_A"}
+  A55: {value: 8.0e8, unit: kg*m^2, source: "Table 4 (F.3 code has 8e10; DESIGN §4 keeps Table 4)"}
+  A66: {value: 4.2e9, unit: kg*m^2, source: "Table 4; F.3 B_A"}
+
+crane:
+  # Geometry: F.1 code values (Gyberg's crane scaled by 6.5).  Table 3 (18.85, 6.5,
+  # 9.425 m) disagrees; the code and app. D use these (DESIGN §4).
+  L1: {value: 19.201, unit: m, source: "F.1 L1 = 2.954*6.5; app. D"}
+  L2: {value: 6.24, unit: m, source: "F.1 L2 = 0.96*6.5; app. D"}
+  h: {value: 3.2175, unit: m, source: "F.1 h = 0.495*6.5 (luff joint height above deck on the slew axis)"}
+  base_cog_offset: {value: 0.1495, unit: m, source: "F.1 Ycm1 = -0.023*6.5: base CoG behind the slew axis, opposite the boom, at deck level (Table 3 says 0)"}
+  boom_cog: {value: 8.359, unit: m, source: "F.1 k = 1.286*6.5, from the luff joint along the boom"}
+  jib_cog: {value: 2.73, unit: m, source: "F.1 n = 0.420*6.5, from the knuckle along the jib"}
+  base_mass: {value: 27515.861, unit: kg, source: "Table 5; F.1 m1"}
+  boom_mass: {value: 13648.269, unit: kg, source: "Table 5 lower arm (link1); F.1 m2"}
+  jib_mass: {value: 1416.126, unit: kg, source: "Table 5 upper arm (link2); F.1 m3"}
+  # Principal inertias about each CoG in the link frames of app. A:
+  # x = joint axis (base: luff-axis direction), y = along the arm (base: horizontal
+  # along the boom), z = third axis (base: the slew axis).
+  base_inertia: {value: [60595.194, 64717.665, 84633.157], unit: kg*m^2, source: "Table 5 base Ixx, Iyy, Izz"}
+  boom_inertia: {value: [366338.681, 16050.499, 372589.19], unit: kg*m^2, source: "Table 5 lower arm Ixx, Iyy, Izz"}
+  jib_inertia: {value: [5984.350, 173.304, 5851.933], unit: kg*m^2, source: "Table 5 upper arm Ixx, Iyy, Izz"}
+
+spreader:
+  mass: {value: 1500.0, unit: kg, source: "F.2 MassSpreader; §7.1 text; app. D (Table 6 prints 1.5e5, a typo)"}
+  length: {value: 6.096, unit: m, source: "F.2 L_spreader (20 ft)"}
+  width: {value: 2.4384, unit: m, source: "F.2 B_spreader"}
+  height: {value: 0.3048, unit: m, source: "F.2 H_spreader"}
+  drag_coefficient: {value: 0.0, unit: N*s/m, source: "L.2 linear wind R-element r = 0*diag(5,5,5): off in every thesis run; set 5.0 for L.2's value"}
+
+wire:
+  youngs_modulus: {value: 2.0e11, unit: Pa, source: "F.2 E_wire"}
+  diameter: {value: 0.002, unit: m, source: "F.2 D_wire"}
+  damping_ratio: {value: 1.0, unit: "-", source: "eq. 113 c = 2*zeta*sqrt(k*m); zeta not given (§1.2 'over-damped spring'); chosen critical"}
+  initial_length: {value: 5.0, unit: m, source: "F.2 initalWireLength; §8.5 'initial wire of length 5 m'"}
+
+container:
+  # 20 ft ISO container fixed on the quay; long side along world x by default.
+  length: {value: 6.058, unit: m, source: "ISO 668 20 ft external length (DESIGN §3)"}
+  width: {value: 2.438, unit: m, source: "ISO 668 external width"}
+  height: {value: 2.591, unit: m, source: "ISO 668 external height"}
+  top_centre: {value: [0.0, 20.0, 7.69], unit: m, allow_negative: true, source: "F.1 P_desired_container (world)"}
+
+contact:
+  # Penalty contact between spreader bottom and container top (not in the thesis,
+  # which stops at 'close enough').  Stiffness keeps the resting penetration at
+  # m*g/k = 2.9 mm (< 1 cm); damping ratio 1 stops bouncing; regularised Coulomb
+  # friction keeps a landed spreader in place.
+  stiffness: {value: 5.0e6, unit: N/m, source: "project choice: resting penetration 2.9 mm"}
+  damping_ratio: {value: 1.0, unit: "-", source: "project choice: critically damped contact"}
+  friction_coefficient: {value: 0.3, unit: "-", source: "project choice: steel on steel, dry"}
+  friction_velocity: {value: 0.05, unit: m/s, source: "project choice: Coulomb regularisation speed (stable at the physics step)"}
+
+simulation:
+  control_period: {value: 0.02, unit: s, source: "DESIGN §6: default control period 20 ms"}
+  physics_step: {value: 0.005, unit: s, source: "chosen by tests/test_convergence.py (halving it moves tip and spreader < 1 mm over 60 s)"}
