@@ -226,7 +226,10 @@ def _check_consistency(p: ModelParams, path: str) -> None:
             raise ParameterError(f"{path}: '{key}' must be positive, got {val!r}")
     if p.ship.draught >= p.ship.depth:
         raise ParameterError(f"{path}: 'ship.draught' ({p.ship.draught}) must be below 'ship.depth' ({p.ship.depth})")
-    compute_substeps(p.simulation.control_period, p.simulation.physics_step)
+    try:
+        compute_substeps(p.simulation.control_period, p.simulation.physics_step)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: 'simulation.physics_step': {exc}") from None
 
 
 def compute_substeps(control_period: float, physics_step: float) -> int:

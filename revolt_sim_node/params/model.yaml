@@ -100,4 +100,4 @@ contact:
 
 simulation:
   control_period: {value: 0.02, unit: s, source: "DESIGN §6: default control period 20 ms"}
-  physics_step: {value: 0.005, unit: s, source: "chosen by tests/test_convergence.py (halving it moves tip and spreader < 1 mm over 60 s)"}
+  physics_step: {value: 0.01, unit: s, source: "chosen by tests/test_convergence.py: halving it moves tip and spreader by 0.2 mm over a 60 s manoeuvre with a landing (limit 1 mm); 20 ms gives 0.7 mm"}
