@@ -1,0 +1,63 @@
+"""Headless physics speed: a 60 s crane manoeuvre at the converged default step.
+
+Prints steps/s and the real-time factor, median of several repeats (after one warm-up
+run that also triggers the one-time numba compile).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+from revolt_sim_node.model import Simulation, load_params
+
+
+def manoeuvre_commands(t: float):
+    """Slew from the stern towards port, luff and knuckle a little, pay out wire."""
+    slew = -0.15 * math.sin(math.pi * min(t, 20.0) / 20.0) ** 2
+    luff = 0.01 * math.sin(2 * math.pi * t / 20.0)
+    knuckle = -0.01 * math.sin(2 * math.pi * t / 15.0)
+    winch = 0.2 if 20.0 <= t < 40.0 else 0.0
+    return (slew, luff, knuckle), winch
+
+
+def run_once(seconds: float = 60.0) -> tuple[float, int, Simulation]:
+    sim = Simulation(load_params())
+    ticks = int(round(seconds / sim.control_period))
+    t0 = time.perf_counter()
+    for _ in range(ticks):
+        rates, winch = manoeuvre_commands(sim.time)
+        sim.step(rates, winch)
+    return time.perf_counter() - t0, ticks, sim
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=60.0)
+    args = ap.parse_args(argv)
+    run_once(2.0)  # warm-up / compile
+    walls = []
+    for _ in range(args.repeats):
+        wall, ticks, sim = run_once(args.seconds)
+        walls.append(wall)
+    wall = statistics.median(walls)
+    steps = ticks * sim.substeps
+    result = {
+        "physics_step_ms": sim.physics_step * 1e3,
+        "control_period_ms": sim.control_period * 1e3,
+        "ticks_per_s": ticks / wall,
+        "physics_steps_per_s": steps / wall,
+        "us_per_tick": wall / ticks * 1e6,
+        "real_time_factor": args.seconds / wall,
+    }
+    print(f"headless physics, {args.seconds:.0f} s manoeuvre, median of {args.repeats}: "
+          f"{result['physics_steps_per_s']:.0f} physics steps/s ({sim.physics_step * 1e3:.0f} ms), "
+          f"{result['us_per_tick']:.0f} us per {sim.control_period * 1e3:.0f} ms tick, "
+          f"real-time factor {result['real_time_factor']:.0f}x")
+    return result
+
+
+if __name__ == "__main__":
+    main()
