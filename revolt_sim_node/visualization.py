@@ -1,0 +1,78 @@
+"""3D scene of the simulation as plain primitives (pure, no rclpy).
+
+`scene(sim)` returns boxes and line strips in the world frame; ``msgs_py`` turns them into
+a ``visualization_msgs/MarkerArray`` so that a bag dropped into Foxglove plays back as an
+animation.  Geometry: hull as a box Lpp × B × depth under the deck, crane links as thick
+lines joint to joint, the wire as a line, spreader and container as boxes.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Box(NamedTuple):
+    id: int
+    ns: str
+    centre: tuple          # m, world
+    quaternion: tuple      # (x, y, z, w), world
+    size: tuple            # m
+    colour: tuple          # (r, g, b, a)
+
+
+class Lines(NamedTuple):
+    id: int
+    ns: str
+    points: tuple          # ((x, y, z), ...) m, world
+    width: float           # m
+    colour: tuple
+
+
+HULL = (0.55, 0.57, 0.60, 1.0)
+CRANE = (0.95, 0.60, 0.10, 1.0)
+WIRE = (0.1, 0.1, 0.1, 1.0)
+SPREADER = (0.95, 0.85, 0.15, 1.0)
+CONTAINER = (0.15, 0.35, 0.75, 0.9)
+
+
+def quaternion_from_matrix(R) -> tuple:
+    """(x, y, z, w) of a rotation matrix (Shepperd's method)."""
+    R = np.asarray(R)
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2
+        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
+    elif R[1, 1] > R[2, 2]:
+        s = math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2
+        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
+    else:
+        s = math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2
+        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
+    return (float(x), float(y), float(z), float(w))
+
+
+def scene(sim) -> list:
+    """Primitives for the current state of a :class:`~revolt_sim_node.model.Simulation`."""
+    p = sim.params
+    R = sim.ship_rotation
+    origin = sim.ship_pose[0:3]
+    q_ship = quaternion_from_matrix(R)
+    hull_centre = origin + R @ np.array([0.0, 0.0, -0.5 * p.ship.depth])
+    pts = sim.model.crane_points(sim.joint_angles)
+    world = {k: tuple(origin + R @ v) for k, v in pts.items()}
+    base = tuple(origin)
+    ct = p.container
+    container_centre = (ct.top_centre[0], ct.top_centre[1], ct.top_centre[2] - 0.5 * ct.height)
+    sp = sim.spreader_position
+    return [
+        Box(0, "hull", tuple(hull_centre), q_ship, (p.ship.length, p.ship.beam, p.ship.depth), HULL),
+        Lines(1, "crane", (base, world["luff_joint"], world["knuckle"], world["tip"]), 0.6, CRANE),
+        Lines(2, "wire", (world["tip"], (sp[0], sp[1], sp[2] + 0.5 * p.spreader.height)), 0.05, WIRE),
+        Box(3, "spreader", tuple(sp), (0.0, 0.0, 0.0, 1.0), (p.spreader.length, p.spreader.width, p.spreader.height), SPREADER),
+        Box(4, "container", container_centre, (0.0, 0.0, 0.0, 1.0), (ct.length, ct.width, ct.height), CONTAINER),
+    ]

@@ -1,0 +1,108 @@
+"""Pure parts of the simulator node: lockstep bookkeeping and scenario files."""
+import math
+
+import numpy as np
+import pytest
+
+from revolt_sim_node.lockstep import Lockstep
+from revolt_sim_node.scenario import ScenarioError, load_scenario, scenario_names
+from revolt_sim_node.visualization import quaternion_from_matrix, scene
+from revolt_sim_node.model import Simulation
+from revolt_sim_node.model.kernel import rot_zyx
+
+PERIOD = 20_000_000  # ns
+
+
+def test_lockstep_steps_only_when_all_commands_of_this_tick_arrived():
+    ls = Lockstep(PERIOD, ("crane", "winch"))
+    assert not ls.ready()
+    assert ls.receive("crane", 0, "c0")
+    assert not ls.ready() and ls.missing() == ["winch"]
+    with pytest.raises(RuntimeError, match="missing winch"):
+        ls.advance()
+    ls.receive("winch", 0, "w0")
+    assert ls.ready()
+    assert ls.advance() == {"crane": "c0", "winch": "w0"}
+    assert ls.stamp_ns == PERIOD and not ls.ready()
+
+
+def test_lockstep_ignores_stale_and_rejects_future_commands():
+    ls = Lockstep(PERIOD, ("crane",))
+    ls.receive("crane", 0, 1)
+    ls.advance()
+    assert not ls.receive("crane", 0, 2)          # answer to a tick already stepped
+    assert ls.slots["crane"].stale == 1
+    with pytest.raises(ValueError, match="ahead of the simulator"):
+        ls.receive("crane", 5 * PERIOD, 3)
+    with pytest.raises(KeyError, match="unknown command input"):
+        ls.receive("winch", PERIOD, 0)
+
+
+def test_realtime_holds_last_command_and_counts_late():
+    ls = Lockstep(PERIOD, ("crane", "winch"))
+    ls.receive("crane", 0, "c0")
+    ls.receive("winch", 0, "w0")
+    ls.advance(count_late=True)
+    ls.receive("crane", PERIOD, "c1")
+    held = ls.advance(count_late=True)            # winch command for tick 1 never came
+    assert held == {"crane": "c1", "winch": "w0"}
+    assert ls.late_counts() == {"crane": 0, "winch": 1}
+
+
+def test_integrated_scenario_loads():
+    s = load_scenario("integrated")
+    assert s.target == (0.0, 20.0, 7.69) and s.joints[0] == pytest.approx(math.pi)
+    assert "integrated" in scenario_names()
+    s2 = load_scenario("integrated", target=(1.0, 21.0, 7.0), duration=10.0, sway_compensation=False)
+    assert s2.target == (1.0, 21.0, 7.0) and s2.duration == 10.0 and not s2.sway_compensation
+
+
+def test_excitation_time_series(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("""
+duration: 10
+initial: {joints: [3.14, 0.6, -1.0], wire_length: 2.5}
+target: [0, 20, 7.69]
+excitation:
+  - {kind: sinusoid, on: ship, axis: z, amplitude: 1.0e6, period: 8.0, start: 1.0}
+  - {kind: pulse, on: spreader, force: [3000, 0, 0], start: 2.0, duration: 0.5}
+""")
+    s = load_scenario(str(f))
+    assert s.ship_wrench(0.5)[2] == 0.0
+    assert s.ship_wrench(3.0)[2] == pytest.approx(1.0e6)          # quarter period after start
+    np.testing.assert_array_equal(s.spreader_force(2.2), [3000, 0, 0])
+    np.testing.assert_array_equal(s.spreader_force(2.5), [0, 0, 0])   # pulse is [start, start+duration)
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("duration: 10\ninitial: {joints: [1, 2], wire_length: 5}\ntarget: [0, 20, 7]\n", "'joints' must be a list of 3"),
+    ("duration: -1\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\n", "'duration' must be positive"),
+    ("duration: 10\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\nfsm_start: FLY\n", "'fsm_start' must be one of"),
+    ("duration: 10\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\n"
+     "excitation: [{kind: wobble, on: ship}]\n", "'kind' must be sinusoid or pulse"),
+])
+def test_bad_scenario_files(tmp_path, text, fragment):
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    with pytest.raises(ScenarioError, match=fragment):
+        load_scenario(str(f))
+
+
+def test_unknown_scenario_lists_the_known_ones():
+    with pytest.raises(ScenarioError, match="known: .*integrated"):
+        load_scenario("nope")
+
+
+@pytest.mark.parametrize("angles", [(0.1, -0.2, 2.5), (0.0, 0.0, math.pi), (-0.3, 0.4, -2.9)])
+def test_quaternion_from_matrix_round_trip(angles):
+    R = rot_zyx(*angles)
+    x, y, z, w = quaternion_from_matrix(R)
+    Rq = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                   [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                   [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    np.testing.assert_allclose(Rq, R, atol=1e-12)
+
+
+def test_scene_has_every_part():
+    prims = scene(Simulation())
+    assert {p.ns for p in prims} == {"hull", "crane", "wire", "spreader", "container"}
