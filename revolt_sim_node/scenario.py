@@ -10,8 +10,8 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
     fsm_start: STANDBY | CRANE_TRANSPORT | SWAY_COMPENSATION | WIRE_CONTROL
     sway_compensation, heave_compensation: bool (the thesis' "without compensation" runs)
     excitation: list of
-        {kind: sinusoid, on: ship, axis: x|y|z|roll|pitch|yaw, amplitude: N or N m, period: s, start: s}
-        {kind: pulse, on: spreader|ship, force: [N, N, N], start: s, duration: s}
+        {kind: sinusoid, body: ship, axis: x|y|z|roll|pitch|yaw, amplitude: N or N m, period: s, start: s}
+        {kind: pulse, body: spreader|ship, force: [N, N, N], start: s, duration: s}
     params: optional path (relative to the scenario file) of a model-parameter override
     controller: optional mapping passed to the controller nodes as parameters
 """
@@ -150,9 +150,9 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         where = f"{path}: excitation[{i}]"
         if not isinstance(e, dict):
             raise ScenarioError(f"{where} must be a mapping")
-        kind, on = e.get("kind"), e.get("on")
+        kind, on = e.get("kind"), e.get("body")
         if on not in ("ship", "spreader"):
-            raise ScenarioError(f"{where}: 'on' must be ship or spreader, got {on!r}")
+            raise ScenarioError(f"{where}: 'body' must be ship or spreader, got {on!r}")
         start = _num(e, "start", where, default=0.0)
         if kind == "sinusoid":
             if on != "ship":

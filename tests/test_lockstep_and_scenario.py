@@ -64,8 +64,8 @@ duration: 10
 initial: {joints: [3.14, 0.6, -1.0], wire_length: 2.5}
 target: [0, 20, 7.69]
 excitation:
-  - {kind: sinusoid, on: ship, axis: z, amplitude: 1.0e6, period: 8.0, start: 1.0}
-  - {kind: pulse, on: spreader, force: [3000, 0, 0], start: 2.0, duration: 0.5}
+  - {kind: sinusoid, body: ship, axis: z, amplitude: 1.0e6, period: 8.0, start: 1.0}
+  - {kind: pulse, body: spreader, force: [3000, 0, 0], start: 2.0, duration: 0.5}
 """)
     s = load_scenario(str(f))
     assert s.ship_wrench(0.5)[2] == 0.0
@@ -79,7 +79,7 @@ excitation:
     ("duration: -1\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\n", "'duration' must be positive"),
     ("duration: 10\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\nfsm_start: FLY\n", "'fsm_start' must be one of"),
     ("duration: 10\ninitial: {joints: [1, 2, 3], wire_length: 5}\ntarget: [0, 20, 7]\n"
-     "excitation: [{kind: wobble, on: ship}]\n", "'kind' must be sinusoid or pulse"),
+     "excitation: [{kind: wobble, body: ship}]\n", "'kind' must be sinusoid or pulse"),
 ])
 def test_bad_scenario_files(tmp_path, text, fragment):
     f = tmp_path / "bad.yaml"
