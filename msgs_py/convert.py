@@ -1,0 +1,471 @@
+"""numpy/float <-> message conversions for every topic of :mod:`msgs_py.topics`.
+
+Conventions (DESIGN §2): SI units, radians; attitude as roll φ, pitch θ, yaw ψ with
+R_world_body = Rz(ψ)·Ry(θ)·Rx(φ) (REP-103, Fossen zyx); quaternions in ROS order
+[x, y, z, w].  Times are simulation seconds (float) or integer nanoseconds; stamps are built
+from integer nanoseconds, so multiples of 20 ms round-trip exactly.
+
+Each ``*_to_numpy`` returns a NamedTuple of float arrays (copies) plus the stamp ``t`` (s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, NamedTuple, Union
+
+import numpy as np
+
+from msgs_py import ros_env  # noqa: F401  (AMENT_PREFIX_PATH before generated messages)
+from msgs_py.errors import ConversionError
+from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
+
+from builtin_interfaces.msg import Duration, Time  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
+from geometry_msgs.msg import (PointStamped, Vector3Stamped,  # noqa: E402
+                               WrenchStamped)
+from nav_msgs.msg import Odometry  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Header, String  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+ArrayLike = Union[Sequence[float], np.ndarray]
+NS_PER_S = 1_000_000_000
+
+# --- time ------------------------------------------------------------------------------------
+
+
+def seconds_to_ns(t: float) -> int:
+    """Simulation time ``t`` (s) -> integer nanoseconds, rounded to the nearest ns."""
+    return int(round(float(t) * NS_PER_S))
+
+
+def ns_to_seconds(ns: int) -> float:
+    """Integer nanoseconds -> seconds (float)."""
+    return ns / NS_PER_S
+
+
+def time_msg(t: Union[float, int], *, ns: bool = False) -> Time:
+    """``builtin_interfaces/Time`` for ``t`` seconds (or ``t`` nanoseconds if ``ns``).
+
+    Negative times follow the ROS convention: ``sec`` floors, ``nanosec`` in [0, 1e9).
+    """
+    total = int(t) if ns else seconds_to_ns(t)
+    sec, nanosec = divmod(total, NS_PER_S)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def time_to_ns(stamp: Union[Time, Duration]) -> int:
+    """``Time``/``Duration`` -> integer nanoseconds."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def time_to_seconds(stamp: Union[Time, Duration]) -> float:
+    """``Time``/``Duration`` -> seconds (float)."""
+    return time_to_ns(stamp) / NS_PER_S
+
+
+def duration_msg(t: float) -> Duration:
+    """``builtin_interfaces/Duration`` for ``t`` seconds."""
+    sec, nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    return Duration(sec=sec, nanosec=nanosec)
+
+
+def header(t: float, frame_id: str = WORLD_FRAME) -> Header:
+    """``std_msgs/Header`` stamped ``t`` (s) in ``frame_id``."""
+    return Header(stamp=time_msg(t), frame_id=frame_id)
+
+
+# --- rotations -------------------------------------------------------------------------------
+
+
+def _vec(x: ArrayLike, n: int, what: str) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        raise ConversionError(f"{what}: expected shape ({n},), got {arr.shape}")
+    return arr
+
+
+def quaternion_from_euler(rpy: ArrayLike) -> np.ndarray:
+    """Quaternion [x, y, z, w] of roll/pitch/yaw ``rpy`` (rad), R = Rz(ψ)Ry(θ)Rx(φ).
+
+    Accepts shape (3,) or (N, 3); returns (4,) or (N, 4), unit norm, w >= 0 not enforced.
+    """
+    a = np.asarray(rpy, dtype=float)
+    if a.shape[-1:] != (3,):
+        raise ConversionError(f"rpy: expected last dimension 3, got shape {a.shape}")
+    cr, cp, cy = np.cos(a[..., 0] / 2), np.cos(a[..., 1] / 2), np.cos(a[..., 2] / 2)
+    sr, sp, sy = np.sin(a[..., 0] / 2), np.sin(a[..., 1] / 2), np.sin(a[..., 2] / 2)
+    return np.stack([sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy,
+                     cr * cp * sy - sr * sp * cy,
+                     cr * cp * cy + sr * sp * sy], axis=-1)
+
+
+def euler_from_quaternion(q: ArrayLike) -> np.ndarray:
+    """Roll/pitch/yaw (rad) of quaternion(s) [x, y, z, w] (normalised first).
+
+    Pitch in [-π/2, π/2], roll and yaw in (-π, π].  Shape (4,) -> (3,), (N, 4) -> (N, 3).
+    """
+    a = np.asarray(q, dtype=float)
+    if a.shape[-1:] != (4,):
+        raise ConversionError(f"quaternion: expected last dimension 4, got shape {a.shape}")
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    x, y, z, w = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def rotation_matrix_zyx(rpy: ArrayLike) -> np.ndarray:
+    """R_world_body = Rz(ψ)·Ry(θ)·Rx(φ) for ``rpy`` = (φ, θ, ψ) (rad); shape (3, 3)."""
+    r, p, y = _vec(rpy, 3, "rpy")
+    rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
+    ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
+    rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def quaternion_to_matrix(q: ArrayLike) -> np.ndarray:
+    """Rotation matrix (3, 3) of a quaternion [x, y, z, w] (normalised first)."""
+    x, y, z, w = _vec(q, 4, "quaternion") / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+# --- result records --------------------------------------------------------------------------
+
+
+class Stamped(NamedTuple):
+    """A stamped 3-vector: ``t`` (s), ``xyz`` (3,), ``frame_id``."""
+
+    t: float
+    xyz: np.ndarray
+    frame_id: str
+
+
+class OdometryArrays(NamedTuple):
+    """Odometry as arrays: position (m, parent frame), rpy (rad), quaternion [x,y,z,w],
+    linear (m/s) and angular (rad/s) velocity in the child frame."""
+
+    t: float
+    position: np.ndarray
+    rpy: np.ndarray
+    quaternion: np.ndarray
+    linear: np.ndarray
+    angular: np.ndarray
+    frame_id: str
+    child_frame_id: str
+
+
+class JointStateArrays(NamedTuple):
+    """JointState as arrays; absent fields are empty arrays."""
+
+    t: float
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+class JointReferenceArrays(NamedTuple):
+    """Joint reference q_r (rad), q̇_r (rad/s), q̈_r (rad/s²) at time ``t`` (s)."""
+
+    t: float
+    names: tuple[str, ...]
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+class P2PGoalArrays(NamedTuple):
+    """Point-to-point constraints: initial/final q, q̇, q̈ and duration t_f (s)."""
+
+    t: float
+    names: tuple[str, ...]
+    q_i: np.ndarray
+    qd_i: np.ndarray
+    qdd_i: np.ndarray
+    q_f: np.ndarray
+    qd_f: np.ndarray
+    qdd_f: np.ndarray
+    t_f: float
+
+
+class Wrench(NamedTuple):
+    """Force (N) and torque (N·m) at ``t`` (s) in ``frame_id``."""
+
+    t: float
+    force: np.ndarray
+    torque: np.ndarray
+    frame_id: str
+
+
+# --- clock, points, vectors ------------------------------------------------------------------
+
+
+def clock(t: float) -> Clock:
+    """``/clock`` message for simulation time ``t`` (s)."""
+    return Clock(clock=time_msg(t))
+
+
+def clock_to_seconds(msg: Clock) -> float:
+    """Simulation time (s) of a ``Clock`` message."""
+    return time_to_seconds(msg.clock)
+
+
+def point_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME) -> PointStamped:
+    """``PointStamped`` at ``xyz`` (m) stamped ``t`` (s)."""
+    x, y, z = _vec(xyz, 3, "point").tolist()
+    msg = PointStamped(header=header(t, frame_id))
+    msg.point.x, msg.point.y, msg.point.z = x, y, z
+    return msg
+
+
+def point_to_numpy(msg: PointStamped) -> Stamped:
+    """``PointStamped`` -> :class:`Stamped`."""
+    p = msg.point
+    return Stamped(time_to_seconds(msg.header.stamp), np.array([p.x, p.y, p.z]),
+                   msg.header.frame_id)
+
+
+def vector3_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME) -> Vector3Stamped:
+    """``Vector3Stamped`` of ``xyz`` (unit of the topic) stamped ``t`` (s)."""
+    x, y, z = _vec(xyz, 3, "vector").tolist()
+    msg = Vector3Stamped(header=header(t, frame_id))
+    msg.vector.x, msg.vector.y, msg.vector.z = x, y, z
+    return msg
+
+
+def vector3_to_numpy(msg: Vector3Stamped) -> Stamped:
+    """``Vector3Stamped`` -> :class:`Stamped`."""
+    v = msg.vector
+    return Stamped(time_to_seconds(msg.header.stamp), np.array([v.x, v.y, v.z]),
+                   msg.header.frame_id)
+
+
+def wrench_stamped(t: float, force: ArrayLike, torque: ArrayLike,
+                   frame_id: str = WORLD_FRAME) -> WrenchStamped:
+    """``WrenchStamped`` of ``force`` (N) and ``torque`` (N·m) stamped ``t`` (s)."""
+    msg = WrenchStamped(header=header(t, frame_id))
+    f, m = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z = _vec(force, 3, "force").tolist()
+    m.x, m.y, m.z = _vec(torque, 3, "torque").tolist()
+    return msg
+
+
+def wrench_to_numpy(msg: WrenchStamped) -> Wrench:
+    """``WrenchStamped`` -> :class:`Wrench`."""
+    f, m = msg.wrench.force, msg.wrench.torque
+    return Wrench(time_to_seconds(msg.header.stamp), np.array([f.x, f.y, f.z]),
+                  np.array([m.x, m.y, m.z]), msg.header.frame_id)
+
+
+# --- odometry --------------------------------------------------------------------------------
+
+
+def odometry(t: float, position: ArrayLike, rpy: ArrayLike, linear: ArrayLike,
+             angular: ArrayLike, frame_id: str = WORLD_FRAME,
+             child_frame_id: str = SHIP_FRAME) -> Odometry:
+    """``Odometry``: pose of ``child_frame_id`` in ``frame_id``, twist in the child frame.
+
+    Parameters
+    ----------
+    t : float
+        Stamp (s).
+    position : (3,) array
+        Origin of the child frame in the parent frame (m).
+    rpy : (3,) array
+        Roll, pitch, yaw (rad), R_parent_child = Rz(ψ)Ry(θ)Rx(φ).
+    linear, angular : (3,) arrays
+        Body-frame linear (m/s) and angular (rad/s) velocity (REP-105 odometry convention).
+    """
+    msg = Odometry(header=header(t, frame_id), child_frame_id=child_frame_id)
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z = _vec(position, 3, "position").tolist()
+    o.x, o.y, o.z, o.w = quaternion_from_euler(_vec(rpy, 3, "rpy")).tolist()
+    v, w = msg.twist.twist.linear, msg.twist.twist.angular
+    v.x, v.y, v.z = _vec(linear, 3, "linear velocity").tolist()
+    w.x, w.y, w.z = _vec(angular, 3, "angular velocity").tolist()
+    return msg
+
+
+def odometry_to_numpy(msg: Odometry) -> OdometryArrays:
+    """``Odometry`` -> :class:`OdometryArrays` (rpy from the quaternion)."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    v, w = msg.twist.twist.linear, msg.twist.twist.angular
+    quat = np.array([o.x, o.y, o.z, o.w])
+    return OdometryArrays(time_to_seconds(msg.header.stamp), np.array([p.x, p.y, p.z]),
+                          euler_from_quaternion(quat), quat, np.array([v.x, v.y, v.z]),
+                          np.array([w.x, w.y, w.z]), msg.header.frame_id, msg.child_frame_id)
+
+
+# --- joint states ----------------------------------------------------------------------------
+
+
+def _seq(values: ArrayLike | None, n: int, what: str) -> list[float]:
+    if values is None:
+        return []
+    arr = np.asarray(values, dtype=float).ravel()
+    if arr.size not in (0, n):
+        raise ConversionError(f"{what}: expected {n} values (one per joint) or none, "
+                              f"got {arr.size}")
+    return arr.tolist()
+
+
+def joint_state(t: float, names: Iterable[str], position: ArrayLike | None = None,
+                velocity: ArrayLike | None = None, effort: ArrayLike | None = None,
+                frame_id: str = "") -> JointState:
+    """``JointState`` with one entry per name; each array has len(names) values or is empty."""
+    names = [str(n) for n in names]
+    n = len(names)
+    return JointState(header=header(t, frame_id), name=names,
+                      position=_seq(position, n, "position"),
+                      velocity=_seq(velocity, n, "velocity"),
+                      effort=_seq(effort, n, "effort"))
+
+
+def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
+                         ) -> JointStateArrays:
+    """``JointState`` -> :class:`JointStateArrays`, reordered to ``names`` if given.
+
+    Raises :class:`ConversionError` if a requested name is missing.
+    """
+    have = list(msg.name)
+    order = list(range(len(have)))
+    if names is not None:
+        try:
+            order = [have.index(n) for n in names]
+        except ValueError:
+            raise ConversionError(f"joint state has names {have}, wanted {list(names)}") from None
+
+    def pick(values: Any) -> np.ndarray:
+        arr = np.asarray(values, dtype=float)
+        return arr[order] if arr.size else arr
+
+    return JointStateArrays(time_to_seconds(msg.header.stamp),
+                            tuple(have[i] for i in order), pick(msg.position),
+                            pick(msg.velocity), pick(msg.effort))
+
+
+def crane_joint_state(t: float, q: ArrayLike, qd: ArrayLike) -> JointState:
+    """``/crane/joint_states``: q (rad) and q̇ (rad/s) of slew, luff, knuckle."""
+    return joint_state(t, CRANE_JOINTS, _vec(q, 3, "q"), _vec(qd, 3, "qd"))
+
+
+def joint_rate_cmd(t: float, qd_cmd: ArrayLike) -> JointState:
+    """``/crane/joint_rate_cmd``: commanded joint rates (rad/s) of slew, luff, knuckle."""
+    return joint_state(t, CRANE_JOINTS, velocity=_vec(qd_cmd, 3, "qd_cmd"))
+
+
+def winch_state(t: float, length: float, payout: float, tension: float) -> JointState:
+    """``/winch/state``: unstretched length (m), payout rate (m/s), wire tension (N)."""
+    return joint_state(t, [WINCH_JOINT], [length], [payout], [tension])
+
+
+def winch_speed_cmd(t: float, rate: float) -> JointState:
+    """``/winch/speed_cmd``: commanded payout rate (m/s)."""
+    return joint_state(t, [WINCH_JOINT], velocity=[rate])
+
+
+def winch_length_ref(t: float, length: float, rate: float) -> JointState:
+    """``/winch/length_ref``: desired unstretched length δ_d (m) and its rate (m/s)."""
+    return joint_state(t, [WINCH_JOINT], [length], [rate])
+
+
+def winch_length_error(t: float, error: float, rate_error: float) -> JointState:
+    """``/winch/length_error``: e_wire = δ_d - δ_m (m) and its rate (m/s)."""
+    return joint_state(t, [WINCH_JOINT], [error], [rate_error])
+
+
+def winch_scalar(msg: JointState, field: str = "position") -> float:
+    """The single value of the ``winch`` joint in ``field`` (position/velocity/effort)."""
+    arrays = joint_state_to_numpy(msg, [WINCH_JOINT])
+    values = getattr(arrays, field)
+    if values.size != 1:
+        raise ConversionError(f"winch joint state has no {field}")
+    return float(values[0])
+
+
+# --- trajectories (P2P reference and goal) ----------------------------------------------------
+
+
+def _point(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, n: int, t_from_start: float
+           ) -> JointTrajectoryPoint:
+    return JointTrajectoryPoint(positions=_vec(q, n, "q").tolist(),
+                                velocities=_vec(qd, n, "qd").tolist(),
+                                accelerations=_vec(qdd, n, "qdd").tolist(),
+                                time_from_start=duration_msg(t_from_start))
+
+
+def joint_reference(t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                    names: Sequence[str] = CRANE_JOINTS) -> JointTrajectory:
+    """``/crane_control/joint_reference``: one point q_r (rad), q̇_r (rad/s), q̈_r (rad/s²)."""
+    return JointTrajectory(header=header(t, ""), joint_names=list(names),
+                           points=[_point(q, qd, qdd, len(names), 0.0)])
+
+
+def joint_reference_to_numpy(msg: JointTrajectory) -> JointReferenceArrays:
+    """``JointTrajectory`` (first point) -> :class:`JointReferenceArrays`."""
+    if not msg.points:
+        raise ConversionError("joint reference has no points")
+    p = msg.points[0]
+    return JointReferenceArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names),
+                                np.asarray(p.positions, float), np.asarray(p.velocities, float),
+                                np.asarray(p.accelerations, float))
+
+
+def p2p_goal(t: float, q_i: ArrayLike, qd_i: ArrayLike, qdd_i: ArrayLike, q_f: ArrayLike,
+             qd_f: ArrayLike, qdd_f: ArrayLike, t_f: float,
+             names: Sequence[str] = CRANE_JOINTS) -> JointTrajectory:
+    """``/crane_control/p2p_goal``: initial and final constraints of one P2P motion (Table 7)."""
+    n = len(names)
+    return JointTrajectory(header=header(t, ""), joint_names=list(names),
+                           points=[_point(q_i, qd_i, qdd_i, n, 0.0),
+                                   _point(q_f, qd_f, qdd_f, n, t_f)])
+
+
+def p2p_goal_to_numpy(msg: JointTrajectory) -> P2PGoalArrays:
+    """``JointTrajectory`` with two points -> :class:`P2PGoalArrays`."""
+    if len(msg.points) != 2:
+        raise ConversionError(f"p2p goal needs 2 points, got {len(msg.points)}")
+    a, b = msg.points
+    arr = [np.asarray(v, float) for v in (a.positions, a.velocities, a.accelerations,
+                                          b.positions, b.velocities, b.accelerations)]
+    return P2PGoalArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names), *arr,
+                         time_to_seconds(b.time_from_start))
+
+
+# --- strings and diagnostics -----------------------------------------------------------------
+
+
+def fsm_state(state: str) -> String:
+    """``/fsm/state`` message."""
+    return String(data=str(state))
+
+
+def string_to_str(msg: String) -> str:
+    """Text of a ``std_msgs/String``."""
+    return str(msg.data)
+
+
+#: DiagnosticStatus levels by name.
+DIAGNOSTIC_LEVELS: dict[str, bytes] = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
+                                       "ERROR": DiagnosticStatus.ERROR,
+                                       "STALE": DiagnosticStatus.STALE}
+
+
+def diagnostic_array(t: float, statuses: Iterable[tuple[str, str, str, Mapping[str, Any]]]
+                     ) -> DiagnosticArray:
+    """``/diagnostics`` from ``(level, name, message, values)`` tuples; level OK/WARN/ERROR/STALE."""
+    out = DiagnosticArray(header=header(t, ""))
+    for level, name, message, values in statuses:
+        if level not in DIAGNOSTIC_LEVELS:
+            raise ConversionError(f"diagnostic level {level!r} not in {list(DIAGNOSTIC_LEVELS)}")
+        out.status.append(DiagnosticStatus(
+            level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
+            values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()]))
+    return out

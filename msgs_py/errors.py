@@ -1,0 +1,19 @@
+"""Domain errors of :mod:`msgs_py`."""
+
+from __future__ import annotations
+
+
+class MsgsError(Exception):
+    """Base class of every error raised by :mod:`msgs_py`."""
+
+
+class MsgDefError(MsgsError):
+    """A ``.msg`` definition is missing or cannot be parsed."""
+
+
+class CdrError(MsgsError):
+    """Serialized CDR bytes do not match their message definition."""
+
+
+class ConversionError(MsgsError, ValueError):
+    """Arrays handed to a conversion have the wrong shape or size."""

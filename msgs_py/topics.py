@@ -1,0 +1,221 @@
+"""Topic table: every topic of the project with its message type, QoS, owner and meaning.
+
+This is the only module that spells topic names (DESIGN §5).  Nodes, the recorder and the
+plotter import the :class:`TopicSpec` constants below; ``TOPICS`` maps name -> spec.
+
+QoS (see :class:`Qos`):
+
+* ``STATE`` / ``COMMAND`` / ``DEBUG``: reliable, volatile, keep-last 10.  Lockstep stepping
+  (DESIGN §6) has at most one message per topic in flight per tick, so 10 is ample.
+* ``CLOCK``: reliable, keep-last 10 (rclpy's own ``/clock`` subscriber is best effort, depth 1,
+  which is compatible with a reliable publisher).
+* ``LATCHED``: reliable, transient-local, keep-last 1 — ``/loading/target`` and ``/fsm/state``,
+  so that a node or recorder that joins late still gets the current value.
+
+Controller debug topics (so that every thesis figure, ch. 8, can be drawn from a bag) live
+under the owning node's namespace: ``/crane_control/*``, ``/winch/*``, ``/revolt_sim/*``.
+No rclpy import at module level: :meth:`Qos.to_rclpy` and :meth:`TopicSpec.msg_class`
+import lazily, so pure-logic code and bag tools can use the table without a ROS graph.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any
+
+#: Joint names of the crane (DESIGN §2), in the order of q = [θ1, θ2, θ3].
+CRANE_JOINTS: tuple[str, str, str] = ("slew", "luff", "knuckle")
+#: Joint name of the winch (position = unstretched wire length).
+WINCH_JOINT = "winch"
+#: Inertial frame id and ship body frame id.
+WORLD_FRAME = "world"
+SHIP_FRAME = "revolt"
+SPREADER_FRAME = "spreader"
+#: Values of ``/fsm/state`` (DESIGN §5); fallback states may be added by fsm_node.
+FSM_STATES: tuple[str, ...] = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION",
+                               "WIRE_CONTROL", "HOLD")
+
+
+@dataclass(frozen=True)
+class Qos:
+    """A QoS profile as plain data (rclpy-free).
+
+    Attributes
+    ----------
+    depth : int
+        Keep-last history depth (messages).
+    reliable : bool
+        Reliable (True) or best-effort delivery.
+    transient_local : bool
+        Transient-local durability (late joiners get the last ``depth`` messages).
+    """
+
+    depth: int = 10
+    reliable: bool = True
+    transient_local: bool = False
+
+    def to_rclpy(self) -> Any:
+        """Return the equivalent ``rclpy.qos.QoSProfile``."""
+        from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
+                               ReliabilityPolicy)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.depth,
+            reliability=ReliabilityPolicy.RELIABLE if self.reliable
+            else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if self.transient_local
+            else DurabilityPolicy.VOLATILE)
+
+    def to_rosbag2(self) -> dict[str, Any]:
+        """The profile as rosbag2 writes it in ``offered_qos_profiles`` (metadata v9)."""
+        zero = {"sec": 0, "nsec": 0}  # rmw default: "unspecified" (no deadline/lifespan)
+        return {
+            "history": "keep_last", "depth": self.depth,
+            "reliability": "reliable" if self.reliable else "best_effort",
+            "durability": "transient_local" if self.transient_local else "volatile",
+            "deadline": zero, "lifespan": zero,
+            "liveliness": "automatic", "liveliness_lease_duration": zero,
+            "avoid_ros_namespace_conventions": False,
+        }
+
+
+STATE = Qos(depth=10)
+COMMAND = Qos(depth=10)
+DEBUG = Qos(depth=10)
+CLOCK = Qos(depth=10)
+LATCHED = Qos(depth=1, transient_local=True)
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One row of the topic table.
+
+    Attributes
+    ----------
+    name : str
+        Absolute topic name.
+    type_name : str
+        Message type ``pkg/msg/Type``.
+    qos : Qos
+        Profile used by the publisher and by every subscriber.
+    owner : str
+        Node that publishes it.
+    doc : str
+        Content, fields and units.
+    """
+
+    name: str
+    type_name: str
+    qos: Qos
+    owner: str
+    doc: str
+
+    def msg_class(self) -> type:
+        """Import and return the generated message class."""
+        return message_class(self.type_name)
+
+
+def message_class(type_name: str) -> type:
+    """Import the generated Python class of ``pkg/msg/Type``."""
+    parts = type_name.split("/")
+    if len(parts) != 3 or parts[1] != "msg":
+        raise ValueError(f"not a message type name: {type_name!r} (want pkg/msg/Type)")
+    return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
+
+
+# --- DESIGN §5 (do not rename) ----------------------------------------------------------------
+CLOCK_TOPIC = TopicSpec("/clock", "rosgraph_msgs/msg/Clock", CLOCK, "revolt_sim_node",
+                        "simulation time")
+SHIP_ODOM = TopicSpec(
+    "/revolt/odom", "nav_msgs/msg/Odometry", STATE, "revolt_sim_node",
+    "ship body-origin pose in world (orientation from roll/pitch/yaw, zyx), twist in body "
+    "frame (m/s, rad/s); child_frame_id 'revolt'")
+CRANE_JOINT_STATES = TopicSpec(
+    "/crane/joint_states", "sensor_msgs/msg/JointState", STATE, "revolt_sim_node",
+    "names slew, luff, knuckle; position rad, velocity rad/s")
+CRANE_TIP = TopicSpec("/crane/tip", "geometry_msgs/msg/PointStamped", STATE,
+                      "revolt_sim_node", "measured crane tip position in world (m)")
+SPREADER_ODOM = TopicSpec(
+    "/spreader/odom", "nav_msgs/msg/Odometry", STATE, "revolt_sim_node",
+    "spreader CoG position in world (m) and velocity (m/s, world axes: the spreader does not "
+    "rotate); child_frame_id 'spreader'")
+WINCH_STATE = TopicSpec(
+    "/winch/state", "sensor_msgs/msg/JointState", STATE, "revolt_sim_node",
+    "name winch: position = unstretched wire length (m), velocity = payout (m/s), "
+    "effort = wire tension (N)")
+LOADING_TARGET = TopicSpec("/loading/target", "geometry_msgs/msg/PointStamped", LATCHED,
+                           "scenario / user", "container top centre in world (m)")
+FSM_STATE = TopicSpec("/fsm/state", "std_msgs/msg/String", LATCHED, "fsm_node",
+                      "current FSM state, one of FSM_STATES (published on change)")
+JOINT_RATE_CMD = TopicSpec("/crane/joint_rate_cmd", "sensor_msgs/msg/JointState", COMMAND,
+                           "crane_control_node", "velocity = commanded joint rates (rad/s)")
+WINCH_SPEED_CMD = TopicSpec("/winch/speed_cmd", "sensor_msgs/msg/JointState", COMMAND,
+                            "winch_node", "name winch, velocity = commanded payout (m/s)")
+MARKERS = TopicSpec("/visualization/markers", "visualization_msgs/msg/MarkerArray",
+                    Qos(depth=5), "revolt_sim_node",
+                    "ship, crane links, wire, spreader, container")
+DIAGNOSTICS = TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
+                        Qos(depth=10), "any node", "faults and warnings")
+
+# --- controller / simulator debug topics (for the thesis figures, ch. 8) ------------------------
+TIP_SETPOINT = TopicSpec(
+    "/crane_control/tip_setpoint", "geometry_msgs/msg/PointStamped", DEBUG,
+    "crane_control_node", "desired crane tip (end-effector) position x_d in world (m); "
+    "figs 39-41, 63-71, 85-87")
+TIP_ERROR = TopicSpec(
+    "/crane_control/tip_error", "geometry_msgs/msg/Vector3Stamped", DEBUG,
+    "crane_control_node", "station-keeping error e = x_d - x_m in world (m); figs 64, 67, 70")
+STATION_KEEPING_CMD = TopicSpec(
+    "/crane_control/station_keeping_cmd", "geometry_msgs/msg/Vector3Stamped", DEBUG,
+    "crane_control_node", "station-keeping tip velocity command u_sk in world (m/s); "
+    "figs 65, 68, 71")
+SWAY_ERROR = TopicSpec(
+    "/crane_control/sway_error", "geometry_msgs/msg/Vector3Stamped", DEBUG,
+    "crane_control_node", "sway error e_sway = spreader - crane tip in world, x and y used, "
+    "z = 0 (m); figs 54, 56, 58, 61")
+SWAY_CMD = TopicSpec(
+    "/crane_control/sway_cmd", "geometry_msgs/msg/Vector3Stamped", DEBUG,
+    "crane_control_node", "sway-compensation tip velocity command u_sway in world (m/s); "
+    "figs 59, 62")
+JOINT_REFERENCE = TopicSpec(
+    "/crane_control/joint_reference", "trajectory_msgs/msg/JointTrajectory", DEBUG,
+    "crane_control_node", "point-to-point reference: joint_names slew, luff, knuckle; one point "
+    "with positions q_r (rad), velocities q̇_r (rad/s), accelerations q̈_r (rad/s²), "
+    "time_from_start 0; figs 42-50, 91-99")
+P2P_GOAL = TopicSpec(
+    "/crane_control/p2p_goal", "trajectory_msgs/msg/JointTrajectory", LATCHED,
+    "crane_control_node", "point-to-point constraints (Table 7/8): points[0] = q_i, q̇_i, q̈_i "
+    "at time 0, points[1] = q_f, q̇_f, q̈_f at time_from_start t_f; published per motion")
+WINCH_LENGTH_REF = TopicSpec(
+    "/winch/length_ref", "sensor_msgs/msg/JointState", DEBUG, "winch_node",
+    "name winch: position = desired unstretched wire length δ_d (m), velocity = its rate "
+    "(m/s), from the reference filter incl. heave compensation; figs 75, 79")
+WINCH_LENGTH_ERROR = TopicSpec(
+    "/winch/length_error", "sensor_msgs/msg/JointState", DEBUG, "winch_node",
+    "name winch: position = e_wire = δ_d - δ_m (m), velocity = rate error (m/s); figs 76, 80")
+WINCH_CMD_COMPONENTS = TopicSpec(
+    "/winch/cmd_components", "geometry_msgs/msg/Vector3Stamped", DEBUG, "winch_node",
+    "parts of /winch/speed_cmd (m/s): x = reference feed-forward, y = feedback, "
+    "z = heave compensation; their sum is the command; figs 77, 81")
+SPREADER_SETPOINT = TopicSpec(
+    "/winch/spreader_setpoint", "geometry_msgs/msg/PointStamped", DEBUG, "winch_node",
+    "desired spreader position in world (m), z used by wire control; figs 74, 78")
+EXCITATION = TopicSpec(
+    "/revolt_sim/excitation", "geometry_msgs/msg/WrenchStamped", DEBUG, "revolt_sim_node",
+    "scenario excitation on the ship, world axes: force (N), torque (N·m); fig 52")
+
+#: Every topic of the project, by name (DESIGN §5 first, then debug topics).
+TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
+    CLOCK_TOPIC, SHIP_ODOM, CRANE_JOINT_STATES, CRANE_TIP, SPREADER_ODOM, WINCH_STATE,
+    LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
+    TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
+    P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
+    EXCITATION)}
+
+
+def topic(name: str) -> TopicSpec:
+    """Return the spec of ``name``; ``KeyError`` with the known names if it is not in the table."""
+    try:
+        return TOPICS[name]
+    except KeyError:
+        raise KeyError(f"unknown topic {name!r}; known: {', '.join(TOPICS)}") from None

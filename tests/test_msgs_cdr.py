@@ -1,0 +1,108 @@
+"""msgs_py.cdr: canonical bytes that rosbags decodes and rclpy round-trips."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message, serialize_message
+from rosbags.typesys import Stores, get_typestore
+
+from msgs_py import cdr, topics
+from msgs_py import convert as cv
+from msgs_py.errors import CdrError
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+floats = st.floats(allow_nan=False, width=64)
+names = st.lists(st.text(st.characters(codec="utf-8", exclude_characters="\x00"),
+                         max_size=9), max_size=4)
+
+
+def sample_messages():
+    """One realistic message per topic type (what the nodes will publish)."""
+    return [
+        cv.clock(1.02),
+        cv.odometry(1.02, [1, 2, 3], [0.01, -0.02, 1.5], [0.5, 0, 0], [0, 0, 0.01]),
+        cv.crane_joint_state(1.02, [np.pi, 0.663, -0.995], [0, 0, 0]),
+        cv.point_stamped(1.02, [10.0, 5.0, 20.0]),
+        cv.winch_state(1.02, 2.5, 0.0, 14715.0),
+        cv.fsm_state("STANDBY"),
+        cv.joint_rate_cmd(1.02, [0.1, 0.0, -0.1]),
+        cv.winch_speed_cmd(1.02, 0.2),
+        cv.vector3_stamped(1.02, [0.1, 0.2, 0.0]),
+        cv.wrench_stamped(1.02, [1e5, 0, 0], [0, 0, 0]),
+        cv.joint_reference(1.02, [1, 2, 3], [0, 0, 0], [0.1, 0.1, 0.1]),
+        cv.p2p_goal(0.0, [0, 0.663, -0.995], [0] * 3, [0.1] * 3, [1.326, 0.702, -1.006],
+                    [0] * 3, [-0.1] * 3, 10.0),
+        cv.diagnostic_array(1.02, [("WARN", "sim", "late", {"n": 1})]),
+    ] + [spec.msg_class()() for spec in topics.TOPICS.values()]  # defaults: empty everything
+
+
+@pytest.mark.parametrize("msg", sample_messages(), ids=lambda m: type(m).__name__)
+def test_normalized_bytes_are_canonical(msg):
+    type_name = cdr.type_name_of(msg)
+    raw = serialize_message(msg)
+    canon = cdr.normalize(type_name, raw)
+    # rclpy reads the canonical bytes back to the same message ...
+    assert deserialize_message(canon, type(msg)) == msg
+    # ... rosbags accepts them and its own (zero-padding) serializer gives the same bytes.
+    decoded = TYPESTORE.deserialize_cdr(canon, type_name)
+    assert TYPESTORE.serialize_cdr(decoded, type_name) == canon
+    assert len(canon) <= len(raw)
+    assert cdr.normalize(type_name, canon) == canon  # idempotent
+
+
+@settings(max_examples=150, deadline=None)
+@given(names, st.data())
+def test_joint_states_any_shape(joint_names, data):
+    n = len(joint_names)
+    arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n)))
+              for _ in range(3)]
+    msg = cv.joint_state(data.draw(st.integers(0, 10**6)) * 0.02, joint_names, *arrays,
+                         frame_id=data.draw(st.text(max_size=5).filter(lambda s: "\0" not in s)))
+    canon = cdr.serialize(msg)
+    assert deserialize_message(canon, type(msg)) == msg
+    decoded = TYPESTORE.deserialize_cdr(canon, "sensor_msgs/msg/JointState")
+    assert list(decoded.name) == joint_names
+    for got, want in zip((decoded.position, decoded.velocity, decoded.effort), arrays):
+        np.testing.assert_array_equal(got, want)  # float64 carried bit for bit
+    assert TYPESTORE.serialize_cdr(decoded, "sensor_msgs/msg/JointState") == canon
+
+
+def test_measured_rclpy_defect_that_normalize_fixes():
+    """rclpy leaves 4 slack bytes after an empty trailing float64[]: rosbags rejects them."""
+    msg = cv.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])  # effort = []
+    raw = serialize_message(msg)
+    with pytest.raises(Exception, match="size mismatch"):
+        TYPESTORE.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
+    assert len(raw) - len(cdr.serialize(msg)) == 4
+
+
+_CHILD = """
+import msgs_py, sys
+from msgs_py import convert as cv, cdr
+from rclpy.serialization import serialize_message
+m = cv.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])
+sys.stdout.write(serialize_message(m).hex() + " " + cdr.serialize(m).hex())
+"""
+
+
+def test_canonical_bytes_identical_across_processes():
+    outs = [subprocess.run([sys.executable, "-c", _CHILD], capture_output=True, text=True,
+                           check=True).stdout.split() for _ in range(2)]
+    assert outs[0][1] == outs[1][1]  # canonical: identical
+    # rclpy's own bytes differ only where padding is (decoded content is equal).
+    raw = [bytes.fromhex(o[0]) for o in outs]
+    assert cdr.normalize("sensor_msgs/msg/JointState", raw[0]) == bytes.fromhex(outs[0][1])
+
+
+def test_truncated_and_foreign_data_raise_cdr_error():
+    canon = cdr.serialize(cv.odometry(0.0, [1, 2, 3], [0, 0, 0], [0, 0, 0], [0, 0, 0]))
+    for cut in (0, 3, 5, 20, len(canon) - 1):
+        with pytest.raises(CdrError):
+            cdr.normalize("nav_msgs/msg/Odometry", canon[:cut])
+    with pytest.raises(CdrError, match="encapsulation"):
+        cdr.normalize("nav_msgs/msg/Odometry", b"\x07\x07" + canon[2:])
