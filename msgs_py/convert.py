@@ -469,3 +469,58 @@ def diagnostic_array(t: float, statuses: Iterable[tuple[str, str, str, Mapping[s
             level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
             values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()]))
     return out
+
+
+# --- FSM status (lockstep) -------------------------------------------------------------------
+
+
+class FsmStatus(NamedTuple):
+    t: float          # s, the tick this decision answers
+    state: str
+    reason: str
+    since: float      # s, when the state was entered
+
+
+def fsm_status(t: float, state: str, reason: str, since: float) -> DiagnosticArray:
+    """``/fsm/status``: the FSM decision for tick ``t`` (see topics.FSM_STATUS)."""
+    return diagnostic_array(t, [("OK", "fsm", str(state), {"reason": reason, "since": repr(float(since))})])
+
+
+def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
+    """``/fsm/status`` -> :class:`FsmStatus`; ConversionError if it is not an FSM status."""
+    if len(msg.status) != 1 or msg.status[0].name != "fsm":
+        raise ConversionError(f"not an FSM status: {len(msg.status)} statuses")
+    st = msg.status[0]
+    values = {kv.key: kv.value for kv in st.values}
+    return FsmStatus(time_to_seconds(msg.header.stamp), st.message, values.get("reason", ""),
+                     float(values.get("since", "nan")))
+
+
+# --- visualization -----------------------------------------------------------------------------
+
+
+def marker_array(t: float, primitives: Iterable[Any], frame_id: str = WORLD_FRAME) -> Any:
+    """``/visualization/markers`` from the scene primitives of ``revolt_sim_node.visualization``
+    (``Box``: CUBE marker; ``Lines``: LINE_STRIP marker), all in ``frame_id``."""
+    from geometry_msgs.msg import Point
+    from std_msgs.msg import ColorRGBA
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    out = MarkerArray()
+    for prim in primitives:
+        m = Marker(header=header(t, frame_id), ns=prim.ns, id=int(prim.id), action=Marker.ADD)
+        m.color = ColorRGBA(r=float(prim.colour[0]), g=float(prim.colour[1]), b=float(prim.colour[2]),
+                            a=float(prim.colour[3]))
+        m.pose.orientation.w = 1.0
+        if hasattr(prim, "size"):
+            m.type = Marker.CUBE
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in prim.centre)
+            o = m.pose.orientation
+            o.x, o.y, o.z, o.w = (float(v) for v in prim.quaternion)
+            m.scale.x, m.scale.y, m.scale.z = (float(v) for v in prim.size)
+        else:
+            m.type = Marker.LINE_STRIP
+            m.scale.x = float(prim.width)
+            m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in prim.points]
+        out.markers.append(m)
+    return out

@@ -204,13 +204,19 @@ EXCITATION = TopicSpec(
     "/revolt_sim/excitation", "geometry_msgs/msg/WrenchStamped", DEBUG, "revolt_sim_node",
     "scenario excitation on the ship, world axes: force (N), torque (N·m); fig 52")
 
+FSM_STATUS = TopicSpec(
+    "/fsm/status", "diagnostic_msgs/msg/DiagnosticArray", COMMAND, "fsm_node",
+    "FSM decision for the tick it answers, every tick (lockstep: the controllers wait for the "
+    "status stamped t_k before they command tick k): status[0].name 'fsm', message = state, "
+    "values reason, since (s, sim time the state was entered)")
+
 #: Every topic of the project, by name (DESIGN §5 first, then debug topics).
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     CLOCK_TOPIC, SHIP_ODOM, CRANE_JOINT_STATES, CRANE_TIP, SPREADER_ODOM, WINCH_STATE,
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION)}
+    EXCITATION, FSM_STATUS)}
 
 
 def topic(name: str) -> TopicSpec:

@@ -197,6 +197,12 @@ class Simulation:
         self._obs = obs
         self._tick += 1
 
+    def move_container(self, top_centre) -> None:
+        """Place the container's top centre at ``top_centre`` (world, m) from the next tick."""
+        top = _vector(top_centre, 3, "container top_centre")
+        self.params = self.params.replace(container__top_centre=tuple(float(v) for v in top))
+        self._P[K.P_CTOP:K.P_CTOP + 3] = top
+
     # -- named accessors (copies) ---------------------------------------------------
     @property
     def time(self) -> float:

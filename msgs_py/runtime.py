@@ -1,0 +1,69 @@
+"""Executors and the ``main()`` of every node (ROS plumbing shared by the node packages).
+
+rclpy's executors cost most of a lockstep tick: a message round trip is ~0.34 ms with the
+SingleThreadedExecutor and ~0.05 ms with ``rclpy.experimental.EventsExecutor`` in one
+process (~0.55 / 0.31 ms across processes), measured on the project's 2-core machine.
+``events`` is the default; ``single`` is the conservative fallback
+(``--ros-args -p executor:=single`` or ``REVOLT_EXECUTOR=single``).  The
+MultiThreadedExecutor is never used: it is slower in rclpy.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from typing import Callable
+
+from msgs_py import ros_env  # noqa: F401
+
+EXECUTORS = ("events", "single")
+
+
+def executor_kind(default: str = "events") -> str:
+    kind = os.environ.get("REVOLT_EXECUTOR", default)
+    if kind not in EXECUTORS:
+        raise ValueError(f"REVOLT_EXECUTOR must be one of {', '.join(EXECUTORS)}, got {kind!r}")
+    return kind
+
+
+def make_executor(kind: str | None = None, context=None):
+    """An rclpy executor of the given kind (``events`` or ``single``)."""
+    kind = executor_kind() if kind is None else kind
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    if kind == "single":
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {kind!r}")
+
+
+def node_main(make_node: Callable[..., object], args=None) -> int:
+    """Entry point of a node process: init, spin until the node says it is done or the
+    process is interrupted, then clean up (rclpy examples' pattern).
+
+    ``make_node(context=None)`` builds the node; a node with a ``finished`` attribute that
+    becomes True ends the spin (the simulator at the end of its scenario).
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok() and not getattr(node, "finished", False):
+            executor.spin_once(timeout_sec=0.2)
+        code = int(getattr(node, "exit_code", 0))
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 130
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,114 @@
+"""``loading_run``: start the whole node graph for a scenario, watch it, print a summary.
+
+Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyPI):
+
+* one process per node by default (``revolt_sim_node``, ``crane_control_node``,
+  ``winch_node``, ``fsm_node``), started with ``--ros-args --params-file RUN_DIR/params.yaml``
+  and logging to ``RUN_DIR/<node>.log``; ``--in-process`` puts every node on one executor;
+* the run is isolated: localhost-only discovery and a fresh random ROS domain id
+  (``--domain-id`` to choose), so it neither hears nor disturbs other graphs;
+* a monitor node collects what the summary needs and ends the run when the FSM is back in
+  STANDBY after wire control (plus ``--settle`` s), or at ``--duration``;
+* a child that dies is reported by name and the run exits non-zero.
+
+Exit codes: 0 landed, 1 no touchdown / run failed, 2 bad arguments or scenario.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from msgs_py import ros_env
+from .scenario import ScenarioError, load_scenario
+
+NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
+MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
+           "winch_node": "winch_node.node", "fsm_node": "fsm_node.node"}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
+    ap.add_argument("--scenario", default="integrated", help="scenario name (p2p, sway_x, sway_y, wire_lowering, integrated) or YAML path")
+    ap.add_argument("--bag", default=None, help="record every topic to this MCAP file")
+    ap.add_argument("--in-process", action="store_true", help="run all nodes on one executor in this process")
+    ap.add_argument("--realtime", action="store_true", help="pace the simulation to the wall clock")
+    ap.add_argument("--target", nargs=3, type=float, metavar=("X", "Y", "Z"), help="container top centre (world, m)")
+    ap.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
+    ap.add_argument("--no-sway-comp", action="store_true", help="thesis 'without sway compensation' run")
+    ap.add_argument("--no-heave-comp", action="store_true", help="thesis 'without heave compensation' run")
+    ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")
+    ap.add_argument("--domain-id", type=int, default=None, help="ROS domain id (default: random)")
+    ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
+    ap.add_argument("--quiet", action="store_true", help="print only the summary")
+    return ap
+
+
+def node_parameters(args, scenario) -> dict:
+    """The ``--params-file`` content: every node's ROS parameters for this run."""
+    common = {"scenario": scenario.source}
+    sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
+               target=[float(v) for v in scenario.target])
+    ctrl = dict(common, use_sim_time=True)
+    return {
+        "revolt_sim_node": {"ros__parameters": sim},
+        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation)},
+        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation)},
+        "fsm_node": {"ros__parameters": dict(ctrl)},
+    }
+
+
+def _overrides(params: dict):
+    from rclpy.parameter import Parameter
+    return [Parameter(k, value=v) for k, v in params["ros__parameters"].items()]
+
+
+def make_nodes(params: dict, context=None) -> list:
+    """Construct the four nodes in this process (for ``--in-process`` and tests)."""
+    from crane_control_node.node import CraneControlNode
+    from fsm_node.node import FsmNode
+    from winch_node.node import WinchNode
+
+    from .node import RevoltSimNode
+    classes = {"revolt_sim_node": RevoltSimNode, "crane_control_node": CraneControlNode,
+               "winch_node": WinchNode, "fsm_node": FsmNode}
+    return [classes[n](context=context, parameter_overrides=_overrides(params[n])) for n in NODES]
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario, target=args.target, duration=args.duration,
+                                 sway_compensation=False if args.no_sway_comp else None,
+                                 heave_compensation=False if args.no_heave_comp else None)
+    except ScenarioError as exc:
+        print(f"loading_run: {exc}", file=sys.stderr)
+        return 2
+    env = ros_env.isolated_ros_env(args.domain_id)
+    ros_env.apply_ros_env(env)
+    run_dir = Path(args.run_dir) if args.run_dir else Path(tempfile.mkdtemp(prefix="loading_run_"))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    params = node_parameters(args, scenario)
+    params_file = run_dir / "params.yaml"
+    params_file.write_text(yaml.safe_dump(params, sort_keys=False))
+    say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
+    say(f"loading_run: scenario '{scenario.name}' ({scenario.thesis}), target {list(scenario.target)}, "
+        f"domain {env['ROS_DOMAIN_ID']}, {'in-process' if args.in_process else 'one process per node'}, "
+        f"logs in {run_dir}")
+
+    from .monitor import run_graph
+    return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
+                     in_process=args.in_process, bag=args.bag, settle=args.settle, say=say)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,202 @@
+"""ROS 2 node over :class:`~revolt_sim_node.model.Simulation`: the only ``/clock`` publisher.
+
+Lockstep (default, DESIGN §6): publish the state stamped t_k, wait until every command
+stamped t_k has arrived (``/crane/joint_rate_cmd``, ``/winch/speed_cmd``), integrate one
+tick with them held, repeat.  The same scenario gives the same run twice.  Real-time
+(``realtime:=true``): a wall-clock timer steps every control period with the latest
+commands; commands that miss their tick are counted and reported on ``/diagnostics``.
+
+Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the plant),
+``realtime``, ``duration`` (s, 0 = the scenario's), ``target`` ([x, y, z], empty = the
+scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
+``lockstep_inputs`` (which commands a tick waits for).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+import msgs_py.convert as cv
+from msgs_py import topics as T
+from msgs_py.runtime import node_main
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from .lockstep import Lockstep
+from .model import Simulation, load_params
+from .scenario import load_scenario
+from .visualization import scene
+
+_COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
+
+
+class RevoltSimNode(Node):
+    def __init__(self, *, context=None, parameter_overrides=None):
+        super().__init__("revolt_sim_node", context=context, parameter_overrides=parameter_overrides or [])
+        self.declare_parameter("scenario", "integrated")
+        self.declare_parameter("model_params", "")
+        self.declare_parameter("realtime", False)
+        self.declare_parameter("duration", 0.0)
+        self.declare_parameter("target", Parameter.Type.DOUBLE_ARRAY)
+        self.declare_parameter("markers_every", 5)
+        self.declare_parameter("lockstep_inputs", ["crane", "winch"])
+        g = lambda name: self.get_parameter(name).value  # noqa: E731
+
+        target = g("target")
+        self.scenario = load_scenario(g("scenario"), target=list(target) if target else None,
+                                      duration=g("duration") or None)
+        model_file = g("model_params") or self.scenario.params_file
+        params = load_params(model_file).replace(container__top_centre=tuple(self.scenario.target))
+        self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length)
+        self.realtime = bool(g("realtime"))
+        self.markers_every = max(0, int(g("markers_every")))
+        inputs = tuple(g("lockstep_inputs"))
+        unknown = set(inputs) - set(_COMMAND_TOPICS)
+        if unknown:
+            raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(_COMMAND_TOPICS)}")
+        self.period_ns = cv.seconds_to_ns(self.sim.control_period)
+        self.lockstep = Lockstep(self.period_ns, inputs)
+        self.end_tick = int(round(self.scenario.duration / self.sim.control_period))
+        self.finished = False
+        self.exit_code = 0
+        self.wall_start = math.nan
+        self.wall_end = math.nan
+
+        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
+        self.pub_clock = pub(T.CLOCK_TOPIC)
+        self.pub_odom = pub(T.SHIP_ODOM)
+        self.pub_joints = pub(T.CRANE_JOINT_STATES)
+        self.pub_tip = pub(T.CRANE_TIP)
+        self.pub_spreader = pub(T.SPREADER_ODOM)
+        self.pub_winch = pub(T.WINCH_STATE)
+        self.pub_markers = pub(T.MARKERS)
+        self.pub_diag = pub(T.DIAGNOSTICS)
+        self.pub_excitation = pub(T.EXCITATION)
+        self.pub_target = pub(T.LOADING_TARGET)
+        self.subs = {
+            "crane": self.create_subscription(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
+                                              self._on_crane_cmd, T.JOINT_RATE_CMD.qos.to_rclpy()),
+            "winch": self.create_subscription(T.WINCH_SPEED_CMD.msg_class(), T.WINCH_SPEED_CMD.name,
+                                              self._on_winch_cmd, T.WINCH_SPEED_CMD.qos.to_rclpy()),
+        }
+        self.sub_target = self.create_subscription(T.LOADING_TARGET.msg_class(), T.LOADING_TARGET.name,
+                                                   self._on_target, T.LOADING_TARGET.qos.to_rclpy())
+        self.pub_target.publish(cv.point_stamped(0.0, self.scenario.target))
+        self._started = False
+        self._wait_since = time.monotonic()
+        self._start_timer = self.create_timer(0.02, self._try_start)
+        self._tick_timer = None
+        self.rejected_commands = 0
+
+    # -- start-up ------------------------------------------------------------------
+    def _try_start(self) -> None:
+        """Begin ticking once every required command publisher is matched."""
+        missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
+        if missing:
+            if time.monotonic() - self._wait_since > 5.0:
+                self.get_logger().info(f"waiting for command publishers: {', '.join(_COMMAND_TOPICS[n].name for n in missing)}")
+                self._wait_since = time.monotonic()
+            return
+        self._start_timer.cancel()
+        self._started = True
+        self.wall_start = time.perf_counter()
+        self.get_logger().info(f"scenario '{self.scenario.name}': {self.scenario.duration:.1f} s, "
+                               f"{'real-time' if self.realtime else 'lockstep'}")
+        self._publish_state()
+        if self.realtime:
+            self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
+
+    # -- commands ------------------------------------------------------------------
+    def _on_crane_cmd(self, msg) -> None:
+        js = cv.joint_state_to_numpy(msg, T.CRANE_JOINTS)
+        self._receive("crane", cv.time_to_ns(msg.header.stamp), js.velocity)
+
+    def _on_winch_cmd(self, msg) -> None:
+        js = cv.joint_state_to_numpy(msg, (T.WINCH_JOINT,))
+        self._receive("winch", cv.time_to_ns(msg.header.stamp), float(js.velocity[0]) if len(js.velocity) else math.nan)
+
+    def _receive(self, name: str, stamp_ns: int, value) -> None:
+        if self.finished or not self._started or name not in self.lockstep.slots:
+            return
+        try:
+            self.lockstep.receive(name, stamp_ns, value)
+        except ValueError as exc:
+            self._diagnose("WARN", str(exc))
+            return
+        if not self.realtime and self.lockstep.ready():
+            self._step()
+
+    def _on_realtime_tick(self) -> None:
+        if not self.finished:
+            self._step(count_late=True)
+
+    def _on_target(self, msg) -> None:
+        top = cv.point_to_numpy(msg).xyz
+        if np.all(np.isfinite(top)) and not np.allclose(top, self.sim.params.container.top_centre):
+            self.sim.move_container(top)
+
+    # -- stepping --------------------------------------------------------------------
+    def _step(self, count_late: bool = False) -> None:
+        held = self.lockstep.advance(count_late=count_late)
+        t = self.sim.time
+        rates = held.get("crane")
+        winch = held.get("winch")
+        rates = np.zeros(3) if rates is None else rates
+        winch = 0.0 if winch is None else winch
+        try:
+            self.sim.step(rates, winch, external=self.scenario.ship_wrench(t),
+                          spreader_force=self.scenario.spreader_force(t))
+        except ValueError as exc:   # a bad command: hold the actuators for this tick
+            self.rejected_commands += 1
+            self._diagnose("WARN", f"command rejected at t = {t:.2f} s, actuators held: {exc}")
+            self.sim.step((0.0, 0.0, 0.0), 0.0, external=self.scenario.ship_wrench(t),
+                          spreader_force=self.scenario.spreader_force(t))
+        if self.sim.tick >= self.end_tick:
+            self._publish_state()
+            self._finish()
+            return
+        self._publish_state()
+
+    def _finish(self) -> None:
+        self.finished = True
+        self.wall_end = time.perf_counter()
+        if self._tick_timer is not None:
+            self._tick_timer.cancel()
+        late = self.lockstep.late_counts()
+        values = {"sim_time": f"{self.sim.time:.3f}", "wall_time": f"{self.wall_end - self.wall_start:.3f}",
+                  **{f"late_{k}": str(v) for k, v in late.items()}}
+        self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
+
+    def _diagnose(self, level: str, message: str) -> None:
+        self.get_logger().warning(message)
+        self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [(level, "revolt_sim_node", message, {})]))
+
+    # -- state -----------------------------------------------------------------------
+    def _publish_state(self) -> None:
+        sim = self.sim
+        t = sim.time
+        eta = sim.ship_pose
+        nu = sim.ship_twist
+        self.pub_clock.publish(cv.clock(t))
+        self.pub_odom.publish(cv.odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
+        self.pub_joints.publish(cv.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
+        self.pub_tip.publish(cv.point_stamped(t, sim.crane_tip))
+        self.pub_spreader.publish(cv.odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
+                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME))
+        self.pub_winch.publish(cv.winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension))
+        if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
+            self.pub_markers.publish(cv.marker_array(t, scene(sim)))
+        if self.pub_excitation.get_subscription_count():
+            w = self.scenario.ship_wrench(t)
+            self.pub_excitation.publish(cv.wrench_stamped(t, w[0:3], w[3:6]))
+
+
+def main(args=None) -> int:
+    return node_main(lambda: RevoltSimNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
