@@ -6,7 +6,10 @@ generic loader: it validates each leaf (present, numeric, finite, non-negative u
 leaf says ``allow_negative: true``), overlays an optional user file on the defaults and
 builds the dataclasses.  Errors name the key and the file.
 
-Other packages (controllers, FSM) reuse :func:`load_sections` for their own YAML files.
+Other packages (controllers, FSM) reuse :func:`load_sections` for their own YAML files
+(or :func:`load_dataclasses`, which also builds the dataclasses).  A leaf may instead be a
+selector, ``{value: thesis, choices: [thesis, improved], unit: "-", source: ...}``, whose
+value must be one of the listed strings (modes and switches).
 """
 from __future__ import annotations
 
@@ -41,8 +44,25 @@ def _is_number(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
+def _choices(default_leaf: Mapping | None) -> tuple[str, ...] | None:
+    """The allowed strings of a selector leaf (``choices: [a, b]``); only the default file
+    declares them, an override file can only pick one."""
+    spec = (default_leaf or {}).get("choices")
+    if spec is None:
+        return None
+    return tuple(str(c) for c in spec)
+
+
 def _leaf_value(leaf: Any, key: str, path: Path, default_leaf: Mapping | None):
-    """Return the validated numeric value (float or tuple of floats) of one leaf."""
+    """Return the validated value of one leaf: a float, a tuple of floats, or (for a leaf
+    with ``choices``) one of the listed strings."""
+    choices = _choices(default_leaf)
+    if choices is not None:
+        value = leaf.get("value") if isinstance(leaf, Mapping) else leaf
+        if not isinstance(value, str) or value not in choices:
+            hint = " (quote it: YAML reads bare on/off/yes/no as booleans)" if isinstance(value, bool) else ""
+            raise ParameterError(f"{path}: '{key}' must be one of {', '.join(choices)}, got {value!r}{hint}")
+        return value
     if isinstance(leaf, Mapping):
         if "value" not in leaf or leaf["value"] is None:
             raise ParameterError(f"{path}: '{key}' has no value")
@@ -126,3 +146,34 @@ def build_dataclass(cls, section_values: Mapping[str, Any], section: str, path: 
     if missing:
         raise ParameterError(f"{path}: section '{section}' is missing {', '.join(sorted(missing))}")
     return cls(**{n: section_values[n] for n in names})
+
+
+def load_dataclasses(default_path: Path, sections: Mapping[str, type],
+                     override_path: str | Path | None = None) -> tuple[dict[str, Any], dict]:
+    """Load a parameter file and build one frozen dataclass per section.
+
+    ``sections`` maps section name → dataclass.  Returns ``(objects, provenance)`` with
+    ``objects[section]`` the dataclass instance.  A section (or key) of the file that the
+    dataclasses do not declare, a declared one missing from the file, and a value that a
+    dataclass' ``__post_init__`` rejects with ``ValueError`` raise :class:`ParameterError`
+    naming the file and the section.
+    """
+    values, provenance = load_sections(default_path, override_path)
+    unknown = set(values) - set(sections)
+    if unknown:
+        raise ParameterError(f"{default_path}: unexpected section(s) {', '.join(sorted(unknown))}")
+    objects = {}
+    for name, cls in sections.items():
+        if name not in values:
+            raise ParameterError(f"{default_path}: missing section '{name}'")
+        extra = set(values[name]) - {f.name for f in dataclasses.fields(cls)}
+        if extra:
+            raise ParameterError(f"{default_path}: section '{name}' has unexpected key(s) {', '.join(sorted(extra))}")
+        try:
+            objects[name] = build_dataclass(cls, values[name], name, Path(default_path))
+        except ParameterError:
+            raise
+        except ValueError as exc:  # the dataclass' own range check (__post_init__)
+            where = default_path if override_path is None else f"{default_path} + {override_path}"
+            raise ParameterError(f"{where}: section '{name}': {exc}") from None
+    return objects, provenance
