@@ -1,0 +1,85 @@
+"""Typed, frozen parameters of the crane controller, loaded from ``params/crane_control.yaml``.
+
+Values, units and sources live in the YAML file; this module only declares the shapes and
+loads them with the project's one loader (:mod:`revolt_sim_node.parameters`).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+from revolt_sim_node.parameters import ParameterError, load_dataclasses  # noqa: F401
+
+from .pid import PIDGains
+
+DEFAULT_CRANE_CONTROL_FILE = Path(__file__).resolve().parent / "params" / "crane_control.yaml"
+
+SWAY_MODES = ("thesis", "improved")
+
+
+@dataclass(frozen=True)
+class SwayControlParams:
+    """Which sway / station-keeping law runs, and the improved law's tuning."""
+    mode: str                   # "thesis" (eq. 95–100, app. N PIDs) or "improved"
+    handover_time: float        # s, transport → feedback blend duration (improved; thesis: abrupt)
+    damping_ratio: float        # -, ζ_s of the pendulum mode under the improved sway law
+    min_pendulum_length: float  # m, lower bound on ℓ in ω0 = sqrt(g / ℓ) (bounds the gain)
+
+    def __post_init__(self):
+        if self.mode not in SWAY_MODES:
+            raise ValueError(f"sway_control.mode must be one of {', '.join(SWAY_MODES)}, got {self.mode!r}")
+        if not self.min_pendulum_length > 0.0:
+            raise ValueError(f"sway_control.min_pendulum_length must be > 0 m, got {self.min_pendulum_length!r}")
+
+
+@dataclass(frozen=True)
+class JointRateMapParams:
+    """Tip velocity → joint rates: damped least squares and per-joint rate limits."""
+    dls_sigma_min: float             # m/rad, singular values of R·J below this are damped
+    dls_damping_max: float           # m/rad, damping λ at a singular value of 0
+    rate_limit: tuple[float, float, float]  # rad/s, |q̇| limits [slew, luff, knuckle]
+
+    def __post_init__(self):
+        if not self.dls_sigma_min > 0.0:
+            raise ValueError(f"joint_rates.dls_sigma_min must be > 0 m/rad, got {self.dls_sigma_min!r}")
+        if not self.dls_damping_max > 0.0:
+            raise ValueError(f"joint_rates.dls_damping_max must be > 0 m/rad, got {self.dls_damping_max!r}")
+        if len(self.rate_limit) != 3 or not all(v > 0.0 for v in self.rate_limit):
+            raise ValueError(f"joint_rates.rate_limit must be 3 positive rad/s values, got {self.rate_limit!r}")
+
+
+@dataclass(frozen=True)
+class SetpointParams:
+    tip_clearance: float  # m, tip setpoint height above the container top (F.1 r_tip_container)
+
+
+@dataclass(frozen=True)
+class CraneControlParams:
+    """All crane-controller parameters; ``provenance[section][name] = (unit, source)``."""
+    sway_control: SwayControlParams
+    station_keeping_pid: PIDGains           # thesis mode, app. N.1 (x, y, z)
+    sway_pid: PIDGains                      # thesis mode, app. N.2 (x, y)
+    station_keeping_pid_improved: PIDGains  # improved mode (x, y, z)
+    joint_rates: JointRateMapParams
+    setpoint: SetpointParams
+    provenance: dict | None = dataclasses.field(default=None, compare=False, repr=False)
+
+
+_SECTIONS = {
+    "sway_control": SwayControlParams,
+    "station_keeping_pid": PIDGains,
+    "sway_pid": PIDGains,
+    "station_keeping_pid_improved": PIDGains,
+    "joint_rates": JointRateMapParams,
+    "setpoint": SetpointParams,
+}
+
+
+def load_crane_control_params(path: str | Path | None = None) -> CraneControlParams:
+    """Defaults from ``crane_control.yaml``, optionally overlaid with the YAML file at ``path``.
+
+    Raises :class:`ParameterError` (a ``ValueError``) naming the file and the bad key.
+    """
+    objects, provenance = load_dataclasses(DEFAULT_CRANE_CONTROL_FILE, _SECTIONS, path)
+    return CraneControlParams(**objects, provenance=provenance)

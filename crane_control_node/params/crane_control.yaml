@@ -1,0 +1,47 @@
+# Crane controller: sway compensation, crane-tip station keeping, tip-velocity → joint-rate
+# map.  Every value with its unit and source (thesis §6.3, §7.8, app. N).  A YAML file passed
+# to load_crane_control_params(path) may override any subset with the same shape.
+#
+# Units of the tip PIDs: error in m (world frame), output a tip-velocity command in m/s,
+# so K is in 1/s (the thesis code writes "{}") and minI/maxI are in m/s.
+
+sway_control:
+  mode: {value: thesis, choices: [thesis, improved], unit: "-", source: "thesis = eq. 95-100 with the app. N.1/N.2 PIDs in parallel; improved = project law (sway_control.py): P-only scheduled pendulum damping + one slow station-keeping PI, smooth hand-over"}
+  handover_time: {value: 3.0, unit: s, source: "project choice (improved mode): transport -> feedback blend over ~half a pendulum period (2*pi*sqrt(15/9.81) = 7.8 s at 15 m); thesis switches abruptly (§8.5, §9)"}
+  damping_ratio: {value: 0.7, unit: "-", source: "project choice (improved mode): sway gain k = 2*zeta*sqrt(g/l) puts the pendulum mode at zeta ~ 0.7 (closed-loop poles in sway_control.py docstring)"}
+  min_pendulum_length: {value: 2.0, unit: m, source: "project choice: bounds the scheduled sway gain at 2*zeta*sqrt(g/2 m) = 3.1 1/s for a short wire"}
+
+station_keeping_pid:
+  K: {value: 1.0, unit: 1/s, source: "app. N.1 K = 1"}
+  Ti: {value: 1.0, unit: s, source: "app. N.1 Ti = 1.0"}
+  Td: {value: 1.0, unit: s, source: "app. N.1 Td = 1.0"}
+  N: {value: 1.0, unit: "-", source: "app. N.1 N = 1"}
+  minI: {value: -2.0, unit: m/s, allow_negative: true, source: "app. N.1 minI = -2"}
+  maxI: {value: 2.0, unit: m/s, source: "app. N.1 maxI = 2"}
+
+sway_pid:
+  K: {value: 1.0, unit: 1/s, source: "app. N.2 K = 1 (§6.3: same P and D gains as station keeping 'in order to not out-compete each other')"}
+  Ti: {value: 1.0, unit: s, source: "app. N.2 Ti = 1.0"}
+  Td: {value: 1.0, unit: s, source: "app. N.2 Td = 1.0"}
+  N: {value: 1.0, unit: "-", source: "app. N.2 N = 1"}
+  minI: {value: -2.0, unit: m/s, allow_negative: true, source: "app. N.2 minI = -2"}
+  maxI: {value: 2.0, unit: m/s, source: "app. N.2 maxI = 2"}
+
+station_keeping_pid_improved:
+  # Slow outer loop under the sway damping: its bandwidth (K) well below the pendulum
+  # frequency (0.8-1.4 rad/s for l = 5-15 m) so it does not undo the damping; pure PI
+  # (Td = 0), one integrator per axis, so the equilibrium is unique (no integrator fight).
+  K: {value: 0.3, unit: 1/s, source: "project choice: closed-loop pendulum damping >= 0.4 for l = 5-20 m (sway_control.py)"}
+  Ti: {value: 10.0, unit: s, source: "project choice: slow integral, removes steady offsets (ship heel) without exciting sway"}
+  Td: {value: 0.0, unit: s, source: "project choice: no derivative (measured tip noise, the thesis' 'spikes' §8.3.3)"}
+  N: {value: 1.0, unit: "-", source: "unused with Td = 0 (app. N default)"}
+  minI: {value: -0.5, unit: m/s, allow_negative: true, source: "project choice: integral authority <= 0.5 m/s"}
+  maxI: {value: 0.5, unit: m/s, source: "project choice"}
+
+joint_rates:
+  dls_sigma_min: {value: 1.0, unit: m/rad, source: "project choice: singular values of R*J are 6-25 m/rad in the working poses; damping only near stretched/folded poses"}
+  dls_damping_max: {value: 1.0, unit: m/rad, source: "project choice (damped least squares, Chiaverini 1997): with lambda_max = sigma_min the gain per singular direction is 1/sigma above sigma_min and sigma/lambda_max^2 below, so |q̇| <= |v| / sigma_min"}
+  rate_limit: {value: [0.3, 0.3, 0.3], unit: rad/s, source: "project choice: above the Table 7/8 peak rates (slew 0.19 rad/s); thesis actuators are ideal (no limit)"}
+
+setpoint:
+  tip_clearance: {value: 15.0, unit: m, source: "F.1 r_tip_container = 15 (desired distance from crane tip to top of container)"}

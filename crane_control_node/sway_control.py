@@ -1,0 +1,206 @@
+"""Sway compensation + crane-tip station keeping → crane-tip velocity → joint rates.
+
+Thesis mode (§6.3 eq. 95–100, app. N.1/N.2, Fig. 20), all in the world frame:
+
+    u_sway,x/y = PID(e = x/y_spreader − x/y_tip)                 eq. 95–96
+    u_sk,x/y/z = PID(e = x/y/z_d − x/y/z_m)                      eq. 97–99
+    v_cmd      = [u_sway,x + u_sk,x,  u_sway,y + u_sk,y,  u_sk,z]  eq. 100
+
+Why the thesis law fights itself.  Model the load as a pendulum of length ℓ under a tip that
+moves as commanded (ideal velocity-source joints): d = x_spreader − x_tip obeys
+d̈ = −ω0² d − ẍ_tip, ω0² = g/ℓ.  At rest d = 0 and x_tip = x_d, but the command is the sum
+of two integral actions, so every pair (uI_sway, uI_sk) = (−c, +c) is an equilibrium: the
+closed loop has a zero eigenvalue and the two integrators settle at opposite values set by
+the transient.  That is the thesis' u_sway → −1, u_sk → +1 (Figs. 102, 108) and the jump of
+the tip when sway control is switched off (§8.5.9).
+
+Improved mode (``sway_control.mode: improved``), per horizontal axis:
+
+    u_sway = k(ℓ) d,   k(ℓ) = 2 ζ_s sqrt(g / ℓ),   ℓ = |p_spreader − p_tip| (≥ ℓ_min)
+    u_sk   = PI(x_d − x_tip)   (slow, one integrator per axis; z: the same PI, no sway term)
+
+With u_sk = c (x_d − x_tip) the loop's characteristic polynomial is
+s³ + (k + c) s² + ω0² s + c ω0², Hurwitz for all k, c > 0, and the equilibrium is unique
+(no second integrator to fight).  k = 2 ζ_s ω0 makes the sway term alone a pendulum damper
+of ratio ζ_s (d̈ + k ḋ + ω0² d = 0); the station-keeping PI (K = 0.3 1/s, Ti = 10 s) keeps
+the slowest closed-loop damping ≥ 0.4 for ℓ = 5–20 m.  The hand-over from transport is a
+smooth blend of joint rates (:func:`handover_weight`) and the PIDs start bumpless.
+
+The joint rates follow from world tip velocity = R·J(q)·q̇ (ship still; app. N's MTF does the
+same with Rb_0 and inverse(J_tip)), inverted by damped least squares so that they stay
+bounded near stretched or folded poses, then scaled to the per-joint rate limits.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
+from .pid import PID
+
+
+def _vec(v, n: int, name: str) -> np.ndarray:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+    return a
+
+
+# ------------------------------------------------------------------ joint-rate map
+def damped_inverse(A, sigma_min: float, damping_max: float) -> np.ndarray:
+    """Damped least-squares inverse of a square matrix A (singular-value filtered).
+
+    A = U Σ Vᵀ; A⁺ = V diag(σ_i / (σ_i² + λ_i²)) Uᵀ with λ_i = 0 for σ_i ≥ ``sigma_min``
+    and λ_i² = ``damping_max``² (1 − (σ_i/sigma_min)²) below it (Chiaverini 1997): the exact
+    inverse away from singularities, bounded gains near them.
+    """
+    A = np.asarray(A, dtype=float)
+    U, s, Vt = np.linalg.svd(A)
+    lam2 = np.where(s < sigma_min, damping_max**2 * (1.0 - (s / sigma_min) ** 2), 0.0)
+    gain = s / (s * s + lam2)
+    return (Vt.T * gain) @ U.T
+
+
+def limit_joint_rates(qd, rate_limit) -> np.ndarray:
+    """Scale q̇ (rad/s) uniformly so that |q̇_i| ≤ rate_limit_i for every joint.
+
+    Uniform scaling keeps the direction of the commanded tip motion (clipping each joint
+    separately would bend the tip path).
+    """
+    qd = _vec(qd, 3, "joint rates")
+    lim = np.asarray(rate_limit, dtype=float)
+    over = np.max(np.abs(qd) / lim)
+    return qd / over if over > 1.0 else qd
+
+
+def joint_rates_from_tip_velocity(v_world, tip_jacobian, R, params: JointRateMapParams,
+                                  v_ship_at_tip=None) -> np.ndarray:
+    """Joint rates (rad/s) that move the crane tip at ``v_world`` (m/s, world frame).
+
+    ``tip_jacobian`` is the body-frame J(q) of :meth:`ShipCraneModel.tip_jacobian`, ``R``
+    = R_world_body.  ``v_ship_at_tip`` (m/s, world), if given, is the tip velocity the
+    ship's own motion causes with the joints still; it is subtracted so that the joints
+    only make up the difference.  q̇ = (R J)⁺ (v − v_ship), then rate limited.
+    """
+    v = _vec(v_world, 3, "tip velocity command")
+    if v_ship_at_tip is not None:
+        v = v - _vec(v_ship_at_tip, 3, "ship-induced tip velocity")
+    A = np.asarray(R, dtype=float) @ np.asarray(tip_jacobian, dtype=float)
+    qd = damped_inverse(A, params.dls_sigma_min, params.dls_damping_max) @ v
+    return limit_joint_rates(qd, params.rate_limit)
+
+
+# ------------------------------------------------------------------ hand-over
+def handover_weight(t_since_switch: float, duration: float) -> float:
+    """Weight σ ∈ [0, 1] of the feedback command after the transport → sway switch.
+
+    Quintic smoothstep σ = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/duration: zero slope and curvature at
+    both ends, so the blended joint rates have no step in rate or acceleration.
+    ``duration`` = 0 gives the thesis' abrupt switch (σ = 1 at once).
+    """
+    if not (math.isfinite(duration) and duration >= 0.0):
+        raise ValueError(f"hand-over duration must be ≥ 0 s, got {duration!r}")
+    if not math.isfinite(t_since_switch):
+        raise ValueError(f"time since the switch must be finite, got {t_since_switch!r}")
+    if duration == 0.0 or t_since_switch >= duration:
+        return 1.0
+    if t_since_switch <= 0.0:
+        return 0.0
+    tau = t_since_switch / duration
+    return tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+
+
+def blend_joint_rates(qd_transport, qd_feedback, weight: float) -> np.ndarray:
+    """(1 − σ) q̇_transport + σ q̇_feedback (rad/s), σ from :func:`handover_weight`."""
+    if not 0.0 <= weight <= 1.0:
+        raise ValueError(f"blend weight must be in [0, 1], got {weight!r}")
+    return (1.0 - weight) * _vec(qd_transport, 3, "transport joint rates") + weight * _vec(qd_feedback, 3, "feedback joint rates")
+
+
+# ------------------------------------------------------------------ the tip controller
+@dataclass(frozen=True)
+class TipCommand:
+    """One sample of the tip controller (world frame), for the command and for the bag."""
+    v_cmd: np.ndarray               # m/s, eq. 100 total tip-velocity command
+    u_sway: np.ndarray              # m/s, sway contribution (z = 0)
+    u_station_keeping: np.ndarray   # m/s, station-keeping contribution
+    e_sway: np.ndarray              # m, spreader − tip (z = 0)
+    e_station_keeping: np.ndarray   # m, desired − measured tip
+    sway_gain: float                # 1/s, k(ℓ) of the improved law (nan in thesis mode)
+
+
+class SwayStationKeeping:
+    """Sway compensation and crane-tip station keeping (thesis or improved law).
+
+    Parameters
+    ----------
+    params : CraneControlParams
+    dt : float, s
+        Control period.
+    gravity : float, m/s²
+        g for the improved law's ω0 = sqrt(g/ℓ) (pass ``load_params().environment.gravity``).
+    mode : "thesis" | "improved", optional
+        Overrides ``params.sway_control.mode``.
+
+    A loop switched on (``sway`` / ``station_keeping`` going True) restarts its PIDs: in
+    thesis mode from zero state (as 20-sim's togglers, so the first error gives the
+    derivative kick the thesis saw), in improved mode bumpless (derivative filter at steady
+    state).  A loop switched off outputs zero and is frozen.
+    """
+
+    def __init__(self, params: CraneControlParams, dt: float, gravity: float, *, mode: str | None = None):
+        self.params = params
+        self.mode = params.sway_control.mode if mode is None else mode
+        if self.mode not in SWAY_MODES:
+            raise ValueError(f"sway mode must be one of {', '.join(SWAY_MODES)}, got {self.mode!r}")
+        if not (math.isfinite(gravity) and gravity > 0.0):
+            raise ValueError(f"gravity must be positive, got {gravity!r} m/s^2")
+        self.gravity = float(gravity)
+        self.dt = float(dt)
+        sk = params.station_keeping_pid if self.mode == "thesis" else params.station_keeping_pid_improved
+        self._sk = [PID(sk, dt) for _ in range(3)]
+        self._sway = [PID(params.sway_pid, dt) for _ in range(2)]
+        self._sway_on = False
+        self._sk_on = False
+
+    @property
+    def bumpless(self) -> bool:
+        return self.mode == "improved"
+
+    def update(self, tip_setpoint, tip, spreader, *, sway: bool = True,
+               station_keeping: bool = True) -> TipCommand:
+        """One control sample from world positions (m) of tip setpoint, tip and spreader CoG."""
+        p_d = _vec(tip_setpoint, 3, "tip setpoint")
+        p_t = _vec(tip, 3, "crane tip")
+        p_s = _vec(spreader, 3, "spreader position")
+        e_sk = p_d - p_t
+        e_sw = np.array([p_s[0] - p_t[0], p_s[1] - p_t[1], 0.0])
+        u_sk = np.zeros(3)
+        u_sw = np.zeros(3)
+        gain = math.nan
+
+        if station_keeping:
+            if not self._sk_on:
+                for i, pid in enumerate(self._sk):
+                    pid.reset(error=e_sk[i] if self.bumpless else None)
+            u_sk = np.array([pid.update_error(e_sk[i]) for i, pid in enumerate(self._sk)])
+        self._sk_on = bool(station_keeping)
+
+        if sway:
+            if self.mode == "thesis":
+                if not self._sway_on:
+                    for pid in self._sway:
+                        pid.reset()
+                u_sw[0:2] = [pid.update_error(e_sw[i]) for i, pid in enumerate(self._sway)]
+            else:
+                ell = max(float(np.linalg.norm(p_s - p_t)), self.params.sway_control.min_pendulum_length)
+                gain = 2.0 * self.params.sway_control.damping_ratio * math.sqrt(self.gravity / ell)
+                u_sw = gain * e_sw
+        self._sway_on = bool(sway)
+
+        return TipCommand(v_cmd=u_sw + u_sk, u_sway=u_sw, u_station_keeping=u_sk, e_sway=e_sw,
+                          e_station_keeping=e_sk, sway_gain=gain)

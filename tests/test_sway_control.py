@@ -1,0 +1,164 @@
+"""Sway compensation / station keeping (eq. 95–100) and the tip-velocity → joint-rate map."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from crane_control_node.config import load_crane_control_params
+from crane_control_node.inverse_kinematics import body_to_world
+from crane_control_node.sway_control import (SwayStationKeeping, blend_joint_rates, damped_inverse,
+                                             handover_weight, joint_rates_from_tip_velocity,
+                                             limit_joint_rates)
+from revolt_sim_node.model import ShipCraneModel, Simulation, load_params
+from revolt_sim_node.model.kernel import rot_zyx
+
+PARAMS = load_params()
+MODEL = ShipCraneModel(PARAMS)
+CTRL = load_crane_control_params()
+G = PARAMS.environment.gravity
+WIDE = dataclasses.replace(CTRL.joint_rates, rate_limit=(100.0, 100.0, 100.0))  # limits out of the way
+
+
+def test_damped_inverse_is_exact_away_from_singularities():
+    A = np.array([[20.0, 1.0, 0.5], [0.3, 18.0, 2.0], [1.0, 0.0, 6.0]])   # σ_min ≈ 6 m/rad
+    # exact inverse when every σ ≥ sigma_min: round-off only (1e-12 relative)
+    np.testing.assert_allclose(damped_inverse(A, 1.0, 1.0), np.linalg.inv(A), rtol=1e-12, atol=1e-14)
+
+
+def test_damped_inverse_is_bounded_at_a_singularity():
+    A = np.array([[10.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 0.0]])   # rank 2
+    Ainv = damped_inverse(A, 1.0, 1.0)
+    assert np.all(np.isfinite(Ainv))
+    # with damping_max = sigma_min the gain per direction is ≤ 1/sigma_min = 1 rad/m
+    assert np.linalg.norm(Ainv, 2) <= 1.0 + 1e-12
+    np.testing.assert_allclose(Ainv[2, 2], 0.0, atol=1e-15)   # no motion along the lost direction
+
+
+@pytest.mark.parametrize("q, att", [((2.0, 0.7, -1.0), (0.1, -0.05, 0.3)),
+                                    ((math.pi, 0.663, -0.995), (0.0, 0.0, 0.0)),
+                                    ((1.6, 0.2, -2.0), (-0.15, 0.08, -1.0))])
+def test_joint_rates_realise_the_world_tip_velocity(q, att):
+    q = np.array(q)
+    eta = np.r_[1.0, -2.0, 7.0, att]
+    R = rot_zyx(*att)
+    v = np.array([0.3, -0.2, 0.1])
+    qd = joint_rates_from_tip_velocity(v, MODEL.tip_jacobian(q), R, WIDE)
+    # independent check through the plant FK: central difference of the world tip along q̇;
+    # error h²/6·|d³p/ds³| ≈ 1e-8 · 25 m for h = 1e-4 → 1e-6 m/s bounds it
+    h = 1e-4
+    v_fd = (body_to_world(MODEL.crane_tip(q + h * qd), eta) - body_to_world(MODEL.crane_tip(q - h * qd), eta)) / (2 * h)
+    np.testing.assert_allclose(v_fd, v, atol=1e-6)
+    np.testing.assert_allclose(R @ MODEL.tip_jacobian(q) @ qd, v, atol=1e-12)  # R J q̇ = v, round-off
+
+
+def test_ship_induced_tip_velocity_is_subtracted():
+    q = np.array([2.0, 0.7, -1.0])
+    J, R = MODEL.tip_jacobian(q), np.eye(3)
+    v, v_ship = np.array([0.3, 0.0, 0.0]), np.array([0.0, 0.0, 0.5])
+    qd = joint_rates_from_tip_velocity(v, J, R, WIDE, v_ship_at_tip=v_ship)
+    np.testing.assert_allclose(R @ J @ qd + v_ship, v, atol=1e-12)   # round-off
+
+
+def test_near_stretched_pose_gives_bounded_rates_within_limits():
+    q = np.array([1.0, 0.4, -1e-4])            # jib in line with the boom: reach singular
+    J = MODEL.tip_jacobian(q)
+    assert np.linalg.svd(J, compute_uv=False)[-1] < 1e-2   # really near singular
+    v = np.array([1.0, 1.0, 1.0])
+    qd_raw = damped_inverse(J, CTRL.joint_rates.dls_sigma_min, CTRL.joint_rates.dls_damping_max) @ v
+    assert np.linalg.norm(qd_raw) <= np.linalg.norm(v) / CTRL.joint_rates.dls_sigma_min + 1e-12
+    qd = joint_rates_from_tip_velocity(v, J, np.eye(3), CTRL.joint_rates)
+    assert np.all(np.abs(qd) <= np.array(CTRL.joint_rates.rate_limit) + 1e-15)
+
+
+def test_rate_limit_scales_uniformly():
+    qd = limit_joint_rates([0.6, -0.15, 0.05], (0.3, 0.3, 0.3))
+    np.testing.assert_allclose(qd, [0.3, -0.075, 0.025], atol=1e-15)   # direction kept, exact
+    np.testing.assert_array_equal(limit_joint_rates([0.1, 0.2, -0.3], (0.3, 0.3, 0.3)), [0.1, 0.2, -0.3])
+
+
+def test_handover_weight_is_a_smooth_step():
+    T = 3.0
+    t = np.linspace(0.0, T, 301)
+    w = np.array([handover_weight(x, T) for x in t])
+    assert w[0] == 0.0 and w[-1] == 1.0 and np.all(np.diff(w) >= 0.0)
+    # zero slope at both ends: one-sided difference over h = 1e-3 s is O(h²) = 1e-6
+    h = 1e-3
+    assert handover_weight(h, T) / h < 1e-5
+    assert (1.0 - handover_weight(T - h, T)) / h < 1e-5
+    assert handover_weight(0.0, 0.0) == 1.0            # thesis: abrupt switch
+    np.testing.assert_allclose(blend_joint_rates([1, 2, 3], [3, 2, 1], 0.25), [1.5, 2.0, 2.5], atol=1e-15)
+    with pytest.raises(ValueError, match="duration"):
+        handover_weight(1.0, -1.0)
+
+
+def test_thesis_mode_composes_eq_100():
+    ctl = SwayStationKeeping(CTRL, 0.02, G, mode="thesis")
+    tip = np.array([0.0, 20.0, 22.0])
+    cmd = ctl.update(tip + [0.1, -0.2, 0.3], tip, tip + [0.05, 0.04, -15.0])
+    # first sample after switch-on, zero state (20-sim): each PID gives K e + K N e (uI = 0)
+    k = CTRL.station_keeping_pid.K * (1 + CTRL.station_keeping_pid.N)
+    ks = CTRL.sway_pid.K * (1 + CTRL.sway_pid.N)
+    np.testing.assert_allclose(cmd.u_station_keeping, k * np.array([0.1, -0.2, 0.3]), atol=1e-12)
+    np.testing.assert_allclose(cmd.u_sway, ks * np.array([0.05, 0.04, 0.0]), atol=1e-12)
+    np.testing.assert_allclose(cmd.v_cmd, cmd.u_station_keeping + cmd.u_sway, atol=1e-15)
+    np.testing.assert_allclose(cmd.v_cmd[2], cmd.u_station_keeping[2], atol=0)   # no sway term in z
+    off = ctl.update(tip + [0.1, -0.2, 0.3], tip, tip + [0.05, 0.04, -15.0], sway=False, station_keeping=False)
+    np.testing.assert_array_equal(off.v_cmd, 0.0)
+
+
+def test_improved_mode_law():
+    ctl = SwayStationKeeping(CTRL, 0.02, G, mode="improved")
+    tip = np.array([0.0, 20.0, 22.0])
+    spreader = tip + np.array([0.3, -0.4, -9.0])
+    cmd = ctl.update(tip + [0.1, -0.2, 0.3], tip, spreader)
+    ell = np.linalg.norm(spreader - tip)
+    k = 2 * CTRL.sway_control.damping_ratio * math.sqrt(G / ell)
+    np.testing.assert_allclose(cmd.sway_gain, k, rtol=1e-14)                     # round-off
+    np.testing.assert_allclose(cmd.u_sway, k * np.array([0.3, -0.4, 0.0]), atol=1e-14)
+    # bumpless start, no derivative (Td = 0), nothing integrated yet: u_sk = K e
+    np.testing.assert_allclose(cmd.u_station_keeping, CTRL.station_keeping_pid_improved.K * np.array([0.1, -0.2, 0.3]), atol=1e-14)
+
+
+def test_bad_mode_refused():
+    with pytest.raises(ValueError, match="sway mode"):
+        SwayStationKeeping(CTRL, 0.02, G, mode="fancy")
+
+
+def _closed_loop(mode, T=30.0):
+    """Crane on a still ship, 10 m wire, spreader kicked sideways at 0.5 m/s in x and y
+    (the thesis' impulse, §8.3); tip held at its start point by station keeping."""
+    sim = Simulation(PARAMS, joints=(math.pi / 2, 0.702, -1.006), wire_length=10.0, fixed_ship=True,
+                     spreader_velocity=(0.5, 0.5, 0.0))
+    ctl = SwayStationKeeping(CTRL, sim.control_period, G, mode=mode)
+    p_d = sim.crane_tip
+    log = []
+    for _ in range(int(round(T / sim.control_period))):
+        cmd = ctl.update(p_d, sim.crane_tip, sim.spreader_position)
+        qd = joint_rates_from_tip_velocity(cmd.v_cmd, MODEL.tip_jacobian(sim.joint_angles), sim.ship_rotation,
+                                           CTRL.joint_rates)
+        sim.step(qd, 0.0)
+        log.append(np.r_[sim.time, cmd.e_sway[:2], cmd.e_station_keeping, cmd.u_sway[:2], cmd.u_station_keeping[:2]])
+    return np.array(log)
+
+
+def test_improved_mode_damps_sway_without_integrator_fight():
+    log = _closed_loop("improved")
+    late = log[log[:, 0] > 20.0]
+    assert np.abs(log[log[:, 0] < 5.0, 1:3]).max() > 0.2          # the kick really swung the load
+    assert np.abs(late[:, 1:3]).max() < 0.01                       # sway < 1 cm after 20 s
+    assert np.abs(log[-1, 3:6]).max() < 0.02                       # tip back within 2 cm
+    # both contributions die out: no pair of integrators holding each other
+    assert np.abs(log[-1, 6:10]).max() < 0.005
+
+
+def test_thesis_mode_integrators_fight():
+    # The diagnosis in sway_control.py: with two integrators in parallel the tip comes to
+    # rest with u_sway ≈ −u_sk ≠ 0 (the thesis' Figs. 102/108 show −1 and +1).
+    # The sway also decays only slowly (halving every ~10 s against < 1 cm after 20 s above).
+    log = _closed_loop("thesis", T=60.0)
+    u_sway, u_sk = log[-1, 6:8], log[-1, 8:10]
+    assert np.abs(log[(log[:, 0] > 20.0) & (log[:, 0] < 30.0), 1:3]).max() > 0.03
+    assert np.all(np.abs(u_sway) > 0.3)
+    # they cancel: the residual sum is the tip still chasing a 5 mm swing at t = 60 s
+    np.testing.assert_allclose(u_sway + u_sk, 0.0, atol=0.01)
