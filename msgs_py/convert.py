@@ -479,11 +479,17 @@ class FsmStatus(NamedTuple):
     state: str
     reason: str
     since: float      # s, when the state was entered
+    enabled: dict     # controller name -> bool (transport, sway, station_keeping, wire_control)
 
 
-def fsm_status(t: float, state: str, reason: str, since: float) -> DiagnosticArray:
-    """``/fsm/status``: the FSM decision for tick ``t`` (see topics.FSM_STATUS)."""
-    return diagnostic_array(t, [("OK", "fsm", str(state), {"reason": reason, "since": repr(float(since))})])
+FSM_CONTROLLERS = ("transport", "sway", "station_keeping", "wire_control")
+
+
+def fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool]) -> DiagnosticArray:
+    """``/fsm/status``: the FSM decision for tick ``t`` and the controllers it enables."""
+    values = {"reason": reason, "since": repr(float(since))}
+    values.update({k: "1" if enabled.get(k, False) else "0" for k in FSM_CONTROLLERS})
+    return diagnostic_array(t, [("OK", "fsm", str(state), values)])
 
 
 def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
@@ -493,7 +499,7 @@ def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
     st = msg.status[0]
     values = {kv.key: kv.value for kv in st.values}
     return FsmStatus(time_to_seconds(msg.header.stamp), st.message, values.get("reason", ""),
-                     float(values.get("since", "nan")))
+                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
 
 
 # --- visualization -----------------------------------------------------------------------------
