@@ -1,0 +1,219 @@
+"""Supervisory state machine of the loading operation (thesis §6.5, Fig. 22, §7.7, app. M).
+
+    STANDBY ──start──▶ CRANE_TRANSPORT ──tip error < margin or trajectory done──▶ SWAY_COMPENSATION
+        ▲                                                                     │ t − t_sway ≥ t_max
+        └────────────── touchdown ◀── WIRE_CONTROL ◀──────────────────────────┘
+
+* ``start`` is an event: the node sets it for one sample when a new target arrives
+  (``/loading/target``); the thesis starts transporting at t = 0.
+* Combined tip error (eq. 106): |x_d − x_m| + |y_d − y_m| + |z_d − z_m|, m.  Transport
+  also ends when the point-to-point trajectory has finished (``transport_done``), as in the
+  thesis ("either when the joint has reached its desired position or the end-effector is
+  sufficiently close", §8.5.5): the IK is solved in the body frame at the start, so a heeling
+  ship can leave a world-frame error that only station keeping removes.
+* Sway timer: sim time since SWAY_COMPENSATION began ≥ t_max (15 s, §8.5).
+* Touchdown (the thesis' "spreader sufficiently close to the top of the container"):
+  the spreader bottom is within ``touchdown_margin`` of the container top
+  (clearance = z_bottom − z_top ≤ margin; negative when the contact is compressed), **or**
+  the wire has gone slack (tension < ``slack_tension_fraction`` · m g) while the spreader
+  is within ``slack_clearance`` of the top: the container carries the spreader.
+* HOLD: entered from any active state on :meth:`request_hold` (with a reason); station
+  keeping holds the tip, everything else is off.  Leaving HOLD (RESUME/ABORT) is a later
+  issue.
+
+Which controllers each state enables is the explicit table :data:`ENABLED` (§7.7 Fig. 32:
+station keeping stays on while lowering the wire).
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from revolt_sim_node.parameters import load_dataclasses
+
+DEFAULT_FSM_FILE = Path(__file__).resolve().parent / "params" / "fsm.yaml"
+
+
+class State(str, enum.Enum):
+    """FSM states; the values are the strings published on ``/fsm/state`` (DESIGN §5)."""
+    STANDBY = "STANDBY"
+    CRANE_TRANSPORT = "CRANE_TRANSPORT"
+    SWAY_COMPENSATION = "SWAY_COMPENSATION"
+    WIRE_CONTROL = "WIRE_CONTROL"
+    HOLD = "HOLD"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True)
+class Controllers:
+    """Which controllers run (app. M: InitiateCraneTransport, …SwayComp, …StationKeeping, …WireControl)."""
+    transport: bool
+    sway: bool
+    station_keeping: bool
+    wire_control: bool
+
+
+#: Controllers enabled in each state (thesis §6.5 / §7.7 / app. M).
+ENABLED: dict[State, Controllers] = {
+    State.STANDBY: Controllers(transport=False, sway=False, station_keeping=False, wire_control=False),
+    State.CRANE_TRANSPORT: Controllers(transport=True, sway=False, station_keeping=False, wire_control=False),
+    State.SWAY_COMPENSATION: Controllers(transport=False, sway=True, station_keeping=True, wire_control=False),
+    State.WIRE_CONTROL: Controllers(transport=False, sway=False, station_keeping=True, wire_control=True),
+    State.HOLD: Controllers(transport=False, sway=False, station_keeping=True, wire_control=False),
+}
+
+
+@dataclass(frozen=True)
+class FsmParams:
+    transport_error_margin: float   # m, combined tip error (eq. 106) that ends CRANE_TRANSPORT
+    sway_time_max: float            # s, t_max of SWAY_COMPENSATION
+    touchdown_margin: float         # m, spreader-bottom clearance above the container top for touchdown
+    slack_tension_fraction: float   # -, tension below this fraction of m g counts as slack
+    slack_clearance: float          # m, slack only counts as touchdown within this clearance
+    sway_in_wire_control: str       # "off" (thesis) or "on": keep sway damping while lowering
+
+    def __post_init__(self):
+        for name in ("transport_error_margin", "sway_time_max", "touchdown_margin", "slack_clearance"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"fsm.{name} must be > 0, got {v!r}")
+        if not 0.0 <= self.slack_tension_fraction < 1.0:
+            raise ValueError(f"fsm.slack_tension_fraction must be in [0, 1), got {self.slack_tension_fraction!r}")
+        if self.sway_in_wire_control not in ("off", "on"):
+            raise ValueError(f"fsm.sway_in_wire_control must be 'off' or 'on', got {self.sway_in_wire_control!r}")
+
+
+def load_fsm_params(path: str | Path | None = None) -> FsmParams:
+    """Defaults from ``fsm.yaml``, optionally overlaid with the YAML file at ``path``."""
+    objects, _ = load_dataclasses(DEFAULT_FSM_FILE, {"fsm": FsmParams}, path)
+    return objects["fsm"]
+
+
+@dataclass(frozen=True)
+class FsmInputs:
+    """Measurements the FSM decides on (one sample).
+
+    tip_error : 3 floats, m — desired − measured crane tip (world), eq. 106.
+    spreader_clearance : m — spreader bottom minus container top (world z).
+    wire_tension : N.
+    spreader_weight : N — m g of the hanging load (for the slack test).
+    start : bool — a new loading target arrived this sample (event).
+    transport_done : bool — the point-to-point trajectory has reached its t_f.
+    """
+    tip_error: tuple[float, float, float] = (math.inf, math.inf, math.inf)
+    spreader_clearance: float = math.inf
+    wire_tension: float = math.inf
+    spreader_weight: float = 0.0
+    start: bool = False
+    transport_done: bool = False
+
+
+@dataclass(frozen=True)
+class Transition:
+    t: float          # s, sim time of the transition
+    source: State
+    target: State
+    reason: str
+
+
+def combined_error(tip_error) -> float:
+    """Eq. 106: |e_x| + |e_y| + |e_z|, m."""
+    e = np.asarray(tip_error, dtype=float)
+    if e.shape != (3,):
+        raise ValueError(f"tip_error must have shape (3,), got shape {e.shape}")
+    return float(np.sum(np.abs(e)))
+
+
+class LoadingFSM:
+    """Pure supervisory FSM: ``update(t, inputs) -> State``; see the module docstring."""
+
+    def __init__(self, params: FsmParams):
+        self.params = params
+        self.state = State.STANDBY
+        self.state_since = 0.0              # s, sim time the current state was entered
+        self.reason = "initial state"
+        self.transitions: list[Transition] = []
+        self._t: float | None = None
+
+    # -- queries ------------------------------------------------------------------
+    @property
+    def enabled(self) -> Controllers:
+        """Controllers that run in the current state (:data:`ENABLED`, plus the sway option)."""
+        c = ENABLED[self.state]
+        if self.state is State.WIRE_CONTROL and self.params.sway_in_wire_control == "on":
+            return Controllers(transport=c.transport, sway=True, station_keeping=c.station_keeping,
+                               wire_control=c.wire_control)
+        return c
+
+    def time_in_state(self, t: float) -> float:
+        return t - self.state_since
+
+    def touchdown(self, inputs: FsmInputs) -> str | None:
+        """Reason string if the inputs mean the spreader has landed, else None."""
+        p = self.params
+        c = float(inputs.spreader_clearance)
+        if c <= p.touchdown_margin:
+            return f"touchdown: spreader bottom {c:.3f} m above the container top ≤ margin {p.touchdown_margin:.3f} m"
+        slack = float(inputs.wire_tension) < p.slack_tension_fraction * float(inputs.spreader_weight)
+        if slack and c <= p.slack_clearance:
+            return (f"touchdown: wire slack (tension {inputs.wire_tension:.0f} N < {p.slack_tension_fraction:g}·m g) "
+                    f"with the spreader {c:.3f} m above the container top ≤ {p.slack_clearance:.3f} m")
+        return None
+
+    # -- transitions ----------------------------------------------------------------
+    def _go(self, t: float, target: State, reason: str) -> None:
+        self.transitions.append(Transition(t, self.state, target, reason))
+        self.state = target
+        self.state_since = t
+        self.reason = reason
+
+    def _check_time(self, t: float) -> float:
+        t = float(t)
+        if not math.isfinite(t):
+            raise ValueError(f"FSM time must be finite, got {t!r}")
+        if self._t is not None and t < self._t:
+            raise ValueError(f"FSM time went backwards: {t} s after {self._t} s")
+        self._t = t
+        return t
+
+    def request_hold(self, t: float, reason: str) -> State:
+        """Enter HOLD from any active state (the reason is kept); no-op in STANDBY or HOLD."""
+        t = self._check_time(t)
+        if self.state not in (State.STANDBY, State.HOLD):
+            self._go(t, State.HOLD, f"hold: {reason}")
+        return self.state
+
+    def update(self, t: float, inputs: FsmInputs) -> State:
+        """Advance the FSM at sim time ``t`` (s, non-decreasing); returns the (new) state.
+
+        At most one transition per call, so every state is visible for at least one sample.
+        """
+        t = self._check_time(t)
+        p = self.params
+        s = self.state
+        if s is State.STANDBY:
+            if inputs.start:
+                self._go(t, State.CRANE_TRANSPORT, "start: new loading target")
+        elif s is State.CRANE_TRANSPORT:
+            err = combined_error(inputs.tip_error)
+            if err < p.transport_error_margin:
+                self._go(t, State.SWAY_COMPENSATION,
+                         f"end-effector point reached: combined tip error {err:.3f} m < margin {p.transport_error_margin:.3f} m")
+            elif inputs.transport_done:
+                self._go(t, State.SWAY_COMPENSATION,
+                         f"transport trajectory finished with combined tip error {err:.3f} m (margin {p.transport_error_margin:.3f} m)")
+        elif s is State.SWAY_COMPENSATION:
+            dt = t - self.state_since
+            if dt >= p.sway_time_max:
+                self._go(t, State.WIRE_CONTROL, f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s")
+        elif s is State.WIRE_CONTROL:
+            why = self.touchdown(inputs)
+            if why is not None:
+                self._go(t, State.STANDBY, why)
+        return self.state

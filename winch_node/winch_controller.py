@@ -1,0 +1,151 @@
+"""Wire-length control with heave compensation (thesis §6.4, Fig. 21, §7.8.1, app. N.3–N.4).
+
+Reference (all lengths are the unstretched wire length L, m; payout L̇ > 0 lowers):
+
+    L_ref(t) = x_d(t) + Δz_tip(t),   Δz_tip = z_tip(t) − z_tip(t_0)
+
+x_d is the reference filter's output from the length at t_0 (wire control switched on)
+towards the target length; Δz_tip is the heave compensation: when the crane tip rises by Δz
+the winch pays out Δz more, so the spreader stays put in the world.  The thesis fed the
+ship's heave here and blamed the residual on pitch (§8.4.2); the measured tip height (world,
+``/crane/tip``) already contains heave, roll and pitch at the tip.  The payout rate command
+is the app. N.4 PID on e = L_ref − L.
+"""
+from __future__ import annotations
+
+import math
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+from crane_control_node.pid import PID, PIDGains
+from revolt_sim_node.parameters import load_dataclasses
+
+from .reference_filter import ReferenceFilter, ReferenceFilterParams
+
+DEFAULT_WINCH_FILE = Path(__file__).resolve().parent / "params" / "winch.yaml"
+
+HEAVE_MODES = ("tip", "none")
+
+
+@dataclass(frozen=True)
+class HeaveCompensationParams:
+    mode: str  # "tip" (compensate the measured tip height) or "none"
+
+    def __post_init__(self):
+        if self.mode not in HEAVE_MODES:
+            raise ValueError(f"heave_compensation.mode must be one of {', '.join(HEAVE_MODES)}, got {self.mode!r}")
+
+
+@dataclass(frozen=True)
+class WinchControlParams:
+    reference_filter: ReferenceFilterParams
+    winch_pid: PIDGains
+    heave_compensation: HeaveCompensationParams
+    provenance: dict | None = dataclasses.field(default=None, compare=False, repr=False)
+
+
+def load_winch_params(path: str | Path | None = None) -> WinchControlParams:
+    """Defaults from ``winch.yaml``, optionally overlaid with the YAML file at ``path``."""
+    objects, provenance = load_dataclasses(DEFAULT_WINCH_FILE, {
+        "reference_filter": ReferenceFilterParams, "winch_pid": PIDGains,
+        "heave_compensation": HeaveCompensationParams}, path)
+    return WinchControlParams(**objects, provenance=provenance)
+
+
+def _finite(v, name: str) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {v!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    return x
+
+
+def wire_length_for_landing(z_tip: float, z_container_top: float, spreader_height: float,
+                            spreader_mass: float, EA: float, gravity: float) -> float:
+    """Unstretched wire length L (m) that puts the spreader's bottom on the container top.
+
+    The wire runs from the tip to the spreader's CoG, at half its height (as in the plant
+    model), so the stretched length must equal the distance
+    D = z_tip − z_container_top − spreader_height / 2.  Hanging still, the wire carries
+    m g and stretches by m g L / EA, hence L (1 + m g / EA) = D.
+
+    Parameters: heights in m (world), mass kg, EA N (wire axial stiffness), gravity m/s².
+    Raises ``ValueError`` if the tip is not above the landed spreader's attachment point.
+    """
+    z_tip = _finite(z_tip, "tip height")
+    z_top = _finite(z_container_top, "container top height")
+    h_s = _finite(spreader_height, "spreader height")
+    m = _finite(spreader_mass, "spreader mass")
+    EA = _finite(EA, "wire axial stiffness EA")
+    g = _finite(gravity, "gravity")
+    if h_s < 0.0 or m < 0.0 or not EA > 0.0 or g < 0.0:
+        raise ValueError(f"need spreader height ≥ 0 m ({h_s}), mass ≥ 0 kg ({m}), EA > 0 N ({EA}), g ≥ 0 ({g})")
+    D = z_tip - z_top - 0.5 * h_s
+    if not D > 0.0:
+        raise ValueError(f"crane tip at z = {z_tip:.3f} m is not above the landed spreader's wire "
+                         f"attachment at z = {z_top + 0.5 * h_s:.3f} m (container top {z_top:.3f} m + half the "
+                         f"spreader height); no wire length can land the spreader")
+    return D / (1.0 + m * g / EA)
+
+
+@dataclass(frozen=True)
+class WinchCommand:
+    """One winch-controller sample (for the command and for the bag)."""
+    payout_rate: float      # m/s, L̇ command (positive lowers)
+    length_reference: float  # m, L_ref = x_d + Δz_tip
+    filtered_length: float  # m, x_d from the reference filter
+    heave_offset: float     # m, Δz_tip added to the reference (0 without compensation)
+    error: float            # m, L_ref − L
+
+
+class WinchController:
+    """Reference filter + heave compensation + winch PID; call :meth:`start` then :meth:`update`.
+
+    ``heave_compensation`` (bool) overrides ``params.heave_compensation.mode`` and can be
+    changed between samples.
+    """
+
+    def __init__(self, params: WinchControlParams, dt: float, *, heave_compensation: bool | None = None):
+        self.params = params
+        self.dt = float(dt)
+        self.filter = ReferenceFilter(params.reference_filter, dt)
+        self.pid = PID(params.winch_pid, dt)
+        self.heave_compensation = (params.heave_compensation.mode == "tip") if heave_compensation is None \
+            else bool(heave_compensation)
+        self._z_tip0: float | None = None
+        self.target_length: float | None = None
+
+    @property
+    def started(self) -> bool:
+        return self._z_tip0 is not None
+
+    def start(self, wire_length: float, tip_z: float, target_length: float) -> None:
+        """Begin wire control: filter from the current length, tip height latched (m)."""
+        L = _finite(wire_length, "wire length")
+        self._z_tip0 = _finite(tip_z, "tip height")
+        self.set_target(target_length)
+        self.filter.reset(L)
+        self.pid.reset(error=0.0)
+
+    def set_target(self, target_length: float) -> None:
+        """New target wire length η_r (m, > 0)."""
+        Lt = _finite(target_length, "target wire length")
+        if not Lt > 0.0:
+            raise ValueError(f"target wire length must be positive, got {Lt} m")
+        self.target_length = Lt
+
+    def update(self, wire_length: float, tip_z: float) -> WinchCommand:
+        """One sample from the measured unstretched wire length and tip height (m)."""
+        if not self.started:
+            raise ValueError("WinchController.update called before start(wire_length, tip_z, target_length)")
+        L = _finite(wire_length, "wire length")
+        z = _finite(tip_z, "tip height")
+        x_d, _, _ = self.filter.update(self.target_length)
+        dz = z - self._z_tip0 if self.heave_compensation else 0.0
+        L_ref = x_d + dz
+        u = self.pid.update(L_ref, L)
+        return WinchCommand(payout_rate=u, length_reference=L_ref, filtered_length=x_d,
+                            heave_offset=dz, error=self.pid.error)
