@@ -9,7 +9,7 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-from revolt_sim_node.parameters import ParameterError, load_dataclasses  # noqa: F401
+from revolt_sim_node.parameters import ParameterError, load_dataclasses  # noqa: F401  (re-export)
 
 from .pid import PIDGains
 
@@ -25,8 +25,11 @@ class SwayControlParams:
     handover_time: float        # s, transport → feedback blend duration (improved; thesis: abrupt)
     damping_ratio: float        # -, ζ_s of the pendulum mode under the improved sway law
     min_pendulum_length: float  # m, lower bound on ℓ in ω0 = sqrt(g / ℓ) (bounds the gain)
+    ship_feedforward: str       # "off" (thesis) or "on": joints cancel the ship-induced tip velocity
 
     def __post_init__(self):
+        if self.ship_feedforward not in ("off", "on"):
+            raise ValueError(f"sway_control.ship_feedforward must be 'off' or 'on', got {self.ship_feedforward!r}")
         if self.mode not in SWAY_MODES:
             raise ValueError(f"sway_control.mode must be one of {', '.join(SWAY_MODES)}, got {self.mode!r}")
         if not self.min_pendulum_length > 0.0:
@@ -49,6 +52,22 @@ class JointRateMapParams:
             raise ValueError(f"joint_rates.rate_limit must be 3 positive rad/s values, got {self.rate_limit!r}")
 
 
+IK_SHIP_POSES = ("current", "predicted")
+
+
+@dataclass(frozen=True)
+class TransportParams:
+    """Ship pose the transport's IK is solved at (the IK is body-frame, the target world-frame)."""
+    ik_ship_pose: str        # "current" (thesis) or "predicted" (static heel at the final pose)
+    heel_iterations: float   # -, fixed-point iterations IK ↔ static equilibrium ("predicted")
+
+    def __post_init__(self):
+        if self.ik_ship_pose not in IK_SHIP_POSES:
+            raise ValueError(f"transport.ik_ship_pose must be one of {', '.join(IK_SHIP_POSES)}, got {self.ik_ship_pose!r}")
+        if not (self.heel_iterations >= 1 and float(self.heel_iterations).is_integer()):
+            raise ValueError(f"transport.heel_iterations must be a positive integer, got {self.heel_iterations!r}")
+
+
 @dataclass(frozen=True)
 class SetpointParams:
     tip_clearance: float  # m, tip setpoint height above the container top (F.1 r_tip_container)
@@ -62,6 +81,7 @@ class CraneControlParams:
     sway_pid: PIDGains                      # thesis mode, app. N.2 (x, y)
     station_keeping_pid_improved: PIDGains  # improved mode (x, y, z)
     joint_rates: JointRateMapParams
+    transport: TransportParams
     setpoint: SetpointParams
     provenance: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
@@ -72,6 +92,7 @@ _SECTIONS = {
     "sway_pid": PIDGains,
     "station_keeping_pid_improved": PIDGains,
     "joint_rates": JointRateMapParams,
+    "transport": TransportParams,
     "setpoint": SetpointParams,
 }
 

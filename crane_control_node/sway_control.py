@@ -204,3 +204,16 @@ class SwayStationKeeping:
 
         return TipCommand(v_cmd=u_sw + u_sk, u_sway=u_sw, u_station_keeping=u_sk, e_sway=e_sw,
                           e_station_keeping=e_sk, sway_gain=gain)
+
+
+def ship_induced_tip_velocity(nu, R, tip_body) -> np.ndarray:
+    """World velocity (m/s) the crane tip has from the ship's motion alone (joints still).
+
+    ``nu`` = [u, v, w, p, q, r] is the body-frame twist of the body origin (``/revolt/odom``),
+    ``R`` = R_world_body, ``tip_body`` the tip in the body frame (m): v = R (v_b + ω_b × r).
+    Passing it to :func:`joint_rates_from_tip_velocity` makes the joints cancel the ship's
+    roll, pitch and heave at the tip (feed-forward), so station keeping only sees the rest.
+    """
+    nu = _vec(nu, 6, "ship twist ν")
+    r = _vec(tip_body, 3, "tip position (body frame)")
+    return np.asarray(R, dtype=float) @ (nu[0:3] + np.cross(nu[3:6], r))

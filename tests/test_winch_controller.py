@@ -86,3 +86,14 @@ def test_yaml_switch_selects_heave_compensation(tmp_path):
     f = tmp_path / "off.yaml"
     f.write_text("heave_compensation:\n  mode: none\n")
     assert WinchController(load_winch_params(f), DT).heave_compensation is False
+
+
+def test_heave_offset_is_unstretched_wire():
+    # paid-out wire stretches by m g / EA too, so a tip rise Δz needs Δz / (1 + m g/EA) of
+    # unstretched wire (exact arithmetic: 1e-12)
+    ctl = WinchController(WINCH, DT, static_stretch=0.1)
+    ctl.start(5.0, 20.0, 5.0)
+    cmd = ctl.update(5.0, 20.55)
+    np.testing.assert_allclose(cmd.heave_offset, 0.55 / 1.1, atol=1e-12)
+    with pytest.raises(ValueError, match="static stretch"):
+        WinchController(WINCH, DT, static_stretch=-0.1)

@@ -6,7 +6,11 @@ Reference (all lengths are the unstretched wire length L, m; payout L̇ > 0 lowe
 
 x_d is the reference filter's output from the length at t_0 (wire control switched on)
 towards the target length; Δz_tip is the heave compensation: when the crane tip rises by Δz
-the winch pays out Δz more, so the spreader stays put in the world.  The thesis fed the
+the winch pays out Δz more, so the spreader stays put in the world.  (Strictly it pays out
+Δz / (1 + m g / EA) of *unstretched* wire, since the paid-out wire stretches too; pass
+``static_stretch`` = m g / EA to include that 2 % correction.)  The target length must be
+computed from the tip height *measured* at :meth:`start` (that is the height Δz_tip is
+measured from), e.g. :func:`wire_length_for_landing` of that height.  The thesis fed the
 ship's heave here and blamed the residual on pitch (§8.4.2); the measured tip height (world,
 ``/crane/tip``) already contains heave, roll and pitch at the tip.  The payout rate command
 is the app. N.4 PID on e = L_ref − L.
@@ -97,7 +101,7 @@ class WinchCommand:
     payout_rate: float      # m/s, L̇ command (positive lowers)
     length_reference: float  # m, L_ref = x_d + Δz_tip
     filtered_length: float  # m, x_d from the reference filter
-    heave_offset: float     # m, Δz_tip added to the reference (0 without compensation)
+    heave_offset: float     # m, Δz_tip / (1 + m g/EA) added to the reference (0 without compensation)
     error: float            # m, L_ref − L
 
 
@@ -105,16 +109,21 @@ class WinchController:
     """Reference filter + heave compensation + winch PID; call :meth:`start` then :meth:`update`.
 
     ``heave_compensation`` (bool) overrides ``params.heave_compensation.mode`` and can be
-    changed between samples.
+    changed between samples.  ``static_stretch`` = m g / EA (-) of the hanging load
+    converts the tip rise into unstretched wire (0 neglects the stretch).
     """
 
-    def __init__(self, params: WinchControlParams, dt: float, *, heave_compensation: bool | None = None):
+    def __init__(self, params: WinchControlParams, dt: float, *, heave_compensation: bool | None = None,
+                 static_stretch: float = 0.0):
         self.params = params
         self.dt = float(dt)
         self.filter = ReferenceFilter(params.reference_filter, dt)
         self.pid = PID(params.winch_pid, dt)
         self.heave_compensation = (params.heave_compensation.mode == "tip") if heave_compensation is None \
             else bool(heave_compensation)
+        self.static_stretch = _finite(static_stretch, "static stretch m g / EA")
+        if self.static_stretch < 0.0:
+            raise ValueError(f"static stretch m g / EA must be ≥ 0, got {self.static_stretch}")
         self._z_tip0: float | None = None
         self.target_length: float | None = None
 
@@ -144,7 +153,7 @@ class WinchController:
         L = _finite(wire_length, "wire length")
         z = _finite(tip_z, "tip height")
         x_d, _, _ = self.filter.update(self.target_length)
-        dz = z - self._z_tip0 if self.heave_compensation else 0.0
+        dz = (z - self._z_tip0) / (1.0 + self.static_stretch) if self.heave_compensation else 0.0
         L_ref = x_d + dz
         u = self.pid.update(L_ref, L)
         return WinchCommand(payout_rate=u, length_reference=L_ref, filtered_length=x_d,

@@ -10,6 +10,7 @@ sway_control:
   handover_time: {value: 3.0, unit: s, source: "project choice (improved mode): transport -> feedback blend over ~half a pendulum period (2*pi*sqrt(15/9.81) = 7.8 s at 15 m); thesis switches abruptly (§8.5, §9)"}
   damping_ratio: {value: 0.7, unit: "-", source: "project choice (improved mode): sway gain k = 2*zeta*sqrt(g/l) puts the pendulum mode at zeta ~ 0.7 (closed-loop poles in sway_control.py docstring)"}
   min_pendulum_length: {value: 2.0, unit: m, source: "project choice: bounds the scheduled sway gain at 2*zeta*sqrt(g/2 m) = 3.1 1/s for a short wire"}
+  ship_feedforward: {value: "off", choices: ["off", "on"], unit: "-", source: "off = thesis (the PIDs alone fight the ship's roll at the tip); on = project: feed the ship-induced tip velocity R(v_b + w_b x r_tip) forward into the joint rates (sway_control.ship_induced_tip_velocity)"}
 
 station_keeping_pid:
   K: {value: 1.0, unit: 1/s, source: "app. N.1 K = 1"}
@@ -42,6 +43,10 @@ joint_rates:
   dls_sigma_min: {value: 1.0, unit: m/rad, source: "project choice: singular values of R*J are 6-25 m/rad in the working poses; damping only near stretched/folded poses"}
   dls_damping_max: {value: 1.0, unit: m/rad, source: "project choice (damped least squares, Chiaverini 1997): with lambda_max = sigma_min the gain per singular direction is 1/sigma above sigma_min and sigma/lambda_max^2 below, so |q̇| <= |v| / sigma_min"}
   rate_limit: {value: [0.3, 0.3, 0.3], unit: rad/s, source: "project choice: above the Table 7/8 peak rates (slew 0.19 rad/s); thesis actuators are ideal (no limit)"}
+
+transport:
+  ik_ship_pose: {value: current, choices: [current, predicted], unit: "-", source: "current = thesis (§8.2: IK of the target taken into the body frame at the pose when the move starts; the ship then heels as the crane swings out, which left ~4.8 m of tip error in our integrated run); predicted = project: solve the IK at the static equilibrium (heave, roll, pitch) of the final crane pose (revolt_sim_node.model.static_equilibrium)"}
+  heel_iterations: {value: 10, unit: "-", source: "project choice: IK <-> equilibrium fixed point contracts ~0.3x per iteration at the thesis container pose (12 deg static heel): 10 iterations leave < 0.1 mm"}
 
 setpoint:
   tip_clearance: {value: 15.0, unit: m, source: "F.1 r_tip_container = 15 (desired distance from crane tip to top of container)"}
