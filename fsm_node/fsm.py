@@ -12,11 +12,13 @@
   sufficiently close", §8.5.5): the IK is solved in the body frame at the start, so a heeling
   ship can leave a world-frame error that only station keeping removes.
 * Sway timer: sim time since SWAY_COMPENSATION began ≥ t_max (15 s, §8.5).
-* Touchdown (the thesis' "spreader sufficiently close to the top of the container"):
-  the spreader bottom is within ``touchdown_margin`` of the container top
-  (clearance = z_bottom − z_top ≤ margin; negative when the contact is compressed), **or**
-  the wire has gone slack (tension < ``slack_tension_fraction`` · m g) while the spreader
-  is within ``slack_clearance`` of the top: the container carries the spreader.
+* Touchdown, ``touchdown_rule: slack`` (default): the wire has gone slack (tension <
+  ``slack_tension_fraction`` · m g) while the spreader is within ``slack_clearance`` of the
+  top: the container carries the spreader.  ``touchdown_rule: clearance`` adds the thesis'
+  rule ("spreader sufficiently close to the top of the container", §7.7): the spreader
+  bottom within ``touchdown_margin`` of the container top (clearance = z_bottom − z_top ≤
+  margin; negative when the contact is compressed).  With a plant that has contact the
+  clearance rule stops the winch *above* the container, so it is not the default.
 * HOLD: entered from any active state on :meth:`request_hold` (with a reason); station
   keeping holds the tip, everything else is off.  Leaving HOLD (RESUME/ABORT) is a later
   issue.
@@ -77,6 +79,7 @@ class FsmParams:
     slack_tension_fraction: float   # -, tension below this fraction of m g counts as slack
     slack_clearance: float          # m, slack only counts as touchdown within this clearance
     sway_in_wire_control: str       # "off" (thesis) or "on": keep sway damping while lowering
+    touchdown_rule: str             # "slack" (the container carries the spreader) or "clearance" (thesis)
 
     def __post_init__(self):
         for name in ("transport_error_margin", "sway_time_max", "touchdown_margin", "slack_clearance"):
@@ -85,6 +88,8 @@ class FsmParams:
                 raise ValueError(f"fsm.{name} must be > 0, got {v!r}")
         if not 0.0 <= self.slack_tension_fraction < 1.0:
             raise ValueError(f"fsm.slack_tension_fraction must be in [0, 1), got {self.slack_tension_fraction!r}")
+        if self.touchdown_rule not in ("slack", "clearance"):
+            raise ValueError(f"fsm.touchdown_rule must be 'slack' or 'clearance', got {self.touchdown_rule!r}")
         if self.sway_in_wire_control not in ("off", "on"):
             raise ValueError(f"fsm.sway_in_wire_control must be 'off' or 'on', got {self.sway_in_wire_control!r}")
 
@@ -158,7 +163,7 @@ class LoadingFSM:
         """Reason string if the inputs mean the spreader has landed, else None."""
         p = self.params
         c = float(inputs.spreader_clearance)
-        if c <= p.touchdown_margin:
+        if p.touchdown_rule == "clearance" and c <= p.touchdown_margin:
             return f"touchdown: spreader bottom {c:.3f} m above the container top ≤ margin {p.touchdown_margin:.3f} m"
         slack = float(inputs.wire_tension) < p.slack_tension_fraction * float(inputs.spreader_weight)
         if slack and c <= p.slack_clearance:
@@ -181,6 +186,17 @@ class LoadingFSM:
             raise ValueError(f"FSM time went backwards: {t} s after {self._t} s")
         self._t = t
         return t
+
+    def start_in(self, t: float, state: State, reason: str) -> State:
+        """Leave STANDBY straight into an active state: the thesis verifies sway control
+        (§8.3) and wire control (§8.4) each on its own, with the crane already in place."""
+        t = self._check_time(t)
+        if self.state is not State.STANDBY:
+            raise ValueError(f"start_in({state}) is only allowed from STANDBY, the FSM is in {self.state}")
+        if state not in (State.CRANE_TRANSPORT, State.SWAY_COMPENSATION, State.WIRE_CONTROL):
+            raise ValueError(f"cannot start in {state}")
+        self._go(t, state, reason)
+        return self.state
 
     def request_hold(self, t: float, reason: str) -> State:
         """Enter HOLD from any active state (the reason is kept); no-op in STANDBY or HOLD."""

@@ -102,7 +102,8 @@ class MonitorNode(Node):
                          gravity=p.environment.gravity)
 
     def final_sample(self) -> dict:
-        keys = [k for k in sorted(self.samples) if k * 1e-9 <= self.end_time + 1e-9]
+        keys = [k for k in sorted(self.samples) if k * 1e-9 <= self.end_time + 1e-9
+                and {"spreader", "tip", "roll"} <= self.samples[k].keys()]
         return self.samples[keys[-1]] if keys else {}
 
 

@@ -40,14 +40,25 @@ def test_full_sequence_with_reasons():
     assert fsm.update(12.0 + P.sway_time_max, FAR) is State.WIRE_CONTROL
     assert "sway timer" in fsm.reason
     assert fsm.update(40.0, dataclasses.replace(FAR, spreader_clearance=0.2)) is State.WIRE_CONTROL
-    assert fsm.update(45.0, dataclasses.replace(FAR, spreader_clearance=0.04)) is State.STANDBY
-    assert fsm.reason.startswith("touchdown: spreader bottom 0.040 m")
+    # default rule 'slack': close to the top but still carrying the load is not a landing
+    assert fsm.update(44.0, dataclasses.replace(FAR, spreader_clearance=0.04)) is State.WIRE_CONTROL
+    assert fsm.update(45.0, dataclasses.replace(FAR, spreader_clearance=-0.002, wire_tension=0.1 * W)) is State.STANDBY
+    assert fsm.reason.startswith("touchdown: wire slack")
     assert [(tr.source, tr.target) for tr in fsm.transitions] == [
         (State.STANDBY, State.CRANE_TRANSPORT), (State.CRANE_TRANSPORT, State.SWAY_COMPENSATION),
         (State.SWAY_COMPENSATION, State.WIRE_CONTROL), (State.WIRE_CONTROL, State.STANDBY)]
     assert [tr.t for tr in fsm.transitions] == [0.02, 12.0, 12.0 + P.sway_time_max, 45.0]
     # a new target starts a new run
     assert fsm.update(50.0, dataclasses.replace(FAR, start=True)) is State.CRANE_TRANSPORT
+
+
+def test_thesis_clearance_rule_is_selectable():
+    fsm = _at_wire_control()
+    fsm.params = dataclasses.replace(P, touchdown_rule="clearance")
+    assert fsm.update(30.0, dataclasses.replace(FAR, spreader_clearance=0.04)) is State.STANDBY
+    assert fsm.reason.startswith("touchdown: spreader bottom 0.040 m")
+    with pytest.raises(ValueError, match="touchdown_rule must be 'slack' or 'clearance'"):
+        dataclasses.replace(P, touchdown_rule="bump")
 
 
 def test_transport_ends_when_the_trajectory_is_done():

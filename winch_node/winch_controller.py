@@ -42,10 +42,20 @@ class HeaveCompensationParams:
 
 
 @dataclass(frozen=True)
+class LandingParams:
+    slack: float  # m, wire paid out beyond the unloaded length at touchdown (0 = stop at first contact)
+
+    def __post_init__(self):
+        if not (math.isfinite(self.slack) and self.slack >= 0.0):
+            raise ValueError(f"landing.slack must be >= 0 m, got {self.slack!r}")
+
+
+@dataclass(frozen=True)
 class WinchControlParams:
     reference_filter: ReferenceFilterParams
     winch_pid: PIDGains
     heave_compensation: HeaveCompensationParams
+    landing: LandingParams
     provenance: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
 
@@ -53,7 +63,7 @@ def load_winch_params(path: str | Path | None = None) -> WinchControlParams:
     """Defaults from ``winch.yaml``, optionally overlaid with the YAML file at ``path``."""
     objects, provenance = load_dataclasses(DEFAULT_WINCH_FILE, {
         "reference_filter": ReferenceFilterParams, "winch_pid": PIDGains,
-        "heave_compensation": HeaveCompensationParams}, path)
+        "heave_compensation": HeaveCompensationParams, "landing": LandingParams}, path)
     return WinchControlParams(**objects, provenance=provenance)
 
 
@@ -93,6 +103,23 @@ def wire_length_for_landing(z_tip: float, z_container_top: float, spreader_heigh
                          f"attachment at z = {z_top + 0.5 * h_s:.3f} m (container top {z_top:.3f} m + half the "
                          f"spreader height); no wire length can land the spreader")
     return D / (1.0 + m * g / EA)
+
+
+def wire_length_to_set_down(z_tip: float, z_container_top: float, spreader_height: float, slack: float) -> float:
+    """Unstretched wire length (m) that sets the spreader down on the container: the distance
+    D = z_tip − z_top − h/2 from the tip to the landed spreader's CoG (at that length the
+    wire is unloaded) plus ``slack`` m, so that the container carries the whole weight.
+
+    :func:`wire_length_for_landing` is the length at which the spreader *touches* with the
+    wire still carrying m g; the set-down length is longer by the static stretch.
+    """
+    D = _finite(z_tip, "tip height") - _finite(z_container_top, "container top height") - 0.5 * _finite(spreader_height, "spreader height")
+    if not D > 0.0:
+        raise ValueError(f"crane tip at z = {z_tip:.3f} m is not above the landed spreader's wire attachment "
+                         f"at z = {z_container_top + 0.5 * spreader_height:.3f} m")
+    if not (math.isfinite(slack) and slack >= 0.0):
+        raise ValueError(f"landing slack must be >= 0 m, got {slack!r}")
+    return D + slack
 
 
 @dataclass(frozen=True)

@@ -8,3 +8,4 @@ fsm:
   slack_tension_fraction: {value: 0.5, unit: "-", source: "project choice: tension below half the spreader weight = the container carries it"}
   slack_clearance: {value: 0.3, unit: m, source: "project choice: slack counts as touchdown only this close to the container top (not a bounce in mid-air)"}
   sway_in_wire_control: {value: "off", choices: ["off", "on"], unit: "-", source: "off = thesis (sway control stops when wire control starts, §8.5); on = keep damping sway while lowering (suggested in §8.5.3)"}
+  touchdown_rule: {value: slack, choices: [slack, clearance], unit: "-", source: "project choice: touchdown when the container carries the spreader (slack wire near the top); 'clearance' = the thesis' 'sufficiently close' rule (§7.7), which on a plant with contact stops the winch above the container"}

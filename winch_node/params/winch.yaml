@@ -18,3 +18,6 @@ winch_pid:
 
 heave_compensation:
   mode: {value: tip, choices: [tip, none], unit: "-", source: "tip = add the measured crane-tip rise since wire control began to the length reference (project; the thesis used ship heave, §6.4, and blamed its residual on pitch, §8.4.2); none = the thesis' 'without heave compensation' runs (§8.4.1, loading_run --no-heave-comp)"}
+
+landing:
+  slack: {value: 0.05, unit: m, source: "project choice: pay out 5 cm past the unloaded length so the container carries the spreader (the thesis has no contact and stops 'sufficiently close', §7.7)"}

@@ -1,0 +1,103 @@
+"""``crane_control_node``: point-to-point transport, sway compensation and crane-tip station
+keeping as a thin ROS 2 node over :class:`crane_control_node.tick.CraneTick`.
+
+Each tick it waits for ``/revolt/odom``, ``/crane/joint_states``, ``/spreader/odom`` and the
+FSM's ``/fsm/status`` stamped t_k, then publishes ``/crane/joint_rate_cmd`` stamped t_k and
+its setpoints and errors (``/crane_control/*``, only when someone listens).
+
+Parameters: ``scenario`` (name or path: controller mode, point-to-point table, start wire
+length), ``model_params`` (plant override), ``mode`` (``thesis``/``improved``, empty = the
+scenario's), ``sway_compensation`` (false = the thesis' runs without it).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import msgs_py.convert as cv
+from msgs_py import topics as T
+from msgs_py.runtime import node_main
+from msgs_py.sync import StampSync
+
+from rclpy.node import Node
+
+from revolt_sim_node.closed_loop import controller_options
+from revolt_sim_node.model import load_params
+from revolt_sim_node.scenario import load_scenario
+
+from .tick import CraneTick
+
+
+class CraneControlNode(Node):
+    def __init__(self, *, context=None, parameter_overrides=None):
+        super().__init__("crane_control_node", context=context, parameter_overrides=parameter_overrides or [])
+        self.declare_parameter("scenario", "integrated")
+        self.declare_parameter("model_params", "")
+        self.declare_parameter("mode", "")
+        self.declare_parameter("sway_compensation", True)
+        g = lambda name: self.get_parameter(name).value  # noqa: E731
+        scenario = load_scenario(g("scenario"))
+        model = load_params(g("model_params") or scenario.params_file)
+        opts = controller_options(scenario, g("mode") or None)
+        self.logic = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
+                               sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length)
+        self.target = None
+        self.sync = StampSync(("ship", "joints", "spreader", "fsm"))
+        self._trajectory = None
+        sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
+        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
+        self._subs = [
+            sub(T.SHIP_ODOM, lambda m: self._put("ship", m, cv.odometry_to_numpy(m))),
+            sub(T.CRANE_JOINT_STATES, lambda m: self._put("joints", m, cv.joint_state_to_numpy(m, T.CRANE_JOINTS))),
+            sub(T.SPREADER_ODOM, lambda m: self._put("spreader", m, cv.odometry_to_numpy(m).position)),
+            sub(T.FSM_STATUS, lambda m: self._put("fsm", m, cv.fsm_status_to_numpy(m))),
+            sub(T.LOADING_TARGET, self._on_target),
+        ]
+        self.pub_cmd = pub(T.JOINT_RATE_CMD)
+        self.debug = {spec.name: pub(spec) for spec in (T.TIP_SETPOINT, T.TIP_ERROR, T.STATION_KEEPING_CMD, T.SWAY_ERROR,
+                                                         T.SWAY_CMD, T.JOINT_REFERENCE, T.P2P_GOAL)}
+
+    def _on_target(self, msg) -> None:
+        xyz = cv.point_to_numpy(msg).xyz
+        if np.all(np.isfinite(xyz)):
+            self.target = xyz
+
+    def _put(self, name, msg, value) -> None:
+        inputs = self.sync.put(name, cv.time_to_ns(msg.header.stamp), value)
+        if inputs is not None:
+            self._tick(cv.time_to_seconds(msg.header.stamp), inputs)
+
+    def _tick(self, t: float, inp: dict) -> None:
+        ship, joints, fsm = inp["ship"], inp["joints"], inp["fsm"]
+        eta = np.concatenate([ship.position, ship.rpy])
+        nu = np.concatenate([ship.linear, ship.angular])
+        out = self.logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
+                              q=joints.position, spreader=inp["spreader"], target=self.target)
+        self.pub_cmd.publish(cv.joint_rate_cmd(t, out.joint_rates))
+        self._publish_debug(t, out)
+
+    def _publish_debug(self, t: float, out) -> None:
+        d = self.debug
+        live = lambda spec: d[spec.name].get_subscription_count() > 0  # noqa: E731
+        if out.tip_setpoint is not None and live(T.TIP_SETPOINT):
+            d[T.TIP_SETPOINT.name].publish(cv.point_stamped(t, out.tip_setpoint))
+        cmd = out.command.tip if out.command is not None else None
+        if cmd is not None:
+            for spec, value in ((T.TIP_ERROR, cmd.e_station_keeping), (T.STATION_KEEPING_CMD, cmd.u_station_keeping),
+                                (T.SWAY_ERROR, cmd.e_sway), (T.SWAY_CMD, cmd.u_sway)):
+                if live(spec):
+                    d[spec.name].publish(cv.vector3_stamped(t, value))
+        if out.q_ref is not None and live(T.JOINT_REFERENCE):
+            d[T.JOINT_REFERENCE.name].publish(cv.joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref))
+        traj = self.logic.controller.trajectory
+        if traj is not None and traj is not self._trajectory:
+            self._trajectory = traj
+            c = traj.constraints
+            d[T.P2P_GOAL.name].publish(cv.p2p_goal(t, c.q_i, c.qd_i, c.qdd_i, c.q_f, c.qd_f, c.qdd_f, traj.duration))
+
+
+def main(args=None) -> int:
+    return node_main(lambda: CraneControlNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,75 @@
+"""One control tick of the crane side, from measurements and the FSM decision (pure).
+
+``crane_control_node`` maps its topics onto :meth:`CraneTick.tick`; the headless closed
+loop (:mod:`revolt_sim_node.closed_loop`) calls the same method, so both run the same code.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from revolt_sim_node.model import ModelParams, ShipCraneModel
+from revolt_sim_node.model.kernel import rot_zyx
+
+from .config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
+from .crane_controller import CraneCommand, CraneController
+from .inverse_kinematics import tip_setpoint_above
+from .trajectory import load_point_to_point_tables
+
+#: Controller modes a scenario can choose; "improved" adds the override file.
+MODES = {"thesis": None, "improved": DEFAULT_CRANE_CONTROL_FILE.parent / "crane_control_improved.yaml"}
+
+
+@dataclass(frozen=True)
+class CraneTickOutput:
+    joint_rates: np.ndarray          # rad/s command
+    tip: np.ndarray                  # measured tip, world (m), from the joints and the ship pose
+    tip_setpoint: np.ndarray | None  # desired tip, world (m)
+    command: CraneCommand | None     # controller details (None when idle)
+    q_ref: np.ndarray | None         # point-to-point reference of this tick (rad, rad/s, rad/s²)
+    qd_ref: np.ndarray | None
+    qdd_ref: np.ndarray | None
+
+
+class CraneTick:
+    def __init__(self, model_params: ModelParams, dt: float, *, mode: str = "improved", p2p_table: str = "table8",
+                 sway_compensation: bool = True, wire_length: float | None = None, params_file=None):
+        if mode not in MODES:
+            raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
+        self.params = load_crane_control_params(params_file if params_file is not None else MODES[mode])
+        tables = load_point_to_point_tables()
+        if p2p_table not in tables:
+            raise ValueError(f"p2p_table must be one of {', '.join(tables)}, got {p2p_table!r}")
+        self.model = ShipCraneModel(model_params)
+        self.controller = CraneController(self.params, self.model, dt, tables[p2p_table])
+        self.sway_compensation = bool(sway_compensation)
+        self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
+        self._transport_since = math.nan
+
+    @property
+    def transport_duration(self) -> float:
+        return max(self.controller.p2p.t_f)
+
+    def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
+             target) -> CraneTickOutput:
+        eta = np.asarray(eta, float)
+        q = np.asarray(q, float)
+        R = rot_zyx(eta[3], eta[4], eta[5])
+        tip = eta[0:3] + R @ self.model.crane_tip(q)
+        if target is None:
+            return CraneTickOutput(np.zeros(3), tip, None, None, None, None, None)
+        tip_sp = tip_setpoint_above(target, self.params.setpoint.tip_clearance)
+        if enabled.get("transport") and since != self._transport_since:
+            self.controller.start_transport(since, q, tip_sp, eta, self.wire_length)
+            self._transport_since = since
+        cmd = self.controller.update(t, q_c=q, R=R, tip=tip, spreader=np.asarray(spreader, float), tip_setpoint=tip_sp,
+                                     transport=bool(enabled.get("transport")),
+                                     sway=bool(enabled.get("sway")) and self.sway_compensation,
+                                     station_keeping=bool(enabled.get("station_keeping")),
+                                     ship_twist=np.asarray(nu, float))
+        q_ref = qd_ref = qdd_ref = None
+        if self.controller.trajectory is not None:
+            q_ref, qd_ref, qdd_ref = self.controller.trajectory.evaluate(max(0.0, t - self.controller.t_transport))
+        return CraneTickOutput(cmd.joint_rates, tip, tip_sp, cmd, q_ref, qd_ref, qdd_ref)

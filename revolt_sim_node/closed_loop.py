@@ -1,0 +1,125 @@
+"""A scenario run without ROS: the plant and the three tick adapters in one Python loop.
+
+Exactly the per-tick code the node graph runs (``CraneTick``, ``WinchTick``, ``FsmTick``),
+in the same order as the lockstep graph (FSM decides on the state of tick k, the
+controllers command tick k with that decision), for batch studies, tuning and tests.
+
+    python -m revolt_sim_node.closed_loop --scenario integrated [--controller thesis]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from crane_control_node.tick import CraneTick
+from fsm_node.tick import FsmTick
+from winch_node.tick import WinchTick
+
+from .model import Simulation, load_params
+from .scenario import Scenario, ScenarioError, load_scenario
+from .summary import RunSummary, summarize
+
+
+def controller_options(scenario: Scenario, mode: str | None = None) -> dict:
+    """Controller mode and point-to-point table of a scenario (``controller:`` block)."""
+    opts = {"mode": "improved", "p2p_table": "table8"}
+    opts.update({k: v for k, v in scenario.controller.items() if k in opts})
+    if mode is not None:
+        opts["mode"] = mode
+    return opts
+
+
+def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = None):
+    opts = controller_options(scenario, mode)
+    crane = CraneTick(model_params, dt, mode=opts["mode"], p2p_table=opts["p2p_table"],
+                      sway_compensation=scenario.sway_compensation, wire_length=scenario.wire_length)
+    winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation)
+    fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
+                  start_state=scenario.fsm_start)
+    return crane, winch, fsm
+
+
+def scenario_model_params(scenario: Scenario):
+    return load_params(scenario.params_file).replace(container__top_centre=tuple(scenario.target))
+
+
+@dataclass
+class Trace:
+    t: list = field(default_factory=list)
+    spreader: list = field(default_factory=list)
+    tip: list = field(default_factory=list)
+    roll: list = field(default_factory=list)
+    fsm_times: list = field(default_factory=list)
+    fsm_states: list = field(default_factory=list)
+
+
+def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> tuple[RunSummary, Trace, Simulation]:
+    """Run ``scenario`` to completion (STANDBY after wire control, plus ``settle`` s) or its duration."""
+    p = scenario_model_params(scenario)
+    sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
+    crane, winch, fsm = make_ticks(scenario, p, sim.control_period, mode)
+    target = np.asarray(scenario.target, float)
+    tr = Trace()
+    end = scenario.duration
+    visited_wire = False
+    wall0 = time.perf_counter()
+    n = int(round(scenario.duration / sim.control_period))
+    for _ in range(n + 1):
+        t = sim.time
+        eta, nu, q = sim.ship_pose, sim.ship_twist, sim.joint_angles
+        spreader, tip = sim.spreader_position, sim.crane_tip
+        tr.t.append(t)
+        tr.spreader.append(spreader)
+        tr.tip.append(tip)
+        tr.roll.append(eta[3])
+        if t > end + 1e-9 or sim.tick >= n:
+            break
+        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target)
+        if not tr.fsm_states or d.state != tr.fsm_states[-1]:
+            tr.fsm_times.append(d.since)
+            tr.fsm_states.append(d.state)
+        visited_wire |= d.state == "WIRE_CONTROL"
+        if visited_wire and d.state == "STANDBY" and end == scenario.duration:
+            end = min(scenario.duration, t + settle)
+        c = crane.tick(t, state=d.state, since=d.since, enabled=d.enabled, eta=eta, nu=nu, q=q,
+                       spreader=spreader, target=target)
+        payout, _ = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
+                               tip_z=tip[2], target=target)
+        sim.step(c.joint_rates, payout, external=scenario.ship_wrench(t), spreader_force=scenario.spreader_force(t))
+    wall = time.perf_counter() - wall0
+    summary = summarize(t=tr.t, spreader=tr.spreader, tip=tr.tip, roll=tr.roll, fsm_times=tr.fsm_times,
+                        fsm_states=tr.fsm_states, container_top=target, spreader_height=p.spreader.height,
+                        container_size=(p.container.length, p.container.width), wall_time=wall,
+                        gravity=p.environment.gravity)
+    return summary, tr, sim
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Run a scenario headless (no ROS) and print the summary.")
+    ap.add_argument("--scenario", default="integrated")
+    ap.add_argument("--controller", choices=("thesis", "improved"), default=None)
+    ap.add_argument("--no-sway-comp", action="store_true")
+    ap.add_argument("--no-heave-comp", action="store_true")
+    ap.add_argument("--target", nargs=3, type=float)
+    ap.add_argument("--duration", type=float)
+    args = ap.parse_args(argv)
+    try:
+        sc = load_scenario(args.scenario, target=args.target, duration=args.duration,
+                           sway_compensation=False if args.no_sway_comp else None,
+                           heave_compensation=False if args.no_heave_comp else None)
+    except ScenarioError as exc:
+        print(f"closed_loop: {exc}", file=sys.stderr)
+        return 2
+    summary, _, _ = run(sc, mode=args.controller)
+    for line in summary.lines():
+        print(line)
+    return 0 if summary.landed else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,85 @@
+"""``winch_node``: wire lowering with heave compensation as a thin ROS 2 node over
+:class:`winch_node.tick.WinchTick`.
+
+Each tick it waits for ``/winch/state``, ``/crane/tip`` and ``/fsm/status`` stamped t_k,
+then publishes ``/winch/speed_cmd`` stamped t_k (and ``/winch/*`` references and errors
+when someone listens).  Parameters: ``scenario``, ``model_params``,
+``heave_compensation`` (false = the thesis' runs without it).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import msgs_py.convert as cv
+from msgs_py import topics as T
+from msgs_py.runtime import node_main
+from msgs_py.sync import StampSync
+
+from rclpy.node import Node
+
+from revolt_sim_node.model import load_params
+from revolt_sim_node.scenario import load_scenario
+
+from .tick import WinchTick
+
+
+class WinchNode(Node):
+    def __init__(self, *, context=None, parameter_overrides=None):
+        super().__init__("winch_node", context=context, parameter_overrides=parameter_overrides or [])
+        self.declare_parameter("scenario", "integrated")
+        self.declare_parameter("model_params", "")
+        self.declare_parameter("heave_compensation", True)
+        g = lambda name: self.get_parameter(name).value  # noqa: E731
+        scenario = load_scenario(g("scenario"))
+        self.model = load_params(g("model_params") or scenario.params_file)
+        self.logic = WinchTick(self.model, self.model.simulation.control_period,
+                               heave_compensation=bool(g("heave_compensation")))
+        self.target = None
+        self.sync = StampSync(("winch", "tip", "fsm"))
+        sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
+        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
+        self._subs = [
+            sub(T.WINCH_STATE, lambda m: self._put("winch", m, cv.joint_state_to_numpy(m, (T.WINCH_JOINT,)))),
+            sub(T.CRANE_TIP, lambda m: self._put("tip", m, cv.point_to_numpy(m).xyz)),
+            sub(T.FSM_STATUS, lambda m: self._put("fsm", m, cv.fsm_status_to_numpy(m))),
+            sub(T.LOADING_TARGET, self._on_target),
+        ]
+        self.pub_cmd = pub(T.WINCH_SPEED_CMD)
+        self.debug = {spec.name: pub(spec) for spec in (T.WINCH_LENGTH_REF, T.WINCH_LENGTH_ERROR,
+                                                         T.WINCH_CMD_COMPONENTS, T.SPREADER_SETPOINT)}
+
+    def _on_target(self, msg) -> None:
+        xyz = cv.point_to_numpy(msg).xyz
+        if np.all(np.isfinite(xyz)):
+            self.target = xyz
+
+    def _put(self, name, msg, value) -> None:
+        inputs = self.sync.put(name, cv.time_to_ns(msg.header.stamp), value)
+        if inputs is not None:
+            self._tick(cv.time_to_seconds(msg.header.stamp), inputs)
+
+    def _tick(self, t: float, inp: dict) -> None:
+        winch, tip, fsm = inp["winch"], inp["tip"], inp["fsm"]
+        L = float(winch.position[0])
+        rate, cmd = self.logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=L, tip_z=float(tip[2]),
+                                    target=self.target)
+        self.pub_cmd.publish(cv.winch_speed_cmd(t, rate))
+        if cmd is None:
+            return
+        d = self.debug
+        live = lambda spec: d[spec.name].get_subscription_count() > 0  # noqa: E731
+        if live(T.WINCH_LENGTH_REF):
+            d[T.WINCH_LENGTH_REF.name].publish(cv.winch_length_ref(t, cmd.length_reference, self.logic.controller.filter.v_d))
+        if live(T.WINCH_LENGTH_ERROR):
+            d[T.WINCH_LENGTH_ERROR.name].publish(cv.winch_length_error(t, cmd.error, 0.0))
+        if live(T.WINCH_CMD_COMPONENTS):
+            pid = self.logic.controller.pid
+            d[T.WINCH_CMD_COMPONENTS.name].publish(cv.vector3_stamped(t, (0.0, pid.output, 0.0)))
+
+
+def main(args=None) -> int:
+    return node_main(lambda: WinchNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,35 @@
+"""One control tick of the winch side (pure): hold the wire until the FSM enables wire
+control, then reference filter + heave compensation + winch PID down to the landing length.
+
+``winch_node`` maps its topics onto :meth:`WinchTick.tick`; the headless closed loop calls
+the same method.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from revolt_sim_node.model import ModelParams
+
+from .winch_controller import WinchCommand, WinchController, load_winch_params, wire_length_to_set_down
+
+
+class WinchTick:
+    def __init__(self, model_params: ModelParams, dt: float, *, heave_compensation: bool = True, params_file=None):
+        self.model_params = model_params
+        sp, g = model_params.spreader, model_params.environment.gravity
+        self.params = load_winch_params(params_file)
+        self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
+                                          static_stretch=sp.mass * g / model_params.wire.EA)
+
+    def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target) -> tuple[float, WinchCommand | None]:
+        """Payout command (m/s) and the controller's details (None while holding)."""
+        if not wire_control or target is None:
+            return 0.0, None
+        c = self.controller
+        if not c.started:
+            p = self.model_params
+            top = float(np.asarray(target, float)[2])
+            # target length from the tip height measured now (not the setpoint: the tip may sit off it)
+            c.start(wire_length, tip_z, wire_length_to_set_down(tip_z, top, p.spreader.height, self.params.landing.slack))
+        cmd = c.update(wire_length, tip_z)
+        return cmd.payout_rate, cmd
