@@ -60,10 +60,13 @@ class TransportParams:
     """Ship pose the transport's IK is solved at (the IK is body-frame, the target world-frame)."""
     ik_ship_pose: str        # "current" (thesis) or "predicted" (static heel at the final pose)
     heel_iterations: float   # -, fixed-point iterations IK ↔ static equilibrium ("predicted")
+    accelerations: str       # "table" (Table 7/8 signs as printed) or "directed" (signs follow each move)
 
     def __post_init__(self):
         if self.ik_ship_pose not in IK_SHIP_POSES:
             raise ValueError(f"transport.ik_ship_pose must be one of {', '.join(IK_SHIP_POSES)}, got {self.ik_ship_pose!r}")
+        if self.accelerations not in ("table", "directed"):
+            raise ValueError(f"transport.accelerations must be 'table' or 'directed', got {self.accelerations!r}")
         if not (self.heel_iterations >= 1 and float(self.heel_iterations).is_integer()):
             raise ValueError(f"transport.heel_iterations must be a positive integer, got {self.heel_iterations!r}")
 

@@ -91,7 +91,10 @@ class CraneController:
         heel prediction).  Raises ``UnreachableTarget``."""
         q_c = np.asarray(q_c, dtype=float)
         q_f = self.final_joints(q_c, tip_target_world, eta, wire_length)
-        self.trajectory = JointTrajectory(self.p2p.with_endpoints(q_i=q_c, q_f=q_f))
+        constraints = self.p2p.with_endpoints(q_i=q_c, q_f=q_f)
+        if self.params.transport.accelerations == "directed":
+            constraints = constraints.directed()
+        self.trajectory = JointTrajectory(constraints)
         self.t_transport = float(t)
         return self.trajectory
 

@@ -46,6 +46,19 @@ class PointToPointConstraints:
         return dataclasses.replace(self, **kw)
 
 
+    def directed(self) -> "PointToPointConstraints":
+        """Same magnitudes, with each joint's start acceleration pointing along its move and
+        its end acceleration against it (q̈_i = sgn(Δq)|q̈_i|, q̈_f = −sgn(Δq)|q̈_f|).
+
+        Tables 7/8 were written for one particular move (and their knuckle row accelerates
+        away from its small move); a move to another target needs the signs to follow it.
+        """
+        dq = np.asarray(self.q_f) - np.asarray(self.q_i)
+        sgn = np.where(dq >= 0.0, 1.0, -1.0)
+        return dataclasses.replace(self, qdd_i=tuple(float(v) for v in sgn * np.abs(self.qdd_i)),
+                                   qdd_f=tuple(float(v) for v in -sgn * np.abs(self.qdd_f)))
+
+
 def load_point_to_point_tables(path: str | Path | None = None) -> dict[str, PointToPointConstraints]:
     """Tables 7 and 8 (``{'table7': ..., 'table8': ...}``) from ``point_to_point.yaml``,
     optionally overlaid with the YAML file at ``path``."""

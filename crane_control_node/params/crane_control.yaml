@@ -32,7 +32,7 @@ station_keeping_pid_improved:
   # Slow outer loop under the sway damping: its bandwidth (K) well below the pendulum
   # frequency (0.8-1.4 rad/s for l = 5-15 m) so it does not undo the damping; pure PI
   # (Td = 0), one integrator per axis, so the equilibrium is unique (no integrator fight).
-  K: {value: 0.3, unit: 1/s, source: "project choice: closed-loop pendulum damping >= 0.4 for l = 5-20 m (sway_control.py)"}
+  K: {value: 0.5, unit: 1/s, source: "project choice: closed-loop pendulum damping >= 0.4 for l = 5-20 m (sway_control.py); 0.5 lands the integrated case 0.8 cm off centre, 0.3: 1.7 cm, 0.8: 1.6 cm (more residual sway)"}
   Ti: {value: 10.0, unit: s, source: "project choice: slow integral, removes steady offsets (ship heel) without exciting sway"}
   Td: {value: 0.0, unit: s, source: "project choice: no derivative (measured tip noise, the thesis' 'spikes' §8.3.3)"}
   N: {value: 1.0, unit: "-", source: "unused with Td = 0 (app. N default)"}
@@ -46,6 +46,7 @@ joint_rates:
 
 transport:
   ik_ship_pose: {value: current, choices: [current, predicted], unit: "-", source: "current = thesis (§8.2: IK of the target taken into the body frame at the pose when the move starts; the ship then heels as the crane swings out, which left ~4.8 m of tip error in our integrated run); predicted = project: solve the IK at the static equilibrium (heave, roll, pitch) of the final crane pose (revolt_sim_node.model.static_equilibrium)"}
+  accelerations: {value: table, choices: [table, directed], unit: "-", source: "table = thesis (Table 7/8 start/end accelerations with their printed signs, written for one move); directed = project: same magnitudes, start acceleration along each joint's move and end acceleration against it (PointToPointConstraints.directed), so a target to starboard does not start the slew the wrong way"}
   heel_iterations: {value: 10, unit: "-", source: "project choice: IK <-> equilibrium fixed point contracts ~0.3x per iteration at the thesis container pose (12 deg static heel): 10 iterations leave < 0.1 mm"}
 
 setpoint:

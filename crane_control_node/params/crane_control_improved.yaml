@@ -7,3 +7,4 @@ sway_control:
   ship_feedforward: "on"
 transport:
   ik_ship_pose: predicted
+  accelerations: directed

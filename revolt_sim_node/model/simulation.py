@@ -85,9 +85,12 @@ def static_equilibrium(params: ModelParams, q_c, wire_length: float, *, with_spr
         return [s.C44 * phi + g * ct * (cf * Sy - sf * Sz),
                 s.C55 * theta - g * (ct * Sx + st * sf * Sy + st * cf * Sz)]
 
-    sol, info, ier, msg = fsolve(residual, [0.0, 0.0], full_output=True, xtol=1e-14)
-    if ier != 1:
-        raise RuntimeError(f"static equilibrium did not converge: {msg}")
+    sol, info, ier, msg = fsolve(residual, [0.0, 0.0], full_output=True, xtol=1e-13)
+    # judge by the residual, not fsolve's step test (which can stall at round-off level):
+    # 1e-9 of the restoring moment of 1 rad is far below anything physical
+    res = np.abs(residual(sol))
+    if not (res[0] <= 1e-9 * s.C44 and res[1] <= 1e-9 * s.C55):
+        raise RuntimeError(f"static equilibrium did not converge (residual {res.tolist()} N m): {msg}")
     return Equilibrium(heave=heave, roll=float(sol[0]), pitch=float(sol[1]))
 
 
