@@ -1,0 +1,332 @@
+"""Read bags written by :mod:`bags.writer` (or any ROS 2 MCAP), including damaged ones.
+
+:class:`BagReader` first scans the file record by record (CRCs checked).  A complete file
+ends with a footer; a truncated or damaged one (a run killed with SIGKILL, a full disk, a
+partial copy) yields the messages of every chunk that was completely written before the
+damage, and :attr:`BagSummary.error` says where and why reading stopped.  :func:`recover`
+rewrites that readable prefix into a valid bag.  Every failure is a :class:`BagFormatError`
+with a one-line message naming the file and the offset.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO, NamedTuple, Optional, Union
+
+from mcap.reader import make_reader
+from mcap.records import Channel, Footer, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+
+from bags.errors import BagFormatError
+from bags.writer import BagWriter
+
+MAGIC = b"\x89MCAP0\r\n"
+
+
+class BagMessage(NamedTuple):
+    """One recorded message: topic, type, log/publish time (ns, simulation time), CDR bytes."""
+
+    topic: str
+    type_name: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+
+
+@dataclass(frozen=True)
+class TopicSummary:
+    """Per-topic statistics of a bag."""
+
+    name: str
+    type_name: str
+    count: int
+    first_ns: Optional[int]
+    last_ns: Optional[int]
+    offered_qos: str
+    schema_text: str
+
+    @property
+    def rate_hz(self) -> float:
+        """Mean message rate (Hz) between the first and last message; 0 if fewer than two."""
+        if self.count < 2 or self.first_ns is None or self.last_ns in (None, self.first_ns):
+            return 0.0
+        return (self.count - 1) / ((self.last_ns - self.first_ns) * 1e-9)  # type: ignore
+
+
+@dataclass(frozen=True)
+class BagSummary:
+    """What a scan of a bag found.
+
+    Attributes
+    ----------
+    complete : bool
+        The file ends with a valid footer (it was closed properly).
+    error : str or None
+        Why reading stopped early (truncation/corruption, with offset), None if it did not.
+    """
+
+    path: Path
+    size_bytes: int
+    profile: str
+    library: str
+    topics: tuple[TopicSummary, ...]
+    message_count: int
+    start_ns: Optional[int]
+    end_ns: Optional[int]
+    chunk_count: int
+    compression: str
+    complete: bool
+    error: Optional[str]
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    @property
+    def duration_ns(self) -> int:
+        """Time between the first and the last message (ns)."""
+        return 0 if self.start_ns is None or self.end_ns is None else self.end_ns - self.start_ns
+
+    def topic(self, name: str) -> TopicSummary:
+        """Summary of one topic (KeyError-free lookup raises BagFormatError)."""
+        for t in self.topics:
+            if t.name == name:
+                return t
+        raise BagFormatError(f"{self.path}: no topic {name}")
+
+
+class _Scan:
+    """Result of one sequential pass over the file."""
+
+    def __init__(self) -> None:
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.profile = ""
+        self.library = ""
+        self.chunks = 0
+        self.compression = ""
+        self.footer = False
+        self.error: Optional[str] = None
+
+
+def _open(path: Path) -> BinaryIO:
+    try:
+        f = open(path, "rb")
+    except OSError as exc:
+        raise BagFormatError(f"cannot open bag {path}: {exc.strerror}") from None
+    if f.read(len(MAGIC)) != MAGIC:
+        f.close()
+        raise BagFormatError(f"{path}: not an MCAP file (bad magic at offset 0)")
+    f.seek(0)
+    return f
+
+
+def _records(path: Path, scan: _Scan, with_messages: bool) -> Iterator[Message]:
+    """Yield messages of ``path`` in file order, filling ``scan``; stop cleanly on damage."""
+    from mcap.records import Chunk, Header
+    from mcap.stream_reader import breakup_chunk
+    f = _open(path)
+    try:
+        reader = StreamReader(f, emit_chunks=True, validate_crcs=False,
+                              record_size_limit=os.path.getsize(path))
+        offset = 0
+        it = iter(reader.records)
+        while True:
+            offset = f.tell()
+            try:
+                record = next(it)
+            except StopIteration:
+                break
+            except Exception as exc:  # noqa: BLE001  any parse failure = damaged from here on
+                scan.error = _describe(path, offset, exc)
+                break
+            if isinstance(record, Chunk):
+                try:
+                    inner = breakup_chunk(record, validate_crc=True)
+                except Exception as exc:  # noqa: BLE001  corrupt compressed data / CRC
+                    scan.error = _describe(path, offset, exc)
+                    break
+                scan.chunks += 1
+                scan.compression = record.compression
+                for rec in inner:
+                    yield from _take(rec, scan, with_messages)
+            elif isinstance(record, Header):
+                scan.profile, scan.library = record.profile, record.library
+            elif isinstance(record, Footer):
+                scan.footer = True
+            else:
+                yield from _take(record, scan, with_messages)
+    finally:
+        f.close()
+
+
+def _take(rec: object, scan: _Scan, with_messages: bool) -> Iterator[Message]:
+    if isinstance(rec, Message):
+        if rec.channel_id not in scan.channels:
+            return  # message before its channel: cannot be attributed, skip
+        yield rec
+    elif isinstance(rec, Schema):
+        scan.schemas[rec.id] = rec
+    elif isinstance(rec, Channel):
+        scan.channels[rec.id] = rec
+    elif isinstance(rec, Metadata):
+        scan.metadata[rec.name] = dict(rec.metadata)
+
+
+def _describe(path: Path, offset: int, exc: BaseException) -> str:
+    what = type(exc).__name__
+    detail = str(exc).splitlines()[0] if str(exc) else ""
+    return f"{path}: unreadable from offset {offset} ({what}{': ' + detail if detail else ''})"
+
+
+class BagReader:
+    """Read a bag: :meth:`summary`, :meth:`messages`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.mcap`` file.
+    """
+
+    def __init__(self, path: Union[str, Path]) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise BagFormatError(f"no such bag file: {self.path}")
+        self._summary: Optional[BagSummary] = None
+
+    def summary(self) -> BagSummary:
+        """Scan the whole file once (cached) and return its :class:`BagSummary`."""
+        if self._summary is not None:
+            return self._summary
+        scan = _Scan()
+        counts: dict[int, int] = {}
+        first: dict[int, int] = {}
+        last: dict[int, int] = {}
+        for msg in _records(self.path, scan, with_messages=True):
+            cid, t = msg.channel_id, msg.log_time
+            counts[cid] = counts.get(cid, 0) + 1
+            first[cid] = min(first.get(cid, t), t)
+            last[cid] = max(last.get(cid, t), t)
+        topics = []
+        for cid, ch in sorted(scan.channels.items()):
+            schema = scan.schemas.get(ch.schema_id)
+            topics.append(TopicSummary(
+                ch.topic, schema.name if schema else "", counts.get(cid, 0), first.get(cid),
+                last.get(cid), ch.metadata.get("offered_qos_profiles", ""),
+                schema.data.decode("utf-8", "replace") if schema else ""))
+        error = scan.error
+        if error is None and not scan.footer:
+            error = f"{self.path}: ends without an MCAP footer"
+        self._summary = BagSummary(
+            self.path, self.path.stat().st_size, scan.profile, scan.library, tuple(topics),
+            sum(counts.values()), min(first.values()) if first else None,
+            max(last.values()) if last else None, scan.chunks, scan.compression,
+            scan.footer and scan.error is None, error, scan.metadata)
+        return self._summary
+
+    def messages(self, topics: Optional[Iterable[str]] = None,
+                 start_ns: Optional[int] = None, end_ns: Optional[int] = None
+                 ) -> Iterator[BagMessage]:
+        """Messages in log-time order (ties in file order), optionally filtered.
+
+        ``start_ns`` is inclusive, ``end_ns`` exclusive (simulation time, ns).
+        """
+        summary = self.summary()
+        wanted = None if topics is None else set(topics)
+        if wanted is not None:
+            known = {t.name for t in summary.topics}
+            unknown = sorted(wanted - known)
+            if unknown:
+                raise BagFormatError(f"{self.path}: no topic {', '.join(unknown)} in bag")
+        if summary.complete:
+            yield from self._indexed(wanted, start_ns, end_ns)
+            return
+        scan = _Scan()
+        found = []
+        for i, msg in enumerate(_records(self.path, scan, with_messages=True)):
+            found.append((msg.log_time, i, msg))
+        for _, _, msg in sorted(found, key=lambda x: (x[0], x[1])):
+            out = self._wrap(msg, scan.channels, scan.schemas)
+            if self._keep(out, wanted, start_ns, end_ns):
+                yield out
+
+    def _indexed(self, wanted: Optional[set[str]], start_ns: Optional[int],
+                 end_ns: Optional[int]) -> Iterator[BagMessage]:
+        f = _open(self.path)
+        try:
+            reader = make_reader(f)
+            try:
+                for schema, channel, msg in reader.iter_messages(
+                        topics=None if wanted is None else sorted(wanted),
+                        log_time_order=True):
+                    if (start_ns is not None and msg.log_time < start_ns) or \
+                            (end_ns is not None and msg.log_time >= end_ns):
+                        continue  # filtered here: mcap's time-range keywords vary by version
+                    yield BagMessage(channel.topic, schema.name if schema else "",
+                                     msg.log_time, msg.publish_time, msg.data)
+            except Exception as exc:  # noqa: BLE001  damage the scan did not see
+                raise BagFormatError(_describe(self.path, f.tell(), exc)) from None
+        finally:
+            f.close()
+
+    @staticmethod
+    def _wrap(msg: Message, channels: dict[int, Channel], schemas: dict[int, Schema]
+              ) -> BagMessage:
+        ch = channels[msg.channel_id]
+        schema = schemas.get(ch.schema_id)
+        return BagMessage(ch.topic, schema.name if schema else "", msg.log_time,
+                          msg.publish_time, msg.data)
+
+    @staticmethod
+    def _keep(m: BagMessage, wanted: Optional[set[str]], start_ns: Optional[int],
+              end_ns: Optional[int]) -> bool:
+        return ((wanted is None or m.topic in wanted)
+                and (start_ns is None or m.log_time_ns >= start_ns)
+                and (end_ns is None or m.log_time_ns < end_ns))
+
+
+def recover(src: Union[str, Path], dst: Union[str, Path]) -> BagSummary:
+    """Rewrite the readable prefix of ``src`` into a complete bag ``dst``; return its summary.
+
+    Channels, schemas (text as recorded) and QoS metadata are kept; messages keep their
+    log and publish times.
+    """
+    src, dst = Path(src), Path(dst)
+    if src.resolve() == dst.resolve():
+        raise BagFormatError(f"{src}: recover needs a different output file")
+    scan = _Scan()
+    writer: Optional[BagWriter] = None
+    ids: dict[int, int] = {}
+    try:
+        writer = BagWriter(dst)
+        for msg in _records(src, scan, with_messages=True):
+            if msg.channel_id not in ids:
+                ch = scan.channels[msg.channel_id]
+                schema = scan.schemas.get(ch.schema_id)
+                if schema is None:
+                    continue
+                ids[msg.channel_id] = writer.add_topic(
+                    ch.topic, schema.name, _qos_list(ch),
+                    schema_text=schema.data.decode("utf-8"))
+            writer.write(ids[msg.channel_id], msg.log_time, msg.data, msg.publish_time)
+            if writer.pending_chunk_bytes >= 4 << 20:
+                writer.end_chunk()
+        for cid, ch in sorted(scan.channels.items()):  # channels that had no message yet
+            schema = scan.schemas.get(ch.schema_id)
+            if cid not in ids and schema is not None:
+                writer.add_topic(ch.topic, schema.name, _qos_list(ch),
+                                 schema_text=schema.data.decode("utf-8"))
+    finally:
+        if writer is not None:
+            writer.close()
+    return BagReader(dst).summary()
+
+
+def _qos_list(ch: Channel) -> list[dict[str, object]]:
+    import yaml
+    try:
+        items = yaml.safe_load(ch.metadata.get("offered_qos_profiles", "") or "[]")
+    except yaml.YAMLError:
+        return []
+    return items if isinstance(items, list) else []

@@ -1,0 +1,187 @@
+"""Recording logic without ROS: canonical bytes, simulation log times, deterministic order.
+
+A :class:`RecordingSession` receives ``(topic, serialized bytes)`` pairs (from raw
+subscriptions, or from a test) and writes them through a :class:`~bags.writer.BagWriter`:
+
+* every message is rewritten to canonical CDR (:func:`msgs_py.cdr.normalize`), so the same
+  scenario gives byte-identical message data in every run;
+* **log time = simulation time**: the message's own stamp when its first field is a
+  ``std_msgs/Header`` (or ``builtin_interfaces/Time``, as in ``/clock``; for a
+  ``MarkerArray`` the first marker's header) and non-zero, else the latest ``/clock`` time
+  seen (``/fsm/state``: a String has no stamp, so its log time is the last tick the recorder
+  had heard of when it arrived — it can differ by one tick between runs);
+* messages are held for ``reorder_window_ns`` of simulation time and released sorted by
+  (log time, channel id, arrival order), so cross-topic arrival jitter does not change the
+  file; a message older than what was already released is written at once ("late");
+* chunks are cut at every ``chunk_period_ns`` of simulation time or ``chunk_bytes``,
+  whichever comes first, so chunk boundaries are deterministic too.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Optional, Union
+
+from bags.errors import BagTopicError
+from bags.writer import BagWriter
+from msgs_py.cdr import normalize
+from msgs_py.errors import CdrError, MsgDefError
+from msgs_py.msgdef import load_msgdef
+from msgs_py.topics import Qos
+
+CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+_STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
+
+
+def _leading_stamp(type_name: str) -> bool:
+    try:
+        fields = load_msgdef(type_name).fields
+    except MsgDefError as exc:
+        raise BagTopicError(f"cannot record type {type_name!r}: {exc}") from None
+    return bool(fields) and fields[0].type.array == "" and \
+        fields[0].type.base in _STAMPED_FIRST_FIELDS
+
+
+def stamp_offset(type_name: str) -> Optional[int]:
+    """Where serialized ``type_name`` carries its stamp.
+
+    Returns 4 (the body start) if the first field is a ``Header``/``Time``; 8 if the first
+    field is a sequence of such messages (``MarkerArray``: the first element's stamp, after
+    the uint32 count); None if the type has no leading stamp.
+    """
+    if _leading_stamp(type_name):
+        return 4
+    fields = load_msgdef(type_name).fields
+    if fields and fields[0].type.array == "sequence" and not fields[0].type.is_primitive \
+            and _leading_stamp(fields[0].type.base):
+        return 8
+    return None
+
+
+def read_stamp_ns(data: bytes, offset: int) -> int:
+    """Stamp (ns) of the ``Time`` at ``offset`` of CDR ``data``; 0 if the data ends before it.
+
+    At offset 8 (first element of a sequence) the uint32 count at 4 must be non-zero.
+    """
+    order = "little" if data[1] == 1 else "big"
+    if len(data) < offset + 8 or (offset == 8 and not int.from_bytes(data[4:8], order)):
+        return 0
+    sec = int.from_bytes(data[offset:offset + 4], order, signed=True)
+    nanosec = int.from_bytes(data[offset + 4:offset + 8], order)
+    return sec * 1_000_000_000 + nanosec
+
+
+@dataclass
+class TopicCounters:
+    """Per-topic counts of a session: received, written, late, malformed (dropped)."""
+
+    received: int = 0
+    late: int = 0
+    malformed: int = 0
+
+
+@dataclass
+class _Route:
+    channel_id: int
+    type_name: str
+    stamp_offset: Optional[int]
+    is_clock: bool
+    counters: TopicCounters = field(default_factory=TopicCounters)
+
+
+class RecordingSession:
+    """Turn received serialized messages into a deterministic bag.
+
+    Parameters
+    ----------
+    writer : BagWriter
+        Destination (owned: closed by :meth:`close`).
+    reorder_window_s : float
+        Simulation time (s) a message is held for reordering (0 disables).
+    chunk_period_s : float
+        Simulation time (s) per chunk.
+    chunk_bytes : int
+        Upper bound of uncompressed message bytes per chunk.
+    """
+
+    def __init__(self, writer: BagWriter, reorder_window_s: float = 0.2,
+                 chunk_period_s: float = 1.0, chunk_bytes: int = 4 << 20) -> None:
+        self.writer = writer
+        self.window_ns = int(round(reorder_window_s * 1e9))
+        self.chunk_period_ns = max(1, int(round(chunk_period_s * 1e9)))
+        self.chunk_bytes = chunk_bytes
+        self.routes: dict[str, _Route] = {}
+        self._heap: list[tuple[int, int, int, bytes]] = []
+        self._arrivals = 0
+        self._clock_ns = 0
+        self._watermark_ns = 0
+        self._released_ns: Optional[int] = None
+        self._chunk_index: Optional[int] = None
+
+    def add_topic(self, topic: str, type_name: str,
+                  qos: Sequence[Union[Qos, dict[str, Any]]] = ()) -> None:
+        """Register ``topic`` (idempotent); the channel id follows registration order."""
+        if topic in self.routes:
+            return
+        cid = self.writer.add_topic(topic, type_name, qos)
+        self.routes[topic] = _Route(cid, type_name, stamp_offset(type_name),
+                                    type_name == CLOCK_TYPE)
+
+    def on_message(self, topic: str, data: bytes) -> None:
+        """Take one serialized message of a registered ``topic``."""
+        route = self.routes[topic]
+        route.counters.received += 1
+        try:
+            canon = normalize(route.type_name, data)
+        except CdrError:
+            route.counters.malformed += 1
+            return
+        stamp = read_stamp_ns(canon, route.stamp_offset) if route.stamp_offset else 0
+        if route.is_clock:
+            self._clock_ns = max(self._clock_ns, stamp)
+        log_ns = stamp if stamp > 0 else self._clock_ns
+        if self._released_ns is not None and log_ns < self._released_ns:
+            route.counters.late += 1
+            self._emit(log_ns, route.channel_id, canon)
+            return
+        self._arrivals += 1
+        heapq.heappush(self._heap, (log_ns, route.channel_id, self._arrivals, canon))
+        self._watermark_ns = max(self._watermark_ns, log_ns)
+        self._release(self._watermark_ns - self.window_ns)
+
+    def flush(self) -> None:
+        """Release every held message (end of run)."""
+        self._release(None)
+
+    def close(self) -> None:
+        """Release everything and close the writer (idempotent)."""
+        if not self.writer.closed:
+            self.flush()
+            self.writer.close()
+
+    @property
+    def held(self) -> int:
+        """Messages waiting in the reorder buffer."""
+        return len(self._heap)
+
+    def counters(self) -> dict[str, TopicCounters]:
+        """Per-topic counters, by topic name."""
+        return {t: r.counters for t, r in self.routes.items()}
+
+    def _release(self, up_to_ns: Optional[int]) -> None:
+        heap = self._heap
+        while heap and (up_to_ns is None or heap[0][0] <= up_to_ns):
+            log_ns, cid, _, data = heapq.heappop(heap)
+            self._released_ns = log_ns
+            self._emit(log_ns, cid, data)
+
+    def _emit(self, log_ns: int, cid: int, data: bytes) -> None:
+        index = log_ns // self.chunk_period_ns
+        if self._chunk_index is None:
+            self._chunk_index = index
+        elif index > self._chunk_index or self.writer.pending_chunk_bytes >= self.chunk_bytes:
+            self.writer.end_chunk()
+            self._chunk_index = max(index, self._chunk_index)
+        self.writer.write(cid, max(log_ns, 0), data)
