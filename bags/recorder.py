@@ -1,0 +1,206 @@
+"""Record ROS topics to MCAP: :class:`Recorder` (in-process) and ``bag_record`` (a process).
+
+The recorder subscribes to every topic of :data:`msgs_py.topics.TOPICS` (or a given list)
+with ``raw=True`` — the callback gets the serialized bytes, nothing is decoded — and hands
+them to a :class:`~bags.recording.RecordingSession` (canonical CDR, log time = simulation
+time, deterministic order, chunks cut by simulation time).  With ``discover=True`` it also
+subscribes to topics that appear later (QoS adapted to the publishers, as rosbag2 does).
+
+In-process (``loading_run --in-process``)::
+
+    rec = Recorder(node, "run.mcap")   # adds subscriptions to an existing node
+    ...spin the executor...
+    rec.close()
+
+As a child process (``loading_run``): ``bag_record -o run.mcap`` with the run's environment
+(:func:`msgs_py.ros_env.isolated_ros_env`); it prints ``recording <path>`` once subscribed,
+finalises the file on SIGINT/SIGTERM and prints ``bag written: <path> (<n> messages)``.
+A SIGKILL leaves every finished chunk readable (``bag_info --recover``).
+
+Subscriptions keep up to ``depth`` (default 1000) messages per topic so that a busy recorder
+does not lose data.  The publishers must see the recorder before they publish volatile
+topics: a launcher waits for ``Publisher.get_subscription_count()`` (or for the ``recording``
+line) before starting the simulation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import sys
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any, Optional, Union
+
+from bags.errors import BagError
+from bags.recording import RecordingSession
+from bags.rosnode import StopFlag, make_executor, private_context, spin_while
+from bags.writer import BagWriter
+from msgs_py import topics as tp
+
+#: Topics of every ROS graph that a run does not need in its bag.
+IGNORED_TOPICS = frozenset({"/rosout", "/parameter_events"})
+
+
+def default_bag_path(now: Optional[_dt.datetime] = None) -> Path:
+    """``bags/run-YYYYmmdd-HHMMSS.mcap`` under the working directory."""
+    stamp = (now or _dt.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    return Path.cwd() / "bags" / f"run-{stamp}.mcap"
+
+
+class Recorder:
+    """Record topics of a ROS graph into an MCAP bag.
+
+    Parameters
+    ----------
+    node_or_context : rclpy Node or Context
+        An existing node to add the subscriptions to, or a context in which the recorder
+        creates its own node ``bag_recorder`` (then :attr:`node` must be added to an executor).
+    path : str or Path
+        Output ``.mcap`` file.
+    topics : iterable of str or TopicSpec, optional
+        What to record; default every topic of the project table.
+    discover : bool
+        Also record topics not in the table as they appear (checked every 0.5 s wall time).
+    reorder_window_s, chunk_period_s : float
+        See :class:`~bags.recording.RecordingSession` (simulation seconds).
+    depth : int
+        History depth of the recorder's subscriptions (messages).
+    """
+
+    def __init__(self, node_or_context: Any, path: Union[str, Path],
+                 topics: Optional[Iterable[Union[str, tp.TopicSpec]]] = None, *,
+                 discover: bool = False, reorder_window_s: float = 0.2,
+                 chunk_period_s: float = 1.0, depth: int = 1000) -> None:
+        from rclpy.node import Node
+        if isinstance(node_or_context, Node):
+            self.node, self._own_node = node_or_context, False
+        else:
+            self.node = Node("bag_recorder", context=node_or_context, enable_rosout=False,
+                             start_parameter_services=False)
+            self._own_node = True
+        self.path = Path(path)
+        self.depth = depth
+        self.session = RecordingSession(BagWriter(self.path), reorder_window_s=reorder_window_s,
+                                        chunk_period_s=chunk_period_s)
+        self._subs: dict[str, Any] = {}
+        specs = list(tp.TOPICS.values()) if topics is None else [
+            t if isinstance(t, tp.TopicSpec) else tp.topic(t) for t in topics]
+        for spec in specs:
+            self.add_topic(spec.name, spec.type_name, spec.qos)
+        self._timer = self.node.create_timer(0.5, self.discover_topics) if discover else None
+
+    def add_topic(self, name: str, type_name: str, qos: tp.Qos) -> None:
+        """Subscribe to ``name`` (``type_name``) as offered with ``qos``; idempotent."""
+        if name in self._subs:
+            return
+        cls = tp.message_class(type_name)
+        self.session.add_topic(name, type_name, [qos])
+        sub_qos = tp.Qos(depth=max(self.depth, qos.depth), reliable=qos.reliable,
+                         transient_local=qos.transient_local)
+        self._subs[name] = self.node.create_subscription(
+            cls, name, lambda data, n=name: self.session.on_message(n, data),
+            sub_qos.to_rclpy(), raw=True)
+
+    def discover_topics(self) -> list[str]:
+        """Subscribe to newly seen topics (one type, at least one publisher); return them."""
+        from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+        added = []
+        for name, types in self.node.get_topic_names_and_types():
+            if name in self._subs or name in IGNORED_TOPICS or len(types) != 1:
+                continue
+            infos = self.node.get_publishers_info_by_topic(name)
+            if not infos:
+                continue
+            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                           for i in infos)
+            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for i in infos)
+            depth = max(i.qos_profile.depth for i in infos) or 10
+            try:
+                self.add_topic(name, types[0], tp.Qos(depth, reliable, latched))
+            except (BagError, ImportError, AttributeError, ValueError):
+                continue  # a type this environment cannot load: skip it
+            added.append(name)
+        return added
+
+    def publisher_counts(self) -> dict[str, int]:
+        """Matched publishers per recorded topic."""
+        return {n: s.get_publisher_count() for n, s in self._subs.items()}
+
+    @property
+    def received(self) -> int:
+        """Messages received so far (all topics)."""
+        return sum(c.received for c in self.session.counters().values())
+
+    def close(self) -> Path:
+        """Stop subscribing and finalise the bag (idempotent); return its path."""
+        if self._timer is not None:
+            self.node.destroy_timer(self._timer)
+            self._timer = None
+        for sub in self._subs.values():
+            self.node.destroy_subscription(sub)
+        self._subs.clear()
+        self.session.close()
+        if self._own_node:
+            self.node.destroy_node()
+            self._own_node = False
+        return self.path
+
+
+def drain(executor: Any, recorder: Recorder, quiet_s: float = 0.2, limit_s: float = 3.0
+          ) -> None:
+    """Spin until no message arrived for ``quiet_s`` (at most ``limit_s``): take what DDS has
+    already delivered before the file is closed."""
+    import time
+    deadline = time.monotonic() + limit_s
+    last, quiet_since = recorder.received, time.monotonic()
+    while time.monotonic() < deadline and time.monotonic() - quiet_since < quiet_s:
+        executor.spin_once(timeout_sec=0.02)
+        if recorder.received != last:
+            last, quiet_since = recorder.received, time.monotonic()
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``bag_record``: record until SIGINT/SIGTERM, then finalise the bag."""
+    parser = argparse.ArgumentParser(prog="bag_record", description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", type=Path, default=None,
+                        help="output .mcap (default bags/run-<time>.mcap)")
+    parser.add_argument("--topics", nargs="+", default=None,
+                        help="topics to record (default: every topic of msgs_py.topics)")
+    parser.add_argument("--discover", action="store_true",
+                        help="also record topics that are not in the project table")
+    parser.add_argument("--domain-id", type=int, default=None,
+                        help="ROS domain id (default: ROS_DOMAIN_ID)")
+    parser.add_argument("--events-executor", action="store_true",
+                        help="use rclpy's experimental EventsExecutor")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="stop after this many wall seconds")
+    args, ros_args = parser.parse_known_args(argv)
+    path = args.output or default_bag_path()
+    stop = StopFlag().install()
+    try:
+        with private_context(ros_args or None, args.domain_id) as ctx:
+            recorder = Recorder(ctx, path, args.topics, discover=args.discover)
+            executor = make_executor(ctx, args.events_executor)
+            executor.add_node(recorder.node)
+            print(f"recording {path}", flush=True)
+            import time
+            end = None if args.duration is None else time.monotonic() + args.duration
+            try:
+                while not stop.is_set and (end is None or time.monotonic() < end):
+                    executor.spin_once(timeout_sec=0.1)
+                drain(executor, recorder)
+            finally:
+                n = recorder.received
+                recorder.close()
+                executor.shutdown()
+    except (BagError, KeyError) as exc:
+        print(f"bag_record: {exc}", file=sys.stderr)
+        return 1
+    print(f"bag written: {path} ({n} messages)", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
