@@ -210,13 +210,18 @@ FSM_STATUS = TopicSpec(
     "status stamped t_k before they command tick k): status[0].name 'fsm', message = state, "
     "values reason, since (s, sim time the state was entered)")
 
+SIM_START = TopicSpec(
+    "/revolt_sim/start", "std_msgs/msg/Empty", LATCHED, "loading_run",
+    "start gate: with wait_for_start, the simulator publishes its first tick only after this "
+    "(the launcher sends it once the recorder has matched every publisher)")
+
 #: Every topic of the project, by name (DESIGN §5 first, then debug topics).
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     CLOCK_TOPIC, SHIP_ODOM, CRANE_JOINT_STATES, CRANE_TIP, SPREADER_ODOM, WINCH_STATE,
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, FSM_STATUS)}
+    EXCITATION, FSM_STATUS, SIM_START)}
 
 
 def topic(name: str) -> TopicSpec:

@@ -39,7 +39,7 @@ MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "cra
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
     ap.add_argument("--scenario", default="integrated", help="scenario name (p2p, sway_x, sway_y, wire_lowering, integrated) or YAML path")
-    ap.add_argument("--bag", default=None, help="record every topic to this MCAP file")
+    ap.add_argument("--bag", default=None, help="MCAP file to record every topic to (default bags/<scenario>-<time>.mcap)")
     ap.add_argument("--in-process", action="store_true", help="run all nodes on one executor in this process")
     ap.add_argument("--realtime", action="store_true", help="pace the simulation to the wall clock")
     ap.add_argument("--target", nargs=3, type=float, metavar=("X", "Y", "Z"), help="container top centre (world, m)")
@@ -57,7 +57,7 @@ def node_parameters(args, scenario) -> dict:
     """The ``--params-file`` content: every node's ROS parameters for this run."""
     common = {"scenario": scenario.source}
     sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
-               target=[float(v) for v in scenario.target])
+               target=[float(v) for v in scenario.target], wait_for_start=True)
     ctrl = dict(common, use_sim_time=True)
     return {
         "revolt_sim_node": {"ros__parameters": sim},
@@ -105,9 +105,13 @@ def main(argv=None) -> int:
         f"domain {env['ROS_DOMAIN_ID']}, {'in-process' if args.in_process else 'one process per node'}, "
         f"logs in {run_dir}")
 
+    bag = Path(args.bag) if args.bag else Path.cwd() / "bags" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
+    if bag.suffix != ".mcap":
+        print(f"loading_run: --bag must name an .mcap file, got {bag}", file=sys.stderr)
+        return 2
     from .monitor import run_graph
     return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
-                     in_process=args.in_process, bag=args.bag, settle=args.settle, say=say)
+                     in_process=args.in_process, bag=bag, settle=args.settle, say=say)
 
 
 if __name__ == "__main__":

@@ -1,16 +1,19 @@
-"""Run supervision for ``loading_run``: the monitor node, child processes, the summary."""
+"""Run supervision for ``loading_run``: monitor node, recorder, child processes, summary.
+
+The monitor sits in the launcher's process with the recorder's raw subscriptions on the
+same node.  It opens the start gate (``/revolt_sim/start``) once the recorder has matched
+every publisher, watches ``/fsm/status`` for the end of the operation, polls the children
+and the wall clock on a timer, and completes a future that the executor spins on (the
+executor's own loop, not one Python ``spin_once`` per message).
+"""
 from __future__ import annotations
 
 import math
-import os
 import signal
 import subprocess
 import sys
 import time
-from collections import deque
 from pathlib import Path
-
-import numpy as np
 
 import msgs_py.convert as cv
 from msgs_py import topics as T
@@ -19,55 +22,42 @@ from msgs_py.runtime import make_executor
 from rclpy.node import Node
 
 from .model import load_params
-from .summary import RunSummary, summarize
+from .summary import summary_from_bag
 
 COMPLETE = "operation complete"
+#: Topics whose publishers must be matched before the first tick (one per node at least).
+GATE_TOPICS = (T.CLOCK_TOPIC.name, T.SHIP_ODOM.name, T.CRANE_TIP.name, T.SPREADER_ODOM.name, T.WINCH_STATE.name,
+               T.JOINT_RATE_CMD.name, T.WINCH_SPEED_CMD.name, T.FSM_STATUS.name)
 
 
 class MonitorNode(Node):
-    """Collects the series the summary needs and decides when the run is over."""
+    """Watches the FSM and the simulator; decides when the run is over."""
 
     def __init__(self, scenario, *, settle: float = 2.0, context=None):
         super().__init__("loading_monitor", context=context)
         self.scenario = scenario
         self.settle = float(settle)
-        self.samples: dict[int, dict] = {}
-        self.fsm_times: list[float] = []
-        self.fsm_states: list[str] = []
         self.visited_wire_control = False
         self.complete_at = math.nan
         self.sim_finished = False
         self.last_t = 0.0
-        self.done_reason = ""
+        self.state = ""
+        self.reason = ""
+        self.on_done = None
         sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        self._subs = [
-            sub(T.SPREADER_ODOM, self._on_spreader), sub(T.CRANE_TIP, self._on_tip),
-            sub(T.SHIP_ODOM, self._on_ship), sub(T.FSM_STATUS, self._on_fsm), sub(T.DIAGNOSTICS, self._on_diag),
-        ]
-
-    def _sample(self, msg) -> dict:
-        ns = cv.time_to_ns(msg.header.stamp)
-        self.last_t = max(self.last_t, ns * 1e-9)
-        return self.samples.setdefault(ns, {})
-
-    def _on_spreader(self, msg):
-        self._sample(msg)["spreader"] = cv.odometry_to_numpy(msg).position
-
-    def _on_tip(self, msg):
-        self._sample(msg)["tip"] = cv.point_to_numpy(msg).xyz
-
-    def _on_ship(self, msg):
-        self._sample(msg)["roll"] = float(cv.odometry_to_numpy(msg).rpy[0])
+        self._subs = [sub(T.FSM_STATUS, self._on_fsm), sub(T.DIAGNOSTICS, self._on_diag)]
+        self.pub_start = self.create_publisher(T.SIM_START.msg_class(), T.SIM_START.name, T.SIM_START.qos.to_rclpy())
 
     def _on_fsm(self, msg):
         st = cv.fsm_status_to_numpy(msg)
-        if not self.fsm_states or st.state != self.fsm_states[-1]:
-            self.fsm_times.append(st.since)
-            self.fsm_states.append(st.state)
+        self.last_t = max(self.last_t, st.t)
+        self.state, self.reason = st.state, st.reason
         if st.state == "WIRE_CONTROL":
             self.visited_wire_control = True
         if st.state == "STANDBY" and self.visited_wire_control and not math.isfinite(self.complete_at):
             self.complete_at = st.t
+        if self.on_done is not None and self.done():
+            self.on_done()
 
     def _on_diag(self, msg):
         for s in msg.status:
@@ -78,33 +68,16 @@ class MonitorNode(Node):
     def end_time(self) -> float:
         """Sim time up to which the run counts (completion + settle, or the scenario end)."""
         if math.isfinite(self.complete_at):
-            return self.complete_at + self.settle
+            return min(self.complete_at + self.settle, self.scenario.duration)
         return self.scenario.duration
 
-    def done(self) -> bool:
+    def done(self) -> str:
+        """Why the run is over, or '' while it goes on."""
+        if math.isfinite(self.complete_at) and self.last_t >= self.end_time - 1e-9:
+            return COMPLETE
         if self.sim_finished:
-            self.done_reason = self.done_reason or "scenario duration reached"
-            return True
-        if math.isfinite(self.complete_at) and self.last_t >= self.end_time:
-            self.done_reason = COMPLETE
-            return True
-        return False
-
-    def summary(self, wall_time: float) -> RunSummary:
-        p = load_params(self.scenario.params_file)
-        keys = sorted(k for k, v in self.samples.items() if {"spreader", "tip", "roll"} <= v.keys() and k * 1e-9 <= self.end_time + 1e-9)
-        t = np.array([k * 1e-9 for k in keys])
-        rows = [self.samples[k] for k in keys]
-        return summarize(t=t, spreader=[r["spreader"] for r in rows], tip=[r["tip"] for r in rows],
-                         roll=[r["roll"] for r in rows], fsm_times=self.fsm_times, fsm_states=self.fsm_states,
-                         container_top=self.scenario.target, spreader_height=p.spreader.height,
-                         container_size=(p.container.length, p.container.width), wall_time=wall_time,
-                         gravity=p.environment.gravity)
-
-    def final_sample(self) -> dict:
-        keys = [k for k in sorted(self.samples) if k * 1e-9 <= self.end_time + 1e-9
-                and {"spreader", "tip", "roll"} <= self.samples[k].keys()]
-        return self.samples[keys[-1]] if keys else {}
+            return "scenario duration reached"
+        return ""
 
 
 class Child:
@@ -139,66 +112,95 @@ class Child:
 
 
 def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, settle, say) -> int:
-    """Start the graph, spin the monitor until the run is over, print the summary."""
-    import rclpy
+    """Start the graph, record it, stop it when the operation is complete, print the summary."""
+    from rclpy.context import Context
+    from rclpy.task import Future
+
+    from bags.recorder import Recorder, drain
 
     from .launcher import MODULES, NODES, make_nodes
-
-    from rclpy.context import Context
 
     context = Context()
     context.init(domain_id=int(env["ROS_DOMAIN_ID"]))
     children: list[Child] = []
     nodes = []
     failure = ""
+    reason = ""
+    bag = Path(bag)
+    bag.parent.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
+    timing = {"first_tick": math.nan, "end": math.nan}
     try:
-        executor = make_executor(context=context)
         monitor = MonitorNode(scenario, settle=settle, context=context)
-        executor.add_node(monitor)
+        recorder = Recorder(monitor, bag)
         if in_process:
             nodes = make_nodes(params, context=context)
-            for n in nodes:
-                executor.add_node(n)
         else:
             children = [Child(n, MODULES[n], params_file, run_dir, env) for n in NODES]
+        done = Future()
         wall_limit = max(120.0, 10.0 * scenario.duration)   # a hung graph must not hang the caller
-        last_progress = time.monotonic()
-        last_t = -1.0
-        while not monitor.done():
-            executor.spin_once(timeout_sec=0.05)
+        watch = {"gate_since": math.nan, "started": False, "progress_t": -1.0, "progress_wall": time.monotonic()}
+
+        def check():
+            nonlocal failure, reason
+            now = time.monotonic()
+            if not watch["started"]:
+                counts = recorder.publisher_counts()
+                if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS):
+                    if not math.isfinite(watch["gate_since"]):
+                        watch["gate_since"] = now
+                    elif now - watch["gate_since"] > 0.3:     # let the other side of discovery settle
+                        monitor.pub_start.publish(T.SIM_START.msg_class()())
+                        watch["started"] = True
+                        timing["first_tick"] = time.perf_counter()
+                        say("all nodes up; recording; first tick")
             for c in children:
                 code = c.poll()
                 if code is not None:
-                    failure = f"node '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; log {c.log_path}:\n{c.tail()}"
-                    break
-            if failure:
-                break
-            if monitor.last_t != last_t:
-                last_t = monitor.last_t
-                last_progress = time.monotonic()
-            elif time.monotonic() - last_progress > 30.0:
+                    failure = (f"node '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
+                               f"log {c.log_path}:\n{c.tail()}")
+            if monitor.last_t != watch["progress_t"]:
+                watch["progress_t"], watch["progress_wall"] = monitor.last_t, now
+            elif now - watch["progress_wall"] > 30.0:
                 failure = f"no progress for 30 s of wall time at sim time {monitor.last_t:.2f} s (graph stalled)"
-                break
             if time.perf_counter() - wall0 > wall_limit:
                 failure = f"wall-time limit {wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
-                break
-        wall = time.perf_counter() - wall0
-        summary = monitor.summary(wall)
-        final = monitor.final_sample()
+            reason = reason or monitor.done()
+            if (failure or reason) and not done.done():
+                done.set_result(True)
+
+        timer = monitor.create_timer(0.05, check)
+        monitor.on_done = check   # the FSM status callback ends the run promptly, not only the timer
+        # EventsExecutor: add the nodes once every entity exists (entities created on a node
+        # after add_node were not always picked up in this rclpy build)
+        executor = make_executor(context=context)
+        for n in [monitor] + nodes:
+            executor.add_node(n)
+        while not done.done():
+            # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
+            # busy-waits without running callbacks in this rclpy build (measured)
+            executor.spin_until_future_complete(done, timeout_sec=1.0)
+        timing["end"] = time.perf_counter()
+        monitor.destroy_timer(timer)
+        for c in children:
+            c.stop()
+        drain(executor, recorder)
+        recorder.close()
     finally:
         for c in children:
             c.stop()
         for n in nodes:
             n.destroy_node()
         context.try_shutdown()
+    wall = timing["end"] - timing["first_tick"]
     if failure:
         print(f"loading_run: FAILED: {failure}", file=sys.stderr)
-    say(f"run ended: {monitor.done_reason or 'failure'}")
+    say(f"run ended: {reason or 'failure'}")
+    summary = summary_from_bag(bag, scenario, load_params(scenario.params_file).replace(
+        container__top_centre=tuple(scenario.target)), wall_time=wall, end_time=monitor.end_time)
     for line in summary.lines():
         print(line)
-    if final:
-        print(f"final spreader position [m]: {np.round(final.get('spreader', np.full(3, np.nan)), 4).tolist()}")
+    print(f"bag: {bag}")
     if failure:
         return 1
     return 0 if summary.landed else 1

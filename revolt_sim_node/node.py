@@ -43,6 +43,7 @@ class RevoltSimNode(Node):
         self.declare_parameter("target", Parameter.Type.DOUBLE_ARRAY)
         self.declare_parameter("markers_every", 5)
         self.declare_parameter("lockstep_inputs", ["crane", "winch"])
+        self.declare_parameter("wait_for_start", False)
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
@@ -86,18 +87,28 @@ class RevoltSimNode(Node):
                                                    self._on_target, T.LOADING_TARGET.qos.to_rclpy())
         self.pub_target.publish(cv.point_stamped(0.0, self.scenario.target))
         self._started = False
+        self._gate_open = not bool(g("wait_for_start"))
+        self.sub_start = self.create_subscription(T.SIM_START.msg_class(), T.SIM_START.name, self._on_start,
+                                                  T.SIM_START.qos.to_rclpy())
         self._wait_since = time.monotonic()
         self._start_timer = self.create_timer(0.02, self._try_start)
         self._tick_timer = None
         self.rejected_commands = 0
 
     # -- start-up ------------------------------------------------------------------
+    def _on_start(self, msg) -> None:
+        self._gate_open = True
+
     def _try_start(self) -> None:
-        """Begin ticking once every required command publisher is matched."""
+        """Begin ticking once every required command publisher is matched (and, with
+        ``wait_for_start``, the launcher has opened the start gate)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
+        if not self._gate_open:
+            missing.append("start gate")
         if missing:
             if time.monotonic() - self._wait_since > 5.0:
-                self.get_logger().info(f"waiting for command publishers: {', '.join(_COMMAND_TOPICS[n].name for n in missing)}")
+                self.get_logger().info("waiting for: " + ", ".join(
+                    _COMMAND_TOPICS[n].name if n in _COMMAND_TOPICS else T.SIM_START.name for n in missing))
                 self._wait_since = time.monotonic()
             return
         self._start_timer.cancel()

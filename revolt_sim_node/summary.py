@@ -95,3 +95,36 @@ def summarize(*, t, spreader, tip, roll, fsm_times, fsm_states, container_top, s
         window = (t >= t[k] - period) & (t <= t[k])
         out.residual_sway = float(np.max(np.linalg.norm(s[window, 0:2] - tp[window, 0:2], axis=1)))
     return out
+
+
+def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
+    """The summary of a recorded run (issue 5: every number from the bag, none from internal
+    state).  ``end_time`` (s) cuts the series (completion + settle)."""
+    from rclpy.serialization import deserialize_message
+
+    import msgs_py.convert as cv
+    from bags.reader import BagReader
+    from bags.series import load_run
+    from msgs_py import topics as T
+
+    run = load_run(bag)
+    spr = run.get(T.SPREADER_ODOM.name)
+    tip = run.get(T.CRANE_TIP.name)
+    ship = run.get(T.SHIP_ODOM.name)
+    # align the three series on their common stamps (one row per tick each)
+    t, i_s, i_t = np.intersect1d(spr.t, tip.t, return_indices=True)
+    t, j, i_o = np.intersect1d(t, ship.t, return_indices=True)
+    i_s, i_t = i_s[j], i_t[j]
+    keep = t <= (end_time if end_time is not None else math.inf) + 1e-9
+    fsm_times, fsm_states = [], []
+    cls = T.FSM_STATUS.msg_class()
+    for m in BagReader(bag).messages([T.FSM_STATUS.name]):
+        st = cv.fsm_status_to_numpy(deserialize_message(m.data, cls))
+        if (end_time is None or st.t <= end_time + 1e-9) and (not fsm_states or st.state != fsm_states[-1]):
+            fsm_times.append(st.since)
+            fsm_states.append(st.state)
+    p = model_params
+    return summarize(t=t[keep], spreader=spr.v[i_s][keep, 0:3], tip=tip.v[i_t][keep], roll=ship.v[i_o][keep, 3],
+                     fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
+                     spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
+                     wall_time=wall_time, gravity=p.environment.gravity)
