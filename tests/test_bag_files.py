@@ -101,7 +101,7 @@ def test_schemas_are_complete_ros2msg(bag):
     for t in summary.topics:
         # our parser: every nested type is defined in the text
         defs = parse_ros2msg_schema(t.type_name, t.schema_text)
-        assert "builtin_interfaces/msg/Time" in defs or t.type_name == "std_msgs/msg/String"
+        assert "builtin_interfaces/msg/Time" in defs or t.type_name in ("std_msgs/msg/String", "std_msgs/msg/Empty")
         # an independent parser (rosbags) accepts the same text
         assert t.type_name in get_types_from_msg(t.schema_text, t.type_name)
 

@@ -30,7 +30,8 @@ def test_design_topics_present_with_their_types():
 def test_every_type_is_installed_and_parses(spec):
     cls = spec.msg_class()
     assert cls.__name__ == spec.type_name.split("/")[-1]
-    assert msgdef.load_msgdef(spec.type_name).fields
+    d = msgdef.load_msgdef(spec.type_name)
+    assert d.fields or spec.type_name == "std_msgs/msg/Empty"   # Empty has no fields by definition
     assert spec.name.startswith("/") and spec.doc
 
 
