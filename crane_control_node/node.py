@@ -53,6 +53,7 @@ class CraneControlNode(Node):
             sub(T.LOADING_TARGET, self._on_target),
         ]
         self.pub_cmd = pub(T.JOINT_RATE_CMD)
+        self._cmd_msg = T.JOINT_RATE_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.TIP_SETPOINT, T.TIP_ERROR, T.STATION_KEEPING_CMD, T.SWAY_ERROR,
                                                          T.SWAY_CMD, T.JOINT_REFERENCE, T.P2P_GOAL)}
 
@@ -72,7 +73,7 @@ class CraneControlNode(Node):
         nu = np.concatenate([ship.linear, ship.angular])
         out = self.logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
                               q=joints.position, spreader=inp["spreader"], target=self.target)
-        self.pub_cmd.publish(cv.joint_rate_cmd(t, out.joint_rates))
+        self.pub_cmd.publish(cv.joint_rate_cmd(t, out.joint_rates, out=self._cmd_msg))
         self._publish_debug(t, out)
 
     def _publish_debug(self, t: float, out) -> None:

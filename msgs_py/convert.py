@@ -11,6 +11,7 @@ Each ``*_to_numpy`` returns a NamedTuple of float arrays (copies) plus the stamp
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+import math
 from typing import Any, NamedTuple, Union
 
 import numpy as np
@@ -76,6 +77,15 @@ def header(t: float, frame_id: str = WORLD_FRAME) -> Header:
     return Header(stamp=time_msg(t), frame_id=frame_id)
 
 
+def _restamp(h: Header, t: float, frame_id: str) -> None:
+    """Set the stamp and frame of an existing header in place (cheaper than a new message)."""
+    sec, nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    h.stamp.sec = sec
+    h.stamp.nanosec = nanosec
+    if h.frame_id != frame_id:
+        h.frame_id = frame_id
+
+
 # --- rotations -------------------------------------------------------------------------------
 
 
@@ -91,6 +101,12 @@ def quaternion_from_euler(rpy: ArrayLike) -> np.ndarray:
 
     Accepts shape (3,) or (N, 3); returns (4,) or (N, 4), unit norm, w >= 0 not enforced.
     """
+    if isinstance(rpy, (tuple, list, np.ndarray)) and np.shape(rpy) == (3,):
+        r, p, y = (float(v) for v in rpy)
+        cr, cp, cy = math.cos(0.5 * r), math.cos(0.5 * p), math.cos(0.5 * y)
+        sr, sp, sy = math.sin(0.5 * r), math.sin(0.5 * p), math.sin(0.5 * y)
+        return np.array([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                         cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy])
     a = np.asarray(rpy, dtype=float)
     if a.shape[-1:] != (3,):
         raise ConversionError(f"rpy: expected last dimension 3, got shape {a.shape}")
@@ -107,6 +123,13 @@ def euler_from_quaternion(q: ArrayLike) -> np.ndarray:
 
     Pitch in [-π/2, π/2], roll and yaw in (-π, π].  Shape (4,) -> (3,), (N, 4) -> (N, 3).
     """
+    if isinstance(q, (tuple, list, np.ndarray)) and np.shape(q) == (4,):
+        x, y, z, w = (float(v) for v in q)
+        n = math.sqrt(x * x + y * y + z * z + w * w)
+        x, y, z, w = x / n, y / n, z / n, w / n
+        return np.array([math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+                         math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+                         math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
     a = np.asarray(q, dtype=float)
     if a.shape[-1:] != (4,):
         raise ConversionError(f"quaternion: expected last dimension 4, got shape {a.shape}")
@@ -207,9 +230,12 @@ class Wrench(NamedTuple):
 # --- clock, points, vectors ------------------------------------------------------------------
 
 
-def clock(t: float) -> Clock:
-    """``/clock`` message for simulation time ``t`` (s)."""
-    return Clock(clock=time_msg(t))
+def clock(t: float, out: Clock | None = None) -> Clock:
+    """``/clock`` message for simulation time ``t`` (s); ``out`` is refilled if given."""
+    if out is None:
+        return Clock(clock=time_msg(t))
+    out.clock.sec, out.clock.nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    return out
 
 
 def clock_to_seconds(msg: Clock) -> float:
@@ -217,10 +243,15 @@ def clock_to_seconds(msg: Clock) -> float:
     return time_to_seconds(msg.clock)
 
 
-def point_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME) -> PointStamped:
-    """``PointStamped`` at ``xyz`` (m) stamped ``t`` (s)."""
+def point_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME,
+                  out: PointStamped | None = None) -> PointStamped:
+    """``PointStamped`` at ``xyz`` (m) stamped ``t`` (s); ``out`` is refilled if given."""
     x, y, z = _vec(xyz, 3, "point").tolist()
-    msg = PointStamped(header=header(t, frame_id))
+    if out is None:
+        msg = PointStamped(header=header(t, frame_id))
+    else:
+        msg = out
+        _restamp(msg.header, t, frame_id)
     msg.point.x, msg.point.y, msg.point.z = x, y, z
     return msg
 
@@ -232,10 +263,15 @@ def point_to_numpy(msg: PointStamped) -> Stamped:
                    msg.header.frame_id)
 
 
-def vector3_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME) -> Vector3Stamped:
-    """``Vector3Stamped`` of ``xyz`` (unit of the topic) stamped ``t`` (s)."""
+def vector3_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME,
+                    out: Vector3Stamped | None = None) -> Vector3Stamped:
+    """``Vector3Stamped`` of ``xyz`` (unit of the topic) stamped ``t`` (s); ``out`` is refilled if given."""
     x, y, z = _vec(xyz, 3, "vector").tolist()
-    msg = Vector3Stamped(header=header(t, frame_id))
+    if out is None:
+        msg = Vector3Stamped(header=header(t, frame_id))
+    else:
+        msg = out
+        _restamp(msg.header, t, frame_id)
     msg.vector.x, msg.vector.y, msg.vector.z = x, y, z
     return msg
 
@@ -269,7 +305,7 @@ def wrench_to_numpy(msg: WrenchStamped) -> Wrench:
 
 def odometry(t: float, position: ArrayLike, rpy: ArrayLike, linear: ArrayLike,
              angular: ArrayLike, frame_id: str = WORLD_FRAME,
-             child_frame_id: str = SHIP_FRAME) -> Odometry:
+             child_frame_id: str = SHIP_FRAME, out: Odometry | None = None) -> Odometry:
     """``Odometry``: pose of ``child_frame_id`` in ``frame_id``, twist in the child frame.
 
     Parameters
@@ -283,7 +319,13 @@ def odometry(t: float, position: ArrayLike, rpy: ArrayLike, linear: ArrayLike,
     linear, angular : (3,) arrays
         Body-frame linear (m/s) and angular (rad/s) velocity (REP-105 odometry convention).
     """
-    msg = Odometry(header=header(t, frame_id), child_frame_id=child_frame_id)
+    if out is None:
+        msg = Odometry(header=header(t, frame_id), child_frame_id=child_frame_id)
+    else:
+        msg = out
+        _restamp(msg.header, t, frame_id)
+        if msg.child_frame_id != child_frame_id:
+            msg.child_frame_id = child_frame_id
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     p.x, p.y, p.z = _vec(position, 3, "position").tolist()
     o.x, o.y, o.z, o.w = quaternion_from_euler(_vec(rpy, 3, "rpy")).tolist()
@@ -318,14 +360,23 @@ def _seq(values: ArrayLike | None, n: int, what: str) -> list[float]:
 
 def joint_state(t: float, names: Iterable[str], position: ArrayLike | None = None,
                 velocity: ArrayLike | None = None, effort: ArrayLike | None = None,
-                frame_id: str = "") -> JointState:
-    """``JointState`` with one entry per name; each array has len(names) values or is empty."""
+                frame_id: str = "", out: JointState | None = None) -> JointState:
+    """``JointState`` with one entry per name; each array has len(names) values or is empty.
+    ``out`` (a JointState with the same names) is refilled if given."""
     names = [str(n) for n in names]
     n = len(names)
-    return JointState(header=header(t, frame_id), name=names,
-                      position=_seq(position, n, "position"),
-                      velocity=_seq(velocity, n, "velocity"),
-                      effort=_seq(effort, n, "effort"))
+    if out is None:
+        return JointState(header=header(t, frame_id), name=names,
+                          position=_seq(position, n, "position"),
+                          velocity=_seq(velocity, n, "velocity"),
+                          effort=_seq(effort, n, "effort"))
+    _restamp(out.header, t, frame_id)
+    if list(out.name) != names:
+        out.name = names
+    out.position = _seq(position, n, "position")
+    out.velocity = _seq(velocity, n, "velocity")
+    out.effort = _seq(effort, n, "effort")
+    return out
 
 
 def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
@@ -351,24 +402,24 @@ def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
                             pick(msg.velocity), pick(msg.effort))
 
 
-def crane_joint_state(t: float, q: ArrayLike, qd: ArrayLike) -> JointState:
+def crane_joint_state(t: float, q: ArrayLike, qd: ArrayLike, out: JointState | None = None) -> JointState:
     """``/crane/joint_states``: q (rad) and q̇ (rad/s) of slew, luff, knuckle."""
-    return joint_state(t, CRANE_JOINTS, _vec(q, 3, "q"), _vec(qd, 3, "qd"))
+    return joint_state(t, CRANE_JOINTS, _vec(q, 3, "q"), _vec(qd, 3, "qd"), out=out)
 
 
-def joint_rate_cmd(t: float, qd_cmd: ArrayLike) -> JointState:
+def joint_rate_cmd(t: float, qd_cmd: ArrayLike, out: JointState | None = None) -> JointState:
     """``/crane/joint_rate_cmd``: commanded joint rates (rad/s) of slew, luff, knuckle."""
-    return joint_state(t, CRANE_JOINTS, velocity=_vec(qd_cmd, 3, "qd_cmd"))
+    return joint_state(t, CRANE_JOINTS, velocity=_vec(qd_cmd, 3, "qd_cmd"), out=out)
 
 
-def winch_state(t: float, length: float, payout: float, tension: float) -> JointState:
+def winch_state(t: float, length: float, payout: float, tension: float, out: JointState | None = None) -> JointState:
     """``/winch/state``: unstretched length (m), payout rate (m/s), wire tension (N)."""
-    return joint_state(t, [WINCH_JOINT], [length], [payout], [tension])
+    return joint_state(t, [WINCH_JOINT], [length], [payout], [tension], out=out)
 
 
-def winch_speed_cmd(t: float, rate: float) -> JointState:
+def winch_speed_cmd(t: float, rate: float, out: JointState | None = None) -> JointState:
     """``/winch/speed_cmd``: commanded payout rate (m/s)."""
-    return joint_state(t, [WINCH_JOINT], velocity=[rate])
+    return joint_state(t, [WINCH_JOINT], velocity=[rate], out=out)
 
 
 def winch_length_ref(t: float, length: float, rate: float) -> JointState:

@@ -51,11 +51,17 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
     node = None
     code = 0
     try:
+        from rclpy.task import Future
+
         node = make_node()
         executor = make_executor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "finished", False):
-            executor.spin_once(timeout_sec=0.2)
+        done = Future()
+        # the node's own "finished" flag completes the future; the executor's loop runs the
+        # callbacks (one Python spin_once per message costs more than the message)
+        node.create_timer(0.1, lambda: getattr(node, "finished", False) and not done.done() and done.set_result(True))
+        while rclpy.ok() and not done.done():
+            executor.spin_until_future_complete(done, timeout_sec=1.0)
         code = int(getattr(node, "exit_code", 0))
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130

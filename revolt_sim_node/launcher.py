@@ -40,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
     ap.add_argument("--scenario", default="integrated", help="scenario name (p2p, sway_x, sway_y, wire_lowering, integrated) or YAML path")
     ap.add_argument("--bag", default=None, help="MCAP file to record every topic to (default bags/<scenario>-<time>.mcap)")
+    ap.add_argument("--no-bag", action="store_true", help="do not record (benchmarks: the summary then has timing only)")
     ap.add_argument("--in-process", action="store_true", help="run all nodes on one executor in this process")
     ap.add_argument("--realtime", action="store_true", help="pace the simulation to the wall clock")
     ap.add_argument("--target", nargs=3, type=float, metavar=("X", "Y", "Z"), help="container top centre (world, m)")
@@ -111,7 +112,7 @@ def main(argv=None) -> int:
         return 2
     from .monitor import run_graph
     return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
-                     in_process=args.in_process, bag=bag, settle=args.settle, say=say)
+                     in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say)
 
 
 if __name__ == "__main__":

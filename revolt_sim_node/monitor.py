@@ -126,13 +126,19 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     nodes = []
     failure = ""
     reason = ""
-    bag = Path(bag)
-    bag.parent.mkdir(parents=True, exist_ok=True)
+    if bag is not None:
+        bag = Path(bag)
+        bag.parent.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
     timing = {"first_tick": math.nan, "end": math.nan}
     try:
         monitor = MonitorNode(scenario, settle=settle, context=context)
-        recorder = Recorder(monitor, bag)
+        recorder = Recorder(monitor, bag) if bag is not None else None
+        gate = recorder if recorder is not None else Recorder.__new__(Recorder)
+        if recorder is None:     # no bag: match publishers with plain probes on the gate topics
+            probes = {tp: monitor.create_subscription(T.TOPICS[tp].msg_class(), tp, lambda m: None,
+                                                      T.TOPICS[tp].qos.to_rclpy(), raw=True) for tp in GATE_TOPICS}
+            gate.publisher_counts = lambda: {tp: s.get_publisher_count() for tp, s in probes.items()}
         if in_process:
             nodes = make_nodes(params, context=context)
         else:
@@ -145,7 +151,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
             nonlocal failure, reason
             now = time.monotonic()
             if not watch["started"]:
-                counts = recorder.publisher_counts()
+                counts = gate.publisher_counts()
                 if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS):
                     if not math.isfinite(watch["gate_since"]):
                         watch["gate_since"] = now
@@ -182,10 +188,14 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
             executor.spin_until_future_complete(done, timeout_sec=1.0)
         timing["end"] = time.perf_counter()
         monitor.destroy_timer(timer)
+        for n in nodes:          # in-process: stop the simulator so the recorder can drain
+            if hasattr(n, "stop"):
+                n.stop()
         for c in children:
             c.stop()
-        drain(executor, recorder)
-        recorder.close()
+        if recorder is not None:
+            drain(executor, recorder)
+            recorder.close()
     finally:
         for c in children:
             c.stop()
@@ -196,6 +206,10 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     if failure:
         print(f"loading_run: FAILED: {failure}", file=sys.stderr)
     say(f"run ended: {reason or 'failure'}")
+    if bag is None:
+        print(f"not recorded (--no-bag): sim time {monitor.last_t:.2f} s, wall time {wall:.2f} s "
+              f"({monitor.last_t / wall:.1f}x real time), final state {monitor.state}")
+        return 1 if failure else 0
     summary = summary_from_bag(bag, scenario, load_params(scenario.params_file).replace(
         container__top_centre=tuple(scenario.target)), wall_time=wall, end_time=monitor.end_time)
     for line in summary.lines():

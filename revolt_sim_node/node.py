@@ -94,6 +94,10 @@ class RevoltSimNode(Node):
         self._start_timer = self.create_timer(0.02, self._try_start)
         self._tick_timer = None
         self.rejected_commands = 0
+        # one message object per state topic, refilled every tick (rclpy serializes at
+        # publish time; building nested messages anew costs more than the physics)
+        self._msg = {spec.name: spec.msg_class()() for spec in (T.CLOCK_TOPIC, T.SHIP_ODOM, T.CRANE_JOINT_STATES,
+                                                               T.CRANE_TIP, T.SPREADER_ODOM, T.WINCH_STATE)}
 
     # -- start-up ------------------------------------------------------------------
     def _on_start(self, msg) -> None:
@@ -171,6 +175,11 @@ class RevoltSimNode(Node):
             return
         self._publish_state()
 
+    def stop(self) -> None:
+        """Stop ticking now (the launcher ends a run that is complete before its duration)."""
+        if not self.finished:
+            self._finish()
+
     def _finish(self) -> None:
         self.finished = True
         self.wall_end = time.perf_counter()
@@ -191,16 +200,17 @@ class RevoltSimNode(Node):
         t = sim.time
         eta = sim.ship_pose
         nu = sim.ship_twist
-        self.pub_clock.publish(cv.clock(t))
-        self.pub_odom.publish(cv.odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
-        self.pub_joints.publish(cv.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
-        self.pub_tip.publish(cv.point_stamped(t, sim.crane_tip))
+        m = self._msg
+        self.pub_clock.publish(cv.clock(t, out=m[T.CLOCK_TOPIC.name]))
+        self.pub_odom.publish(cv.odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6], out=m[T.SHIP_ODOM.name]))
+        self.pub_joints.publish(cv.crane_joint_state(t, sim.joint_angles, sim.joint_rates, out=m[T.CRANE_JOINT_STATES.name]))
+        self.pub_tip.publish(cv.point_stamped(t, sim.crane_tip, out=m[T.CRANE_TIP.name]))
         self.pub_spreader.publish(cv.odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
-                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME))
-        self.pub_winch.publish(cv.winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension))
+                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME, out=m[T.SPREADER_ODOM.name]))
+        self.pub_winch.publish(cv.winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension, out=m[T.WINCH_STATE.name]))
         if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
             self.pub_markers.publish(cv.marker_array(t, scene(sim)))
-        if self.pub_excitation.get_subscription_count():
+        if self.scenario.excitation and self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
             self.pub_excitation.publish(cv.wrench_stamped(t, w[0:3], w[3:6]))
 

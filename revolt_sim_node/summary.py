@@ -104,13 +104,24 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
 
     import msgs_py.convert as cv
     from bags.reader import BagReader
-    from bags.series import load_run
     from msgs_py import topics as T
 
-    run = load_run(bag)
-    spr = run.get(T.SPREADER_ODOM.name)
-    tip = run.get(T.CRANE_TIP.name)
-    ship = run.get(T.SHIP_ODOM.name)
+    reader = BagReader(bag)
+    decode = {T.SPREADER_ODOM.name: lambda m: cv.odometry_to_numpy(m).position,
+              T.CRANE_TIP.name: lambda m: cv.point_to_numpy(m).xyz,
+              T.SHIP_ODOM.name: lambda m: cv.odometry_to_numpy(m).rpy}
+    rows = {n: ([], []) for n in decode}
+    classes = {n: T.TOPICS[n].msg_class() for n in decode}
+    for m in reader.messages(list(decode)):
+        msg = deserialize_message(m.data, classes[m.topic])
+        rows[m.topic][0].append(cv.time_to_seconds(msg.header.stamp))
+        rows[m.topic][1].append(decode[m.topic](msg))
+
+    class _S:
+        def __init__(self, t, v):
+            self.t, self.v = np.array(t), np.array(v).reshape(-1, 3)
+
+    spr, tip, ship = (_S(*rows[n]) for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
     # align the three series on their common stamps (one row per tick each)
     t, i_s, i_t = np.intersect1d(spr.t, tip.t, return_indices=True)
     t, j, i_o = np.intersect1d(t, ship.t, return_indices=True)
@@ -124,7 +135,7 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
             fsm_times.append(st.since)
             fsm_states.append(st.state)
     p = model_params
-    return summarize(t=t[keep], spreader=spr.v[i_s][keep, 0:3], tip=tip.v[i_t][keep], roll=ship.v[i_o][keep, 3],
+    return summarize(t=t[keep], spreader=spr.v[i_s][keep], tip=tip.v[i_t][keep], roll=ship.v[i_o][keep, 0],
                      fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
                      spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
                      wall_time=wall_time, gravity=p.environment.gravity)

@@ -45,6 +45,7 @@ class WinchNode(Node):
             sub(T.LOADING_TARGET, self._on_target),
         ]
         self.pub_cmd = pub(T.WINCH_SPEED_CMD)
+        self._cmd_msg = T.WINCH_SPEED_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.WINCH_LENGTH_REF, T.WINCH_LENGTH_ERROR,
                                                          T.WINCH_CMD_COMPONENTS, T.SPREADER_SETPOINT)}
 
@@ -63,7 +64,7 @@ class WinchNode(Node):
         L = float(winch.position[0])
         rate, cmd = self.logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=L, tip_z=float(tip[2]),
                                     target=self.target)
-        self.pub_cmd.publish(cv.winch_speed_cmd(t, rate))
+        self.pub_cmd.publish(cv.winch_speed_cmd(t, rate, out=self._cmd_msg))
         if cmd is None:
             return
         d = self.debug
