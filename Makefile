@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/revolt_physics_demo
+	$(VENV)/bin/loading_run --scenario integrated
 
 test: $(STAMP)
 	$(PY) -m pytest -q

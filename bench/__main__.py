@@ -2,7 +2,7 @@
 import platform
 import os
 
-from . import physics
+from . import graph, physics
 
 
 def machine() -> str:
@@ -21,6 +21,14 @@ def machine() -> str:
 def main():
     print(f"machine: {machine()}")
     rows = [("headless physics real-time factor", f"{physics.main([])['real_time_factor']:.0f}x")]
+    g = graph.main([])
+    for mode in ("in-process", "multi-process"):
+        r = g[f"{mode}, recorded"]
+        rows.append((f"node graph {mode}, recorded: real-time factor", f"{r['rtf']:.1f}x"))
+        rows.append((f"node graph {mode}, recorded: time per tick", f"{r['ms_per_tick']:.2f} ms"))
+        rows.append((f"node graph {mode}: recorded messages per tick", f"{r['messages_per_tick']:.1f}"))
+        rows.append((f"node graph {mode}: recording overhead", f"{g[f'{mode} recording overhead'] * 100:+.0f} %"))
+        rows.append((f"node graph {mode}: peak RSS", f"{r['peak_rss_mib']:.0f} MiB"))
     print()
     width = max(len(r[0]) for r in rows)
     for name, value in rows:

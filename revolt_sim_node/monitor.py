@@ -149,6 +149,8 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
 
         def check():
             nonlocal failure, reason
+            if done.done():          # stopping: children exit on purpose now
+                return
             now = time.monotonic()
             if not watch["started"]:
                 counts = gate.publisher_counts()
@@ -187,6 +189,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
             # busy-waits without running callbacks in this rclpy build (measured)
             executor.spin_until_future_complete(done, timeout_sec=1.0)
         timing["end"] = time.perf_counter()
+        monitor.on_done = None
         monitor.destroy_timer(timer)
         for n in nodes:          # in-process: stop the simulator so the recorder can drain
             if hasattr(n, "stop"):

@@ -1,0 +1,106 @@
+"""The node graph end to end: in-process on a private Context (lockstep, deterministic) and
+multi-process through ``loading_run`` as a user starts it."""
+import argparse
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import msgs_py.convert as cv
+from msgs_py import ros_env
+from msgs_py import topics as T
+from msgs_py.runtime import make_executor
+from revolt_sim_node.launcher import make_nodes, node_parameters
+from revolt_sim_node.scenario import load_scenario
+
+ORDER = ["CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "STANDBY"]
+
+
+def run_in_process(domain_id: int, settle_ticks: int = 25):
+    """Run the integrated scenario on one executor; return per-tick records until settle."""
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    ctx = Context()
+    ctx.init(domain_id=domain_id)
+    scenario = load_scenario("integrated")
+    params = node_parameters(argparse.Namespace(realtime=False), scenario)
+    params["revolt_sim_node"]["ros__parameters"]["wait_for_start"] = False
+    nodes = make_nodes(params, context=ctx)
+    probe = Node("graph_probe", context=ctx)
+    rec = {"states": [], "spreader": {}, "joints": {}, "complete": None}
+
+    def on_status(m):
+        st = cv.fsm_status_to_numpy(m)
+        if not rec["states"] or rec["states"][-1] != st.state:
+            rec["states"].append(st.state)
+        if st.state == "STANDBY" and "WIRE_CONTROL" in rec["states"] and rec["complete"] is None:
+            rec["complete"] = cv.seconds_to_ns(st.t)
+
+    probe.create_subscription(T.FSM_STATUS.msg_class(), T.FSM_STATUS.name, on_status, T.FSM_STATUS.qos.to_rclpy())
+    probe.create_subscription(T.SPREADER_ODOM.msg_class(), T.SPREADER_ODOM.name,
+                              lambda m: rec["spreader"].__setitem__(cv.time_to_ns(m.header.stamp), cv.odometry_to_numpy(m).position),
+                              T.SPREADER_ODOM.qos.to_rclpy())
+    probe.create_subscription(T.CRANE_JOINT_STATES.msg_class(), T.CRANE_JOINT_STATES.name,
+                              lambda m: rec["joints"].__setitem__(cv.time_to_ns(m.header.stamp), cv.joint_state_to_numpy(m).position),
+                              T.CRANE_JOINT_STATES.qos.to_rclpy())
+    executor = make_executor(context=ctx)
+    for n in nodes + [probe]:
+        executor.add_node(n)
+    period = cv.seconds_to_ns(0.02)
+    try:
+        import time
+        deadline = time.monotonic() + 240.0
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+            if rec["complete"] is not None and max(rec["spreader"], default=0) >= rec["complete"] + settle_ticks * period:
+                break
+        else:
+            pytest.fail(f"integrated scenario did not complete; FSM states seen {rec['states']}")
+    finally:
+        for n in nodes + [probe]:
+            n.destroy_node()
+        ctx.try_shutdown()
+    end = rec["complete"] + settle_ticks * period
+    keys = sorted(k for k in rec["spreader"] if k <= end and k in rec["joints"])
+    return rec, np.array([rec["spreader"][k] for k in keys]), np.array([rec["joints"][k] for k in keys]), keys
+
+
+@pytest.fixture(scope="module")
+def two_runs():
+    return [run_in_process(ros_env.random_domain_id()) for _ in range(2)]
+
+
+def test_in_process_graph_visits_the_four_states_and_lands(two_runs):
+    rec, spreader, joints, keys = two_runs[0]
+    assert rec["states"] == ORDER
+    assert np.all(np.isfinite(spreader)) and np.all(np.isfinite(joints))
+    top = np.array(load_scenario("integrated").target)
+    bottom_centre = spreader[-1] - np.array([0.0, 0.0, 0.5 * 0.3048])
+    # acceptance: within 5 cm of the container top
+    assert np.linalg.norm(bottom_centre - top) < 0.05
+
+
+def test_in_process_graph_is_deterministic(two_runs):
+    """Lockstep: the same scenario twice gives the same trajectory, bit for bit."""
+    (_, s1, j1, k1), (_, s2, j2, k2) = two_runs
+    assert k1 == k2
+    np.testing.assert_array_equal(s1, s2)
+    np.testing.assert_array_equal(j1, j2)
+
+
+def test_loading_run_multi_process_exits_0_and_prints_the_summary(tmp_path):
+    env = dict(os.environ)
+    bag = tmp_path / "run.mcap"
+    out = subprocess.run([sys.executable, "-m", "revolt_sim_node.launcher", "--scenario", "integrated",
+                          "--bag", str(bag), "--run-dir", str(tmp_path / "logs")],
+                         env=env, capture_output=True, text=True, timeout=400)
+    assert out.returncode == 0, out.stdout + out.stderr
+    for fragment in ("phase start times", "touchdown at", "landing error", "overshoot", "residual sway",
+                     "roll: peak", "sim time", "wall time"):
+        assert fragment in out.stdout, f"summary lacks '{fragment}':\n{out.stdout}"
+    assert bag.exists() and bag.stat().st_size > 10_000
+    for node in ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node"):
+        assert (tmp_path / "logs" / f"{node}.log").exists()
