@@ -122,6 +122,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
 
     context = Context()
     context.init(domain_id=int(env["ROS_DOMAIN_ID"]))
+    recorder = None
     children: list[Child] = []
     nodes = []
     failure = ""
@@ -184,11 +185,23 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         executor = make_executor(context=context)
         for n in [monitor] + nodes:
             executor.add_node(n)
-        while not done.done():
-            # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
-            # busy-waits without running callbacks in this rclpy build (measured)
-            executor.spin_until_future_complete(done, timeout_sec=1.0)
+        def on_sigterm(signum, frame):
+            raise KeyboardInterrupt
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+        try:
+            while not done.done():
+                # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
+                # busy-waits without running callbacks in this rclpy build (measured)
+                executor.spin_until_future_complete(done, timeout_sec=1.0)
+        except KeyboardInterrupt:   # Ctrl-C or SIGTERM: stop the graph, keep the bag
+            failure = f"interrupted at sim time {monitor.last_t:.2f} s; the bag is finalised"
+            done.set_result(True) if not done.done() else None
+        finally:
+            signal.signal(signal.SIGTERM, previous)
         timing["end"] = time.perf_counter()
+        # cleanup must not be interrupted: a second Ctrl-C would lose the bag's summary
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         monitor.on_done = None
         monitor.destroy_timer(timer)
         for n in nodes:          # in-process: stop the simulator so the recorder can drain
@@ -197,15 +210,22 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         for c in children:
             c.stop()
         if recorder is not None:
-            drain(executor, recorder)
+            try:
+                drain(executor, recorder)
+            except KeyboardInterrupt:
+                pass
             recorder.close()
     finally:
+        if recorder is not None:
+            recorder.close()         # idempotent: the bag is finalised whatever happened
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         for c in children:
             c.stop()
         for n in nodes:
             n.destroy_node()
         context.try_shutdown()
-    wall = timing["end"] - timing["first_tick"]
+    wall = timing["end"] - timing["first_tick"] if math.isfinite(timing["end"]) else math.nan
     if failure:
         print(f"loading_run: FAILED: {failure}", file=sys.stderr)
     say(f"run ended: {reason or 'failure'}")

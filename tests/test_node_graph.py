@@ -18,8 +18,11 @@ from revolt_sim_node.scenario import load_scenario
 ORDER = ["CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "STANDBY"]
 
 
-def run_in_process(domain_id: int, settle_ticks: int = 25):
-    """Run the integrated scenario on one executor; return per-tick records until settle."""
+def run_in_process(domain_id: int, settle_ticks: int = 25, bag=None):
+    """Run the integrated scenario on one executor; return per-tick records until settle.
+
+    With ``bag``, a Recorder on the probe node records every topic, and raw subscriptions
+    keep the bytes of every message as published (for the round-trip test)."""
     from rclpy.context import Context
     from rclpy.node import Node
 
@@ -40,6 +43,16 @@ def run_in_process(domain_id: int, settle_ticks: int = 25):
             rec["complete"] = cv.seconds_to_ns(st.t)
 
     probe.create_subscription(T.FSM_STATUS.msg_class(), T.FSM_STATUS.name, on_status, T.FSM_STATUS.qos.to_rclpy())
+    recorder = None
+    rec["raw"] = {}
+    if bag is not None:
+        from bags.recorder import Recorder
+        recorder = Recorder(probe, bag)
+        for spec in T.TOPICS.values():
+            probe.create_subscription(spec.msg_class(), spec.name,
+                                      lambda data, n=spec.name: rec["raw"].setdefault(n, []).append(bytes(data)),
+                                      T.Qos(depth=1000, reliable=spec.qos.reliable,
+                                            transient_local=spec.qos.transient_local).to_rclpy(), raw=True)
     probe.create_subscription(T.SPREADER_ODOM.msg_class(), T.SPREADER_ODOM.name,
                               lambda m: rec["spreader"].__setitem__(cv.time_to_ns(m.header.stamp), cv.odometry_to_numpy(m).position),
                               T.SPREADER_ODOM.qos.to_rclpy())
@@ -59,22 +72,29 @@ def run_in_process(domain_id: int, settle_ticks: int = 25):
                 break
         else:
             pytest.fail(f"integrated scenario did not complete; FSM states seen {rec['states']}")
+        if recorder is not None:
+            nodes[0].stop()
+            from bags.recorder import drain
+            drain(executor, recorder)
+            recorder.close()
     finally:
         for n in nodes + [probe]:
             n.destroy_node()
         ctx.try_shutdown()
     end = rec["complete"] + settle_ticks * period
     keys = sorted(k for k in rec["spreader"] if k <= end and k in rec["joints"])
-    return rec, np.array([rec["spreader"][k] for k in keys]), np.array([rec["joints"][k] for k in keys]), keys
+    return (rec, np.array([rec["spreader"][k] for k in keys]), np.array([rec["joints"][k] for k in keys]), keys,
+            bag)
 
 
 @pytest.fixture(scope="module")
-def two_runs():
-    return [run_in_process(ros_env.random_domain_id()) for _ in range(2)]
+def two_runs(tmp_path_factory):
+    bag = tmp_path_factory.mktemp("graph") / "integrated.mcap"
+    return [run_in_process(ros_env.random_domain_id(), bag=bag), run_in_process(ros_env.random_domain_id())]
 
 
 def test_in_process_graph_visits_the_four_states_and_lands(two_runs):
-    rec, spreader, joints, keys = two_runs[0]
+    rec, spreader, joints, keys, _ = two_runs[0]
     assert rec["states"] == ORDER
     assert np.all(np.isfinite(spreader)) and np.all(np.isfinite(joints))
     top = np.array(load_scenario("integrated").target)
@@ -85,7 +105,7 @@ def test_in_process_graph_visits_the_four_states_and_lands(two_runs):
 
 def test_in_process_graph_is_deterministic(two_runs):
     """Lockstep: the same scenario twice gives the same trajectory, bit for bit."""
-    (_, s1, j1, k1), (_, s2, j2, k2) = two_runs
+    (_, s1, j1, k1, _), (_, s2, j2, k2, _) = two_runs
     assert k1 == k2
     np.testing.assert_array_equal(s1, s2)
     np.testing.assert_array_equal(j1, j2)
@@ -104,3 +124,48 @@ def test_loading_run_multi_process_exits_0_and_prints_the_summary(tmp_path):
     assert bag.exists() and bag.stat().st_size > 10_000
     for node in ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node"):
         assert (tmp_path / "logs" / f"{node}.log").exists()
+
+
+def test_recorded_integrated_run_equals_what_was_published(two_runs):
+    """Round trip on the real graph: every topic's messages in the bag, decoded with
+    deserialize_message, equal the published ones (as a raw subscriber saw them),
+    message for message and in order."""
+    from rclpy.serialization import deserialize_message
+
+    from bags.reader import BagReader
+    from msgs_py.cdr import normalize
+
+    rec, _, _, _, bag = two_runs[0]
+    got: dict = {}
+    for m in BagReader(bag).messages():
+        got.setdefault(m.topic, []).append(m.data)
+    assert set(got) >= {T.CLOCK_TOPIC.name, T.SHIP_ODOM.name, T.JOINT_RATE_CMD.name, T.FSM_STATUS.name, T.MARKERS.name}
+    for topic, published in rec["raw"].items():
+        recorded = got.get(topic, [])
+        n = min(len(published), len(recorded))
+        # the raw probe and the recorder joined at the same time; the simulator was stopped
+        # before both drained, so they saw the same messages
+        assert len(recorded) == len(published), f"{topic}: {len(recorded)} recorded, {len(published)} published"
+        cls = T.TOPICS[topic].msg_class()
+        spec = T.TOPICS[topic]
+        for a, b in zip(published[:n], recorded[:n]):
+            assert normalize(spec.type_name, a) == b
+            assert deserialize_message(a, cls) == deserialize_message(b, cls)
+
+
+def test_integrated_bag_decodes_in_rosbags_and_plots(two_runs, tmp_path):
+    from rosbags.highlevel import AnyReader
+
+    from bags.plot import render
+    from bags.series import load_run
+
+    bag = two_runs[0][4]
+    with AnyReader([bag]) as reader:
+        n = 0
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            n += 1
+    assert n > 30_000      # 2150+ ticks x ~14 topics
+    written = render(load_run(bag), tmp_path)
+    pngs = sorted(tmp_path.glob("*.png"))
+    assert len(pngs) >= 13 and all(p.stat().st_size > 10_000 for p in pngs), written
