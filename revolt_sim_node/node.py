@@ -186,7 +186,8 @@ class RevoltSimNode(Node):
         if self._tick_timer is not None:
             self._tick_timer.cancel()
         late = self.lockstep.late_counts()
-        values = {"sim_time": f"{self.sim.time:.3f}", "wall_time": f"{self.wall_end - self.wall_start:.3f}",
+        # sim-time facts only: wall time would make two runs' bags differ
+        values = {"sim_time": f"{self.sim.time:.3f}", "rejected_commands": str(self.rejected_commands),
                   **{f"late_{k}": str(v) for k, v in late.items()}}
         self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
 

@@ -89,8 +89,8 @@ def run_in_process(domain_id: int, settle_ticks: int = 25, bag=None):
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
-    bag = tmp_path_factory.mktemp("graph") / "integrated.mcap"
-    return [run_in_process(ros_env.random_domain_id(), bag=bag), run_in_process(ros_env.random_domain_id())]
+    d = tmp_path_factory.mktemp("graph")
+    return [run_in_process(ros_env.random_domain_id(), bag=d / f"integrated-{i}.mcap") for i in range(2)]
 
 
 def test_in_process_graph_visits_the_four_states_and_lands(two_runs):
@@ -169,3 +169,21 @@ def test_integrated_bag_decodes_in_rosbags_and_plots(two_runs, tmp_path):
     written = render(load_run(bag), tmp_path)
     pngs = sorted(tmp_path.glob("*.png"))
     assert len(pngs) >= 13 and all(p.stat().st_size > 10_000 for p in pngs), written
+
+
+def test_same_scenario_gives_byte_identical_message_data(two_runs):
+    """Log time = simulation time and canonical CDR: two runs record the same bytes, topic
+    by topic (the files differ only in their names and metadata times)."""
+    from bags.reader import BagReader
+
+    def data(bag):
+        out = {}
+        for m in BagReader(bag).messages():
+            out.setdefault(m.topic, []).append((m.log_time_ns, m.data))
+        return out
+
+    a, b = data(two_runs[0][4]), data(two_runs[1][4])
+    assert a.keys() == b.keys()
+    for topic in a:
+        n = min(len(a[topic]), len(b[topic]))   # both runs stop a few ticks after completion
+        assert n > 0 and a[topic][:n] == b[topic][:n], topic
