@@ -16,16 +16,11 @@ Exit codes: 0 landed, 1 no touchdown / run failed, 2 bad arguments or scenario.
 from __future__ import annotations
 
 import argparse
-import math
-import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from msgs_py import ros_env

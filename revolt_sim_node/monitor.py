@@ -135,11 +135,12 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     try:
         monitor = MonitorNode(scenario, settle=settle, context=context)
         recorder = Recorder(monitor, bag) if bag is not None else None
-        gate = recorder if recorder is not None else Recorder.__new__(Recorder)
-        if recorder is None:     # no bag: match publishers with plain probes on the gate topics
+        if recorder is not None:
+            publisher_counts = recorder.publisher_counts
+        else:                    # no bag: match publishers with plain probes on the gate topics
             probes = {tp: monitor.create_subscription(T.TOPICS[tp].msg_class(), tp, lambda m: None,
                                                       T.TOPICS[tp].qos.to_rclpy(), raw=True) for tp in GATE_TOPICS}
-            gate.publisher_counts = lambda: {tp: s.get_publisher_count() for tp, s in probes.items()}
+            publisher_counts = lambda: {tp: sub.get_publisher_count() for tp, sub in probes.items()}  # noqa: E731
         if in_process:
             nodes = make_nodes(params, context=context)
         else:
@@ -154,7 +155,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
                 return
             now = time.monotonic()
             if not watch["started"]:
-                counts = gate.publisher_counts()
+                counts = publisher_counts()
                 if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS):
                     if not math.isfinite(watch["gate_since"]):
                         watch["gate_since"] = now

@@ -106,25 +106,21 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
     from bags.reader import BagReader
     from msgs_py import topics as T
 
-    reader = BagReader(bag)
     decode = {T.SPREADER_ODOM.name: lambda m: cv.odometry_to_numpy(m).position,
               T.CRANE_TIP.name: lambda m: cv.point_to_numpy(m).xyz,
               T.SHIP_ODOM.name: lambda m: cv.odometry_to_numpy(m).rpy}
     rows = {n: ([], []) for n in decode}
     classes = {n: T.TOPICS[n].msg_class() for n in decode}
-    for m in reader.messages(list(decode)):
+    for m in BagReader(bag).messages(list(decode)):
         msg = deserialize_message(m.data, classes[m.topic])
         rows[m.topic][0].append(cv.time_to_seconds(msg.header.stamp))
         rows[m.topic][1].append(decode[m.topic](msg))
-
-    class _S:
-        def __init__(self, t, v):
-            self.t, self.v = np.array(t), np.array(v).reshape(-1, 3)
-
-    spr, tip, ship = (_S(*rows[n]) for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
+    (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
+        (np.array(rows[n][0]), np.array(rows[n][1]).reshape(-1, 3))
+        for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
     # align the three series on their common stamps (one row per tick each)
-    t, i_s, i_t = np.intersect1d(spr.t, tip.t, return_indices=True)
-    t, j, i_o = np.intersect1d(t, ship.t, return_indices=True)
+    t, i_s, i_t = np.intersect1d(t_s, t_t, return_indices=True)
+    t, j, i_o = np.intersect1d(t, t_o, return_indices=True)
     i_s, i_t = i_s[j], i_t[j]
     keep = t <= (end_time if end_time is not None else math.inf) + 1e-9
     fsm_times, fsm_states = [], []
@@ -135,7 +131,7 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
             fsm_times.append(st.since)
             fsm_states.append(st.state)
     p = model_params
-    return summarize(t=t[keep], spreader=spr.v[i_s][keep], tip=tip.v[i_t][keep], roll=ship.v[i_o][keep, 0],
+    return summarize(t=t[keep], spreader=v_s[i_s][keep], tip=v_t[i_t][keep], roll=v_o[i_o][keep, 0],
                      fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
                      spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
                      wall_time=wall_time, gravity=p.environment.gravity)
