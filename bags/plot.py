@@ -238,12 +238,12 @@ def draw_spreader_vs_container(run: Run, fig: Any) -> int:
 
 
 def draw_excitation(run: Run, fig: Any) -> int:
-    """Fig 52: external forces F_x, F_y, F_z on the ship."""
-    s = run.get(tp.EXCITATION.name)
+    """Fig 52 (the impulse on the spreader) and the heave forcing of fig 73 (on the ship)."""
+    ship, spr = run.get(tp.EXCITATION.name), run.get(tp.SPREADER_FORCE.name)
     n = 0
     for ax, a in zip(_axes(fig, 3), AXES):
-        k = _line(ax, s, f"F_{a}", a)
-        n += k if k else _no_data(ax, tp.EXCITATION.name)
+        k = _line(ax, spr, f"F_{a} spreader", a) + _line(ax, ship, f"F_{a} ship", a, ls="--")
+        n += k if k else _no_data(ax, tp.EXCITATION.name, tp.SPREADER_FORCE.name)
         _finish(ax, f"F_{a} [N]")
     return n
 
@@ -270,7 +270,7 @@ FIGURES: tuple[FigureSpec, ...] = (
     FigureSpec("ship_motion", "Ship surge/sway/heave and roll/pitch/yaw", "73", draw_ship),
     FigureSpec("spreader_vs_container", "Spreader vs container", "88-90",
                draw_spreader_vs_container),
-    FigureSpec("excitation", "External forces on the ship", "52", draw_excitation),
+    FigureSpec("excitation", "External forces on the spreader and the ship", "52, 73", draw_excitation),
 )
 
 

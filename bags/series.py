@@ -114,6 +114,7 @@ DECODERS: dict[str, tuple[tuple[str, ...], Callable[[Any], tuple[float, list[flo
     tp.SPREADER_SETPOINT.name: (XYZ, _xyz_point),
     tp.LOADING_TARGET.name: (XYZ, _xyz_point),
     tp.EXCITATION.name: (XYZ, _force),
+    tp.SPREADER_FORCE.name: (XYZ, _force),
 }
 
 

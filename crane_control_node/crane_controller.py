@@ -40,6 +40,25 @@ class CraneCommand:
     transport_done: bool             # the quintic has reached its t_f
 
 
+def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *, iterations: int,
+                      slew_near: float | None = None) -> np.ndarray:
+    """Joints (rad) that put the tip at a world point (m) once the ship has settled.
+
+    The IK is body-frame; the ship's static equilibrium (heave, roll, pitch; x, y, ψ of
+    ``eta`` kept) depends on the crane pose and on the spreader hanging on ``wire_length`` m
+    of wire.  Start from the IK at ``eta`` and iterate IK ↔ equilibrium ``iterations`` times
+    (a contraction, ~0.3x per iteration at the thesis container pose).
+    """
+    crane = model_params.crane
+    eta = np.asarray(eta, dtype=float).copy()
+    q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
+    for _ in range(int(iterations)):
+        eq = static_equilibrium(model_params, q, wire_length)
+        eta[2:5] = (eq.heave, eq.roll, eq.pitch)
+        q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
+    return q
+
+
 class CraneController:
     """Crane-side controller; see the module docstring.
 
@@ -74,16 +93,9 @@ class CraneController:
         equilibrium (heave, roll, pitch; x, y, ψ kept) of the ship carrying the crane in the
         final pose and the spreader on ``wire_length`` m of wire, iterated with the IK.
         """
-        crane = self.model.params.crane
-        eta = np.asarray(eta, dtype=float).copy()
         q_c = np.asarray(q_c, dtype=float)
-        q_f = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=q_c[0])
-        if self.params.transport.ik_ship_pose == "predicted":
-            for _ in range(int(self.params.transport.heel_iterations)):
-                eq = static_equilibrium(self.model.params, q_f, wire_length)
-                eta[2:5] = (eq.heave, eq.roll, eq.pitch)
-                q_f = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=q_c[0])
-        return q_f
+        n = int(self.params.transport.heel_iterations) if self.params.transport.ik_ship_pose == "predicted" else 0
+        return ik_at_static_heel(self.model.params, tip_target_world, eta, wire_length, iterations=n, slew_near=q_c[0])
 
     def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float) -> JointTrajectory:
         """Plan the point-to-point move at sim time ``t`` (s) from joints ``q_c`` (rad) to the

@@ -39,7 +39,8 @@ class CraneControlNode(Node):
         model = load_params(g("model_params") or scenario.params_file)
         opts = controller_options(scenario, g("mode") or None)
         self.logic = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
-                               sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length)
+                               sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
+                               station_keeping=scenario.station_keeping)
         self.target = None
         self.sync = StampSync(("ship", "joints", "spreader", "fsm"))
         self._trajectory = None

@@ -35,7 +35,11 @@ class CraneTickOutput:
 
 class CraneTick:
     def __init__(self, model_params: ModelParams, dt: float, *, mode: str = "improved", p2p_table: str = "table8",
-                 sway_compensation: bool = True, wire_length: float | None = None, params_file=None):
+                 sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
+                 params_file=None):
+        """``sway_compensation`` / ``station_keeping`` false switch that loop off in every
+        state (the thesis' runs without sway compensation, §8.3; the crane standing still
+        while the wire is controlled, §8.4)."""
         if mode not in MODES:
             raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
         self.params = load_crane_control_params(params_file if params_file is not None else MODES[mode])
@@ -45,6 +49,7 @@ class CraneTick:
         self.model = ShipCraneModel(model_params)
         self.controller = CraneController(self.params, self.model, dt, tables[p2p_table])
         self.sway_compensation = bool(sway_compensation)
+        self.station_keeping = bool(station_keeping)
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
         self._transport_since = math.nan
 
@@ -67,7 +72,7 @@ class CraneTick:
         cmd = self.controller.update(t, q_c=q, R=R, tip=tip, spreader=np.asarray(spreader, float), tip_setpoint=tip_sp,
                                      transport=bool(enabled.get("transport")),
                                      sway=bool(enabled.get("sway")) and self.sway_compensation,
-                                     station_keeping=bool(enabled.get("station_keeping")),
+                                     station_keeping=bool(enabled.get("station_keeping")) and self.station_keeping,
                                      ship_twist=np.asarray(nu, float))
         q_ref = qd_ref = qdd_ref = None
         if self.controller.trajectory is not None:

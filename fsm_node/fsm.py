@@ -11,7 +11,10 @@
   thesis ("either when the joint has reached its desired position or the end-effector is
   sufficiently close", §8.5.5): the IK is solved in the body frame at the start, so a heeling
   ship can leave a world-frame error that only station keeping removes.
-* Sway timer: sim time since SWAY_COMPENSATION began ≥ t_max (15 s, §8.5).
+* Sway timer: sim time since SWAY_COMPENSATION began ≥ t_max (15 s, §8.5; inf = never).
+* ``end_after`` (a scenario's ``fsm_end``): the last active phase of the run; when the FSM
+  would leave it for the next phase it goes to STANDBY instead ("scenario ends after ...").
+  The thesis verifies transport (§8.2) and sway control (§8.3) each on its own.
 * Touchdown, ``touchdown_rule: slack`` (default): the wire has gone slack (tension <
   ``slack_tension_fraction`` · m g) while the spreader is within ``slack_clearance`` of the
   top: the container carries the spreader.  ``touchdown_rule: clearance`` adds the thesis'
@@ -74,7 +77,7 @@ ENABLED: dict[State, Controllers] = {
 @dataclass(frozen=True)
 class FsmParams:
     transport_error_margin: float   # m, combined tip error (eq. 106) that ends CRANE_TRANSPORT
-    sway_time_max: float            # s, t_max of SWAY_COMPENSATION
+    sway_time_max: float            # s, t_max of SWAY_COMPENSATION (inf: stay in it)
     touchdown_margin: float         # m, spreader-bottom clearance above the container top for touchdown
     slack_tension_fraction: float   # -, tension below this fraction of m g counts as slack
     slack_clearance: float          # m, slack only counts as touchdown within this clearance
@@ -84,8 +87,9 @@ class FsmParams:
     def __post_init__(self):
         for name in ("transport_error_margin", "sway_time_max", "touchdown_margin", "slack_clearance"):
             v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"fsm.{name} must be > 0, got {v!r}")
+            if not (v > 0.0 and (math.isfinite(v) or (name == "sway_time_max" and v == math.inf))):
+                raise ValueError(f"fsm.{name} must be > 0" + (" (inf: no timer)" if name == "sway_time_max" else "")
+                                 + f", got {v!r}")
         if not 0.0 <= self.slack_tension_fraction < 1.0:
             raise ValueError(f"fsm.slack_tension_fraction must be in [0, 1), got {self.slack_tension_fraction!r}")
         if self.touchdown_rule not in ("slack", "clearance"):
@@ -138,8 +142,12 @@ def combined_error(tip_error) -> float:
 class LoadingFSM:
     """Pure supervisory FSM: ``update(t, inputs) -> State``; see the module docstring."""
 
-    def __init__(self, params: FsmParams):
+    def __init__(self, params: FsmParams, *, end_after: State = State.WIRE_CONTROL):
+        end_after = State(end_after)
+        if end_after not in (State.CRANE_TRANSPORT, State.SWAY_COMPENSATION, State.WIRE_CONTROL):
+            raise ValueError(f"end_after must be CRANE_TRANSPORT, SWAY_COMPENSATION or WIRE_CONTROL, got {end_after}")
         self.params = params
+        self.end_after = end_after
         self.state = State.STANDBY
         self.state_since = 0.0              # s, sim time the current state was entered
         self.reason = "initial state"
@@ -172,6 +180,12 @@ class LoadingFSM:
         return None
 
     # -- transitions ----------------------------------------------------------------
+    def _next_phase(self, t: float, target: State, reason: str) -> None:
+        """Go on to the next phase, or to STANDBY when the current one is ``end_after``."""
+        if self.state is self.end_after:
+            target, reason = State.STANDBY, f"{reason}; scenario ends after {self.end_after}"
+        self._go(t, target, reason)
+
     def _go(self, t: float, target: State, reason: str) -> None:
         self.transitions.append(Transition(t, self.state, target, reason))
         self.state = target
@@ -219,15 +233,15 @@ class LoadingFSM:
         elif s is State.CRANE_TRANSPORT:
             err = combined_error(inputs.tip_error)
             if err < p.transport_error_margin:
-                self._go(t, State.SWAY_COMPENSATION,
-                         f"end-effector point reached: combined tip error {err:.3f} m < margin {p.transport_error_margin:.3f} m")
+                self._next_phase(t, State.SWAY_COMPENSATION,
+                                 f"end-effector point reached: combined tip error {err:.3f} m < margin {p.transport_error_margin:.3f} m")
             elif inputs.transport_done:
-                self._go(t, State.SWAY_COMPENSATION,
-                         f"transport trajectory finished with combined tip error {err:.3f} m (margin {p.transport_error_margin:.3f} m)")
+                self._next_phase(t, State.SWAY_COMPENSATION,
+                                 f"transport trajectory finished with combined tip error {err:.3f} m (margin {p.transport_error_margin:.3f} m)")
         elif s is State.SWAY_COMPENSATION:
             dt = t - self.state_since
             if dt >= p.sway_time_max:
-                self._go(t, State.WIRE_CONTROL, f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s")
+                self._next_phase(t, State.WIRE_CONTROL, f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s")
         elif s is State.WIRE_CONTROL:
             why = self.touchdown(inputs)
             if why is not None:

@@ -36,7 +36,8 @@ class FsmNode(Node):
         model = load_params(g("model_params") or scenario.params_file)
         opts = controller_options(scenario, g("mode") or None)
         duration = max(CraneTick(model, model.simulation.control_period, p2p_table=opts["p2p_table"]).controller.p2p.t_f)
-        self.logic = FsmTick(model, mode=opts["mode"], transport_duration=duration, start_state=scenario.fsm_start)
+        self.logic = FsmTick(model, mode=opts["mode"], transport_duration=duration, start_state=scenario.fsm_start,
+                             end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max)
         self.target = None
         self.sync = StampSync(("tip", "spreader", "winch"))
         self._last_state = None

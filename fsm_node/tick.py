@@ -5,6 +5,7 @@ same method.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -29,10 +30,16 @@ class FsmDecision:
 
 class FsmTick:
     def __init__(self, model_params: ModelParams, *, mode: str = "improved", transport_duration: float,
-                 start_state: str = "CRANE_TRANSPORT", params_file=None):
+                 start_state: str = "CRANE_TRANSPORT", end_after: str = "WIRE_CONTROL",
+                 sway_time_max: float | None = None, params_file=None):
+        """``end_after``: the run's last phase (scenario ``fsm_end``); ``sway_time_max`` (s,
+        inf = never) overrides the parameter file's t_max (scenario ``sway_time_max``)."""
         if mode not in MODES:
             raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
-        self.fsm = LoadingFSM(load_fsm_params(params_file if params_file is not None else MODES[mode]))
+        params = load_fsm_params(params_file if params_file is not None else MODES[mode])
+        if sway_time_max is not None:
+            params = dataclasses.replace(params, sway_time_max=float(sway_time_max))
+        self.fsm = LoadingFSM(params, end_after=State(end_after))
         self.clearance = load_crane_control_params().setpoint.tip_clearance
         self.model_params = model_params
         self.transport_duration = float(transport_duration)

@@ -202,7 +202,10 @@ SPREADER_SETPOINT = TopicSpec(
     "desired spreader position in world (m), z used by wire control; figs 74, 78")
 EXCITATION = TopicSpec(
     "/revolt_sim/excitation", "geometry_msgs/msg/WrenchStamped", DEBUG, "revolt_sim_node",
-    "scenario excitation on the ship, world axes: force (N), torque (N·m); fig 52")
+    "scenario excitation on the ship, world axes: force (N), torque (N·m); fig 73 (heave forcing)")
+SPREADER_FORCE = TopicSpec(
+    "/revolt_sim/spreader_force", "geometry_msgs/msg/WrenchStamped", DEBUG, "revolt_sim_node",
+    "scenario excitation on the spreader (the §8.3 impulse), world axes: force (N), torque 0; fig 52")
 
 FSM_STATUS = TopicSpec(
     "/fsm/status", "diagnostic_msgs/msg/DiagnosticArray", COMMAND, "fsm_node",
@@ -221,7 +224,7 @@ TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, FSM_STATUS, SIM_START)}
+    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START)}
 
 
 def topic(name: str) -> TopicSpec:

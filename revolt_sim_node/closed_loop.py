@@ -4,7 +4,7 @@ Exactly the per-tick code the node graph runs (``CraneTick``, ``WinchTick``, ``F
 in the same order as the lockstep graph (FSM decides on the state of tick k, the
 controllers command tick k with that decision), for batch studies, tuning and tests.
 
-    python -m revolt_sim_node.closed_loop --scenario integrated [--controller thesis]
+    python -m revolt_sim_node.closed_loop --scenario integrated [--controller thesis] [--bag OUT.mcap]
 """
 from __future__ import annotations
 
@@ -37,10 +37,12 @@ def controller_options(scenario: Scenario, mode: str | None = None) -> dict:
 def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = None):
     opts = controller_options(scenario, mode)
     crane = CraneTick(model_params, dt, mode=opts["mode"], p2p_table=opts["p2p_table"],
-                      sway_compensation=scenario.sway_compensation, wire_length=scenario.wire_length)
-    winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation)
+                      sway_compensation=scenario.sway_compensation, station_keeping=scenario.station_keeping,
+                      wire_length=scenario.wire_length)
+    winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation,
+                      target_length=scenario.wire_target_length)
     fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
-                  start_state=scenario.fsm_start)
+                  start_state=scenario.fsm_start, end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max)
     return crane, winch, fsm
 
 
@@ -58,11 +60,20 @@ class Trace:
     fsm_states: list = field(default_factory=list)
 
 
-def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> tuple[RunSummary, Trace, Simulation]:
-    """Run ``scenario`` to completion (STANDBY after wire control, plus ``settle`` s) or its duration."""
+def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
+        bag=None) -> tuple[RunSummary, Trace, Simulation]:
+    """Run ``scenario`` to completion (STANDBY after wire control, plus ``settle`` s) or its duration.
+
+    ``bag`` (path, optional): also record the run as the node graph would
+    (:class:`revolt_sim_node.headless_bag.ClosedLoopBag`).
+    """
     p = scenario_model_params(scenario)
     sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
     crane, winch, fsm = make_ticks(scenario, p, sim.control_period, mode)
+    rec = None
+    if bag is not None:
+        from .headless_bag import ClosedLoopBag
+        rec = ClosedLoopBag(bag, scenario)
     target = np.asarray(scenario.target, float)
     tr = Trace()
     end = scenario.duration
@@ -77,6 +88,8 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> 
         tr.spreader.append(spreader)
         tr.tip.append(tip)
         tr.roll.append(eta[3])
+        if rec is not None:
+            rec.state(sim)
         if t > end + 1e-9 or sim.tick >= n:
             break
         d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target)
@@ -88,10 +101,18 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> 
             end = min(scenario.duration, t + settle)
         c = crane.tick(t, state=d.state, since=d.since, enabled=d.enabled, eta=eta, nu=nu, q=q,
                        spreader=spreader, target=target)
-        payout, _ = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
-                               tip_z=tip[2], target=target)
+        payout, wcmd = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
+                                  tip_z=tip[2], target=target)
+        if rec is not None:
+            rec.fsm(t, d)
+            rec.crane(t, c, crane.controller)
+            rec.winch(t, payout, wcmd, winch.controller)
         sim.step(c.joint_rates, payout, external=scenario.ship_wrench(t), spreader_force=scenario.spreader_force(t))
     wall = time.perf_counter() - wall0
+    if rec is not None:
+        if sim.tick >= n:
+            rec.finished(sim, wall)
+        rec.close()
     summary = summarize(t=tr.t, spreader=tr.spreader, tip=tr.tip, roll=tr.roll, fsm_times=tr.fsm_times,
                         fsm_states=tr.fsm_states, container_top=target, spreader_height=p.spreader.height,
                         container_size=(p.container.length, p.container.width), wall_time=wall,
@@ -107,7 +128,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-heave-comp", action="store_true")
     ap.add_argument("--target", nargs=3, type=float)
     ap.add_argument("--duration", type=float)
+    ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after touchdown")
+    ap.add_argument("--bag", default=None, help="also record the run as the node graph would (MCAP file)")
     args = ap.parse_args(argv)
+    if args.bag is not None and not args.bag.endswith(".mcap"):
+        print(f"closed_loop: --bag must name an .mcap file, got {args.bag}", file=sys.stderr)
+        return 2
     try:
         sc = load_scenario(args.scenario, target=args.target, duration=args.duration,
                            sway_compensation=False if args.no_sway_comp else None,
@@ -115,10 +141,10 @@ def main(argv=None) -> int:
     except ScenarioError as exc:
         print(f"closed_loop: {exc}", file=sys.stderr)
         return 2
-    summary, _, _ = run(sc, mode=args.controller)
+    summary, _, _ = run(sc, mode=args.controller, settle=args.settle, bag=args.bag)
     for line in summary.lines():
         print(line)
-    return 0 if summary.landed else 1
+    return 0 if summary.landed or not sc.expects_landing else 1
 
 
 if __name__ == "__main__":

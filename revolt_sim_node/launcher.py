@@ -11,7 +11,8 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   STANDBY after wire control (plus ``--settle`` s), or at ``--duration``;
 * a child that dies is reported by name and the run exits non-zero.
 
-Exit codes: 0 landed, 1 no touchdown / run failed, 2 bad arguments or scenario.
+Exit codes: 0 done (landed, for a scenario that lands; ran to its end otherwise), 1 no
+touchdown / run failed, 2 bad arguments or scenario.
 """
 from __future__ import annotations
 
@@ -46,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     ap.add_argument("--no-sway-comp", action="store_true", help="thesis 'without sway compensation' run")
     ap.add_argument("--no-heave-comp", action="store_true", help="thesis 'without heave compensation' run")
+    ap.add_argument("--controller", choices=("thesis", "improved"), default=None,
+                    help="controller mode (default: the scenario's controller.mode, else improved)")
     ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS domain id (default: random)")
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
@@ -59,11 +62,12 @@ def node_parameters(args, scenario) -> dict:
     sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
                target=[float(v) for v in scenario.target], wait_for_start=True)
     ctrl = dict(common, use_sim_time=True)
+    mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
     return {
         "revolt_sim_node": {"ros__parameters": sim},
-        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation)},
+        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
         "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation)},
-        "fsm_node": {"ros__parameters": dict(ctrl)},
+        "fsm_node": {"ros__parameters": dict(ctrl, **mode)},
     }
 
 

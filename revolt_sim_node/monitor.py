@@ -203,4 +203,4 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     print(f"bag: {bag}")
     if failure:
         return 1
-    return 0 if summary.landed else 1
+    return 0 if summary.landed or not scenario.expects_landing else 1

@@ -76,6 +76,7 @@ class RevoltSimNode(Node):
         self.pub_markers = pub(T.MARKERS)
         self.pub_diag = pub(T.DIAGNOSTICS)
         self.pub_excitation = pub(T.EXCITATION)
+        self.pub_spreader_force = pub(T.SPREADER_FORCE)
         self.pub_target = pub(T.LOADING_TARGET)
         self.subs = {
             "crane": self.create_subscription(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
@@ -203,6 +204,8 @@ class RevoltSimNode(Node):
         if self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
             self.pub_excitation.publish(cv.wrench_stamped(t, w[0:3], w[3:6]))
+        if self.pub_spreader_force.get_subscription_count():
+            self.pub_spreader_force.publish(cv.wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
 
 
 def main(args=None) -> int:

@@ -5,15 +5,35 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
 
     name, description, thesis: text
     duration: s, simulated time limit
-    initial: {joints: [slew, luff, knuckle] rad, wire_length: m}
+    initial: {joints: [slew, luff, knuckle] rad | at_tip_setpoint, wire_length: m}
+        ``at_tip_setpoint``: the crane starts at the desired end-effector point above the
+        target (tip setpoint = target + the crane controller's ``setpoint.tip_clearance``):
+        the IK of that world point at the ship's static equilibrium for the resulting pose
+        (IK <-> equilibrium iterated, :func:`crane_control_node.crane_controller.ik_at_static_heel`),
+        so the run starts at rest with the tip on its setpoint.
     target: [x, y, z] m, world, container top centre
     fsm_start: STANDBY | CRANE_TRANSPORT | SWAY_COMPENSATION | WIRE_CONTROL
+    fsm_end: CRANE_TRANSPORT | SWAY_COMPENSATION | WIRE_CONTROL (default WIRE_CONTROL: the whole
+        operation).  The last phase of the run: when the FSM would leave it for the next phase
+        it goes to STANDBY instead (every controller off, joints and winch still), e.g. ``p2p``
+        ends after the transport (§8.2).
+    sway_time_max: s, or .inf (default: fsm.yaml's t_max).  Time in SWAY_COMPENSATION before
+        wire control; ``.inf`` keeps sway compensation on for the whole run (§8.3).
+    wire_target_length: m, optional.  Wire control lowers to this unstretched length instead
+        of the landing length computed from the target (§8.4: 2.5 m -> 10 m).
     sway_compensation, heave_compensation: bool (the thesis' "without compensation" runs)
+    station_keeping: bool (default true).  false: crane-tip station keeping is off in every
+        state, so the joints stand still while the wire is controlled (§8.4 verifies the wire
+        controller on its own).
     excitation: list of
-        {kind: sinusoid, body: ship, axis: x|y|z|roll|pitch|yaw, amplitude: N or N m, period: s, start: s}
+        {kind: sinusoid, body: ship, axis: x|y|z|roll|pitch|yaw, amplitude: N or N m, period: s,
+         start: s, duration: s (default forever), phase: rad (default 0)}
+            amplitude * sin(2 pi (t - start) / period + phase) while active
         {kind: pulse, body: spreader|ship, force: [N, N, N], start: s, duration: s}
     params: optional path (relative to the scenario file) of a model-parameter override
-    controller: optional mapping passed to the controller nodes as parameters
+    choices: list of text, each choice the thesis leaves open and why (printed in the report)
+    controller: optional {mode: thesis | improved, p2p_table: table7 | table8} for the
+        controller nodes (default improved, table8)
 """
 from __future__ import annotations
 
@@ -26,6 +46,10 @@ import yaml
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 FSM_START_STATES = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
+FSM_END_STATES = ("CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
+CONTROLLER_KEYS = {"mode": ("thesis", "improved"), "p2p_table": ("table7", "table8")}
+#: ``initial.joints`` value that starts the crane at the tip setpoint above the target.
+AT_TIP_SETPOINT = "at_tip_setpoint"
 _AXES = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
 
 
@@ -40,6 +64,7 @@ class Excitation:
     axis: int = 2             # sinusoid: 0..5 (world x, y, z, roll, pitch, yaw)
     amplitude: float = 0.0    # N or N m
     period: float = 1.0       # s
+    phase: float = 0.0        # rad, sinusoid phase at ``start``
     force: tuple = (0.0, 0.0, 0.0)  # pulse: N, world
     start: float = 0.0        # s
     duration: float = math.inf  # s
@@ -55,12 +80,23 @@ class Scenario:
     wire_length: float
     target: tuple
     fsm_start: str = "CRANE_TRANSPORT"
+    fsm_end: str = "WIRE_CONTROL"
+    sway_time_max: float | None = None      # s (inf: never), None = fsm.yaml's
+    wire_target_length: float | None = None  # m, None = land on the target
     sway_compensation: bool = True
     heave_compensation: bool = True
+    station_keeping: bool = True
     excitation: tuple = ()
     params_file: str | None = None
     controller: dict = field(default_factory=dict, compare=False)
     source: str = ""
+    joints_from: str = "initial.joints"  # how the initial joints were set (for the report)
+    choices: tuple = ()                  # the choices the thesis leaves open, as text
+
+    @property
+    def expects_landing(self) -> bool:
+        """Whether the run should end with the spreader on the container (its success test)."""
+        return self.fsm_end == "WIRE_CONTROL" and self.wire_target_length is None
 
     def ship_wrench(self, t: float) -> np.ndarray:
         """World-frame [F; M] on the ship at sim time t (N, N m)."""
@@ -69,7 +105,7 @@ class Scenario:
             if e.on != "ship" or not (e.start <= t < e.start + e.duration):
                 continue
             if e.kind == "sinusoid":
-                w[e.axis] += e.amplitude * math.sin(2 * math.pi * (t - e.start) / e.period)
+                w[e.axis] += e.amplitude * math.sin(2 * math.pi * (t - e.start) / e.period + e.phase)
             else:
                 w[0:3] += e.force
         return w
@@ -124,9 +160,31 @@ def _vec(d, key, n, path):
     return tuple(_num({key: x}, key, path) for x in v)
 
 
+def _bool(d, key, path, default):
+    v = d.get(key, default)
+    if not isinstance(v, bool):
+        raise ScenarioError(f"{path}: '{key}' must be true or false, got {v!r}")
+    return v
+
+
+def _choice(d, key, path, choices, default):
+    v = d.get(key, default)
+    if v not in choices:
+        raise ScenarioError(f"{path}: '{key}' must be one of {', '.join(choices)}, got {v!r}")
+    return str(v)
+
+
+_TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "fsm_start", "fsm_end",
+             "sway_time_max", "wire_target_length", "sway_compensation", "heave_compensation",
+             "station_keeping", "excitation", "params", "controller", "choices"}
+
+
 def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compensation=None,
                   heave_compensation=None) -> Scenario:
-    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win."""
+    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win.
+
+    Raises :class:`ScenarioError` naming the file and the key for anything malformed.
+    """
     path = resolve(name_or_path)
     try:
         d = yaml.safe_load(path.read_text()) or {}
@@ -134,19 +192,43 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
     if not isinstance(d, dict):
         raise ScenarioError(f"{path}: top level must be a mapping")
+    unknown = sorted(set(d) - _TOP_KEYS)
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {', '.join(map(str, unknown))} (known: {', '.join(sorted(_TOP_KEYS))})")
     init = d.get("initial", {})
     if not isinstance(init, dict):
         raise ScenarioError(f"{path}: 'initial' must be a mapping")
-    joints = _vec(init, "joints", 3, f"{path}: initial")
     wire = _num(init, "wire_length", f"{path}: initial", positive=True)
     tgt = _vec(d, "target", 3, path) if target is None else tuple(float(x) for x in target)
     if target is not None and (len(tgt) != 3 or not all(math.isfinite(x) for x in tgt)):
         raise ScenarioError(f"--target must be 3 finite numbers, got {target!r}")
-    fsm_start = str(d.get("fsm_start", "CRANE_TRANSPORT"))
-    if fsm_start not in FSM_START_STATES:
-        raise ScenarioError(f"{path}: 'fsm_start' must be one of {', '.join(FSM_START_STATES)}, got {fsm_start!r}")
+    fsm_start = _choice(d, "fsm_start", path, FSM_START_STATES, "CRANE_TRANSPORT")
+    fsm_end = _choice(d, "fsm_end", path, FSM_END_STATES, "WIRE_CONTROL")
+    if FSM_END_STATES.index(fsm_end) < (FSM_END_STATES.index(fsm_start) if fsm_start in FSM_END_STATES else 0):
+        raise ScenarioError(f"{path}: 'fsm_end' {fsm_end} comes before 'fsm_start' {fsm_start}")
+    sway_time_max = None
+    if d.get("sway_time_max") is not None:
+        v = d["sway_time_max"]
+        if v == math.inf:
+            sway_time_max = math.inf
+        else:
+            sway_time_max = _num(d, "sway_time_max", path, positive=True)
+    wire_target = None
+    if d.get("wire_target_length") is not None:
+        wire_target = _num(d, "wire_target_length", path, positive=True)
+    controller = d.get("controller", {}) or {}
+    if not isinstance(controller, dict):
+        raise ScenarioError(f"{path}: 'controller' must be a mapping")
+    for k, v in controller.items():
+        if k not in CONTROLLER_KEYS:
+            raise ScenarioError(f"{path}: controller: unknown key {k!r} (known: {', '.join(CONTROLLER_KEYS)})")
+        if v not in CONTROLLER_KEYS[k]:
+            raise ScenarioError(f"{path}: controller: '{k}' must be one of {', '.join(CONTROLLER_KEYS[k])}, got {v!r}")
     excitations = []
-    for i, e in enumerate(d.get("excitation", []) or []):
+    exc_list = d.get("excitation", []) or []
+    if not isinstance(exc_list, list):
+        raise ScenarioError(f"{path}: 'excitation' must be a list")
+    for i, e in enumerate(exc_list):
         where = f"{path}: excitation[{i}]"
         if not isinstance(e, dict):
             raise ScenarioError(f"{where} must be a mapping")
@@ -161,7 +243,8 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
                 raise ScenarioError(f"{where}: 'axis' must be one of {', '.join(_AXES)}, got {e.get('axis')!r}")
             excitations.append(Excitation(kind, on, axis=_AXES[e["axis"]], amplitude=_num(e, "amplitude", where),
                                           period=_num(e, "period", where, positive=True), start=start,
-                                          duration=_num(e, "duration", where, positive=True, default=math.inf)))
+                                          duration=_num(e, "duration", where, positive=True, default=math.inf),
+                                          phase=_num(e, "phase", where, default=0.0)))
         elif kind == "pulse":
             excitations.append(Excitation(kind, on, force=_vec(e, "force", 3, where), start=start,
                                           duration=_num(e, "duration", where, positive=True)))
@@ -170,6 +253,20 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
     params_file = d.get("params")
     if params_file is not None:
         params_file = str((path.parent / params_file).resolve())
+        if not Path(params_file).exists():
+            raise ScenarioError(f"{path}: 'params' file not found: {params_file}")
+    choices = d.get("choices", []) or []
+    if not isinstance(choices, list) or not all(isinstance(c, str) for c in choices):
+        raise ScenarioError(f"{path}: 'choices' must be a list of strings")
+    choices = tuple(" ".join(c.split()) for c in choices)
+    if init.get("joints") == AT_TIP_SETPOINT:
+        joints = joints_at_tip_setpoint(tgt, wire, params_file, where=f"{path}: initial.joints")
+        joints_from = AT_TIP_SETPOINT
+    elif isinstance(init.get("joints"), str):
+        raise ScenarioError(f"{path}: initial: 'joints' must be 3 numbers or '{AT_TIP_SETPOINT}', got {init['joints']!r}")
+    else:
+        joints = _vec(init, "joints", 3, f"{path}: initial")
+        joints_from = "initial.joints"
     return Scenario(
         name=str(d.get("name", path.stem)),
         description=str(d.get("description", "")),
@@ -179,10 +276,37 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         wire_length=wire,
         target=tgt,
         fsm_start=fsm_start,
-        sway_compensation=bool(d.get("sway_compensation", True)) if sway_compensation is None else sway_compensation,
-        heave_compensation=bool(d.get("heave_compensation", True)) if heave_compensation is None else heave_compensation,
+        fsm_end=fsm_end,
+        sway_time_max=sway_time_max,
+        wire_target_length=wire_target,
+        sway_compensation=_bool(d, "sway_compensation", path, True) if sway_compensation is None else sway_compensation,
+        heave_compensation=_bool(d, "heave_compensation", path, True) if heave_compensation is None else heave_compensation,
+        station_keeping=_bool(d, "station_keeping", path, True),
         excitation=tuple(excitations),
         params_file=params_file,
-        controller=dict(d.get("controller", {}) or {}),
+        controller=dict(controller),
         source=str(path),
+        joints_from=joints_from,
+        choices=choices,
     )
+
+
+def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None = None, *,
+                           where: str = "initial.joints") -> tuple:
+    """Joint angles (rad) that put the tip on its setpoint above ``target`` (world, m) with
+    the ship at its static equilibrium for that pose and ``wire_length`` m of wire out."""
+    from crane_control_node.config import load_crane_control_params
+    from crane_control_node.crane_controller import ik_at_static_heel
+    from crane_control_node.inverse_kinematics import UnreachableTarget, tip_setpoint_above
+
+    from .model import load_params
+
+    p = load_params(params_file).replace(container__top_centre=tuple(target))
+    cp = load_crane_control_params()
+    tip_sp = tip_setpoint_above(np.asarray(target, float), cp.setpoint.tip_clearance)
+    eta = np.array([0.0, 0.0, p.ship.deck_height, 0.0, 0.0, 0.0])
+    try:
+        q = ik_at_static_heel(p, tip_sp, eta, wire_length, iterations=int(cp.transport.heel_iterations))
+    except UnreachableTarget as exc:
+        raise ScenarioError(f"{where}: {AT_TIP_SETPOINT}: {exc}") from None
+    return tuple(float(v) for v in q)

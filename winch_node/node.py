@@ -33,7 +33,8 @@ class WinchNode(Node):
         scenario = load_scenario(g("scenario"))
         self.model = load_params(g("model_params") or scenario.params_file)
         self.logic = WinchTick(self.model, self.model.simulation.control_period,
-                               heave_compensation=bool(g("heave_compensation")))
+                               heave_compensation=bool(g("heave_compensation")),
+                               target_length=scenario.wire_target_length)
         self.target = None
         self.sync = StampSync(("winch", "tip", "fsm"))
         sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731

@@ -1,10 +1,13 @@
 """One control tick of the winch side (pure): hold the wire until the FSM enables wire
-control, then reference filter + heave compensation + winch PID down to the landing length.
+control, then reference filter + heave compensation + winch PID down to the landing length
+(or to a commanded length).
 
 ``winch_node`` maps its topics onto :meth:`WinchTick.tick`; the headless closed loop calls
 the same method.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -14,7 +17,13 @@ from .winch_controller import WinchCommand, WinchController, load_winch_params, 
 
 
 class WinchTick:
-    def __init__(self, model_params: ModelParams, dt: float, *, heave_compensation: bool = True, params_file=None):
+    def __init__(self, model_params: ModelParams, dt: float, *, heave_compensation: bool = True,
+                 target_length: float | None = None, params_file=None):
+        """``target_length`` (m, scenario ``wire_target_length``): lower to this unstretched
+        length instead of the landing length computed from the target."""
+        if target_length is not None and not (math.isfinite(target_length) and target_length > 0.0):
+            raise ValueError(f"target wire length must be a positive number of metres, got {target_length!r}")
+        self.target_length = None if target_length is None else float(target_length)
         self.model_params = model_params
         sp, g = model_params.spreader, model_params.environment.gravity
         self.params = load_winch_params(params_file)
@@ -30,6 +39,9 @@ class WinchTick:
             p = self.model_params
             top = float(np.asarray(target, float)[2])
             # target length from the tip height measured now (not the setpoint: the tip may sit off it)
-            c.start(wire_length, tip_z, wire_length_to_set_down(tip_z, top, p.spreader.height, self.params.landing.slack))
+            if self.target_length is not None:
+                c.start(wire_length, tip_z, self.target_length)
+            else:
+                c.start(wire_length, tip_z, wire_length_to_set_down(tip_z, top, p.spreader.height, self.params.landing.slack))
         cmd = c.update(wire_length, tip_z)
         return cmd.payout_rate, cmd
