@@ -171,7 +171,16 @@ def _fmt(v: float, scale: float = 1.0) -> str:
     if math.isinf(v):
         return "∞" if v > 0 else "−∞"
     x = v * scale
-    return f"{x:.3g}" if abs(x) < 100 else f"{x:.0f}"
+    return f"{x:.4g}" if abs(x) < 1000 else f"{x:.0f}"
+
+
+def _cell(text: str) -> str:
+    """Markdown table cell: a literal '|' (as in |e_z|) must not end the cell."""
+    return (text or "—").replace("|", "\\|")
+
+
+def _run_cell(r: Row) -> str:
+    return f"derived: {r.key}" if r.run == "derived" else r.run
 
 
 def _band_text(band, scale: float) -> str:
@@ -209,8 +218,9 @@ def report(runs: dict, rows: list, metrics: dict, results: dict, engine: str) ->
     for r in thesis_rows:
         v = row_value(r, metrics)
         u = f" {r.unit}" if r.unit else ""
-        L.append(f"| {r.metric} | `{r.run}` | {r.thesis} | **{_fmt(v, r.scale)}**{u} | "
-                 f"{_band_text(r.band, r.scale)} ({r.band_why}) | {'yes' if in_band(v, r.band) else '**NO**'} | {r.why} |")
+        L.append(f"| {_cell(r.metric)} | `{_run_cell(r)}` | {_cell(r.thesis)} | **{_fmt(v, r.scale)}**{u} | "
+                 f"{_band_text(r.band, r.scale)} ({_cell(r.band_why)}) | {'yes' if in_band(v, r.band) else '**NO**'} | "
+                 f"{_cell(r.why)} |")
     if target_rows:
         L += ["", "## Targets beyond the thesis", "",
               "| target | run | this project | target | met | regression band (why) | notes |", "|---|---|---|---|---|---|---|"]
@@ -218,8 +228,8 @@ def report(runs: dict, rows: list, metrics: dict, results: dict, engine: str) ->
             v = row_value(r, metrics)
             u = f" {r.unit}" if r.unit else ""
             met = in_band(v, r.target)
-            L.append(f"| {r.metric} | `{r.run}` | **{_fmt(v, r.scale)}**{u} | {r.target_text} | "
-                     f"{'yes' if met else '**no**'} | {_band_text(r.band, r.scale)} ({r.band_why}) | {r.why} |")
+            L.append(f"| {_cell(r.metric)} | `{_run_cell(r)}` | **{_fmt(v, r.scale)}**{u} | {_cell(r.target_text)} | "
+                     f"{'yes' if met else '**no**'} | {_band_text(r.band, r.scale)} ({_cell(r.band_why)}) | {_cell(r.why)} |")
     L += ["", "## Scenarios and the choices the thesis leaves open", ""]
     seen = set()
     for rid, res in results.items():

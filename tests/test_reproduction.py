@@ -66,7 +66,7 @@ def test_report_has_every_row_and_the_why(reproduction):
     out, metrics, results, _ = reproduction
     text = R.report(RUNS, ROWS, metrics, results, "headless")
     for r in ROWS:
-        assert r.metric in text
+        assert R._cell(r.metric) in text
     assert "| metric | run | thesis | this project |" in text
     assert "## Targets beyond the thesis" in text
     # the scenario files' documented choices appear
