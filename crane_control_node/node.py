@@ -16,9 +16,7 @@ import numpy as np
 import msgs_py.convert as cv
 from msgs_py import topics as T
 from msgs_py.runtime import node_main
-from msgs_py.sync import StampSync
-
-from rclpy.node import Node
+from msgs_py.lockstep_node import LockstepNode
 
 from revolt_sim_node.closed_loop import controller_options
 from revolt_sim_node.model import load_params
@@ -27,9 +25,10 @@ from revolt_sim_node.scenario import load_scenario
 from .tick import CraneTick
 
 
-class CraneControlNode(Node):
+class CraneControlNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
-        super().__init__("crane_control_node", context=context, parameter_overrides=parameter_overrides or [])
+        super().__init__("crane_control_node", ("ship", "joints", "spreader", "fsm"), context=context,
+                         parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
@@ -41,34 +40,20 @@ class CraneControlNode(Node):
         self.logic = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
                                sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
                                station_keeping=scenario.station_keeping)
-        self.target = None
-        self.sync = StampSync(("ship", "joints", "spreader", "fsm"))
         self._trajectory = None
-        sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
         self._subs = [
-            sub(T.SHIP_ODOM, lambda m: self._put("ship", m, cv.odometry_to_numpy(m))),
-            sub(T.CRANE_JOINT_STATES, lambda m: self._put("joints", m, cv.joint_state_to_numpy(m, T.CRANE_JOINTS))),
-            sub(T.SPREADER_ODOM, lambda m: self._put("spreader", m, cv.odometry_to_numpy(m).position)),
-            sub(T.FSM_STATUS, lambda m: self._put("fsm", m, cv.fsm_status_to_numpy(m))),
-            sub(T.LOADING_TARGET, self._on_target),
+            self.input(T.SHIP_ODOM, "ship", cv.odometry_to_numpy),
+            self.input(T.CRANE_JOINT_STATES, "joints", lambda m: cv.joint_state_to_numpy(m, T.CRANE_JOINTS)),
+            self.input(T.SPREADER_ODOM, "spreader", lambda m: cv.odometry_to_numpy(m).position),
+            self.input(T.FSM_STATUS, "fsm", cv.fsm_status_to_numpy),
         ]
+        pub = self.advertise
         self.pub_cmd = pub(T.JOINT_RATE_CMD)
         self._cmd_msg = T.JOINT_RATE_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.TIP_SETPOINT, T.TIP_ERROR, T.STATION_KEEPING_CMD, T.SWAY_ERROR,
                                                          T.SWAY_CMD, T.JOINT_REFERENCE, T.P2P_GOAL)}
 
-    def _on_target(self, msg) -> None:
-        xyz = cv.point_to_numpy(msg).xyz
-        if np.all(np.isfinite(xyz)):
-            self.target = xyz
-
-    def _put(self, name, msg, value) -> None:
-        inputs = self.sync.put(name, cv.time_to_ns(msg.header.stamp), value)
-        if inputs is not None:
-            self._tick(cv.time_to_seconds(msg.header.stamp), inputs)
-
-    def _tick(self, t: float, inp: dict) -> None:
+    def on_tick(self, t: float, inp: dict) -> None:
         ship, joints, fsm = inp["ship"], inp["joints"], inp["fsm"]
         eta = np.concatenate([ship.position, ship.rpy])
         nu = np.concatenate([ship.linear, ship.angular])

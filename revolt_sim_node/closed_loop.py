@@ -102,7 +102,7 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
         c = crane.tick(t, state=d.state, since=d.since, enabled=d.enabled, eta=eta, nu=nu, q=q,
                        spreader=spreader, target=target)
         payout, wcmd = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
-                                  tip_z=tip[2], target=target)
+                                  tip_z=tip[2], target=target, state=d.state)
         if rec is not None:
             rec.fsm(t, d)
             rec.crane(t, c, crane.controller)

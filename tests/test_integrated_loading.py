@@ -44,3 +44,17 @@ def test_thesis_mode_lands_off_centre_and_swinging(results):
     print("\n" + "\n".join(s.lines()))
     assert 0.05 < s.landing_error_xy < 0.5
     assert 0.05 < s.residual_sway < 0.5
+
+
+def test_spreader_stays_down_after_touchdown():
+    """Once the container carries the spreader the ship rights itself (~3.5 deg here) and the
+    tip rises ~1 m; the winch keeps the wire slack so the spreader is not lifted off again."""
+    sc = load_scenario("integrated")
+    s, tr, _ = run(sc, mode="improved", settle=30.0)
+    t = np.array(tr.t)
+    bottom = np.array(tr.spreader)[:, 2] - 0.5 * 0.3048
+    after = t > s.touchdown_time + 1.0
+    assert t[-1] > s.touchdown_time + 29.0
+    # resting: the contact is compressed (bottom below the top); 1 mm would already be a lift-off
+    assert np.max(bottom[after] - sc.target[2]) < 0.001
+    assert np.degrees(np.ptp(np.array(tr.roll)[after])) > 2.0   # the ship really did right itself

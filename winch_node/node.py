@@ -13,9 +13,7 @@ import numpy as np
 import msgs_py.convert as cv
 from msgs_py import topics as T
 from msgs_py.runtime import node_main
-from msgs_py.sync import StampSync
-
-from rclpy.node import Node
+from msgs_py.lockstep_node import LockstepNode
 
 from revolt_sim_node.model import load_params
 from revolt_sim_node.scenario import load_scenario
@@ -23,9 +21,9 @@ from revolt_sim_node.scenario import load_scenario
 from .tick import WinchTick
 
 
-class WinchNode(Node):
+class WinchNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
-        super().__init__("winch_node", context=context, parameter_overrides=parameter_overrides or [])
+        super().__init__("winch_node", ("winch", "tip", "fsm"), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
         self.declare_parameter("heave_compensation", True)
@@ -35,36 +33,22 @@ class WinchNode(Node):
         self.logic = WinchTick(self.model, self.model.simulation.control_period,
                                heave_compensation=bool(g("heave_compensation")),
                                target_length=scenario.wire_target_length)
-        self.target = None
-        self.sync = StampSync(("winch", "tip", "fsm"))
-        sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
         self._subs = [
-            sub(T.WINCH_STATE, lambda m: self._put("winch", m, cv.joint_state_to_numpy(m, (T.WINCH_JOINT,)))),
-            sub(T.CRANE_TIP, lambda m: self._put("tip", m, cv.point_to_numpy(m).xyz)),
-            sub(T.FSM_STATUS, lambda m: self._put("fsm", m, cv.fsm_status_to_numpy(m))),
-            sub(T.LOADING_TARGET, self._on_target),
+            self.input(T.WINCH_STATE, "winch", lambda m: cv.joint_state_to_numpy(m, (T.WINCH_JOINT,))),
+            self.input(T.CRANE_TIP, "tip", lambda m: cv.point_to_numpy(m).xyz),
+            self.input(T.FSM_STATUS, "fsm", cv.fsm_status_to_numpy),
         ]
+        pub = self.advertise
         self.pub_cmd = pub(T.WINCH_SPEED_CMD)
         self._cmd_msg = T.WINCH_SPEED_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.WINCH_LENGTH_REF, T.WINCH_LENGTH_ERROR,
                                                          T.WINCH_CMD_COMPONENTS, T.SPREADER_SETPOINT)}
 
-    def _on_target(self, msg) -> None:
-        xyz = cv.point_to_numpy(msg).xyz
-        if np.all(np.isfinite(xyz)):
-            self.target = xyz
-
-    def _put(self, name, msg, value) -> None:
-        inputs = self.sync.put(name, cv.time_to_ns(msg.header.stamp), value)
-        if inputs is not None:
-            self._tick(cv.time_to_seconds(msg.header.stamp), inputs)
-
-    def _tick(self, t: float, inp: dict) -> None:
+    def on_tick(self, t: float, inp: dict) -> None:
         winch, tip, fsm = inp["winch"], inp["tip"], inp["fsm"]
         L = float(winch.position[0])
         rate, cmd = self.logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=L, tip_z=float(tip[2]),
-                                    target=self.target)
+                                    target=self.target, state=fsm.state)
         self.pub_cmd.publish(cv.winch_speed_cmd(t, rate, out=self._cmd_msg))
         if cmd is None:
             return

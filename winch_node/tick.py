@@ -30,11 +30,19 @@ class WinchTick:
         self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
                                           static_stretch=sp.mass * g / model_params.wire.EA)
 
-    def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target) -> tuple[float, WinchCommand | None]:
-        """Payout command (m/s) and the controller's details (None while holding)."""
-        if not wire_control or target is None:
-            return 0.0, None
+    def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target,
+             state: str = "") -> tuple[float, WinchCommand | None]:
+        """Payout command (m/s) and the controller's details (None while holding).
+
+        After a set-down (the FSM back in STANDBY once wire control has run) the controller
+        keeps running on its reached reference with heave compensation: the ship rights
+        itself when the container takes the load (~2.7° here), the tip rises ~1 m, and a
+        winch that simply stopped would lift the spreader off again.
+        """
         c = self.controller
+        landed = c.started and state == "STANDBY"
+        if (not wire_control and not landed) or target is None:
+            return 0.0, None
         if not c.started:
             p = self.model_params
             top = float(np.asarray(target, float)[2])

@@ -1,0 +1,59 @@
+"""Base class of the lockstep controller nodes (crane, winch, FSM): act once per tick on a
+complete set of inputs stamped t_k, and only once the loading target is known.
+
+Waiting for the target makes the start deterministic: ``/loading/target`` is latched and
+may reach a node a few ticks after the simulator's first tick; a node that answered
+without it would start the operation late in one run and on time in the next.  A node
+that has not answered holds the graph (the simulator waits for its commands), so nothing
+is lost by waiting.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from rclpy.node import Node
+
+import msgs_py.convert as cv
+from msgs_py import topics as T
+from msgs_py.sync import StampSync
+
+
+class LockstepNode(Node):
+    def __init__(self, name: str, inputs, *, context=None, parameter_overrides=None):
+        super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
+        self.target = None
+        self.sync = StampSync(inputs)
+        self._pending = None
+        self._target_sub = self.subscribe(T.LOADING_TARGET, self._on_target)
+
+    def subscribe(self, spec, callback):
+        return self.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
+
+    def advertise(self, spec):
+        return self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())
+
+    def input(self, spec, name: str, convert):
+        """Subscribe ``spec`` as the lockstep input ``name`` (``convert(msg)`` is stored)."""
+        return self.subscribe(spec, lambda m: self._put(name, m, convert(m)))
+
+    def _on_target(self, msg) -> None:
+        xyz = cv.point_to_numpy(msg).xyz
+        if np.all(np.isfinite(xyz)):
+            self.target = xyz
+            self._try_tick()
+
+    def _put(self, name: str, msg, value) -> None:
+        ns = cv.time_to_ns(msg.header.stamp)
+        inputs = self.sync.put(name, ns, value)
+        if inputs is not None:
+            self._pending = (cv.ns_to_seconds(ns), inputs)
+            self._try_tick()
+
+    def _try_tick(self) -> None:
+        if self._pending is not None and self.target is not None:
+            t, inputs = self._pending
+            self._pending = None
+            self.on_tick(t, inputs)
+
+    def on_tick(self, t: float, inputs: dict) -> None:
+        raise NotImplementedError
