@@ -15,7 +15,7 @@ from revolt_sim_node.model.kernel import rot_zyx
 
 from .config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
 from .crane_controller import CraneCommand, CraneController
-from .inverse_kinematics import tip_setpoint_above
+from .inverse_kinematics import UnreachableTarget, tip_setpoint_above
 from .trajectory import load_point_to_point_tables
 
 #: Controller modes a scenario can choose; "improved" adds the override file.
@@ -47,6 +47,7 @@ class CraneTick:
         self.sway_compensation = bool(sway_compensation)
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
         self._transport_since = math.nan
+        self.plan_error = ""       # why the last transport could not be planned ("" = planned)
 
     @property
     def transport_duration(self) -> float:
@@ -62,8 +63,13 @@ class CraneTick:
             return CraneTickOutput(np.zeros(3), tip, None, None, None, None, None)
         tip_sp = tip_setpoint_above(target, self.params.setpoint.tip_clearance)
         if enabled.get("transport") and since != self._transport_since:
-            self.controller.start_transport(since, q, tip_sp, eta, self.wire_length)
             self._transport_since = since
+            try:       # the FSM checks reach before it starts; this keeps the joints still if it could not
+                self.controller.start_transport(since, q, tip_sp, eta, self.wire_length)
+                self.plan_error = ""
+            except UnreachableTarget as exc:
+                self.controller.trajectory = None
+                self.plan_error = str(exc)
         cmd = self.controller.update(t, q_c=q, R=R, tip=tip, spreader=np.asarray(spreader, float), tip_setpoint=tip_sp,
                                      transport=bool(enabled.get("transport")),
                                      sway=bool(enabled.get("sway")) and self.sway_compensation,

@@ -19,9 +19,16 @@
   bottom within ``touchdown_margin`` of the container top (clearance = z_bottom − z_top ≤
   margin; negative when the contact is compressed).  With a plant that has contact the
   clearance rule stops the winch *above* the container, so it is not the default.
-* HOLD: entered from any active state on :meth:`request_hold` (with a reason); station
-  keeping holds the tip, everything else is off.  Leaving HOLD (RESUME/ABORT) is a later
-  issue.
+* Sway settling at t_max (``sway_timeout_action``): the horizontal spreader−tip distance
+  must be ≤ ``sway_settled_tolerance``; if not, ``proceed`` (thesis: the timer alone
+  decides, the reason says so) or ``hold``.
+* HOLD, the fallback state (thesis §2.2, §9 "include fallback states"): entered on
+  :meth:`request_hold` with a reason (the faults of :mod:`fsm_node.safety`); every
+  controller is off — joints stopped, winch holding, no station keeping (issue 6).
+  :meth:`resume` continues from a safe state once no fault persists: transport is planned
+  anew from the joints where they stopped, sway compensation and wire control restart.
+* ABORTED (:meth:`abort`): everything off and stays so; only a new target (``start``)
+  begins a new operation.
 
 Which controllers each state enables is the explicit table :data:`ENABLED` (§7.7 Fig. 32:
 station keeping stays on while lowering the wire).
@@ -47,6 +54,7 @@ class State(str, enum.Enum):
     SWAY_COMPENSATION = "SWAY_COMPENSATION"
     WIRE_CONTROL = "WIRE_CONTROL"
     HOLD = "HOLD"
+    ABORTED = "ABORTED"
 
     def __str__(self) -> str:
         return self.value
@@ -67,8 +75,11 @@ ENABLED: dict[State, Controllers] = {
     State.CRANE_TRANSPORT: Controllers(transport=True, sway=False, station_keeping=False, wire_control=False),
     State.SWAY_COMPENSATION: Controllers(transport=False, sway=True, station_keeping=True, wire_control=False),
     State.WIRE_CONTROL: Controllers(transport=False, sway=False, station_keeping=True, wire_control=True),
-    State.HOLD: Controllers(transport=False, sway=False, station_keeping=True, wire_control=False),
+    State.HOLD: Controllers(transport=False, sway=False, station_keeping=False, wire_control=False),
+    State.ABORTED: Controllers(transport=False, sway=False, station_keeping=False, wire_control=False),
 }
+#: States in which the crane or the winch may move.
+ACTIVE = (State.CRANE_TRANSPORT, State.SWAY_COMPENSATION, State.WIRE_CONTROL)
 
 
 @dataclass(frozen=True)
@@ -80,9 +91,12 @@ class FsmParams:
     slack_clearance: float          # m, slack only counts as touchdown within this clearance
     sway_in_wire_control: str       # "off" (thesis) or "on": keep sway damping while lowering
     touchdown_rule: str             # "slack" (the container carries the spreader) or "clearance" (thesis)
+    sway_settled_tolerance: float   # m, horizontal spreader-tip distance that counts as settled at t_max
+    sway_timeout_action: str        # "proceed" (thesis) or "hold" when sway has not settled by t_max
 
     def __post_init__(self):
-        for name in ("transport_error_margin", "sway_time_max", "touchdown_margin", "slack_clearance"):
+        for name in ("transport_error_margin", "sway_time_max", "touchdown_margin", "slack_clearance",
+                     "sway_settled_tolerance"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
                 raise ValueError(f"fsm.{name} must be > 0, got {v!r}")
@@ -90,14 +104,22 @@ class FsmParams:
             raise ValueError(f"fsm.slack_tension_fraction must be in [0, 1), got {self.slack_tension_fraction!r}")
         if self.touchdown_rule not in ("slack", "clearance"):
             raise ValueError(f"fsm.touchdown_rule must be 'slack' or 'clearance', got {self.touchdown_rule!r}")
+        if self.sway_timeout_action not in ("proceed", "hold"):
+            raise ValueError(f"fsm.sway_timeout_action must be 'proceed' or 'hold', got {self.sway_timeout_action!r}")
         if self.sway_in_wire_control not in ("off", "on"):
             raise ValueError(f"fsm.sway_in_wire_control must be 'off' or 'on', got {self.sway_in_wire_control!r}")
 
 
+def load_fsm_files(path: str | Path | None = None) -> dict:
+    """Every section of ``fsm.yaml`` (``fsm``, ``safety``), overlaid with ``path``."""
+    from .safety import SafetyParams
+    objects, _ = load_dataclasses(DEFAULT_FSM_FILE, {"fsm": FsmParams, "safety": SafetyParams}, path)
+    return objects
+
+
 def load_fsm_params(path: str | Path | None = None) -> FsmParams:
     """Defaults from ``fsm.yaml``, optionally overlaid with the YAML file at ``path``."""
-    objects, _ = load_dataclasses(DEFAULT_FSM_FILE, {"fsm": FsmParams}, path)
-    return objects["fsm"]
+    return load_fsm_files(path)["fsm"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +132,7 @@ class FsmInputs:
     spreader_weight : N — m g of the hanging load (for the slack test).
     start : bool — a new loading target arrived this sample (event).
     transport_done : bool — the point-to-point trajectory has reached its t_f.
+    sway : m — horizontal distance spreader − crane tip (judged at t_max).
     """
     tip_error: tuple[float, float, float] = (math.inf, math.inf, math.inf)
     spreader_clearance: float = math.inf
@@ -117,6 +140,7 @@ class FsmInputs:
     spreader_weight: float = 0.0
     start: bool = False
     transport_done: bool = False
+    sway: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -143,6 +167,7 @@ class LoadingFSM:
         self.state = State.STANDBY
         self.state_since = 0.0              # s, sim time the current state was entered
         self.reason = "initial state"
+        self.resume_to: State | None = None   # where RESUME continues (set on entering HOLD)
         self.transitions: list[Transition] = []
         self._t: float | None = None
 
@@ -198,12 +223,45 @@ class LoadingFSM:
         self._go(t, state, reason)
         return self.state
 
-    def request_hold(self, t: float, reason: str) -> State:
-        """Enter HOLD from any active state (the reason is kept); no-op in STANDBY or HOLD."""
+    def request_hold(self, t: float, reason: str, *, refuse_start: bool = False) -> State:
+        """Enter HOLD from an active state (the reason is kept; RESUME continues that state);
+        no-op in STANDBY, HOLD or ABORTED.  ``refuse_start``: from STANDBY too, with RESUME
+        then starting the transport (a start refused for this reason)."""
         t = self._check_time(t)
-        if self.state not in (State.STANDBY, State.HOLD):
-            self._go(t, State.HOLD, f"hold: {reason}")
+        if self.state in ACTIVE:
+            self.resume_to = self.state
+        elif refuse_start and self.state in (State.STANDBY, State.ABORTED):
+            self.resume_to = State.CRANE_TRANSPORT
+        else:
+            return self.state
+        self._go(t, State.HOLD, f"hold: {reason}")
         return self.state
+
+    def resume(self, t: float, faults=()) -> tuple[bool, str]:
+        """RESUME: leave HOLD for the state it was entered from (a refused start: transport).
+
+        ``faults``: reasons that still stand; any refuses the resume.  Returns
+        ``(success, message)`` for a std_srvs/Trigger reply.
+        """
+        t = self._check_time(t)
+        if self.state is not State.HOLD:
+            return False, f"nothing to resume: the FSM is in {self.state}, not HOLD"
+        faults = list(faults)
+        if faults:
+            return False, "cannot resume, fault persists: " + "; ".join(faults)
+        target = self.resume_to or State.CRANE_TRANSPORT
+        self._go(t, target, f"resumed in {target} after {self.reason}")
+        self.resume_to = None
+        return True, self.reason
+
+    def abort(self, t: float, reason: str = "abort requested") -> tuple[bool, str]:
+        """ABORT: everything off and stay (ABORTED) until a new target starts a new operation."""
+        t = self._check_time(t)
+        if self.state is State.ABORTED:
+            return True, "already aborted"
+        self._go(t, State.ABORTED, f"aborted: {reason} (in {self.state})")
+        self.resume_to = None
+        return True, self.reason
 
     def update(self, t: float, inputs: FsmInputs) -> State:
         """Advance the FSM at sim time ``t`` (s, non-decreasing); returns the (new) state.
@@ -213,7 +271,7 @@ class LoadingFSM:
         t = self._check_time(t)
         p = self.params
         s = self.state
-        if s is State.STANDBY:
+        if s in (State.STANDBY, State.ABORTED):
             if inputs.start:
                 self._go(t, State.CRANE_TRANSPORT, "start: new loading target")
         elif s is State.CRANE_TRANSPORT:
@@ -227,7 +285,14 @@ class LoadingFSM:
         elif s is State.SWAY_COMPENSATION:
             dt = t - self.state_since
             if dt >= p.sway_time_max:
-                self._go(t, State.WIRE_CONTROL, f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s")
+                timer = f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s"
+                sway = float(inputs.sway)
+                if not sway <= p.sway_settled_tolerance:
+                    unsettled = f"sway {sway:.3f} m not settled (tolerance {p.sway_settled_tolerance:.3f} m)"
+                    if p.sway_timeout_action == "hold":
+                        return self.request_hold(t, f"{timer}, {unsettled}")
+                    timer = f"{timer}; {unsettled}, proceeding"
+                self._go(t, State.WIRE_CONTROL, timer)
         elif s is State.WIRE_CONTROL:
             why = self.touchdown(inputs)
             if why is not None:

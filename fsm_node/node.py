@@ -1,10 +1,15 @@
 """``fsm_node``: the supervisory state machine as a thin ROS 2 node over
 :class:`fsm_node.tick.FsmTick`.
 
-Each tick it waits for ``/crane/tip``, ``/spreader/odom`` and ``/winch/state`` stamped t_k,
-decides, and publishes ``/fsm/status`` stamped t_k (the controllers wait for it) and
-``/fsm/state`` when the state changes (transient local: late joiners get the current one).
-Parameters: ``scenario``, ``model_params``, ``mode`` (empty = the scenario's).
+Each tick it waits for ``/crane/tip``, ``/spreader/odom``, ``/winch/state``,
+``/revolt/odom`` and ``/crane/joint_states`` stamped t_k, decides, and publishes
+``/fsm/status`` stamped t_k (the controllers wait for it) and ``/fsm/state`` when the state
+changes (transient local: late joiners get the current one), with the reason on
+``/diagnostics`` (ERROR for HOLD and ABORTED).  ``/revolt_sim/watchdog`` (a controller's
+commands stopped) is a fault that holds the FSM.  Services (std_srvs/Trigger):
+``/fsm/resume`` and ``/fsm/abort`` (names in :mod:`msgs_py.topics`).
+Parameters: ``scenario``, ``model_params``, ``mode`` (empty = the scenario's),
+``fsm_params`` (override file of ``fsm.yaml``: limits, timer, margins; empty = none).
 """
 from __future__ import annotations
 
@@ -31,14 +36,18 @@ class FsmNode(Node):
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
+        self.declare_parameter("fsm_params", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
         opts = controller_options(scenario, g("mode") or None)
-        duration = max(CraneTick(model, model.simulation.control_period, p2p_table=opts["p2p_table"]).controller.p2p.t_f)
-        self.logic = FsmTick(model, mode=opts["mode"], transport_duration=duration, start_state=scenario.fsm_start)
+        crane = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"])
+        self.logic = FsmTick(model, mode=opts["mode"], transport_duration=crane.transport_duration,
+                             start_state=scenario.fsm_start, params_file=g("fsm_params") or None,
+                             planner=crane.controller)
         self.target = None
-        self.sync = StampSync(("tip", "spreader", "winch"))
+        self.watchdog: dict[str, str] = {}     # lost command input -> reason
+        self.sync = StampSync(("tip", "spreader", "winch", "ship", "joints"))
         self._last_state = None
         sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
         pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
@@ -46,16 +55,41 @@ class FsmNode(Node):
             sub(T.CRANE_TIP, lambda m: self._put("tip", m, cv.point_to_numpy(m).xyz)),
             sub(T.SPREADER_ODOM, lambda m: self._put("spreader", m, cv.odometry_to_numpy(m).position)),
             sub(T.WINCH_STATE, lambda m: self._put("winch", m, cv.joint_state_to_numpy(m, (T.WINCH_JOINT,)))),
+            sub(T.SHIP_ODOM, lambda m: self._put("ship", m, cv.odometry_to_numpy(m))),
+            sub(T.CRANE_JOINT_STATES, lambda m: self._put("joints", m, cv.joint_state_to_numpy(m, T.CRANE_JOINTS))),
             sub(T.LOADING_TARGET, self._on_target),
+            sub(T.WATCHDOG, self._on_watchdog),
         ]
         self.pub_status = pub(T.FSM_STATUS)
         self.pub_state = pub(T.FSM_STATE)
         self.pub_diag = pub(T.DIAGNOSTICS)
+        self._t = 0.0
+        self._services = [
+            self.create_service(T.FSM_RESUME.srv_class(), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
+            self.create_service(T.FSM_ABORT.srv_class(), T.FSM_ABORT.name, lambda req, res: self._trigger(res, self.logic.abort)),
+        ]
+
+    def _trigger(self, response, action):
+        response.success, response.message = action()
+        level = "OK" if response.success else "WARN"
+        self.get_logger().info(f"{action.__name__}: {'done' if response.success else 'refused'}: {response.message}")
+        self.pub_diag.publish(cv.diagnostic_array(self._t, [(level, "fsm_node", action.__name__, {"message": response.message})]))
+        return response
 
     def _on_target(self, msg) -> None:
         xyz = cv.point_to_numpy(msg).xyz
         if np.all(np.isfinite(xyz)):
             self.target = xyz
+        else:
+            self.pub_diag.publish(cv.diagnostic_array(self._t, [("WARN", "fsm_node", "target ignored",
+                                                                 {"reason": f"non-finite target {xyz.tolist()}"})]))
+
+    def _on_watchdog(self, msg) -> None:
+        for e in cv.command_watchdog_to_numpy(msg):
+            if e.lost:
+                self.watchdog[e.name] = f"{e.name} commands ({e.topic}) stopped at t = {e.since:.2f} s, the simulator holds the actuators"
+            else:
+                self.watchdog.pop(e.name, None)
 
     def _put(self, name, msg, value) -> None:
         inputs = self.sync.put(name, cv.time_to_ns(msg.header.stamp), value)
@@ -65,13 +99,19 @@ class FsmNode(Node):
     def _tick(self, t: float, inp: dict) -> None:
         winch = inp["winch"]
         tension = float(winch.effort[0]) if len(winch.effort) else float("nan")
-        d = self.logic.tick(t, tip=inp["tip"], spreader=inp["spreader"], wire_tension=tension, target=self.target)
+        ship = inp["ship"]
+        self._t = t
+        d = self.logic.tick(t, tip=inp["tip"], spreader=inp["spreader"], wire_tension=tension, target=self.target,
+                            eta=np.concatenate([ship.position, ship.rpy]), q=inp["joints"].position,
+                            wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
+                            faults=list(self.watchdog.values()))
         self.pub_status.publish(cv.fsm_status(t, d.state, d.reason, d.since, d.enabled))
         if d.state != self._last_state:
             self._last_state = d.state
             self.pub_state.publish(cv.fsm_state(d.state))
             self.get_logger().info(f"t = {t:.2f} s: {d.state} ({d.reason})")
-            self.pub_diag.publish(cv.diagnostic_array(t, [("OK", "fsm_node", d.state, {"reason": d.reason})]))
+            level = "ERROR" if d.state in ("HOLD", "ABORTED") else "OK"
+            self.pub_diag.publish(cv.diagnostic_array(t, [(level, "fsm_node", d.state, {"reason": d.reason})]))
 
 
 def main(args=None) -> int:

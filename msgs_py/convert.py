@@ -553,6 +553,36 @@ def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
                      float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
 
 
+# --- command watchdog (simulator -> FSM) ------------------------------------------------------
+
+
+class WatchdogEntry(NamedTuple):
+    name: str         # command input: "crane" | "winch"
+    topic: str        # the command topic
+    lost: bool        # True: the simulator holds this actuator itself
+    missed: int       # consecutive ticks without a command
+    since: float      # s, sim time of the last change
+
+
+def command_watchdog(t: float, entries: Iterable[WatchdogEntry]) -> DiagnosticArray:
+    """``/revolt_sim/watchdog``: one status per command input, ERROR while it is lost."""
+    return diagnostic_array(t, [("ERROR" if e.lost else "OK", f"watchdog/{e.name}", "lost" if e.lost else "alive",
+                                 {"topic": e.topic, "missed": int(e.missed), "since": repr(float(e.since))})
+                                for e in entries])
+
+
+def command_watchdog_to_numpy(msg: DiagnosticArray) -> list[WatchdogEntry]:
+    """``/revolt_sim/watchdog`` -> entries; ConversionError if a status is not a watchdog one."""
+    out = []
+    for st in msg.status:
+        if not st.name.startswith("watchdog/"):
+            raise ConversionError(f"not a watchdog status: {st.name!r}")
+        values = {kv.key: kv.value for kv in st.values}
+        out.append(WatchdogEntry(st.name.split("/", 1)[1], values.get("topic", ""), st.message == "lost",
+                                 int(values.get("missed", "0")), float(values.get("since", "nan"))))
+    return out
+
+
 # --- visualization -----------------------------------------------------------------------------
 
 

@@ -34,7 +34,7 @@ SHIP_FRAME = "revolt"
 SPREADER_FRAME = "spreader"
 #: Values of ``/fsm/state`` (DESIGN §5); fallback states may be added by fsm_node.
 FSM_STATES: tuple[str, ...] = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION",
-                               "WIRE_CONTROL", "HOLD")
+                               "WIRE_CONTROL", "HOLD", "ABORTED")
 
 
 @dataclass(frozen=True)
@@ -215,13 +215,50 @@ SIM_START = TopicSpec(
     "start gate: with wait_for_start, the simulator publishes its first tick only after this "
     "(the launcher sends it once the recorder has matched every publisher)")
 
+WATCHDOG = TopicSpec(
+    "/revolt_sim/watchdog", "diagnostic_msgs/msg/DiagnosticArray", LATCHED, "revolt_sim_node",
+    "command watchdog, published when it changes: one status per command input, name "
+    "'watchdog/crane' or 'watchdog/winch', message 'alive' or 'lost' (level ERROR: no command "
+    "for watchdog_ticks ticks, the simulator holds that actuator), values topic, missed "
+    "(consecutive ticks), since (s, sim time of the change)")
+
 #: Every topic of the project, by name (DESIGN §5 first, then debug topics).
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     CLOCK_TOPIC, SHIP_ODOM, CRANE_JOINT_STATES, CRANE_TIP, SPREADER_ODOM, WINCH_STATE,
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, FSM_STATUS, SIM_START)}
+    EXCITATION, FSM_STATUS, SIM_START, WATCHDOG)}
+
+
+@dataclass(frozen=True)
+class ServiceSpec:
+    """One service of the project: absolute name, ``pkg/srv/Type``, owner, meaning."""
+
+    name: str
+    type_name: str
+    owner: str
+    doc: str
+
+    def srv_class(self) -> type:
+        """Import and return the generated service class."""
+        parts = self.type_name.split("/")
+        if len(parts) != 3 or parts[1] != "srv":
+            raise ValueError(f"not a service type name: {self.type_name!r} (want pkg/srv/Type)")
+        return getattr(importlib.import_module(f"{parts[0]}.srv"), parts[2])
+
+
+FSM_RESUME = ServiceSpec(
+    "/fsm/resume", "std_srvs/srv/Trigger", "fsm_node",
+    "leave HOLD and continue the operation from a safe state (transport re-planned from the "
+    "current joints; sway, wire control restart); refused (success false, message why) while "
+    "a fault persists")
+FSM_ABORT = ServiceSpec(
+    "/fsm/abort", "std_srvs/srv/Trigger", "fsm_node",
+    "stop the operation: ABORTED (everything off, joints stopped, winch holding) until a new "
+    "/loading/target arrives")
+#: Every service of the project, by name.
+SERVICES: dict[str, ServiceSpec] = {s.name: s for s in (FSM_RESUME, FSM_ABORT)}
 
 
 def topic(name: str) -> TopicSpec:

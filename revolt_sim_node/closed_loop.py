@@ -40,7 +40,7 @@ def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = N
                       sway_compensation=scenario.sway_compensation, wire_length=scenario.wire_length)
     winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation)
     fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
-                  start_state=scenario.fsm_start)
+                  start_state=scenario.fsm_start, planner=crane.controller)
     return crane, winch, fsm
 
 
@@ -79,7 +79,8 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> 
         tr.roll.append(eta[3])
         if t > end + 1e-9 or sim.tick >= n:
             break
-        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target)
+        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target, eta=eta, q=q,
+                     wire_length=sim.wire_length)
         if not tr.fsm_states or d.state != tr.fsm_states[-1]:
             tr.fsm_times.append(d.since)
             tr.fsm_states.append(d.state)
@@ -90,7 +91,8 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0) -> 
                        spreader=spreader, target=target)
         payout, _ = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
                                tip_z=tip[2], target=target)
-        sim.step(c.joint_rates, payout, external=scenario.ship_wrench(t), spreader_force=scenario.spreader_force(t))
+        sim.step_checked(c.joint_rates, payout, external=scenario.ship_wrench(t),
+                         spreader_force=scenario.spreader_force(t))
     wall = time.perf_counter() - wall0
     summary = summarize(t=tr.t, spreader=tr.spreader, tip=tr.tip, roll=tr.roll, fsm_times=tr.fsm_times,
                         fsm_states=tr.fsm_states, container_top=target, spreader_height=p.spreader.height,

@@ -5,6 +5,16 @@ integrates to t_{k+1} only when every required command stamped t_k has arrived; 
 commands are held over the tick (zero-order hold).  Real-time: tick k is due at wall time
 t0 + k·Δt; a command that has not arrived by then is counted late and the last one is held.
 
+Watchdog (both modes): a tick stepped without an input's command counts as missed for it.
+While an input is missing the simulator stops waiting for it (so the graph keeps ticking
+when a controller is dead or hung) and holds its last command; after ``watchdog_ticks``
+consecutive misses the input is *lost* and :meth:`Lockstep.advance` returns None for it:
+the node holds that actuator itself (zero rates, zero payout).  Any later command of the
+input (current or stale stamp) revives it, and the simulator waits for it again from the
+next tick.  In lockstep the first miss is declared by the node's wall-clock timeout
+(``command_timeout``); with no input live at all, every tick waits for that timeout.
+Lost/resumed transitions are queued in :attr:`Lockstep.events` for the node to report.
+
 Stamps are integer nanoseconds (exact for any number of 20 ms ticks).
 """
 from __future__ import annotations
@@ -20,6 +30,8 @@ class CommandSlot:
     stamp_ns: int = -1
     late: int = 0          # real-time mode: ticks stepped without this tick's command
     stale: int = 0         # commands that arrived for an already stepped tick
+    missed: int = 0        # consecutive ticks stepped without this input's command
+    lost: bool = False     # missed >= watchdog_ticks: the actuator is held by the simulator
 
 
 @dataclass
@@ -30,15 +42,21 @@ class Lockstep:
     ----------
     period_ns : control period in nanoseconds.
     inputs : names of the commands required every tick (e.g. ``("crane", "winch")``).
+    watchdog_ticks : consecutive missed ticks after which an input is lost (>= 1).
     """
     period_ns: int
     inputs: tuple[str, ...]
+    watchdog_ticks: int = 10
     tick: int = 0
     slots: dict = field(default_factory=dict)
+    events: list = field(default_factory=list)   # (input, "lost" | "resumed", tick)
 
     def __post_init__(self):
         if self.period_ns <= 0:
             raise ValueError(f"control period must be positive, got {self.period_ns} ns")
+        if int(self.watchdog_ticks) < 1:
+            raise ValueError(f"watchdog_ticks must be >= 1, got {self.watchdog_ticks}")
+        self.watchdog_ticks = int(self.watchdog_ticks)
         self.slots = {n: CommandSlot(n) for n in self.inputs}
 
     @property
@@ -55,34 +73,54 @@ class Lockstep:
         slot = self.slots.get(name)
         if slot is None:
             raise KeyError(f"unknown command input '{name}' (expected one of {', '.join(self.inputs)})")
+        if stamp_ns > self.stamp_ns:
+            raise ValueError(f"command '{name}' stamped {stamp_ns} ns is ahead of the simulator ({self.stamp_ns} ns)")
+        self._revive(slot)
         if stamp_ns < self.stamp_ns:
             slot.stale += 1
             return False
-        if stamp_ns > self.stamp_ns:
-            raise ValueError(f"command '{name}' stamped {stamp_ns} ns is ahead of the simulator ({self.stamp_ns} ns)")
         slot.value = value
         slot.stamp_ns = stamp_ns
         return True
 
+    def _revive(self, slot: CommandSlot) -> None:
+        if slot.lost:
+            self.events.append((slot.name, "resumed", self.tick))
+        slot.missed = 0
+        slot.lost = False
+
+    def live(self) -> list[str]:
+        """Inputs the simulator waits for (not missing)."""
+        return [s.name for s in self.slots.values() if s.missed == 0]
+
     def ready(self) -> bool:
-        """All required commands for the current tick are in."""
-        return all(s.stamp_ns == self.stamp_ns for s in self.slots.values())
+        """Every live input has its command for the current tick (and at least one is live)."""
+        live = [s for s in self.slots.values() if s.missed == 0]
+        return bool(live) and all(s.stamp_ns == self.stamp_ns for s in live)
 
     def missing(self) -> list[str]:
         return [s.name for s in self.slots.values() if s.stamp_ns != self.stamp_ns]
 
+    def lost(self) -> list[str]:
+        return [s.name for s in self.slots.values() if s.lost]
+
     def advance(self, *, count_late: bool = False) -> dict:
         """Close the current tick: return the commands to hold and move to the next tick.
 
-        With ``count_late`` (real-time mode) missing commands are counted and the previous
-        value is held; in lockstep ``advance`` must only be called when :meth:`ready`.
+        With ``count_late`` (real-time mode, or the lockstep timeout) the tick closes even if
+        live inputs are missing; otherwise only when :meth:`ready`.  A missing input holds
+        its previous value, or None once it is lost (see the module docstring).
         """
         if not count_late and not self.ready():
             raise RuntimeError(f"lockstep advance before commands arrived: missing {', '.join(self.missing())}")
         for s in self.slots.values():
             if s.stamp_ns != self.stamp_ns:
                 s.late += 1
-        values = {n: s.value for n, s in self.slots.items()}
+                s.missed += 1
+                if s.missed >= self.watchdog_ticks and not s.lost:
+                    s.lost = True
+                    self.events.append((s.name, "lost", self.tick))
+        values = {n: (None if s.lost else s.value) for n, s in self.slots.items()}
         self.tick += 1
         return values
 

@@ -9,7 +9,16 @@ commands; commands that miss their tick are counted and reported on ``/diagnosti
 Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the plant),
 ``realtime``, ``duration`` (s, 0 = the scenario's), ``target`` ([x, y, z], empty = the
 scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
-``lockstep_inputs`` (which commands a tick waits for).
+``lockstep_inputs`` (which commands a tick waits for), ``command_timeout`` (s of wall
+time a lockstep tick waits for a command before it counts as missed), ``watchdog_ticks``
+(consecutive missed ticks after which the simulator holds that actuator itself).
+
+Safety (issue 6): every command goes through :meth:`Simulation.step_checked` (non-finite or
+wrongly sized commands ignored, rates clamped, joint ranges and the deck enforced, each
+reported on ``/diagnostics`` when it starts); a controller whose commands stop is handled by
+the watchdog of :mod:`revolt_sim_node.lockstep` (the graph keeps ticking, the actuator is
+held at zero, ``/revolt_sim/watchdog`` tells the FSM); a diverged integration ends the run
+with an ERROR diagnostic and exit code 3, the last finite state kept.
 """
 from __future__ import annotations
 
@@ -26,11 +35,20 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .lockstep import Lockstep
-from .model import Simulation, load_params
+from .model import Simulation, SimulationDiverged, load_params
 from .scenario import load_scenario
 from .visualization import scene
 
 _COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
+#: Wall time a lockstep tick waits for a command before the tick counts as missed (s).
+#: A healthy graph answers in ~1 ms; the first ticks of a child process (imports, numba
+#: caches) stay below 0.5 s on the project's 2-core machine; 2 s leaves room for a loaded one.
+COMMAND_TIMEOUT = 2.0
+#: Consecutive missed ticks before the simulator holds the actuator itself: 10 ticks =
+#: 0.2 s of sim time at 20 ms, inside the 0.5 s the issue allows for stopping the joints.
+WATCHDOG_TICKS = 10
+#: Who each command input belongs to (for the reports).
+_OWNERS = {"crane": "crane_control_node", "winch": "winch_node"}
 
 
 class RevoltSimNode(Node):
@@ -44,6 +62,8 @@ class RevoltSimNode(Node):
         self.declare_parameter("markers_every", 5)
         self.declare_parameter("lockstep_inputs", ["crane", "winch"])
         self.declare_parameter("wait_for_start", False)
+        self.declare_parameter("command_timeout", COMMAND_TIMEOUT)
+        self.declare_parameter("watchdog_ticks", WATCHDOG_TICKS)
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
@@ -59,7 +79,10 @@ class RevoltSimNode(Node):
         if unknown:
             raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(_COMMAND_TOPICS)}")
         self.period_ns = cv.seconds_to_ns(self.sim.control_period)
-        self.lockstep = Lockstep(self.period_ns, inputs)
+        self.command_timeout = float(g("command_timeout"))
+        if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
+            raise ValueError(f"command_timeout must be a positive number of seconds, got {self.command_timeout!r}")
+        self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")))
         self.end_tick = int(round(self.scenario.duration / self.sim.control_period))
         self.finished = False
         self.exit_code = 0
@@ -77,6 +100,7 @@ class RevoltSimNode(Node):
         self.pub_diag = pub(T.DIAGNOSTICS)
         self.pub_excitation = pub(T.EXCITATION)
         self.pub_target = pub(T.LOADING_TARGET)
+        self.pub_watchdog = pub(T.WATCHDOG)
         self.subs = {
             "crane": self.create_subscription(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
                                               self._on_crane_cmd, T.JOINT_RATE_CMD.qos.to_rclpy()),
@@ -93,7 +117,11 @@ class RevoltSimNode(Node):
         self._wait_since = time.monotonic()
         self._start_timer = self.create_timer(0.02, self._try_start)
         self._tick_timer = None
-        self.rejected_commands = 0
+        self._watch_timer = None
+        self._tick_wall = math.nan          # monotonic time the current tick's state went out
+        self.issue_counts: dict[str, int] = {}
+        self._issue_kinds: set[str] = set()
+        self._watch_since = {n: 0.0 for n in inputs}
         # one message object per state topic, refilled every tick (rclpy serializes at
         # publish time; building nested messages anew costs more than the physics)
         self._msg = {spec.name: spec.msg_class()() for spec in (T.CLOCK_TOPIC, T.SHIP_ODOM, T.CRANE_JOINT_STATES,
@@ -120,9 +148,12 @@ class RevoltSimNode(Node):
         self.wall_start = time.perf_counter()
         self.get_logger().info(f"scenario '{self.scenario.name}': {self.scenario.duration:.1f} s, "
                                f"{'real-time' if self.realtime else 'lockstep'}")
+        self._publish_watchdog()
         self._publish_state()
         if self.realtime:
             self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
+        else:
+            self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
 
     # -- commands ------------------------------------------------------------------
     def _on_crane_cmd(self, msg) -> None:
@@ -144,6 +175,11 @@ class RevoltSimNode(Node):
         if not self.realtime and self.lockstep.ready():
             self._step()
 
+    def _on_watch(self) -> None:
+        """Lockstep timeout: step without the commands that did not come in time."""
+        if not self.finished and time.monotonic() - self._tick_wall > self.command_timeout:
+            self._step(count_late=True)
+
     def _on_realtime_tick(self) -> None:
         if not self.finished:
             self._step(count_late=True)
@@ -159,21 +195,53 @@ class RevoltSimNode(Node):
         t = self.sim.time
         rates = held.get("crane")
         winch = held.get("winch")
-        rates = np.zeros(3) if rates is None else rates
+        rates = np.zeros(3) if rates is None else rates     # None: lost (or not yet sent): hold
         winch = 0.0 if winch is None else winch
         try:
-            self.sim.step(rates, winch, external=self.scenario.ship_wrench(t),
-                          spreader_force=self.scenario.spreader_force(t))
-        except ValueError as exc:   # a bad command: hold the actuators for this tick
-            self.rejected_commands += 1
-            self._diagnose("WARN", f"command rejected at t = {t:.2f} s, actuators held: {exc}")
-            self.sim.step((0.0, 0.0, 0.0), 0.0, external=self.scenario.ship_wrench(t),
-                          spreader_force=self.scenario.spreader_force(t))
+            cmd = self.sim.step_checked(rates, winch, external=self.scenario.ship_wrench(t),
+                                        spreader_force=self.scenario.spreader_force(t))
+        except SimulationDiverged as exc:
+            self._diagnose("ERROR", f"simulation diverged, run stopped with the last finite state: {exc}")
+            self.exit_code = 3
+            self._finish()
+            return
+        self._report_issues(t, cmd.issues)
+        self._report_watchdog()
         if self.sim.tick >= self.end_tick:
             self._publish_state()
             self._finish()
             return
         self._publish_state()
+
+    def _report_issues(self, t: float, issues) -> None:
+        """Count every command issue; report a kind on ``/diagnostics`` when it starts."""
+        kinds = {i.kind for i in issues}
+        for i in issues:
+            self.issue_counts[i.kind] = self.issue_counts.get(i.kind, 0) + 1
+            if i.kind not in self._issue_kinds:
+                self._diagnose("WARN", f"command {i.kind} at t = {t:.2f} s: {i.message}")
+        self._issue_kinds = kinds
+
+    def _report_watchdog(self) -> None:
+        events, self.lockstep.events[:] = list(self.lockstep.events), []
+        if not events:
+            return
+        n = self.lockstep.watchdog_ticks
+        for name, what, tick in events:
+            t = tick * self.sim.control_period
+            self._watch_since[name] = t
+            topic = _COMMAND_TOPICS[name].name
+            if what == "lost":
+                self._diagnose("ERROR", f"{_OWNERS[name]} commands stopped: no {topic} for {n} ticks at t = {t:.2f} s; "
+                                        f"the simulator holds the {name} actuators")
+            else:
+                self._diagnose("OK", f"{_OWNERS[name]} commands resumed on {topic} at t = {t:.2f} s")
+        self._publish_watchdog()
+
+    def _publish_watchdog(self) -> None:
+        self.pub_watchdog.publish(cv.command_watchdog(self.sim.time, [
+            cv.WatchdogEntry(s.name, _COMMAND_TOPICS[s.name].name, s.lost, s.missed, self._watch_since[s.name])
+            for s in self.lockstep.slots.values()]))
 
     def stop(self) -> None:
         """Stop ticking now (the launcher ends a run that is complete before its duration)."""
@@ -183,11 +251,13 @@ class RevoltSimNode(Node):
     def _finish(self) -> None:
         self.finished = True
         self.wall_end = time.perf_counter()
-        if self._tick_timer is not None:
-            self._tick_timer.cancel()
+        for timer in (self._tick_timer, self._watch_timer):
+            if timer is not None:
+                timer.cancel()
         late = self.lockstep.late_counts()
         values = {"sim_time": f"{self.sim.time:.3f}", "wall_time": f"{self.wall_end - self.wall_start:.3f}",
-                  **{f"late_{k}": str(v) for k, v in late.items()}}
+                  **{f"late_{k}": str(v) for k, v in late.items()},
+                  **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
         self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
 
     def _diagnose(self, level: str, message: str) -> None:
@@ -201,6 +271,7 @@ class RevoltSimNode(Node):
         eta = sim.ship_pose
         nu = sim.ship_twist
         m = self._msg
+        self._tick_wall = time.monotonic()
         self.pub_clock.publish(cv.clock(t, out=m[T.CLOCK_TOPIC.name]))
         self.pub_odom.publish(cv.odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6], out=m[T.SHIP_ODOM.name]))
         self.pub_joints.publish(cv.crane_joint_state(t, sim.joint_angles, sim.joint_rates, out=m[T.CRANE_JOINT_STATES.name]))

@@ -21,7 +21,7 @@ def _at_wire_control():
 
 
 def test_state_strings_are_the_topic_contract():
-    assert [s.value for s in State] == ["STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "HOLD"]
+    assert [s.value for s in State] == ["STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "HOLD", "ABORTED"]
     assert str(State.WIRE_CONTROL) == "WIRE_CONTROL"
 
 
@@ -91,22 +91,24 @@ def test_enabled_controllers_per_state():
     assert ENABLED[State.CRANE_TRANSPORT] == Controllers(True, False, False, False)
     assert ENABLED[State.SWAY_COMPENSATION] == Controllers(False, True, True, False)
     assert ENABLED[State.WIRE_CONTROL] == Controllers(False, False, True, True)
-    assert ENABLED[State.HOLD] == Controllers(False, False, True, False)
+    # issue 6: HOLD and ABORTED stop everything (joints stopped, winch holding, no station keeping)
+    assert ENABLED[State.HOLD] == Controllers(False, False, False, False)
+    assert ENABLED[State.ABORTED] == Controllers(False, False, False, False)
     assert set(ENABLED) == set(State)
     keep = LoadingFSM(dataclasses.replace(P, sway_in_wire_control="on"))
     keep.state = State.WIRE_CONTROL
     assert keep.enabled == Controllers(False, True, True, True)
 
 
-def test_hold_keeps_its_reason_and_station_keeping():
+def test_hold_keeps_its_reason_and_stops_everything():
     fsm = LoadingFSM(P)
     assert fsm.request_hold(0.0, "operator") is State.STANDBY          # nothing to hold
     fsm.update(0.0, dataclasses.replace(FAR, start=True))
     fsm.update(1.0, dataclasses.replace(FAR, tip_error=(0.0, 0.0, 0.0)))
     assert fsm.request_hold(2.0, "wind above limit") is State.HOLD
     assert fsm.reason == "hold: wind above limit"
-    assert fsm.enabled == Controllers(False, False, True, False)
-    assert fsm.update(30.0, dataclasses.replace(FAR, spreader_clearance=0.0)) is State.HOLD   # no exit yet
+    assert fsm.enabled == Controllers(False, False, False, False)
+    assert fsm.update(30.0, dataclasses.replace(FAR, spreader_clearance=0.0)) is State.HOLD   # only RESUME/ABORT leave
 
 
 def test_time_must_not_go_backwards():

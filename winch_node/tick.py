@@ -1,10 +1,15 @@
 """One control tick of the winch side (pure): hold the wire until the FSM enables wire
 control, then reference filter + heave compensation + winch PID down to the landing length.
+Each time wire control is enabled (again, e.g. RESUME after HOLD) the controller restarts
+from the measured length and tip height; non-finite measurements hold the winch (the FSM
+holds on them too).
 
 ``winch_node`` maps its topics onto :meth:`WinchTick.tick`; the headless closed loop calls
 the same method.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -20,13 +25,17 @@ class WinchTick:
         self.params = load_winch_params(params_file)
         self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
                                           static_stretch=sp.mass * g / model_params.wire.EA)
+        self._enabled = False
 
     def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target) -> tuple[float, WinchCommand | None]:
         """Payout command (m/s) and the controller's details (None while holding)."""
-        if not wire_control or target is None:
+        finite = math.isfinite(wire_length) and math.isfinite(tip_z)
+        if not wire_control or target is None or not finite:
+            self._enabled = False
             return 0.0, None
         c = self.controller
-        if not c.started:
+        if not self._enabled:
+            self._enabled = True
             p = self.model_params
             top = float(np.asarray(target, float)[2])
             # target length from the tip height measured now (not the setpoint: the tip may sit off it)

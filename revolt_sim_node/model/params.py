@@ -143,6 +143,23 @@ class ContactParams:
 
 
 @dataclass(frozen=True)
+class ActuatorParams:
+    """Plant limits applied to every command (``model/limits.py``); see model.yaml ``actuators``."""
+    joint_rate_max: Vec3            # rad/s, |q̇| per joint [slew, luff, knuckle]
+    winch_speed_max: float          # m/s, |L̇| (payout and haul-in)
+    luff_range: tuple[float, float]     # rad, [min, max] of θ2
+    knuckle_range: tuple[float, float]  # rad, [min, max] of θ3
+    tip_deck_clearance: float       # m, minimum tip height above the deck plane (body z)
+    wire_length_min: float          # m, shortest unstretched wire
+
+    def __post_init__(self):
+        for name in ("luff_range", "knuckle_range"):
+            lo, hi = getattr(self, name)
+            if not lo < hi:
+                raise ValueError(f"actuators.{name} must be [min, max] with min < max, got {[lo, hi]}")
+
+
+@dataclass(frozen=True)
 class SimulationParams:
     control_period: float  # s
     physics_step: float    # s
@@ -159,6 +176,7 @@ class ModelParams:
     container: ContainerParams
     contact: ContactParams
     simulation: SimulationParams
+    actuators: ActuatorParams
     source_files: tuple[str, ...] = ()
     provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -189,6 +207,7 @@ _SECTIONS = {
     "container": ContainerParams,
     "contact": ContactParams,
     "simulation": SimulationParams,
+    "actuators": ActuatorParams,
 }
 
 
@@ -203,7 +222,12 @@ def load_params(path: str | Path | None = None) -> ModelParams:
     for name, cls in _SECTIONS.items():
         if name not in values:
             raise ParameterError(f"{DEFAULT_MODEL_FILE}: missing section '{name}'")
-        sections[name] = build_dataclass(cls, values[name], name, DEFAULT_MODEL_FILE)
+        try:
+            sections[name] = build_dataclass(cls, values[name], name, DEFAULT_MODEL_FILE)
+        except ParameterError:
+            raise
+        except ValueError as exc:   # the dataclass' own range check (__post_init__)
+            raise ParameterError(f"{path if path is not None else DEFAULT_MODEL_FILE}: {exc}") from None
     files = (str(DEFAULT_MODEL_FILE),) + ((str(path),) if path is not None else ())
     params = ModelParams(**sections, source_files=files, provenance=provenance)
     _check_consistency(params, files[-1])
@@ -220,6 +244,9 @@ def _check_consistency(p: ModelParams, path: str) -> None:
         ("wire.initial_length", p.wire.initial_length),
         ("simulation.control_period", p.simulation.control_period),
         ("simulation.physics_step", p.simulation.physics_step),
+        ("actuators.winch_speed_max", p.actuators.winch_speed_max),
+        ("actuators.wire_length_min", p.actuators.wire_length_min),
+        *((f"actuators.joint_rate_max[{i}]", v) for i, v in enumerate(p.actuators.joint_rate_max)),
     ]
     for key, val in positive:
         if not val > 0.0:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel as K
+from .limits import CheckedCommand, check_command
 from .params import ModelParams, compute_substeps, load_params
 from .ship_crane import ShipCraneModel, pack_parameters
 
@@ -199,6 +200,24 @@ class Simulation:
         self._u = u
         self._obs = obs
         self._tick += 1
+
+    def check_command(self, joint_rates, winch_speed) -> CheckedCommand:
+        """The command as the actuators would apply it now (``model/limits.py``), with the issues."""
+        return check_command(joint_rates, winch_speed, q=self.joint_angles, wire_length=self.wire_length,
+                             dt=self.control_period, limits=self.params.actuators,
+                             tip_height=lambda q: float(self.model.crane_tip(q)[2]))
+
+    def step_checked(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
+                     spreader_force=None) -> CheckedCommand:
+        """Advance one tick with an untrusted command: :meth:`check_command`, then :meth:`step`.
+
+        A bad command never raises (it is held at zero and reported in the returned
+        issues); ``external`` and ``spreader_force`` (the scenario's) are checked as in
+        :meth:`step`.  :meth:`step` itself is the ideal actuator for verification.
+        """
+        cmd = self.check_command(joint_rates, winch_speed)
+        self.step(cmd.joint_rates, cmd.winch_speed, external=external, spreader_force=spreader_force)
+        return cmd
 
     def move_container(self, top_centre) -> None:
         """Place the container's top centre at ``top_centre`` (world, m) from the next tick."""

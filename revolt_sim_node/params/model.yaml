@@ -101,3 +101,17 @@ contact:
 simulation:
   control_period: {value: 0.02, unit: s, source: "DESIGN §6: default control period 20 ms"}
   physics_step: {value: 0.01, unit: s, source: "chosen by tests/test_convergence.py: halving it moves tip and spreader by 0.2 mm over a 60 s manoeuvre with a landing (limit 1 mm); 20 ms gives 0.7 mm"}
+
+actuators:
+  # Actuator and joint limits of the plant.  The thesis has none (its joints and winch are
+  # ideal velocity sources, app. F), so every value is a project choice derived from the
+  # geometry and the nominal runs (measured with the closed loop, thesis and improved mode).
+  # Simulation.step_checked (revolt_sim_node/model/limits.py) applies them to every command
+  # the simulator node receives: non-finite or wrongly sized commands are ignored (held at
+  # zero), rates are clamped, joint ranges and the deck are enforced, each reported.
+  joint_rate_max: {value: [0.35, 0.35, 0.35], unit: rad/s, source: "project choice: slew, luff, knuckle; above the controller's own 0.3 rad/s limit (crane_control.yaml joint_rates.rate_limit) so a healthy controller is never clamped; Table 7/8 peak rate 0.19 rad/s"}
+  winch_speed_max: {value: 2.0, unit: m/s, source: "project choice: payout and haul-in; the nominal integrated lowering peaks at 1.76 m/s; app. N.4 bounds the winch PID integral at 2 m/s"}
+  luff_range: {value: [-0.15, 1.40], unit: rad, allow_negative: true, source: "project choice: the knuckle stays above the deck (h + L1 sin(luff) >= 0 needs luff >= -asin(h/L1) = -0.168 rad; -0.15 rad leaves 0.35 m); 1.40 rad = 80 deg, short of a vertical boom; nominal runs use 0.66-1.07 rad"}
+  knuckle_range: {value: [-2.80, 0.0], unit: rad, allow_negative: true, source: "project choice: the elbow-down branch of the IK (eq. 55, s3 < 0) from -160 deg (jib folded, clear of the boom) to 0 (jib in line with the boom); nominal runs use -1.14 to -0.80 rad"}
+  tip_deck_clearance: {value: 1.0, unit: m, source: "project choice: the crane tip stays >= 1 m above the deck plane (body z) all round the slew circle (conservative: over the side the jib could go lower); nominal runs keep >= 12.6 m"}
+  wire_length_min: {value: 0.5, unit: m, source: "project choice: the winch does not haul the spreader into the crane tip"}
