@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import random
 import sys
+import tempfile
 from collections.abc import Mapping, MutableMapping
 
 #: Domain ids handed out by :func:`isolated_ros_env` (inclusive).  Fast DDS maps a domain id to
@@ -44,6 +45,34 @@ def ensure_ament_prefix(environ: MutableMapping[str, str] | None = None) -> str:
 def random_domain_id(rng: random.Random | None = None) -> int:
     """Return a random ROS domain id in [DOMAIN_ID_MIN, DOMAIN_ID_MAX]."""
     return (rng or random.SystemRandom()).randint(DOMAIN_ID_MIN, DOMAIN_ID_MAX)
+
+
+#: Where :func:`reserve_domain_id` keeps one lock file per domain id.
+DOMAIN_LOCK_DIR = os.path.join(tempfile.gettempdir(), "revolt_ros_domains")
+
+
+def reserve_domain_id(rng: random.Random | None = None, lock_dir: str | None = None):
+    """Pick a random domain id that no other reserving process on this machine holds.
+
+    Two runs started at once could otherwise draw the same id (1 in 101) and hear each
+    other.  The reservation is an exclusive ``flock`` on ``<lock_dir>/<id>.lock``, held
+    while the returned file object is open (the kernel drops it when the process ends, even
+    on SIGKILL).  Returns ``(domain_id, lock_file)``; ``RuntimeError`` if every id is held.
+    """
+    import fcntl
+    lock_dir = lock_dir or DOMAIN_LOCK_DIR
+    os.makedirs(lock_dir, exist_ok=True)
+    ids = list(range(DOMAIN_ID_MIN, DOMAIN_ID_MAX + 1))
+    (rng or random.SystemRandom()).shuffle(ids)
+    for d in ids:
+        fh = open(os.path.join(lock_dir, f"{d}.lock"), "a")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        return d, fh
+    raise RuntimeError(f"every ROS domain id {DOMAIN_ID_MIN}..{DOMAIN_ID_MAX} is reserved (locks in {lock_dir})")
 
 
 def isolated_ros_env(domain_id: int | None = None,

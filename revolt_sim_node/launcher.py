@@ -9,9 +9,16 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   (``--domain-id`` to choose), so it neither hears nor disturbs other graphs;
 * a monitor node collects what the summary needs and ends the run when the FSM is back in
   STANDBY after wire control (plus ``--settle`` s), or at ``--duration``;
-* a child that dies is reported by name and the run exits non-zero.
+* a child that dies is reported by name and the run exits non-zero, with the bag finalised
+  and summarised; ``--keep-going`` lets the rest of the graph run on (the simulator holds a
+  dead controller's actuators, the FSM goes to HOLD) so the node can be restarted by hand
+  (``python -m <module> --ros-args --params-file RUN_DIR/params.yaml`` with the run's
+  ``ROS_DOMAIN_ID``; every child's pid is in ``RUN_DIR/<node>.pid``) and the operation
+  resumed with ``/fsm/resume``;
+* ``--recorder process`` records in a ``bag_record`` child: if it dies the simulation goes
+  on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``).
 
-Exit codes: 0 landed, 1 no touchdown / run failed, 2 bad arguments or scenario.
+Exit codes: 0 landed, 1 no touchdown / run failed / a child died, 2 bad arguments or scenario.
 """
 from __future__ import annotations
 
@@ -48,7 +55,17 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--no-sway-comp", action="store_true", help="thesis 'without sway compensation' run")
     ap.add_argument("--no-heave-comp", action="store_true", help="thesis 'without heave compensation' run")
     ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")
-    ap.add_argument("--domain-id", type=int, default=None, help="ROS domain id (default: random)")
+    ap.add_argument("--domain-id", type=int, default=None,
+                    help="ROS domain id (default: a random one reserved against other runs on this machine)")
+    ap.add_argument("--keep-going", action="store_true",
+                    help="a dead node is reported but the run goes on (restart it and call /fsm/resume)")
+    ap.add_argument("--recorder", choices=("in-process", "process"), default="in-process",
+                    help="record on the launcher's monitor node (default) or in a bag_record child process")
+    ap.add_argument("--command-timeout", type=float, default=None,
+                    help="simulator: wall seconds a lockstep tick waits for a command before it counts as missed")
+    ap.add_argument("--watchdog-ticks", type=int, default=None,
+                    help="simulator: missed ticks after which it holds a controller's actuators itself")
+    ap.add_argument("--fsm-params", default=None, help="override file of fsm_node/params/fsm.yaml (limits, timer)")
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
     return ap
@@ -59,12 +76,17 @@ def node_parameters(args, scenario) -> dict:
     common = {"scenario": scenario.source}
     sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
                target=[float(v) for v in scenario.target], wait_for_start=True)
+    if getattr(args, "command_timeout", None) is not None:
+        sim["command_timeout"] = float(args.command_timeout)
+    if getattr(args, "watchdog_ticks", None) is not None:
+        sim["watchdog_ticks"] = int(args.watchdog_ticks)
     ctrl = dict(common, use_sim_time=True)
+    fsm = dict(ctrl, fsm_params=str(Path(args.fsm_params).resolve())) if getattr(args, "fsm_params", None) else dict(ctrl)
     return {
         "revolt_sim_node": {"ros__parameters": sim},
         "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation)},
         "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation)},
-        "fsm_node": {"ros__parameters": dict(ctrl)},
+        "fsm_node": {"ros__parameters": fsm},
     }
 
 
@@ -94,6 +116,9 @@ def main(argv=None) -> int:
     except ScenarioError as exc:
         print(f"loading_run: {exc}", file=sys.stderr)
         return 2
+    lock = None
+    if args.domain_id is None:       # reserved for this process's life (see ros_env.reserve_domain_id)
+        args.domain_id, lock = ros_env.reserve_domain_id()
     env = ros_env.isolated_ros_env(args.domain_id)
     ros_env.apply_ros_env(env)
     run_dir = Path(args.run_dir) if args.run_dir else Path(tempfile.mkdtemp(prefix="loading_run_"))
@@ -111,8 +136,13 @@ def main(argv=None) -> int:
         print(f"loading_run: --bag must name an .mcap file, got {bag}", file=sys.stderr)
         return 2
     from .monitor import run_graph
-    return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
-                     in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say)
+    try:
+        return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
+                         in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say,
+                         keep_going=args.keep_going, recorder_process=args.recorder == "process")
+    finally:
+        if lock is not None:
+            lock.close()
 
 
 if __name__ == "__main__":

@@ -5,9 +5,16 @@ same node.  It opens the start gate (``/revolt_sim/start``) once the recorder ha
 every publisher, watches ``/fsm/status`` for the end of the operation, polls the children
 and the wall clock on a timer, and completes a future that the executor spins on (the
 executor's own loop, not one Python ``spin_once`` per message).
+
+Faults: a child that exits is reported by name with its exit code, the sim time and the
+tail of its log; the run then ends (or, with ``keep_going``, goes on) and exits non-zero;
+in every case the bag is finalised before the summary is read from it.  A ``bag_record``
+child that dies does not stop the run: its completed chunks are recovered at the end.
+The FSM's state changes are printed with their reasons (HOLD says why).
 """
 from __future__ import annotations
 
+import ctypes
 import math
 import signal
 import subprocess
@@ -44,6 +51,7 @@ class MonitorNode(Node):
         self.state = ""
         self.reason = ""
         self.on_done = None
+        self.say = lambda *a: None
         sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
         self._subs = [sub(T.FSM_STATUS, self._on_fsm), sub(T.DIAGNOSTICS, self._on_diag)]
         self.pub_start = self.create_publisher(T.SIM_START.msg_class(), T.SIM_START.name, T.SIM_START.qos.to_rclpy())
@@ -51,6 +59,8 @@ class MonitorNode(Node):
     def _on_fsm(self, msg):
         st = cv.fsm_status_to_numpy(msg)
         self.last_t = max(self.last_t, st.t)
+        if st.state != self.state:
+            self.say(f"t = {st.t:.2f} s: fsm {st.state} ({st.reason})")
         self.state, self.reason = st.state, st.reason
         if st.state == "WIRE_CONTROL":
             self.visited_wire_control = True
@@ -77,18 +87,34 @@ class MonitorNode(Node):
             return COMPLETE
         if self.sim_finished:
             return "scenario duration reached"
+        if self.state == "ABORTED":
+            return f"operation aborted ({self.reason})"
         return ""
 
 
-class Child:
-    """One node process with its log file."""
+def _die_with_parent() -> None:
+    """In the child: get SIGTERM when the launcher dies (Linux prctl PR_SET_PDEATHSIG), so a
+    killed launcher leaves no orphan nodes behind."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))
+    except (OSError, AttributeError):
+        pass
 
-    def __init__(self, name: str, module: str, params_file: Path, run_dir: Path, env: dict):
+
+class Child:
+    """One child process (a node, or the recorder) with its log and pid files in ``run_dir``."""
+
+    def __init__(self, name: str, argv: list[str], run_dir: Path, env: dict):
         self.name = name
         self.log_path = run_dir / f"{name}.log"
         self._log = open(self.log_path, "wb")
-        self.proc = subprocess.Popen([sys.executable, "-m", module, "--ros-args", "--params-file", str(params_file)],
-                                     env=env, stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.proc = subprocess.Popen(argv, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                     start_new_session=True, preexec_fn=_die_with_parent)
+        (run_dir / f"{name}.pid").write_text(f"{self.proc.pid}\n")
+
+    @classmethod
+    def node(cls, name: str, module: str, params_file: Path, run_dir: Path, env: dict) -> "Child":
+        return cls(name, [sys.executable, "-m", module, "--ros-args", "--params-file", str(params_file)], run_dir, env)
 
     def poll(self):
         return self.proc.poll()
@@ -111,8 +137,17 @@ class Child:
         return "\n".join(lines[-n:])
 
 
-def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, settle, say) -> int:
-    """Start the graph, record it, stop it when the operation is complete, print the summary."""
+RECORDER = "bag_record"
+
+
+def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
+              keep_going: bool = False, recorder_process: bool = False) -> int:
+    """Start the graph, record it, stop it when the operation is complete, print the summary.
+
+    ``keep_going``: a dead node is reported but does not end the run.  ``recorder_process``:
+    record in a ``bag_record`` child (its death does not end the run; the bag is recovered).
+    """
+    from bags.reader import BagReader, recover
     from rclpy.context import Context
     from rclpy.task import Future
 
@@ -126,6 +161,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     nodes = []
     failure = ""
     reason = ""
+    dead: dict[str, str] = {}     # child name -> report
     if bag is not None:
         bag = Path(bag)
         bag.parent.mkdir(parents=True, exist_ok=True)
@@ -133,16 +169,27 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     timing = {"first_tick": math.nan, "end": math.nan}
     try:
         monitor = MonitorNode(scenario, settle=settle, context=context)
-        recorder = Recorder(monitor, bag) if bag is not None else None
-        gate = recorder if recorder is not None else Recorder.__new__(Recorder)
-        if recorder is None:     # no bag: match publishers with plain probes on the gate topics
+        monitor.say = say
+        recorder = Recorder(monitor, bag) if bag is not None and not recorder_process else None
+        if recorder is not None:
+            publisher_counts = recorder.publisher_counts
+        else:     # no in-process recorder: match publishers with plain probes on the gate topics
             probes = {tp: monitor.create_subscription(T.TOPICS[tp].msg_class(), tp, lambda m: None,
                                                       T.TOPICS[tp].qos.to_rclpy(), raw=True) for tp in GATE_TOPICS}
-            gate.publisher_counts = lambda: {tp: s.get_publisher_count() for tp, s in probes.items()}
+            publisher_counts = lambda: {tp: s.get_publisher_count() for tp, s in probes.items()}  # noqa: E731
+        if bag is not None and recorder_process:
+            children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(bag)], run_dir, env))
         if in_process:
             nodes = make_nodes(params, context=context)
         else:
-            children = [Child(n, MODULES[n], params_file, run_dir, env) for n in NODES]
+            children += [Child.node(n, MODULES[n], params_file, run_dir, env) for n in NODES]
+
+        def recorder_ready() -> bool:
+            """The bag_record child subscribes to every gate topic (seen from the monitor)."""
+            if not (bag is not None and recorder_process):
+                return True
+            return all(any(i.node_name == "bag_recorder" for i in monitor.get_subscriptions_info_by_topic(tp))
+                       for tp in GATE_TOPICS)
         done = Future()
         wall_limit = max(120.0, 10.0 * scenario.duration)   # a hung graph must not hang the caller
         watch = {"gate_since": math.nan, "started": False, "progress_t": -1.0, "progress_wall": time.monotonic()}
@@ -151,8 +198,8 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
             nonlocal failure, reason
             now = time.monotonic()
             if not watch["started"]:
-                counts = gate.publisher_counts()
-                if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS):
+                counts = publisher_counts()
+                if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS) and recorder_ready():
                     if not math.isfinite(watch["gate_since"]):
                         watch["gate_since"] = now
                     elif now - watch["gate_since"] > 0.3:     # let the other side of discovery settle
@@ -162,9 +209,19 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
                         say("all nodes up; recording; first tick")
             for c in children:
                 code = c.poll()
-                if code is not None:
-                    failure = (f"node '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
-                               f"log {c.log_path}:\n{c.tail()}")
+                if code is None or c.name in dead:
+                    continue
+                what = "recorder" if c.name == RECORDER else "node"
+                dead[c.name] = (f"{what} '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
+                                f"log {c.log_path}:\n{c.tail()}")
+                if c.name == RECORDER:
+                    print(f"loading_run: {dead[c.name]}\nloading_run: the simulation goes on; the bag's completed "
+                          f"chunks will be recovered", file=sys.stderr, flush=True)
+                elif keep_going:
+                    print(f"loading_run: {dead[c.name]}\nloading_run: --keep-going: the run goes on (restart the node, "
+                          f"then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
+                else:
+                    failure = dead[c.name]
             if monitor.last_t != watch["progress_t"]:
                 watch["progress_t"], watch["progress_wall"] = monitor.last_t, now
             elif now - watch["progress_wall"] > 30.0:
@@ -203,6 +260,8 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
             n.destroy_node()
         context.try_shutdown()
     wall = timing["end"] - timing["first_tick"]
+    if not failure and dead:
+        failure = "; ".join(r.splitlines()[0] for r in dead.values())
     if failure:
         print(f"loading_run: FAILED: {failure}", file=sys.stderr)
     say(f"run ended: {reason or 'failure'}")
@@ -210,6 +269,11 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         print(f"not recorded (--no-bag): sim time {monitor.last_t:.2f} s, wall time {wall:.2f} s "
               f"({monitor.last_t / wall:.1f}x real time), final state {monitor.state}")
         return 1 if failure else 0
+    if recorder_process and not BagReader(bag).summary().complete:   # the recorder died: keep its chunks
+        damaged, bag = bag, bag.with_name(bag.stem + "-recovered.mcap")
+        fixed = recover(damaged, bag)
+        print(f"loading_run: bag {damaged} was not finalised; recovered {fixed.message_count} messages "
+              f"(sim time up to {(fixed.end_ns or 0) * 1e-9:.2f} s) into {bag}", file=sys.stderr)
     summary = summary_from_bag(bag, scenario, load_params(scenario.params_file).replace(
         container__top_centre=tuple(scenario.target)), wall_time=wall, end_time=monitor.end_time)
     for line in summary.lines():

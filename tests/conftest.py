@@ -22,9 +22,13 @@ ros_env.apply_ros_env(ros_env.isolated_ros_env())
 
 
 @pytest.fixture
-def domain_id() -> int:
-    """A random ROS domain id for this test."""
-    return ros_env.random_domain_id()
+def domain_id() -> Iterator[int]:
+    """A random ROS domain id for this test, reserved (no concurrent run draws it)."""
+    d, lock = ros_env.reserve_domain_id()
+    try:
+        yield d
+    finally:
+        lock.close()
 
 
 @pytest.fixture
