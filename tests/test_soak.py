@@ -55,5 +55,5 @@ def test_one_hour_in_hold_with_sinusoidal_roll_stays_bounded_with_flat_memory():
     assert max(roll_env[1:]) <= 1.01 * roll_env[1]
     assert max(roll_env) < loop.fsm.safety.roll_limit
     assert sway_env[-1] <= sway_env[0] and max(sway_env) < 0.1
-    # flat memory: a leak of 6 bytes per tick would add 1 MiB over the last 50 minutes
+    # flat memory: a leak of 7 bytes per tick would add 1 MiB over the last 50 minutes
     assert rss[-1] - rss[0] <= 1024

@@ -1,0 +1,93 @@
+"""The simulator node under bad and missing commands (in-process, private context): bad
+commands are ignored and reported, a silent controller is held by the watchdog."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+import msgs_py.convert as cv
+from msgs_py import topics as T
+from msgs_py.runtime import make_executor
+from revolt_sim_node.node import RevoltSimNode
+
+from conftest import spin_until
+
+
+class FakeControllers:
+    """Answers every state of the simulator with the joint-rate command ``command(t)`` (None:
+    no answer) and a zero winch command."""
+
+    def __init__(self, ctx, command):
+        self.node = Node("fake_crane", context=ctx)
+        self.command = command
+        self.pub = self.node.create_publisher(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
+                                              T.JOINT_RATE_CMD.qos.to_rclpy())
+        self.winch = self.node.create_publisher(T.WINCH_SPEED_CMD.msg_class(), T.WINCH_SPEED_CMD.name,
+                                                T.WINCH_SPEED_CMD.qos.to_rclpy())
+        self.joints, self.diag, self.watchdog = [], [], []
+        sub = lambda spec, cb: self.node.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
+        self._subs = [sub(T.CRANE_JOINT_STATES, self._on_joints),
+                      sub(T.DIAGNOSTICS, lambda m: self.diag.extend((s.level, s.message) for s in m.status)),
+                      sub(T.WATCHDOG, lambda m: self.watchdog.append(cv.command_watchdog_to_numpy(m)))]
+
+    def _on_joints(self, msg):
+        t = cv.time_to_seconds(msg.header.stamp)
+        self.joints.append((t, cv.joint_state_to_numpy(msg, T.CRANE_JOINTS)))
+        self.winch.publish(cv.winch_speed_cmd(t, 0.0))
+        rates = self.command(t)
+        if rates is not None:
+            m = T.JOINT_RATE_CMD.msg_class()(name=list(T.CRANE_JOINTS), velocity=[float(v) for v in rates])
+            m.header.stamp = msg.header.stamp
+            self.pub.publish(m)
+
+
+def run(ctx, command, seconds, **params):
+    over = [Parameter("duration", value=float(seconds)),
+            Parameter("markers_every", value=0), Parameter("target", value=[0.0, 20.0, 7.69])] + [Parameter(k, value=v) for k, v in params.items()]
+    sim = RevoltSimNode(context=ctx, parameter_overrides=over)
+    crane = FakeControllers(ctx, command)
+    ex = make_executor("single", context=ctx)
+    ex.add_node(sim)
+    ex.add_node(crane.node)
+    assert spin_until(ex, lambda: sim.finished, timeout_s=60)
+    spin_until(ex, lambda: False, timeout_s=0.3)            # deliver the last messages
+    return sim, crane
+
+
+def test_bad_commands_are_ignored_reported_and_never_reach_the_state(ros_context):
+    bad = {0: (math.nan, 0.0, 0.0), 1: (1e300, -1e300, 0.0), 2: (math.inf, 0.0, 0.1)}
+    sim, crane = run(ros_context, lambda t: bad[int(t / 0.2) % 3], 1.2)
+    assert np.all(np.isfinite(sim.sim.state))
+    for _, js in crane.joints:
+        assert np.all(np.abs(js.velocity) <= 0.35)
+    warns = [m for lvl, m in crane.diag if lvl == cv.DIAGNOSTIC_LEVELS["WARN"]]
+    assert any("command invalid" in m and "not finite" in m for m in warns)
+    assert any("command rate_clamped" in m and "clamped to 0.35 rad/s" in m for m in warns)
+    assert sim.issue_counts["invalid"] > 0 and sim.issue_counts["rate_clamped"] > 0
+
+
+def test_a_silent_controller_is_held_by_the_watchdog_and_the_graph_keeps_ticking(ros_context):
+    """The fake crane answers its last state at t = 0.48 s: after the 0.2 s wall timeout the
+    simulator stops waiting for it (the winch's commands pace the ticks), holds the last
+    command for the first 4 missed ticks, and from the 5th (watchdog_ticks) holds the joint
+    at zero; it reaches the end of the run and reports the loss on /diagnostics and
+    /revolt_sim/watchdog.  A joint state stamped t carries the rate applied over the tick
+    before t."""
+    sim, crane = run(ros_context, lambda t: (0.05, 0.0, 0.0) if t < 0.5 else None, 2.0,
+                     command_timeout=0.2, watchdog_ticks=5)
+    assert sim.sim.time >= 2.0 - 1e-9
+    rates = {round(t, 2): js.velocity[0] for t, js in crane.joints}
+    assert rates[0.5] == 0.05                     # the command answering t = 0.48 s
+    assert rates[0.58] == 0.05                    # held over the missed ticks 0.50 .. 0.56
+    assert all(v == 0.0 for t, v in rates.items() if t >= 0.6)   # 5th miss (0.58): the joint is held
+    assert lost_time(crane) == 0.58
+    assert any(m.startswith("crane_control_node commands stopped") for _, m in crane.diag)
+
+
+def lost_time(crane) -> float:
+    lost = [e for entries in crane.watchdog for e in entries if e.lost]
+    assert lost and lost[0].name == "crane"
+    return round(lost[0].since, 9)
