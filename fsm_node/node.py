@@ -43,7 +43,8 @@ class FsmNode(Node):
         opts = controller_options(scenario, g("mode") or None)
         crane = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"])
         self.logic = FsmTick(model, mode=opts["mode"], transport_duration=crane.transport_duration,
-                             start_state=scenario.fsm_start, params_file=g("fsm_params") or None,
+                             start_state=scenario.fsm_start, end_after=scenario.fsm_end,
+                             sway_time_max=scenario.sway_time_max, params_file=g("fsm_params") or None,
                              planner=crane.controller)
         self.target = None
         self.watchdog: dict[str, str] = {}     # lost command input -> reason

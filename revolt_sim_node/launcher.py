@@ -18,21 +18,17 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
 * ``--recorder process`` records in a ``bag_record`` child: if it dies the simulation goes
   on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``).
 
-Exit codes: 0 landed, 1 no touchdown / run failed / a child died, 2 bad arguments or scenario.
+Exit codes: 0 done (landed, for a scenario that lands; ran to its end otherwise), 1 no
+touchdown / run failed / a child died, 2 bad arguments or scenario.
 """
 from __future__ import annotations
 
 import argparse
-import math
-import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from msgs_py import ros_env
@@ -54,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     ap.add_argument("--no-sway-comp", action="store_true", help="thesis 'without sway compensation' run")
     ap.add_argument("--no-heave-comp", action="store_true", help="thesis 'without heave compensation' run")
+    ap.add_argument("--controller", choices=("thesis", "improved"), default=None,
+                    help="controller mode (default: the scenario's controller.mode, else improved)")
     ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")
     ap.add_argument("--domain-id", type=int, default=None,
                     help="ROS domain id (default: a random one reserved against other runs on this machine)")
@@ -81,10 +79,13 @@ def node_parameters(args, scenario) -> dict:
     if getattr(args, "watchdog_ticks", None) is not None:
         sim["watchdog_ticks"] = int(args.watchdog_ticks)
     ctrl = dict(common, use_sim_time=True)
-    fsm = dict(ctrl, fsm_params=str(Path(args.fsm_params).resolve())) if getattr(args, "fsm_params", None) else dict(ctrl)
+    mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
+    fsm = dict(ctrl, **mode)
+    if getattr(args, "fsm_params", None):
+        fsm["fsm_params"] = str(Path(args.fsm_params).resolve())
     return {
         "revolt_sim_node": {"ros__parameters": sim},
-        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation)},
+        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
         "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation)},
         "fsm_node": {"ros__parameters": fsm},
     }

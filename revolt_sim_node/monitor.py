@@ -157,6 +157,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
 
     context = Context()
     context.init(domain_id=int(env["ROS_DOMAIN_ID"]))
+    recorder = None
     children: list[Child] = []
     nodes = []
     failure = ""
@@ -176,7 +177,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
             probes = {tp: monitor.create_subscription(T.TOPICS[tp].msg_class(), tp, lambda m: None,
                                                       T.TOPICS[tp].qos.to_rclpy(), raw=True) for tp in GATE_TOPICS}
-            publisher_counts = lambda: {tp: s.get_publisher_count() for tp, s in probes.items()}  # noqa: E731
+            publisher_counts = lambda: {tp: sub.get_publisher_count() for tp, sub in probes.items()}  # noqa: E731
         if bag is not None and recorder_process:
             children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(bag)], run_dir, env))
         if in_process:
@@ -196,6 +197,8 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
 
         def check():
             nonlocal failure, reason
+            if done.done():          # stopping: children exit on purpose now
+                return
             now = time.monotonic()
             if not watch["started"]:
                 counts = publisher_counts()
@@ -239,11 +242,24 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         executor = make_executor(context=context)
         for n in [monitor] + nodes:
             executor.add_node(n)
-        while not done.done():
-            # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
-            # busy-waits without running callbacks in this rclpy build (measured)
-            executor.spin_until_future_complete(done, timeout_sec=1.0)
+        def on_sigterm(signum, frame):
+            raise KeyboardInterrupt
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+        try:
+            while not done.done():
+                # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
+                # busy-waits without running callbacks in this rclpy build (measured)
+                executor.spin_until_future_complete(done, timeout_sec=1.0)
+        except KeyboardInterrupt:   # Ctrl-C or SIGTERM: stop the graph, keep the bag
+            failure = f"interrupted at sim time {monitor.last_t:.2f} s; the bag is finalised"
+            done.set_result(True) if not done.done() else None
+        finally:
+            signal.signal(signal.SIGTERM, previous)
         timing["end"] = time.perf_counter()
+        # cleanup must not be interrupted: a second Ctrl-C would lose the bag's summary
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        monitor.on_done = None
         monitor.destroy_timer(timer)
         for n in nodes:          # in-process: stop the simulator so the recorder can drain
             if hasattr(n, "stop"):
@@ -251,15 +267,22 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         for c in children:
             c.stop()
         if recorder is not None:
-            drain(executor, recorder)
+            try:
+                drain(executor, recorder)
+            except KeyboardInterrupt:
+                pass
             recorder.close()
     finally:
+        if recorder is not None:
+            recorder.close()         # idempotent: the bag is finalised whatever happened
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         for c in children:
             c.stop()
         for n in nodes:
             n.destroy_node()
         context.try_shutdown()
-    wall = timing["end"] - timing["first_tick"]
+    wall = timing["end"] - timing["first_tick"] if math.isfinite(timing["end"]) else math.nan
     if not failure and dead:
         failure = "; ".join(r.splitlines()[0] for r in dead.values())
     if failure:
@@ -281,4 +304,4 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
     print(f"bag: {bag}")
     if failure:
         return 1
-    return 0 if summary.landed else 1
+    return 0 if summary.landed or not scenario.expects_landing else 1

@@ -47,6 +47,8 @@ COMMAND_TIMEOUT = 2.0
 #: Consecutive missed ticks before the simulator holds the actuator itself: 10 ticks =
 #: 0.2 s of sim time at 20 ms, inside the 0.5 s the issue allows for stopping the joints.
 WATCHDOG_TICKS = 10
+#: Wall time between "every command publisher matched" and tick 0 (s); see _try_start.
+START_SETTLE = 0.3
 #: Who each command input belongs to (for the reports).
 _OWNERS = {"crane": "crane_control_node", "winch": "winch_node"}
 
@@ -99,6 +101,7 @@ class RevoltSimNode(Node):
         self.pub_markers = pub(T.MARKERS)
         self.pub_diag = pub(T.DIAGNOSTICS)
         self.pub_excitation = pub(T.EXCITATION)
+        self.pub_spreader_force = pub(T.SPREADER_FORCE)
         self.pub_target = pub(T.LOADING_TARGET)
         self.pub_watchdog = pub(T.WATCHDOG)
         self.subs = {
@@ -115,6 +118,7 @@ class RevoltSimNode(Node):
         self.sub_start = self.create_subscription(T.SIM_START.msg_class(), T.SIM_START.name, self._on_start,
                                                   T.SIM_START.qos.to_rclpy())
         self._wait_since = time.monotonic()
+        self._ready_since = math.nan
         self._start_timer = self.create_timer(0.02, self._try_start)
         self._tick_timer = None
         self._watch_timer = None
@@ -133,10 +137,17 @@ class RevoltSimNode(Node):
 
     def _try_start(self) -> None:
         """Begin ticking once every required command publisher is matched (and, with
-        ``wait_for_start``, the launcher has opened the start gate)."""
+        ``wait_for_start``, the launcher has opened the start gate), then ``START_SETTLE``
+        more: discovery is not symmetric, and the FSM must have matched this node's state
+        publishers and received the latched target before tick 0, or a deterministic
+        lockstep run starts a few ticks late (or waits on the watchdog)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
         if not self._gate_open:
             missing.append("start gate")
+        if not missing and not math.isfinite(self._ready_since):
+            self._ready_since = time.monotonic()
+        if not missing and time.monotonic() - self._ready_since < START_SETTLE:
+            return
         if missing:
             if time.monotonic() - self._wait_since > 5.0:
                 self.get_logger().info("waiting for: " + ", ".join(
@@ -255,8 +266,8 @@ class RevoltSimNode(Node):
             if timer is not None:
                 timer.cancel()
         late = self.lockstep.late_counts()
-        values = {"sim_time": f"{self.sim.time:.3f}", "wall_time": f"{self.wall_end - self.wall_start:.3f}",
-                  **{f"late_{k}": str(v) for k, v in late.items()},
+        # sim-time facts only: wall time would make two runs' bags differ
+        values = {"sim_time": f"{self.sim.time:.3f}", **{f"late_{k}": str(v) for k, v in late.items()},
                   **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
         self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
 
@@ -284,6 +295,8 @@ class RevoltSimNode(Node):
         if self.scenario.excitation and self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
             self.pub_excitation.publish(cv.wrench_stamped(t, w[0:3], w[3:6]))
+        if self.pub_spreader_force.get_subscription_count():
+            self.pub_spreader_force.publish(cv.wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
 
 
 def main(args=None) -> int:
