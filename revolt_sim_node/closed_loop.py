@@ -42,7 +42,8 @@ def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = N
     winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation,
                       target_length=scenario.wire_target_length)
     fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
-                  start_state=scenario.fsm_start, end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max)
+                  start_state=scenario.fsm_start, end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max,
+                  planner=crane.controller)
     return crane, winch, fsm
 
 
@@ -92,7 +93,8 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
             rec.state(sim)
         if t > end + 1e-9 or sim.tick >= n:
             break
-        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target)
+        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target, eta=eta, q=q,
+                     wire_length=sim.wire_length)
         if not tr.fsm_states or d.state != tr.fsm_states[-1]:
             tr.fsm_times.append(d.since)
             tr.fsm_states.append(d.state)
@@ -107,7 +109,8 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
             rec.fsm(t, d)
             rec.crane(t, c, crane.controller)
             rec.winch(t, payout, wcmd, winch.controller)
-        sim.step(c.joint_rates, payout, external=scenario.ship_wrench(t), spreader_force=scenario.spreader_force(t))
+        sim.step_checked(c.joint_rates, payout, external=scenario.ship_wrench(t),
+                         spreader_force=scenario.spreader_force(t))
     wall = time.perf_counter() - wall0
     if rec is not None:
         if sim.tick >= n:

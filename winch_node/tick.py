@@ -1,6 +1,8 @@
 """One control tick of the winch side (pure): hold the wire until the FSM enables wire
 control, then reference filter + heave compensation + winch PID down to the landing length
-(or to a commanded length).
+(or to a commanded length).  Each time wire control is enabled (again, e.g. RESUME after
+HOLD) the controller restarts from the measured length and tip height; non-finite
+measurements hold the winch (the FSM holds on them too).
 
 ``winch_node`` maps its topics onto :meth:`WinchTick.tick`; the headless closed loop calls
 the same method.
@@ -29,21 +31,26 @@ class WinchTick:
         self.params = load_winch_params(params_file)
         self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
                                           static_stretch=sp.mass * g / model_params.wire.EA)
+        self._enabled = False
 
     def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target,
              state: str = "") -> tuple[float, WinchCommand | None]:
         """Payout command (m/s) and the controller's details (None while holding).
 
-        After a set-down (the FSM back in STANDBY once wire control has run) the controller
-        keeps running on its reached reference with heave compensation: the ship rights
-        itself when the container takes the load (~2.7° here), the tip rises ~1 m, and a
-        winch that simply stopped would lift the spreader off again.
+        The controller (re)starts whenever the FSM switches wire control on.  After a
+        set-down (the FSM back in STANDBY once wire control has run) it keeps running on its
+        reached reference with heave compensation: the ship rights itself when the container
+        takes the load (~2.7° here), the tip rises ~1 m, and a winch that simply stopped
+        would lift the spreader off again.  Non-finite measurements hold the winch.
         """
+        finite = math.isfinite(wire_length) and math.isfinite(tip_z)
         c = self.controller
-        landed = c.started and state == "STANDBY"
-        if (not wire_control and not landed) or target is None:
+        landed = self._enabled and state == "STANDBY"
+        if not finite or target is None or (not wire_control and not landed):
+            self._enabled = False
             return 0.0, None
-        if not c.started:
+        if not self._enabled:
+            self._enabled = True
             p = self.model_params
             top = float(np.asarray(target, float)[2])
             # target length from the tip height measured now (not the setpoint: the tip may sit off it)
