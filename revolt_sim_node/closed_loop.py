@@ -40,7 +40,7 @@ def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = N
                       sway_compensation=scenario.sway_compensation, station_keeping=scenario.station_keeping,
                       wire_length=scenario.wire_length)
     winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation,
-                      target_length=scenario.wire_target_length)
+                      target_length=scenario.wire_target_length, mode=opts["mode"])
     fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
                   start_state=scenario.fsm_start, end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max,
                   planner=crane.controller)

@@ -110,6 +110,11 @@ def _heave_removed(m: dict) -> float:
     return 1.0 - m["wire_lowering-heave"]["spreader_heave_amplitude"] / m["wire_lowering-noheave"]["spreader_heave_amplitude"]
 
 
+def _heave_removed_improved(m: dict) -> float:
+    """As :func:`_heave_removed` for the improved mode's compensated run (-)."""
+    return 1.0 - m["wire_lowering-improved"]["spreader_heave_amplitude"] / m["wire_lowering-noheave"]["spreader_heave_amplitude"]
+
+
 def _sway_settle_periods(run_id: str, key: str, period_key: str):
     def f(m: dict) -> float:
         """Sway settling time to ±5 cm in pendulum periods (-)."""
@@ -120,6 +125,7 @@ def _sway_settle_periods(run_id: str, key: str, period_key: str):
 #: metrics that combine runs, by name (rows with ``run: derived``)
 DERIVED = {
     "heave_removed": _heave_removed,
+    "heave_removed_improved": _heave_removed_improved,
     "sway_x_settle_periods_improved": _sway_settle_periods("sway_x-improved", "sway_settling_time", "pendulum_period"),
     "sway_y_settle_periods_improved": _sway_settle_periods("sway_y-improved", "sway_settling_time", "pendulum_period"),
     "integrated_settle_periods_improved": _sway_settle_periods("integrated-improved", "sway_settling_after_transport",

@@ -14,6 +14,7 @@ runs:
   sway_y-improved: {scenario: sway_y, controller: improved}
   wire_lowering-heave: {scenario: wire_lowering, controller: thesis}
   wire_lowering-noheave: {scenario: wire_lowering, controller: thesis, heave_compensation: false}
+  wire_lowering-improved: {scenario: wire_lowering, controller: improved}
   integrated-thesis: {scenario: integrated, controller: thesis}
   integrated-improved: {scenario: integrated, controller: improved}
 # Rows of REPORT.md: a metric (revolt_sim_node/metrics.py key) of one run, the thesis' value
@@ -279,17 +280,17 @@ rows:
     why: "the thesis' 'expected draught' is the design draught; ours adds the 93 mm the crane and spreader sink the ship (C33 = m g / T)"
   # ---- targets beyond the thesis ---------------------------------------------------------
   - id: target_heave
-    metric: "heave compensation removes ≥ 95 % of the spreader's vertical motion"
+    metric: "heave compensation removes ≥ 95 % of the spreader's vertical motion (improved mode)"
     run: derived
-    key: heave_removed
+    key: heave_removed_improved
     unit: "%"
     scale: 100
     thesis: ""
     target: [0.95, 1.0]
     target_text: "≥ 95 % (industrial AHC claims > 90 %)"
-    band: [0.80, 0.92]
-    band_why: "current value ± margin"
-    why: "not met: the app. N.4 PID lags a 10 s heave; a feed-forward of the reference rate (ż_tip) would close the gap (left for the winch's improved mode)"
+    band: [0.97, 1.0]
+    band_why: "measured 99.8 %: the winch's rate feed-forward (winch_improved.yaml) and the crane's ship feed-forward leave ~1 mm of a 0.5 m heave; a change that loses either falls below 97 %"
+    why: "met in improved mode; the thesis law (app. N.4 PID alone, row above) lags a 10 s heave and removes ~86 %"
   - id: target_sway_integrated
     metric: "sway settles to ±5 cm within one pendulum period after transport stops"
     run: derived

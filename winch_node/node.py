@@ -15,6 +15,7 @@ from msgs_py import topics as T
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
+from revolt_sim_node.closed_loop import controller_options
 from revolt_sim_node.model import load_params
 from revolt_sim_node.scenario import load_scenario
 
@@ -27,12 +28,14 @@ class WinchNode(LockstepNode):
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
         self.declare_parameter("heave_compensation", True)
+        self.declare_parameter("mode", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         self.model = load_params(g("model_params") or scenario.params_file)
+        opts = controller_options(scenario, g("mode") or None)
         self.logic = WinchTick(self.model, self.model.simulation.control_period,
                                heave_compensation=bool(g("heave_compensation")),
-                               target_length=scenario.wire_target_length)
+                               target_length=scenario.wire_target_length, mode=opts["mode"])
         self._subs = [
             self.input(T.WINCH_STATE, "winch", lambda m: cv.joint_state_to_numpy(m, (T.WINCH_JOINT,))),
             self.input(T.CRANE_TIP, "tip", lambda m: cv.point_to_numpy(m).xyz),

@@ -51,11 +51,21 @@ class LandingParams:
 
 
 @dataclass(frozen=True)
+class FeedforwardParams:
+    rate: str  # "off" (thesis: the PID alone) or "on": add the reference's own rate to the command
+
+    def __post_init__(self):
+        if self.rate not in ("off", "on"):
+            raise ValueError(f"feedforward.rate must be 'off' or 'on', got {self.rate!r}")
+
+
+@dataclass(frozen=True)
 class WinchControlParams:
     reference_filter: ReferenceFilterParams
     winch_pid: PIDGains
     heave_compensation: HeaveCompensationParams
     landing: LandingParams
+    feedforward: FeedforwardParams
     provenance: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
 
@@ -63,7 +73,8 @@ def load_winch_params(path: str | Path | None = None) -> WinchControlParams:
     """Defaults from ``winch.yaml``, optionally overlaid with the YAML file at ``path``."""
     objects, provenance = load_dataclasses(DEFAULT_WINCH_FILE, {
         "reference_filter": ReferenceFilterParams, "winch_pid": PIDGains,
-        "heave_compensation": HeaveCompensationParams, "landing": LandingParams}, path)
+        "heave_compensation": HeaveCompensationParams, "landing": LandingParams,
+        "feedforward": FeedforwardParams}, path)
     return WinchControlParams(**objects, provenance=provenance)
 
 
@@ -165,6 +176,7 @@ class WinchController:
         self.set_target(target_length)
         self.filter.reset(L)
         self.pid.reset(error=0.0)
+        self._dz_prev = None
 
     def set_target(self, target_length: float) -> None:
         """New target wire length η_r (m, > 0)."""
@@ -179,9 +191,15 @@ class WinchController:
             raise ValueError("WinchController.update called before start(wire_length, tip_z, target_length)")
         L = _finite(wire_length, "wire length")
         z = _finite(tip_z, "tip height")
-        x_d, _, _ = self.filter.update(self.target_length)
+        x_d, v_d, _ = self.filter.update(self.target_length)
         dz = (z - self._z_tip0) / (1.0 + self.static_stretch) if self.heave_compensation else 0.0
         L_ref = x_d + dz
         u = self.pid.update(L_ref, L)
+        if self.params.feedforward.rate == "on":
+            # the winch is a velocity source: feed the reference's rate forward (filter rate +
+            # the tip's vertical speed, backward difference: one tick of lag, 0.7° at a 10 s heave)
+            dz_rate = 0.0 if self._dz_prev is None else (dz - self._dz_prev) / self.dt
+            u += v_d + dz_rate
+        self._dz_prev = dz
         return WinchCommand(payout_rate=u, length_reference=L_ref, filtered_length=x_d,
                             heave_offset=dz, error=self.pid.error)

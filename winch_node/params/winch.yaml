@@ -21,3 +21,6 @@ heave_compensation:
 
 landing:
   slack: {value: 0.05, unit: m, source: "project choice: pay out 5 cm past the unloaded length so the container carries the spreader (the thesis has no contact and stops 'sufficiently close', §7.7)"}
+
+feedforward:
+  rate: {value: "off", choices: ["off", "on"], unit: "-", source: "off = thesis (app. N.4: the PID alone follows the filtered, heave-compensated reference and lags a 10 s heave); on = project (improved mode, winch_improved.yaml): add the reference's rate (filter rate + tip vertical speed) to the payout command"}
