@@ -66,6 +66,11 @@ class ShipCraneModel:
     def __init__(self, params: ModelParams | None = None):
         self.params = params if params is not None else load_params()
         self.P = pack_parameters(self.params)
+        # compile (or load from numba's cache) the kinematics now, not inside a control tick:
+        # on a fresh machine the first call compiles for seconds, long enough to trip the
+        # simulator's command watchdog if it happened in a node's first tick
+        self.mass_matrix((0.0, 0.5, -0.5))
+        self.tip_jacobian((0.0, 0.5, -0.5))
 
     # -- kinematics ---------------------------------------------------------------
     def crane_points(self, q_c) -> dict[str, np.ndarray]:
