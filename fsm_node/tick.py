@@ -8,7 +8,6 @@ reasons.  :meth:`FsmTick.resume` / :meth:`FsmTick.abort` are the RESUME and ABOR
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -9,7 +9,6 @@ controllers command tick k with that decision), for batch studies, tuning and te
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -21,7 +20,7 @@ from fsm_node.tick import FsmTick
 from winch_node.tick import WinchTick
 
 from .model import Simulation, load_params
-from .scenario import Scenario, ScenarioError, load_scenario
+from .scenario import Scenario, ScenarioError, scenario_from_args
 from .summary import RunSummary, summarize
 
 
@@ -138,9 +137,7 @@ def main(argv=None) -> int:
         print(f"closed_loop: --bag must name an .mcap file, got {args.bag}", file=sys.stderr)
         return 2
     try:
-        sc = load_scenario(args.scenario, target=args.target, duration=args.duration,
-                           sway_compensation=False if args.no_sway_comp else None,
-                           heave_compensation=False if args.no_heave_comp else None)
+        sc = scenario_from_args(args)
     except ScenarioError as exc:
         print(f"closed_loop: {exc}", file=sys.stderr)
         return 2

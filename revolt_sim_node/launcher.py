@@ -32,7 +32,7 @@ from pathlib import Path
 import yaml
 
 from msgs_py import ros_env
-from .scenario import ScenarioError, load_scenario
+from .scenario import ScenarioError, scenario_from_args
 
 NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
 MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
@@ -111,9 +111,7 @@ def make_nodes(params: dict, context=None) -> list:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario, target=args.target, duration=args.duration,
-                                 sway_compensation=False if args.no_sway_comp else None,
-                                 heave_compensation=False if args.no_heave_comp else None)
+        scenario = scenario_from_args(args)
     except ScenarioError as exc:
         print(f"loading_run: {exc}", file=sys.stderr)
         return 2

@@ -310,3 +310,11 @@ def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None =
     except UnreachableTarget as exc:
         raise ScenarioError(f"{where}: {AT_TIP_SETPOINT}: {exc}") from None
     return tuple(float(v) for v in q)
+
+
+def scenario_from_args(args) -> Scenario:
+    """The scenario of a command line with ``--scenario``, ``--target``, ``--duration``,
+    ``--no-sway-comp`` and ``--no-heave-comp`` (``loading_run``, ``closed_loop``)."""
+    return load_scenario(args.scenario, target=args.target, duration=args.duration,
+                         sway_compensation=False if args.no_sway_comp else None,
+                         heave_compensation=False if args.no_heave_comp else None)

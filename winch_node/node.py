@@ -8,7 +8,6 @@ when someone listens).  Parameters: ``scenario``, ``model_params``,
 """
 from __future__ import annotations
 
-import numpy as np
 
 import msgs_py.convert as cv
 from msgs_py import topics as T
