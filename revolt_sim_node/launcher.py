@@ -86,7 +86,7 @@ def node_parameters(args, scenario) -> dict:
     return {
         "revolt_sim_node": {"ros__parameters": sim},
         "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
-        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation)},
+        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation, **mode)},
         "fsm_node": {"ros__parameters": fsm},
     }
 

@@ -73,14 +73,16 @@ def test_report_has_every_row_and_the_why(reproduction):
     assert "impulse 5000 N for 0.2 s" in text and "3.15e8 N" in text
 
 
-def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path):
-    """The real recorded path (node graph + recorder) and the headless bag agree."""
+@pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave"])
+def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path, run_id):
+    """The real recorded path (node graph + recorder) and the headless bag agree — also for
+    a thesis-mode winch run, which checks that every node gets the run's controller mode."""
     out, metrics, _, _ = reproduction
-    spec = RUNS["sway_y-thesis"]
+    spec = RUNS[run_id]
     bag = tmp_path / "graph.mcap"
     assert R.run_graph(spec, bag, tmp_path / "graph.log") == 0, (tmp_path / "graph.log").read_text()
     graph = bag_metrics(bag)
-    headless = metrics["sway_y-thesis"]
+    headless = metrics[run_id]
     assert set(graph) == set(headless)
     for k, v in headless.items():
         # lockstep: the graph integrates exactly the same ticks, so agreement is to round-off
