@@ -16,6 +16,7 @@ import numpy as np
 
 from revolt_sim_node.model.kernel import rot_zyx
 from revolt_sim_node.model.params import CraneParams
+from revolt_sim_node.validation import finite_vector
 
 #: Relative slack on the outer workspace bound |x| ≤ L1 + L2 (eq. 58): a fully stretched
 #: target computed in floating point may land a few ulp outside and is still accepted.
@@ -58,12 +59,7 @@ class UnreachableTarget(ValueError):
 
 
 def _target(p_body) -> np.ndarray:
-    p = np.asarray(p_body, dtype=float)
-    if p.shape != (3,):
-        raise ValueError(f"tip target must have shape (3,) [x, y, z] m, got shape {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"tip target must be finite, got {p.tolist()}")
-    return p
+    return finite_vector(p_body, 3, "tip target", "[x, y, z] m")
 
 
 def workspace_margin(p_body, crane: CraneParams) -> float:
@@ -129,12 +125,7 @@ def inverse_kinematics(p_body, crane: CraneParams, *, slew_near: float | None = 
 
 
 def _pose(eta) -> np.ndarray:
-    e = np.asarray(eta, dtype=float)
-    if e.shape != (6,):
-        raise ValueError(f"ship pose η must have shape (6,) [x, y, z, φ, θ, ψ], got shape {e.shape}")
-    if not np.all(np.isfinite(e)):
-        raise ValueError(f"ship pose η must be finite, got {e.tolist()}")
-    return e
+    return finite_vector(eta, 6, "ship pose η", "[x, y, z, φ, θ, ψ]")
 
 
 def world_to_body(p_world, eta) -> np.ndarray:

@@ -37,17 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from revolt_sim_node.validation import finite_vector
+
 from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
 from .pid import PID
 
 
-def _vec(v, n: int, name: str) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {a.tolist()}")
-    return a
 
 
 # ------------------------------------------------------------------ joint-rate map
@@ -71,7 +66,7 @@ def limit_joint_rates(qd, rate_limit) -> np.ndarray:
     Uniform scaling keeps the direction of the commanded tip motion (clipping each joint
     separately would bend the tip path).
     """
-    qd = _vec(qd, 3, "joint rates")
+    qd = finite_vector(qd, 3, "joint rates")
     lim = np.asarray(rate_limit, dtype=float)
     over = np.max(np.abs(qd) / lim)
     return qd / over if over > 1.0 else qd
@@ -86,9 +81,9 @@ def joint_rates_from_tip_velocity(v_world, tip_jacobian, R, params: JointRateMap
     ship's own motion causes with the joints still; it is subtracted so that the joints
     only make up the difference.  q̇ = (R J)⁺ (v − v_ship), then rate limited.
     """
-    v = _vec(v_world, 3, "tip velocity command")
+    v = finite_vector(v_world, 3, "tip velocity command")
     if v_ship_at_tip is not None:
-        v = v - _vec(v_ship_at_tip, 3, "ship-induced tip velocity")
+        v = v - finite_vector(v_ship_at_tip, 3, "ship-induced tip velocity")
     A = np.asarray(R, dtype=float) @ np.asarray(tip_jacobian, dtype=float)
     qd = damped_inverse(A, params.dls_sigma_min, params.dls_damping_max) @ v
     return limit_joint_rates(qd, params.rate_limit)
@@ -118,7 +113,7 @@ def blend_joint_rates(qd_transport, qd_feedback, weight: float) -> np.ndarray:
     """(1 − σ) q̇_transport + σ q̇_feedback (rad/s), σ from :func:`handover_weight`."""
     if not 0.0 <= weight <= 1.0:
         raise ValueError(f"blend weight must be in [0, 1], got {weight!r}")
-    return (1.0 - weight) * _vec(qd_transport, 3, "transport joint rates") + weight * _vec(qd_feedback, 3, "feedback joint rates")
+    return (1.0 - weight) * finite_vector(qd_transport, 3, "transport joint rates") + weight * finite_vector(qd_feedback, 3, "feedback joint rates")
 
 
 # ------------------------------------------------------------------ the tip controller
@@ -174,9 +169,9 @@ class SwayStationKeeping:
     def update(self, tip_setpoint, tip, spreader, *, sway: bool = True,
                station_keeping: bool = True) -> TipCommand:
         """One control sample from world positions (m) of tip setpoint, tip and spreader CoG."""
-        p_d = _vec(tip_setpoint, 3, "tip setpoint")
-        p_t = _vec(tip, 3, "crane tip")
-        p_s = _vec(spreader, 3, "spreader position")
+        p_d = finite_vector(tip_setpoint, 3, "tip setpoint")
+        p_t = finite_vector(tip, 3, "crane tip")
+        p_s = finite_vector(spreader, 3, "spreader position")
         e_sk = p_d - p_t
         e_sw = np.array([p_s[0] - p_t[0], p_s[1] - p_t[1], 0.0])
         u_sk = np.zeros(3)
@@ -214,6 +209,6 @@ def ship_induced_tip_velocity(nu, R, tip_body) -> np.ndarray:
     Passing it to :func:`joint_rates_from_tip_velocity` makes the joints cancel the ship's
     roll, pitch and heave at the tip (feed-forward), so station keeping only sees the rest.
     """
-    nu = _vec(nu, 6, "ship twist ν")
-    r = _vec(tip_body, 3, "tip position (body frame)")
+    nu = finite_vector(nu, 6, "ship twist ν")
+    r = finite_vector(tip_body, 3, "tip position (body frame)")
     return np.asarray(R, dtype=float) @ (nu[0:3] + np.cross(nu[3:6], r))

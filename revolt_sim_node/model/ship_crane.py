@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..validation import finite_vector
 from . import kernel as K
 from .params import ModelParams, load_params
 
@@ -45,12 +46,7 @@ def pack_parameters(params: ModelParams, *, gravity: bool = True, hydrostatics: 
 
 
 def _as_joints(q_c) -> np.ndarray:
-    q = np.asarray(q_c, dtype=float)
-    if q.shape != (3,):
-        raise ValueError(f"q_c must have shape (3,) [slew, luff, knuckle], got shape {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise ValueError(f"q_c must be finite, got {q.tolist()}")
-    return q
+    return finite_vector(q_c, 3, "q_c", "[slew, luff, knuckle]")
 
 
 class ShipCraneModel:

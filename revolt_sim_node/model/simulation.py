@@ -13,6 +13,7 @@ import numpy as np
 
 from . import kernel as K
 from .limits import CheckedCommand, check_command
+from ..validation import finite_vector
 from .params import ModelParams, compute_substeps, load_params
 from .ship_crane import ShipCraneModel, pack_parameters
 
@@ -25,16 +26,6 @@ class SimulationDiverged(FloatingPointError):
     """The integration produced a non-finite state; the state before the step is kept."""
 
 
-def _vector(value, n: int, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {n} numbers, got {value!r}") from None
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got shape {arr.shape}: {value!r}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
 
 
 def _scalar(value, name: str) -> float:
@@ -137,7 +128,7 @@ class Simulation:
         self.hydrostatics_on = bool(hydrostatics)
         self._P = pack_parameters(self.params, gravity=gravity, hydrostatics=hydrostatics,
                                   fixed_ship=fixed_ship, contact=contact)
-        q0 = _vector(joints, 3, "joints")
+        q0 = finite_vector(joints, 3, "joints")
         L0 = _scalar(self.params.wire.initial_length if wire_length is None else wire_length, "wire_length")
         if not L0 > 0:
             raise ValueError(f"wire_length must be positive, got {L0}")
@@ -148,8 +139,8 @@ class Simulation:
                 eq = static_equilibrium(self.params, q0, L0)
                 eta0 = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
         else:
-            eta0 = _vector(ship_pose, 6, "ship_pose")
-        nu0 = np.zeros(6) if ship_twist is None or fixed_ship else _vector(ship_twist, 6, "ship_twist")
+            eta0 = finite_vector(ship_pose, 6, "ship_pose")
+        nu0 = np.zeros(6) if ship_twist is None or fixed_ship else finite_vector(ship_twist, 6, "ship_twist")
 
         x = np.zeros(K.NX)
         x[K.X_ETA:K.X_ETA + 6] = eta0
@@ -158,8 +149,8 @@ class Simulation:
         # spreader hanging at rest under the tip, statically stretched by m g L / EA
         tip_w = eta0[0:3] + K.rot_zyx(*eta0[3:6]) @ self.model.crane_tip(q0)
         hang = L0 * (1.0 + self.params.spreader.mass * self.params.environment.gravity * float(gravity) / self.params.wire.EA)
-        x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang]) + _vector(spreader_offset, 3, "spreader_offset")
-        x[K.X_VS:K.X_VS + 3] = _vector(spreader_velocity, 3, "spreader_velocity")
+        x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang]) + finite_vector(spreader_offset, 3, "spreader_offset")
+        x[K.X_VS:K.X_VS + 3] = finite_vector(spreader_velocity, 3, "spreader_velocity")
         # generalized momentum for the initial twist with joints at rest
         if not fixed_ship:
             B = self.model.mass_matrix(q0)[0:6, 0:6] + self.params.ship.added_mass
@@ -185,12 +176,12 @@ class Simulation:
         the state untouched; a diverged integration raises :class:`SimulationDiverged`.
         """
         u = np.zeros(K.NU)
-        u[K.U_QD:K.U_QD + 3] = _vector(joint_rates, 3, "joint_rates")
+        u[K.U_QD:K.U_QD + 3] = finite_vector(joint_rates, 3, "joint_rates")
         u[K.U_LD] = _scalar(winch_speed, "winch_speed")
         if external is not None:
-            u[K.U_FSHIP:K.U_FSHIP + 6] = _vector(external, 6, "external")
+            u[K.U_FSHIP:K.U_FSHIP + 6] = finite_vector(external, 6, "external")
         if spreader_force is not None:
-            u[K.U_FSPR:K.U_FSPR + 3] = _vector(spreader_force, 3, "spreader_force")
+            u[K.U_FSPR:K.U_FSPR + 3] = finite_vector(spreader_force, 3, "spreader_force")
         if u[K.U_LD] < 0.0 and self._x[K.X_L] + u[K.U_LD] * self.control_period <= 0.0:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
@@ -222,7 +213,7 @@ class Simulation:
 
     def move_container(self, top_centre) -> None:
         """Place the container's top centre at ``top_centre`` (world, m) from the next tick."""
-        top = _vector(top_centre, 3, "container top_centre")
+        top = finite_vector(top_centre, 3, "container top_centre")
         self.params = self.params.replace(container__top_centre=tuple(float(v) for v in top))
         self._P[K.P_CTOP:K.P_CTOP + 3] = top
 
