@@ -131,8 +131,13 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
     stopped = [cv.time_to_seconds(j.header.stamp) for j in joints
                if t_dead < cv.time_to_seconds(j.header.stamp) < t_back and not np.any(np.array(j.velocity))]
     assert stopped and stopped[0] - t_dead <= HOLD_WITHIN        # rates exactly 0: the simulator holds
-    moving = [j for j in joints if stopped[0] <= cv.time_to_seconds(j.header.stamp) < t_back and np.any(np.array(j.velocity))]
-    assert not moving, "a joint moved while the crane controller was dead"
+    # still from the stop until the FSM leaves HOLD on RESUME (the restarted node commands
+    # nothing in HOLD).  The bag's first command of the new node (t_back) cannot bound this:
+    # the launcher's recorder may match the new node's publisher later than the simulator.
+    t_resume = min(s.t for s in status if s.t > t_hold and s.state != "HOLD")
+    moving = [j for j in joints if stopped[0] <= cv.time_to_seconds(j.header.stamp) <= t_resume
+              and np.any(np.array(j.velocity))]
+    assert not moving, "a joint moved while the crane controller was dead or the FSM held"
     after = [s.state for s in status if s.t > t_back]
     assert after.index("CRANE_TRANSPORT") < after.index("WIRE_CONTROL") < len(after) - after[::-1].index("STANDBY")
     print(f"controller dead at t = {t_dead:.2f} s; joints stopped at {stopped[0]:.2f} s, HOLD at {t_hold:.2f} s; "
