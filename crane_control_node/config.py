@@ -6,6 +6,7 @@ loads them with the project's one loader (:mod:`revolt_sim_node.parameters`).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,8 +23,8 @@ SWAY_MODES = ("thesis", "improved")
 class SwayControlParams:
     """Which sway / station-keeping law runs, and the improved law's tuning."""
     mode: str                   # "thesis" (eq. 95–100, app. N PIDs) or "improved"
-    handover_time: float        # s, transport → feedback blend duration (improved; thesis: abrupt)
     damping_ratio: float        # -, ζ_s of the pendulum mode under the improved sway law
+    engage_time: float          # s, improved sway term's gain ramps in over this after it switches on
     min_pendulum_length: float  # m, lower bound on ℓ in ω0 = sqrt(g / ℓ) (bounds the gain)
     ship_feedforward: str       # "off" (thesis) or "on": joints cancel the ship-induced tip velocity
 
@@ -32,6 +33,8 @@ class SwayControlParams:
             raise ValueError(f"sway_control.ship_feedforward must be 'off' or 'on', got {self.ship_feedforward!r}")
         if self.mode not in SWAY_MODES:
             raise ValueError(f"sway_control.mode must be one of {', '.join(SWAY_MODES)}, got {self.mode!r}")
+        if not (math.isfinite(self.engage_time) and self.engage_time >= 0.0):
+            raise ValueError(f"sway_control.engage_time must be >= 0 s, got {self.engage_time!r}")
         if not self.min_pendulum_length > 0.0:
             raise ValueError(f"sway_control.min_pendulum_length must be > 0 m, got {self.min_pendulum_length!r}")
 
@@ -60,13 +63,16 @@ class TransportParams:
     """Ship pose the transport's IK is solved at (the IK is body-frame, the target world-frame)."""
     ik_ship_pose: str        # "current" (thesis) or "predicted" (static heel at the final pose)
     heel_iterations: float   # -, fixed-point iterations IK ↔ static equilibrium ("predicted")
-    accelerations: str       # "table" (Table 7/8 signs as printed) or "directed" (signs follow each move)
+    accelerations: str       # "table" (Table 7/8 as printed), "directed" (signs follow the move), "rest" (q̈ = 0 at both ends)
+    path: str                # "joint" (thesis: quintic rates open loop) or "world" (tip tracks the world path)
 
     def __post_init__(self):
         if self.ik_ship_pose not in IK_SHIP_POSES:
             raise ValueError(f"transport.ik_ship_pose must be one of {', '.join(IK_SHIP_POSES)}, got {self.ik_ship_pose!r}")
-        if self.accelerations not in ("table", "directed"):
-            raise ValueError(f"transport.accelerations must be 'table' or 'directed', got {self.accelerations!r}")
+        if self.accelerations not in ("table", "directed", "rest"):
+            raise ValueError(f"transport.accelerations must be 'table', 'directed' or 'rest', got {self.accelerations!r}")
+        if self.path not in ("joint", "world"):
+            raise ValueError(f"transport.path must be 'joint' or 'world', got {self.path!r}")
         if not (self.heel_iterations >= 1 and float(self.heel_iterations).is_integer()):
             raise ValueError(f"transport.heel_iterations must be a positive integer, got {self.heel_iterations!r}")
 

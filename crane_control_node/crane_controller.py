@@ -1,18 +1,26 @@
-"""The crane side of one control tick: transport, hand-over, sway/station keeping → joint rates.
+"""The crane side of one control tick: transport, sway damping, station keeping → joint rates.
 
 Ties together the pure pieces so that the ROS node only maps topics onto :meth:`update`:
 
-* transport (FSM CRANE_TRANSPORT): the quintic joint-rate reference (app. P) from the
-  joint state at :meth:`start_transport` to the IK of the tip target (body frame, at the
-  ship pose of that moment, or at the predicted static heel of the final pose);
-* feedback (SWAY_COMPENSATION / WIRE_CONTROL / HOLD): :class:`SwayStationKeeping`'s tip
-  velocity, mapped to joint rates through R·J(q) by damped least squares;
-* hand-over: thesis mode switches at once; improved mode blends the still-running
-  transport rates into the feedback rates over ``handover_time`` (smoothstep);
+* transport (FSM CRANE_TRANSPORT): the quintic joint reference (app. P) from the joint
+  state at :meth:`start_transport` to the IK of the tip target (body frame, at the ship
+  pose of that moment, or at the predicted static heel of the final pose);
+* feedback (SWAY_COMPENSATION / WIRE_CONTROL): :class:`SwayStationKeeping`'s tip velocity,
+  mapped to joint rates through R·J(q) by damped least squares;
 * optional ship feed-forward: the joints cancel the tip velocity the ship's motion causes.
 
-Thesis behaviour is the default (``crane_control.yaml``); ``crane_control_improved.yaml``
-switches on the improved law, the heel-predicting IK and the feed-forward.
+Thesis mode (``crane_control.yaml``, ``transport.path: joint``): the joints play the
+quintic's rates open loop (ideal velocity sources, body frame), and when the transport ends
+the feedback takes over at once (§8.5).
+
+Improved mode (``crane_control_improved.yaml``, ``transport.path: world``): the quintic
+defines a tip path in the world frame, :class:`WorldPath` — the ship pose along it blends
+from the pose at the start to the predicted equilibrium the IK was solved at, so the path
+ends on the world setpoint even though the ship heels as the crane swings out.  The tip
+tracks that path with the same station-keeping PI, the ship feed-forward and the path's
+velocity as feed-forward; with the FSM's ``sway_in_transport`` the sway term damps the
+swing about the lag the planned acceleration gives the load.  When the transport ends the
+setpoint is already the world setpoint and nothing switches: the FSM only changes phase.
 """
 from __future__ import annotations
 
@@ -21,11 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from revolt_sim_node.model import ShipCraneModel, static_equilibrium
+from revolt_sim_node.model.kernel import rot_zyx
 
 from .config import CraneControlParams
 from .inverse_kinematics import inverse_kinematics, world_to_body
-from .sway_control import (SwayStationKeeping, TipCommand, blend_joint_rates, handover_weight, ship_induced_tip_velocity,
-                           joint_rates_from_tip_velocity, limit_joint_rates)
+from .sway_control import (SwayStationKeeping, TipCommand, joint_rates_from_tip_velocity, limit_joint_rates,
+                           ship_induced_tip_velocity, smoothstep)
 from .trajectory import JointTrajectory, PointToPointConstraints
 
 
@@ -35,19 +44,20 @@ class CraneCommand:
     joint_rates: np.ndarray          # rad/s, [slew, luff, knuckle] command
     transport_rates: np.ndarray      # rad/s, quintic reference q̇ (0 when not transporting)
     feedback_rates: np.ndarray       # rad/s, from the tip controller (0 when off)
-    handover_weight: float           # -, weight of the feedback rates
     tip: TipCommand | None           # tip-controller details (None when off)
     transport_done: bool             # the quintic has reached its t_f
+    tip_setpoint: np.ndarray         # m, world: the setpoint station keeping tracked this tick
 
 
 def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *, iterations: int,
-                      slew_near: float | None = None) -> np.ndarray:
+                      slew_near: float | None = None, with_pose: bool = False):
     """Joints (rad) that put the tip at a world point (m) once the ship has settled.
 
     The IK is body-frame; the ship's static equilibrium (heave, roll, pitch; x, y, ψ of
     ``eta`` kept) depends on the crane pose and on the spreader hanging on ``wire_length`` m
     of wire.  Start from the IK at ``eta`` and iterate IK ↔ equilibrium ``iterations`` times
-    (a contraction, ~0.3x per iteration at the thesis container pose).
+    (a contraction, ~0.3x per iteration at the thesis container pose).  ``with_pose``:
+    return (q, η) with the ship pose η the last IK was solved at.
     """
     crane = model_params.crane
     eta = np.asarray(eta, dtype=float).copy()
@@ -56,7 +66,41 @@ def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *
         eq = static_equilibrium(model_params, q, wire_length)
         eta[2:5] = (eq.heave, eq.roll, eq.pitch)
         q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
-    return q
+    return (q, eta) if with_pose else q
+
+
+class WorldPath:
+    """The transport's tip path in the world frame (improved mode), m, m/s, m/s².
+
+    p(t) = c(η(t)) + R(η(t)) r(q_ref(t)): the crane tip r (body frame) on the quintic
+    reference q_ref, carried by a ship pose that blends from the pose at the start of the
+    move to the equilibrium pose the IK was solved at, η(t) = η_0 + S(τ)(η_f − η_0) with
+    S the quintic smoothstep over the move's duration.  p(0) is the tip where it is, p(t_f)
+    the world setpoint; velocity and acceleration by central differences (h = 0.05 s:
+    O(h²), < 1 mm/s² on these quintics).
+    """
+
+    def __init__(self, model: ShipCraneModel, trajectory: JointTrajectory, t_start: float, eta_start, eta_final,
+                 h: float = 0.05):
+        self.model, self.trajectory, self.t_start, self.h = model, trajectory, float(t_start), float(h)
+        self.eta_start = np.asarray(eta_start, dtype=float).copy()
+        self.eta_final = np.asarray(eta_final, dtype=float).copy()
+
+    @property
+    def t_end(self) -> float:
+        return self.t_start + self.trajectory.duration
+
+    def position(self, t: float) -> np.ndarray:
+        tau = max(0.0, float(t) - self.t_start)
+        eta = self.eta_start + smoothstep(tau, self.trajectory.duration) * (self.eta_final - self.eta_start)
+        q, _, _ = self.trajectory.evaluate(tau)
+        return eta[0:3] + rot_zyx(eta[3], eta[4], eta[5]) @ self.model.crane_tip(q)
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, ṗ, p̈) at sim time ``t`` (s)."""
+        h = self.h
+        pm, p0, pp = (self.position(t + k * h) for k in (-1, 0, 1))
+        return p0, (pp - pm) / (2.0 * h), (pp - 2.0 * p0 + pm) / (h * h)
 
 
 class CraneController:
@@ -82,9 +126,14 @@ class CraneController:
         self.tip_controller = SwayStationKeeping(params, dt, model.params.environment.gravity, mode=mode)
         self.mode = self.tip_controller.mode
         self.trajectory: JointTrajectory | None = None
+        self.path: WorldPath | None = None      # improved mode (transport.path = world)
         self.t_transport = 0.0
-        self._t_switch: float | None = None
-        self._was_transport = False
+
+    def _ik(self, q_c, tip_target_world, eta, wire_length: float):
+        q_c = np.asarray(q_c, dtype=float)
+        n = int(self.params.transport.heel_iterations) if self.params.transport.ik_ship_pose == "predicted" else 0
+        return ik_at_static_heel(self.model.params, tip_target_world, eta, wire_length, iterations=n,
+                                 slew_near=q_c[0], with_pose=True)
 
     def final_joints(self, q_c, tip_target_world, eta, wire_length: float) -> np.ndarray:
         """IK of the world tip target (rad), at the ship pose chosen by ``transport.ik_ship_pose``.
@@ -93,21 +142,24 @@ class CraneController:
         equilibrium (heave, roll, pitch; x, y, ψ kept) of the ship carrying the crane in the
         final pose and the spreader on ``wire_length`` m of wire, iterated with the IK.
         """
-        q_c = np.asarray(q_c, dtype=float)
-        n = int(self.params.transport.heel_iterations) if self.params.transport.ik_ship_pose == "predicted" else 0
-        return ik_at_static_heel(self.model.params, tip_target_world, eta, wire_length, iterations=n, slew_near=q_c[0])
+        return self._ik(q_c, tip_target_world, eta, wire_length)[0]
 
     def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float) -> JointTrajectory:
         """Plan the point-to-point move at sim time ``t`` (s) from joints ``q_c`` (rad) to the
         world tip target (m), ship at pose ``eta``, ``wire_length`` m of wire out (for the
         heel prediction).  Raises ``UnreachableTarget``."""
         q_c = np.asarray(q_c, dtype=float)
-        q_f = self.final_joints(q_c, tip_target_world, eta, wire_length)
+        q_f, eta_f = self._ik(q_c, tip_target_world, eta, wire_length)
         constraints = self.p2p.with_endpoints(q_i=q_c, q_f=q_f)
         if self.params.transport.accelerations == "directed":
             constraints = constraints.directed()
+        elif self.params.transport.accelerations == "rest":
+            constraints = constraints.at_rest()
         self.trajectory = JointTrajectory(constraints)
         self.t_transport = float(t)
+        self.path = None
+        if self.params.transport.path == "world":
+            self.path = WorldPath(self.model, self.trajectory, t, eta, eta_f)
         return self.trajectory
 
     def update(self, t: float, *, q_c, R, tip, spreader, tip_setpoint, transport: bool, sway: bool,
@@ -115,36 +167,44 @@ class CraneController:
         """Joint-rate command for sim time ``t`` (s) from the FSM's enable flags and the
         measurements: joints q_c (rad), R = R_world_body, and in the world frame the tip,
         the spreader CoG and the tip setpoint (m).  ``ship_twist`` ν (body frame, m/s and
-        rad/s) is used by the ship feed-forward when ``sway_control.ship_feedforward`` is on."""
+        rad/s) is used by the ship feed-forward when ``sway_control.ship_feedforward`` is on.
+
+        Path ``joint`` (thesis): q̇_ref while transporting, then (RJ)⁺(u_sway + u_sk − v_ship).
+        Path ``world`` (improved): while the move runs (and after it, should the transport
+        end early on the FSM's error margin) the setpoint is the :class:`WorldPath` p(t) and
+        q̇ = (RJ)⁺(ṗ + u_sk + u_sway − v_ship), the sway term acting on the swing about the
+        planned lag d_ref = −(ℓ/g) p̈ (horizontal); after t_f the setpoint is ``tip_setpoint``.
+        """
         zero = np.zeros(3)
+        q_c = np.asarray(q_c, dtype=float)
+        R = np.asarray(R, dtype=float)
+        tip = np.asarray(tip, dtype=float)
         done = self.trajectory is not None and t - self.t_transport >= self.trajectory.duration
-        feedback_on = bool(sway or station_keeping)
-        if transport:
-            self._t_switch = None
-            w = 0.0
-        elif feedback_on:
-            if self._was_transport:
-                self._t_switch = float(t)          # transport just ended: hand-over starts
-            blend_time = self.params.sway_control.handover_time if self.mode == "improved" else 0.0
-            w = 1.0 if self._t_switch is None else handover_weight(t - self._t_switch, blend_time)
-        else:
-            w = 0.0
-        self._was_transport = bool(transport)
+        on_path = self.path is not None and (transport or (bool(sway or station_keeping) and t < self.path.t_end))
+        sk_on = bool(station_keeping and not transport) or on_path
+        feedback_on = bool(sway or sk_on) and (not transport or on_path)
 
         qd_tr = zero
-        if self.trajectory is not None and (transport or (feedback_on and w < 1.0)):
+        if transport and self.trajectory is not None:
             _, qd_tr, _ = self.trajectory.evaluate(max(0.0, t - self.t_transport))
-        tip_cmd = self.tip_controller.update(tip_setpoint, tip, spreader, sway=sway, station_keeping=station_keeping)
+        p_sp, v_ff, d_ref = np.asarray(tip_setpoint, dtype=float), zero, None
+        if on_path:
+            p_sp, v_ff, a_path = self.path.sample(t)
+            ell = max(float(np.linalg.norm(np.asarray(spreader, dtype=float) - tip)),
+                      self.params.sway_control.min_pendulum_length)
+            d_ref = -(ell / self.tip_controller.gravity) * a_path
+        v_ship = None
+        if feedback_on and self.params.sway_control.ship_feedforward == "on":
+            if ship_twist is None:
+                raise ValueError("ship_feedforward is on: CraneController.update needs ship_twist ν")
+            v_ship = ship_induced_tip_velocity(ship_twist, R, self.model.crane_tip(q_c))
+        tip_cmd = self.tip_controller.update(p_sp, tip, spreader, sway=sway, station_keeping=sk_on,
+                                             sway_reference=d_ref)
         qd_fb = zero
         if feedback_on:
-            v_ship = None
-            if self.params.sway_control.ship_feedforward == "on":
-                if ship_twist is None:
-                    raise ValueError("ship_feedforward is on: CraneController.update needs ship_twist ν")
-                v_ship = ship_induced_tip_velocity(ship_twist, R, self.model.crane_tip(q_c))
-            qd_fb = joint_rates_from_tip_velocity(tip_cmd.v_cmd, self.model.tip_jacobian(q_c), R,
+            qd_fb = joint_rates_from_tip_velocity(tip_cmd.v_cmd + v_ff, self.model.tip_jacobian(q_c), R,
                                                   self.params.joint_rates, v_ship)
-        qd = blend_joint_rates(qd_tr, qd_fb, w) if feedback_on else qd_tr
+        qd = qd_fb if on_path or (feedback_on and not transport) else qd_tr
         qd = limit_joint_rates(qd, self.params.joint_rates.rate_limit)
         return CraneCommand(joint_rates=qd, transport_rates=np.array(qd_tr, dtype=float), feedback_rates=qd_fb,
-                            handover_weight=w, tip=tip_cmd if feedback_on else None, transport_done=bool(done))
+                            tip=tip_cmd if feedback_on else None, transport_done=bool(done), tip_setpoint=p_sp)

@@ -38,6 +38,7 @@ class CraneControlNode(LockstepNode):
         model = load_params(g("model_params") or scenario.params_file)
         opts = controller_options(scenario, g("mode") or None)
         self.logic = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
+                               transport_path=opts["transport_path"],
                                sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
                                station_keeping=scenario.station_keeping)
         self._trajectory = None

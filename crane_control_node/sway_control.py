@@ -22,9 +22,11 @@ Improved mode (``sway_control.mode: improved``), per horizontal axis:
 With u_sk = c (x_d − x_tip) the loop's characteristic polynomial is
 s³ + (k + c) s² + ω0² s + c ω0², Hurwitz for all k, c > 0, and the equilibrium is unique
 (no second integrator to fight).  k = 2 ζ_s ω0 makes the sway term alone a pendulum damper
-of ratio ζ_s (d̈ + k ḋ + ω0² d = 0); the station-keeping PI (K = 0.3 1/s, Ti = 10 s) keeps
-the slowest closed-loop damping ≥ 0.4 for ℓ = 5–20 m.  The hand-over from transport is a
-smooth blend of joint rates (:func:`handover_weight`) and the PIDs start bumpless.
+of ratio ζ_s (d̈ + k ḋ + ω0² d = 0).  With ζ_s = 0.85 and the station-keeping PI at
+K = 0.3 1/s, Ti = 10 s the slowest closed-loop mode (quartic with the integral) keeps a
+damping ratio ≥ 0.43 for ℓ = 5–15 m (0.35 at 20 m; tests/test_sway_control.py).  The PIDs start bumpless; the
+transport is tracked by the same loops (:class:`crane_controller.WorldPath`), with the sway
+term acting on the swing about the load's planned lag (``sway_reference``).
 
 The joint rates follow from world tip velocity = R·J(q)·q̇ (ship still; app. N's MTF does the
 same with Rb_0 and inverse(J_tip)), inverted by damped least squares so that they stay
@@ -89,31 +91,24 @@ def joint_rates_from_tip_velocity(v_world, tip_jacobian, R, params: JointRateMap
     return limit_joint_rates(qd, params.rate_limit)
 
 
-# ------------------------------------------------------------------ hand-over
-def handover_weight(t_since_switch: float, duration: float) -> float:
-    """Weight σ ∈ [0, 1] of the feedback command after the transport → sway switch.
+# ------------------------------------------------------------------ smooth blend
+def smoothstep(t: float, duration: float) -> float:
+    """Quintic smoothstep S ∈ [0, 1] over ``duration`` s: S = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/duration.
 
-    Quintic smoothstep σ = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/duration: zero slope and curvature at
-    both ends, so the blended joint rates have no step in rate or acceleration.
-    ``duration`` = 0 gives the thesis' abrupt switch (σ = 1 at once).
+    Zero slope and curvature at both ends (the rest-to-rest quintic's shape), so a quantity
+    blended with it starts and stops without a step in rate or acceleration.  ``duration``
+    = 0 is a step (S = 1 for t ≥ 0).
     """
     if not (math.isfinite(duration) and duration >= 0.0):
-        raise ValueError(f"hand-over duration must be ≥ 0 s, got {duration!r}")
-    if not math.isfinite(t_since_switch):
-        raise ValueError(f"time since the switch must be finite, got {t_since_switch!r}")
-    if duration == 0.0 or t_since_switch >= duration:
+        raise ValueError(f"smoothstep duration must be ≥ 0 s, got {duration!r}")
+    if not math.isfinite(t):
+        raise ValueError(f"smoothstep time must be finite, got {t!r}")
+    if duration == 0.0 or t >= duration:
         return 1.0
-    if t_since_switch <= 0.0:
+    if t <= 0.0:
         return 0.0
-    tau = t_since_switch / duration
+    tau = t / duration
     return tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-
-
-def blend_joint_rates(qd_transport, qd_feedback, weight: float) -> np.ndarray:
-    """(1 − σ) q̇_transport + σ q̇_feedback (rad/s), σ from :func:`handover_weight`."""
-    if not 0.0 <= weight <= 1.0:
-        raise ValueError(f"blend weight must be in [0, 1], got {weight!r}")
-    return (1.0 - weight) * finite_vector(qd_transport, 3, "transport joint rates") + weight * finite_vector(qd_feedback, 3, "feedback joint rates")
 
 
 # ------------------------------------------------------------------ the tip controller
@@ -160,6 +155,7 @@ class SwayStationKeeping:
         self._sk = [PID(sk, dt) for _ in range(3)]
         self._sway = [PID(params.sway_pid, dt) for _ in range(2)]
         self._sway_on = False
+        self._sway_samples = 0      # samples since the sway loop switched on (improved engage ramp)
         self._sk_on = False
 
     @property
@@ -167,13 +163,23 @@ class SwayStationKeeping:
         return self.mode == "improved"
 
     def update(self, tip_setpoint, tip, spreader, *, sway: bool = True,
-               station_keeping: bool = True) -> TipCommand:
-        """One control sample from world positions (m) of tip setpoint, tip and spreader CoG."""
+               station_keeping: bool = True, sway_reference=None) -> TipCommand:
+        """One control sample from world positions (m) of tip setpoint, tip and spreader CoG.
+
+        Improved mode engages the sway term bumplessly: its gain rises from 0 with a
+        smoothstep over ``sway_control.engage_time`` after the loop switches on, so a load
+        already swinging (e.g. after a HOLD) is not met with a step in tip velocity.
+
+        ``sway_reference`` (m, world, improved mode): the spreader − tip offset the load
+        should have (the lag under a planned tip acceleration); the sway term then acts on
+        the deviation from it.  None = 0 (a load hanging straight down)."""
         p_d = finite_vector(tip_setpoint, 3, "tip setpoint")
         p_t = finite_vector(tip, 3, "crane tip")
         p_s = finite_vector(spreader, 3, "spreader position")
         e_sk = p_d - p_t
         e_sw = np.array([p_s[0] - p_t[0], p_s[1] - p_t[1], 0.0])
+        if sway_reference is not None:
+            e_sw[0:2] -= finite_vector(sway_reference, 3, "sway reference")[0:2]
         u_sk = np.zeros(3)
         u_sw = np.zeros(3)
         gain = math.nan
@@ -192,8 +198,10 @@ class SwayStationKeeping:
                         pid.reset()
                 u_sw[0:2] = [pid.update_error(e_sw[i]) for i, pid in enumerate(self._sway)]
             else:
+                self._sway_samples = self._sway_samples + 1 if self._sway_on else 0
                 ell = max(float(np.linalg.norm(p_s - p_t)), self.params.sway_control.min_pendulum_length)
-                gain = 2.0 * self.params.sway_control.damping_ratio * math.sqrt(self.gravity / ell)
+                engage = smoothstep(self._sway_samples * self.dt, self.params.sway_control.engage_time)
+                gain = engage * 2.0 * self.params.sway_control.damping_ratio * math.sqrt(self.gravity / ell)
                 u_sw = gain * e_sw
         self._sway_on = bool(sway)
 

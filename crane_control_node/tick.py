@@ -5,6 +5,7 @@ loop (:mod:`revolt_sim_node.closed_loop`) calls the same method, so both run the
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -36,13 +37,19 @@ class CraneTickOutput:
 class CraneTick:
     def __init__(self, model_params: ModelParams, dt: float, *, mode: str = "improved", p2p_table: str = "table8",
                  sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
-                 params_file=None):
+                 params_file=None, transport_path: str | None = None):
         """``sway_compensation`` / ``station_keeping`` false switch that loop off in every
         state (the thesis' runs without sway compensation, §8.3; the crane standing still
-        while the wire is controlled, §8.4)."""
+        while the wire is controlled, §8.4).  ``transport_path`` ("joint" | "world")
+        overrides the mode's ``transport.path`` (a scenario whose joints stand still after
+        the move needs "joint": the world path ends on target only while station keeping
+        follows it)."""
         if mode not in MODES:
             raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
         self.params = load_crane_control_params(params_file if params_file is not None else MODES[mode])
+        if transport_path is not None:
+            self.params = dataclasses.replace(
+                self.params, transport=dataclasses.replace(self.params.transport, path=transport_path))
         tables = load_point_to_point_tables()
         if p2p_table not in tables:
             raise ValueError(f"p2p_table must be one of {', '.join(tables)}, got {p2p_table!r}")
@@ -83,4 +90,4 @@ class CraneTick:
         q_ref = qd_ref = qdd_ref = None
         if self.controller.trajectory is not None:
             q_ref, qd_ref, qdd_ref = self.controller.trajectory.evaluate(max(0.0, t - self.controller.t_transport))
-        return CraneTickOutput(cmd.joint_rates, tip, tip_sp, cmd, q_ref, qd_ref, qdd_ref)
+        return CraneTickOutput(cmd.joint_rates, tip, cmd.tip_setpoint, cmd, q_ref, qd_ref, qdd_ref)

@@ -58,6 +58,13 @@ class PointToPointConstraints:
         return dataclasses.replace(self, qdd_i=tuple(float(v) for v in sgn * np.abs(self.qdd_i)),
                                    qdd_f=tuple(float(v) for v in -sgn * np.abs(self.qdd_f)))
 
+    def at_rest(self) -> "PointToPointConstraints":
+        """Same angles, rates and durations with zero start and end accelerations (with zero
+        end rates: the minimum-jerk quintic).  Tables 7/8 start and stop each joint with a
+        step in acceleration; on the slew at ~20 m radius that is a step of ~1-2 m/s² in
+        tip acceleration, which swings the load by L a / g ≈ 0.5-1 m."""
+        return dataclasses.replace(self, qdd_i=(0.0, 0.0, 0.0), qdd_f=(0.0, 0.0, 0.0))
+
 
 def load_point_to_point_tables(path: str | Path | None = None) -> dict[str, PointToPointConstraints]:
     """Tables 7 and 8 (``{'table7': ..., 'table8': ...}``) from ``point_to_point.yaml``,

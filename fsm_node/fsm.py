@@ -93,6 +93,7 @@ class FsmParams:
     slack_tension_fraction: float   # -, tension below this fraction of m g counts as slack
     slack_clearance: float          # m, slack only counts as touchdown within this clearance
     sway_in_wire_control: str       # "off" (thesis) or "on": keep sway damping while lowering
+    sway_in_transport: str          # "off" (thesis) or "on": damp sway during the transport too
     touchdown_rule: str             # "slack" (the container carries the spreader) or "clearance" (thesis)
     sway_settled_tolerance: float   # m, horizontal spreader-tip distance that counts as settled at t_max
     sway_timeout_action: str        # "proceed" (thesis) or "hold" when sway has not settled by t_max
@@ -110,8 +111,9 @@ class FsmParams:
             raise ValueError(f"fsm.touchdown_rule must be 'slack' or 'clearance', got {self.touchdown_rule!r}")
         if self.sway_timeout_action not in ("proceed", "hold"):
             raise ValueError(f"fsm.sway_timeout_action must be 'proceed' or 'hold', got {self.sway_timeout_action!r}")
-        if self.sway_in_wire_control not in ("off", "on"):
-            raise ValueError(f"fsm.sway_in_wire_control must be 'off' or 'on', got {self.sway_in_wire_control!r}")
+        for name in ("sway_in_wire_control", "sway_in_transport"):
+            if getattr(self, name) not in ("off", "on"):
+                raise ValueError(f"fsm.{name} must be 'off' or 'on', got {getattr(self, name)!r}")
 
 
 def load_fsm_files(path: str | Path | None = None) -> dict:
@@ -182,9 +184,10 @@ class LoadingFSM:
     # -- queries ------------------------------------------------------------------
     @property
     def enabled(self) -> Controllers:
-        """Controllers that run in the current state (:data:`ENABLED`, plus the sway option)."""
+        """Controllers that run in the current state (:data:`ENABLED`, plus the sway options)."""
         c = ENABLED[self.state]
-        if self.state is State.WIRE_CONTROL and self.params.sway_in_wire_control == "on":
+        if ((self.state is State.WIRE_CONTROL and self.params.sway_in_wire_control == "on")
+                or (self.state is State.CRANE_TRANSPORT and self.params.sway_in_transport == "on")):
             return Controllers(transport=c.transport, sway=True, station_keeping=c.station_keeping,
                                wire_control=c.wire_control)
         return c

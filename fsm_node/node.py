@@ -39,7 +39,8 @@ class FsmNode(LockstepNode):
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
         opts = controller_options(scenario, g("mode") or None)
-        crane = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"])
+        crane = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
+                          transport_path=opts["transport_path"])
         self.logic = FsmTick(model, mode=opts["mode"], transport_duration=crane.transport_duration,
                              start_state=scenario.fsm_start, end_after=scenario.fsm_end,
                              sway_time_max=scenario.sway_time_max, params_file=g("fsm_params") or None,

@@ -26,7 +26,7 @@ from .summary import RunSummary, summarize
 
 def controller_options(scenario: Scenario, mode: str | None = None) -> dict:
     """Controller mode and point-to-point table of a scenario (``controller:`` block)."""
-    opts = {"mode": "improved", "p2p_table": "table8"}
+    opts = {"mode": "improved", "p2p_table": "table8", "transport_path": None}
     opts.update({k: v for k, v in scenario.controller.items() if k in opts})
     if mode is not None:
         opts["mode"] = mode
@@ -36,6 +36,7 @@ def controller_options(scenario: Scenario, mode: str | None = None) -> dict:
 def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = None):
     opts = controller_options(scenario, mode)
     crane = CraneTick(model_params, dt, mode=opts["mode"], p2p_table=opts["p2p_table"],
+                      transport_path=opts["transport_path"],
                       sway_compensation=scenario.sway_compensation, station_keeping=scenario.station_keeping,
                       wire_length=scenario.wire_length)
     winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation,

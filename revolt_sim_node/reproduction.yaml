@@ -249,7 +249,7 @@ rows:
     thesis: "— (§8.5.3 suggests keeping sway control on while lowering)"
     band: [0.0, 0.02]
     band_why: "project quality target: lands within 2 cm"
-    why: "improved mode keeps damping sway during the lowering (fsm_improved.yaml) and predicts the heel"
+    why: "improved mode predicts the heel, follows the transport path in the world frame, and damps sway during the transport and the lowering (crane_control_improved.yaml, fsm_improved.yaml)"
   - id: integrated_residual_sway_improved
     metric: "integrated (improved): residual sway at touchdown"
     run: integrated-improved
@@ -299,9 +299,9 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period (4.5 s; tenders ask ±50 mm within 5 s)"
-    band: [1.5, 2.5]
-    band_why: "current value (integrated-improved) ± 0.5 period"
-    why: "not met: when transport ends the tip is still ~2.5 m off its setpoint (the ship heels after the slew), and the slow station-keeping PI that brings it there keeps exciting sway for ~2 periods"
+    band: [0.0, 1.0]
+    band_why: "the target itself (measured 0.43 period; the previous design, which stopped the transport 2.5 m off the world setpoint and then pulled the tip there, took 2.0 periods)"
+    why: "met in improved mode: the transport follows its path in the world frame with the predicted heel (crane_controller.WorldPath), damping the swing about the load's planned lag, with a minimum-jerk quintic, so it ends on the setpoint at rest with the load under the tip"
   - id: target_sway_impulse_x
     metric: "sway x (improved): settles to ±5 cm after the pulse within one period"
     run: derived
@@ -310,9 +310,9 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period"
-    band: [1.0, 1.6]
-    band_why: "current value ± 0.3 period"
-    why: "not met by 0.3 period: the tip follows the spreader and the station-keeping PI pulls it back slowly"
+    band: [0.0, 1.0]
+    band_why: "the target itself (measured 0.66 period with damping ratio 0.85 and station-keeping K = 0.3 1/s; 0.7 / 0.5 gave 1.29)"
+    why: "met in improved mode"
   - id: target_sway_impulse_y
     metric: "sway y (improved): settles to ±5 cm after the pulse within one period"
     run: derived
@@ -321,6 +321,6 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period"
-    band: [1.0, 1.6]
-    band_why: "current value ± 0.3 period"
-    why: "as for x"
+    band: [0.0, 1.0]
+    band_why: "the target itself (measured 0.66 period, as for x)"
+    why: "met in improved mode"

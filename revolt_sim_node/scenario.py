@@ -32,8 +32,9 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
         {kind: pulse, body: spreader|ship, force: [N, N, N], start: s, duration: s}
     params: optional path (relative to the scenario file) of a model-parameter override
     choices: list of text, each choice the thesis leaves open and why (printed in the report)
-    controller: optional {mode: thesis | improved, p2p_table: table7 | table8} for the
-        controller nodes (default improved, table8)
+    controller: optional {mode: thesis | improved, p2p_table: table7 | table8,
+        transport_path: joint | world} for the controller nodes (default improved, table8,
+        and the mode's ``transport.path``)
 """
 from __future__ import annotations
 
@@ -47,7 +48,7 @@ import yaml
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 FSM_START_STATES = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
 FSM_END_STATES = ("CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
-CONTROLLER_KEYS = {"mode": ("thesis", "improved"), "p2p_table": ("table7", "table8")}
+CONTROLLER_KEYS = {"mode": ("thesis", "improved"), "p2p_table": ("table7", "table8"), "transport_path": ("joint", "world")}
 #: ``initial.joints`` value that starts the crane at the tip setpoint above the target.
 AT_TIP_SETPOINT = "at_tip_setpoint"
 _AXES = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
-from crane_control_node.crane_controller import CraneController
+from crane_control_node.crane_controller import CraneController, WorldPath
 from crane_control_node.inverse_kinematics import body_to_world
 from crane_control_node.trajectory import load_point_to_point_tables
 from revolt_sim_node.model import ShipCraneModel, load_params, static_equilibrium
@@ -21,7 +21,7 @@ Q0 = np.array([math.pi, 0.663, -0.995])
 
 
 def _switch(params):
-    """Transport for 12 s (slew still moving), then feedback; returns (weights, rates)."""
+    """Transport for 12 s (slew still moving), then feedback; returns the commands."""
     c = CraneController(params, MODEL, DT, TABLE8)
     target = body_to_world(MODEL.crane_tip(TABLE8.q_f), ETA)
     c.start_transport(0.0, Q0, target, ETA, 5.0)
@@ -29,24 +29,63 @@ def _switch(params):
     kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip - [0, 0, 5.0], tip_setpoint=tip, ship_twist=np.zeros(6))
     out = [c.update(12.0 - DT, transport=True, sway=False, station_keeping=False, **kw)]
     out += [c.update(12.0 + k * DT, transport=False, sway=True, station_keeping=True, **kw) for k in range(200)]
-    return np.array([o.handover_weight for o in out]), np.array([o.joint_rates for o in out]), out
+    return out
 
 
 def test_thesis_switches_abruptly():
-    w, qd, out = _switch(THESIS)
-    assert w[0] == 0.0 and np.all(w[1:] == 1.0)
+    out = _switch(THESIS)
     np.testing.assert_array_equal(out[1].transport_rates, 0.0)   # velocity profiles set to 0 (§8.5)
+    np.testing.assert_array_equal(out[1].joint_rates, out[1].feedback_rates)
     assert abs(out[0].joint_rates[0]) > 0.05                      # slew was moving at 12 s
 
 
-def test_improved_blends_over_the_handover_time():
-    w, qd, out = _switch(IMPROVED)
-    n = int(round(IMPROVED.sway_control.handover_time / DT))
-    assert w[0] == 0.0 and w[1] == 0.0 and np.all(np.diff(w) >= 0) and w[n + 1] == 1.0
-    # the slew rate does not jump: per sample it changes by at most the smoothstep's max
-    # slope 1.875/T · dt = 1.25 % of the transport rate, plus 1 mrad/s for the feedback's own change
-    assert np.abs(np.diff(qd[:, 0])).max() < 0.0125 * abs(qd[0, 0]) + 1e-3
-    np.testing.assert_allclose(out[1].joint_rates, out[0].joint_rates, atol=2e-3)   # one period of transport
+def _world_path(eta_final):
+    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    target = np.array([0.0, 20.0, 22.69])
+    c.start_transport(2.0, Q0, target, ETA, 5.0)
+    return c, WorldPath(MODEL, c.trajectory, 2.0, ETA, eta_final), target
+
+
+def test_world_path_starts_at_the_tip_and_ends_on_target_at_rest():
+    c, _, target = _world_path(ETA)
+    path = c.path                                   # planned with the predicted final pose
+    p0, _, _ = path.sample(2.0)
+    np.testing.assert_allclose(p0, body_to_world(MODEL.crane_tip(Q0), ETA), atol=1e-12)   # round-off
+    p1, v1, a1 = path.sample(path.t_end + 1.0)
+    # on target to the heel iteration's residual (< 0.1 mm, test below): 1 mm
+    np.testing.assert_allclose(p1, target, atol=1e-3)
+    np.testing.assert_allclose(v1, 0.0, atol=1e-12)
+    np.testing.assert_allclose(a1, 0.0, atol=1e-9)
+    assert not np.allclose(path.eta_final, ETA)     # the path really carries the predicted heel
+
+
+def test_world_path_velocity_is_the_tip_velocity_of_the_reference():
+    """With the ship pose fixed, the path velocity is R J(q_ref) q̇_ref.  The central
+    difference (h = 0.05 s) errs by h²/6 times the third derivative (< 0.2 m/s³ on this
+    15 s quintic): < 1e-4 m/s; bound 1e-3 m/s."""
+    c, path, _ = _world_path(ETA)
+    for t in (2.5, 6.0, 9.0, 14.0):
+        q, qd, _ = c.trajectory.evaluate(t - 2.0)
+        _, v, _ = path.sample(t)
+        np.testing.assert_allclose(v, MODEL.tip_jacobian(q) @ qd, atol=1e-3)
+
+
+def test_improved_transport_on_a_still_ship_plays_the_reference():
+    """Tip on the path, load hanging at its planned lag, ship still: the command is the
+    quintic's q̇_ref up to the path's difference error (1e-3 m/s over σ ≥ 6 m/rad)."""
+    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
+    c.path = WorldPath(MODEL, c.trajectory, 0.0, ETA, ETA)   # no heel change: pure reference
+    g = PLANT.environment.gravity
+    for t in (1.0, 5.0, 9.5):
+        q, qd, _ = c.trajectory.evaluate(t)
+        p, _, a = c.path.sample(t)
+        lag = -(5.0 / g) * np.array([a[0], a[1], 0.0])         # 5 m of wire, hanging at its lag
+        spreader = p + lag - [0.0, 0.0, np.sqrt(25.0 - lag @ lag)]
+        out = c.update(t, q_c=q, R=np.eye(3), tip=p, spreader=spreader, tip_setpoint=p, transport=True,
+                       sway=True, station_keeping=False, ship_twist=np.zeros(6))
+        np.testing.assert_allclose(out.joint_rates, qd, atol=2e-4)
+        np.testing.assert_allclose(out.tip_setpoint, p, atol=1e-12)
 
 
 def test_predicted_ik_pose_puts_the_tip_on_target_at_the_static_heel():

@@ -98,6 +98,13 @@ def test_enabled_controllers_per_state():
     keep = LoadingFSM(dataclasses.replace(P, sway_in_wire_control="on"))
     keep.state = State.WIRE_CONTROL
     assert keep.enabled == Controllers(False, True, True, True)
+    keep.state = State.CRANE_TRANSPORT                       # the thesis: no sway control in transport
+    assert keep.enabled == Controllers(True, False, False, False)
+    damp = LoadingFSM(dataclasses.replace(P, sway_in_transport="on"))
+    damp.state = State.CRANE_TRANSPORT
+    assert damp.enabled == Controllers(True, True, False, False)
+    damp.state = State.WIRE_CONTROL                          # the two options are independent
+    assert damp.enabled == Controllers(False, False, True, True)
 
 
 def test_hold_keeps_its_reason_and_stops_everything():
@@ -128,7 +135,8 @@ def test_combined_error_is_eq_106():
 
 @pytest.mark.parametrize("kw, name", [(dict(sway_time_max=0.0), "sway_time_max"),
                                       (dict(slack_tension_fraction=1.5), "slack_tension_fraction"),
-                                      (dict(sway_in_wire_control="maybe"), "sway_in_wire_control")])
+                                      (dict(sway_in_wire_control="maybe"), "sway_in_wire_control"),
+                                      (dict(sway_in_transport="yes"), "sway_in_transport")])
 def test_bad_parameters_named(kw, name):
     with pytest.raises(ValueError, match=name):
         dataclasses.replace(P, **kw)

@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from crane_control_node.config import load_crane_control_params
+from pathlib import Path
+
+from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE as CTRL_FILE, load_crane_control_params
 from crane_control_node.inverse_kinematics import body_to_world
-from crane_control_node.sway_control import (SwayStationKeeping, blend_joint_rates, damped_inverse,
-                                             handover_weight, joint_rates_from_tip_velocity,
-                                             limit_joint_rates)
+from crane_control_node.sway_control import (SwayStationKeeping, damped_inverse, joint_rates_from_tip_velocity,
+                                             limit_joint_rates, smoothstep)
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params
 from revolt_sim_node.model.kernel import rot_zyx
 
@@ -77,19 +78,19 @@ def test_rate_limit_scales_uniformly():
     np.testing.assert_array_equal(limit_joint_rates([0.1, 0.2, -0.3], (0.3, 0.3, 0.3)), [0.1, 0.2, -0.3])
 
 
-def test_handover_weight_is_a_smooth_step():
+def test_smoothstep_is_a_smooth_step():
     T = 3.0
     t = np.linspace(0.0, T, 301)
-    w = np.array([handover_weight(x, T) for x in t])
+    w = np.array([smoothstep(x, T) for x in t])
     assert w[0] == 0.0 and w[-1] == 1.0 and np.all(np.diff(w) >= 0.0)
+    assert smoothstep(T / 2, T) == pytest.approx(0.5, abs=1e-15)   # odd symmetry about the middle
     # zero slope at both ends: one-sided difference over h = 1e-3 s is O(h²) = 1e-6
     h = 1e-3
-    assert handover_weight(h, T) / h < 1e-5
-    assert (1.0 - handover_weight(T - h, T)) / h < 1e-5
-    assert handover_weight(0.0, 0.0) == 1.0            # thesis: abrupt switch
-    np.testing.assert_allclose(blend_joint_rates([1, 2, 3], [3, 2, 1], 0.25), [1.5, 2.0, 2.5], atol=1e-15)
+    assert smoothstep(h, T) / h < 1e-5
+    assert (1.0 - smoothstep(T - h, T)) / h < 1e-5
+    assert smoothstep(0.0, 0.0) == 1.0            # zero duration: a step
     with pytest.raises(ValueError, match="duration"):
-        handover_weight(1.0, -1.0)
+        smoothstep(1.0, -1.0)
 
 
 def test_thesis_mode_composes_eq_100():
@@ -107,8 +108,11 @@ def test_thesis_mode_composes_eq_100():
     np.testing.assert_array_equal(off.v_cmd, 0.0)
 
 
+NO_RAMP = dataclasses.replace(CTRL, sway_control=dataclasses.replace(CTRL.sway_control, engage_time=0.0))
+
+
 def test_improved_mode_law():
-    ctl = SwayStationKeeping(CTRL, 0.02, G, mode="improved")
+    ctl = SwayStationKeeping(NO_RAMP, 0.02, G, mode="improved")
     tip = np.array([0.0, 20.0, 22.0])
     spreader = tip + np.array([0.3, -0.4, -9.0])
     cmd = ctl.update(tip + [0.1, -0.2, 0.3], tip, spreader)
@@ -118,6 +122,35 @@ def test_improved_mode_law():
     np.testing.assert_allclose(cmd.u_sway, k * np.array([0.3, -0.4, 0.0]), atol=1e-14)
     # bumpless start, no derivative (Td = 0), nothing integrated yet: u_sk = K e
     np.testing.assert_allclose(cmd.u_station_keeping, CTRL.station_keeping_pid_improved.K * np.array([0.1, -0.2, 0.3]), atol=1e-14)
+
+
+def test_improved_sway_term_engages_smoothly():
+    """Gain 0 on the first sample after switch-on, the smoothstep in between, the full
+    law from engage_time on; switching off and on again restarts the ramp."""
+    T = CTRL.sway_control.engage_time
+    assert T > 0.0
+    ctl = SwayStationKeeping(CTRL, 0.02, G, mode="improved")
+    tip = np.array([0.0, 20.0, 22.0])
+    spreader = tip + np.array([1.0, 0.0, -5.0])
+    k_full = 2 * CTRL.sway_control.damping_ratio * math.sqrt(G / np.linalg.norm(spreader - tip))
+    gains = [ctl.update(tip, tip, spreader, station_keeping=False).sway_gain for _ in range(int(round(T / 0.02)) + 2)]
+    assert gains[0] == 0.0 and np.all(np.diff(gains) >= 0.0)
+    np.testing.assert_allclose(gains[len(gains) // 2 - 1], 0.5 * k_full, rtol=1e-12)   # smoothstep(T/2) = 1/2
+    np.testing.assert_allclose(gains[-2:], k_full, rtol=1e-14)
+    ctl.update(tip, tip, spreader, sway=False, station_keeping=False)
+    assert ctl.update(tip, tip, spreader, station_keeping=False).sway_gain == 0.0
+
+
+def test_improved_sway_term_acts_on_the_swing_about_the_reference():
+    ctl = SwayStationKeeping(NO_RAMP, 0.02, G, mode="improved")
+    tip = np.array([0.0, 20.0, 22.0])
+    spreader = tip + np.array([0.3, -0.4, -9.0])
+    cmd = ctl.update(tip, tip, spreader, station_keeping=False, sway_reference=[0.1, -0.1, 5.0])
+    # the reference's z is ignored (sway is horizontal); exact up to round-off
+    np.testing.assert_allclose(cmd.e_sway, [0.2, -0.3, 0.0], atol=1e-14)
+    np.testing.assert_allclose(cmd.u_sway, cmd.sway_gain * np.array([0.2, -0.3, 0.0]), atol=1e-14)
+    with pytest.raises(ValueError, match="sway reference"):
+        ctl.update(tip, tip, spreader, sway_reference=[math.nan, 0.0, 0.0])
 
 
 def test_bad_mode_refused():
@@ -162,3 +195,21 @@ def test_thesis_mode_integrators_fight():
     assert np.all(np.abs(u_sway) > 0.3)
     # they cancel: the residual sum is the tip still chasing a 5 mm swing at t = 60 s
     np.testing.assert_allclose(u_sway + u_sk, 0.0, atol=0.01)
+
+
+def test_improved_gains_keep_every_closed_loop_mode_damped():
+    """Pendulum d̈ = −ω0² d − ẍ_tip under ẋ_tip = k d + K (e + ∫e / Ti): characteristic
+    polynomial s⁴ + (k + K) s³ + (ω0² + K/Ti) s² + K ω0² s + K ω0²/Ti.  The design claim of
+    sway_control.py: every root has a damping ratio ≥ 0.43 for wires of 5–15 m (the
+    integrated job's range) with the improved YAML gains."""
+    improved = load_crane_control_params(Path(CTRL_FILE).parent / "crane_control_improved.yaml")
+    z, K, Ti = (improved.sway_control.damping_ratio, improved.station_keeping_pid_improved.K,
+                improved.station_keeping_pid_improved.Ti)
+    worst = 1.0
+    for ell in np.linspace(5.0, 15.0, 21):
+        w0 = math.sqrt(G / ell)
+        k = 2.0 * z * w0
+        roots = np.roots([1.0, k + K, w0**2 + K / Ti, K * w0**2, K * w0**2 / Ti])
+        assert np.all(roots.real < 0.0)
+        worst = min(worst, float(np.min(-roots.real / np.abs(roots))))
+    assert worst >= 0.43, worst   # computed 0.437 at 15 m

@@ -7,8 +7,8 @@
 
 sway_control:
   mode: {value: thesis, choices: [thesis, improved], unit: "-", source: "thesis = eq. 95-100 with the app. N.1/N.2 PIDs in parallel; improved = project law (sway_control.py): P-only scheduled pendulum damping + one slow station-keeping PI, smooth hand-over"}
-  handover_time: {value: 3.0, unit: s, source: "project choice (improved mode): transport -> feedback blend over ~half a pendulum period (2*pi*sqrt(15/9.81) = 7.8 s at 15 m); thesis switches abruptly (§8.5, §9)"}
-  damping_ratio: {value: 0.7, unit: "-", source: "project choice (improved mode): sway gain k = 2*zeta*sqrt(g/l) puts the pendulum mode at zeta ~ 0.7 (closed-loop poles in sway_control.py docstring)"}
+  damping_ratio: {value: 0.85, unit: "-", source: "project choice (improved mode): sway gain k = 2*zeta*sqrt(g/l) damps the bare pendulum at zeta; with station keeping (K = 0.3 1/s) the slowest closed-loop mode keeps damping >= 0.43 for l = 5-15 m (sway_control.py). 0.7 settles an impulse to 5 cm in 1.29 periods, 0.85 in 0.66, 1.0 in 0.72 with less damped slow modes"}
+  engage_time: {value: 2.0, unit: s, source: "project choice (improved mode): the sway term's gain ramps in (smoothstep) over this after the loop switches on. A load already swinging 1.6 m after a HOLD mid-transport met the full gain with a 3.8 m/s step in tip velocity, which slackened the wire; 2 s is under half a pendulum period (4.5 s at 5 m)"}
   min_pendulum_length: {value: 2.0, unit: m, source: "project choice: bounds the scheduled sway gain at 2*zeta*sqrt(g/2 m) = 3.1 1/s for a short wire"}
   ship_feedforward: {value: "off", choices: ["off", "on"], unit: "-", source: "off = thesis (the PIDs alone fight the ship's roll at the tip); on = project: feed the ship-induced tip velocity R(v_b + w_b x r_tip) forward into the joint rates (sway_control.ship_induced_tip_velocity)"}
 
@@ -32,7 +32,7 @@ station_keeping_pid_improved:
   # Slow outer loop under the sway damping: its bandwidth (K) well below the pendulum
   # frequency (0.8-1.4 rad/s for l = 5-15 m) so it does not undo the damping; pure PI
   # (Td = 0), one integrator per axis, so the equilibrium is unique (no integrator fight).
-  K: {value: 0.5, unit: 1/s, source: "project choice: closed-loop pendulum damping >= 0.4 for l = 5-20 m (sway_control.py); 0.5 lands the integrated case 0.8 cm off centre, 0.3: 1.7 cm, 0.8: 1.6 cm (more residual sway)"}
+  K: {value: 0.3, unit: 1/s, source: "project choice: with damping_ratio 0.85 the slowest closed-loop mode (pendulum + sway term + this PI, sway_control.py) has damping >= 0.43 for l = 5-15 m (0.35 at 20 m; K = 0.5 would give 0.25 at 15 m); integrated run: lands 0.2 cm off centre, sway within 5 cm 0.43 periods after transport (K = 0.5: 0.92 periods)"}
   Ti: {value: 10.0, unit: s, source: "project choice: slow integral, removes steady offsets (ship heel) without exciting sway"}
   Td: {value: 0.0, unit: s, source: "project choice: no derivative (measured tip noise, the thesis' 'spikes' §8.3.3)"}
   N: {value: 1.0, unit: "-", source: "unused with Td = 0 (app. N default)"}
@@ -46,7 +46,8 @@ joint_rates:
 
 transport:
   ik_ship_pose: {value: current, choices: [current, predicted], unit: "-", source: "current = thesis (§8.2: IK of the target taken into the body frame at the pose when the move starts; the ship then heels as the crane swings out, which left ~4.8 m of tip error in our integrated run); predicted = project: solve the IK at the static equilibrium (heave, roll, pitch) of the final crane pose (revolt_sim_node.model.static_equilibrium)"}
-  accelerations: {value: table, choices: [table, directed], unit: "-", source: "table = thesis (Table 7/8 start/end accelerations with their printed signs, written for one move); directed = project: same magnitudes, start acceleration along each joint's move and end acceleration against it (PointToPointConstraints.directed), so a target to starboard does not start the slew the wrong way"}
+  accelerations: {value: table, choices: [table, directed, rest], unit: "-", source: "table = thesis (Table 7/8 start/end accelerations with their printed signs, written for one move); directed = same magnitudes, start acceleration along each joint's move and end acceleration against it (PointToPointConstraints.directed), so a target to starboard does not start the slew the wrong way; rest = project: zero start/end accelerations (minimum-jerk quintic): Table 8's start the slew with a 2 m/s^2 and stop it with a 1 m/s^2 step in tip acceleration (20 m radius), which swings the load 0.8-1.7 m in the integrated run"}
+  path: {value: joint, choices: [joint, world], unit: "-", source: "joint = thesis (app. P: the quintic's joint rates drive the ideal velocity-source joints open loop, body frame; the ship's heel moves the tip off the world target); world = project: the quintic's tip path in the world frame, the ship pose along it blended from the start pose to the predicted equilibrium (crane_controller.WorldPath), tracked by the station-keeping PI with the path velocity and the ship motion fed forward, so the transport ends on the world setpoint at rest"}
   heel_iterations: {value: 10, unit: "-", source: "project choice: IK <-> equilibrium fixed point contracts ~0.3x per iteration at the thesis container pose (12 deg static heel): 10 iterations leave < 0.1 mm"}
 
 setpoint:

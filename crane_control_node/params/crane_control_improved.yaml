@@ -1,10 +1,11 @@
 # Override file for load_crane_control_params(path): the project's improved crane control
 # (see sway_control.py and crane_controller.py).  Combine with
-# fsm_node/params/fsm_improved.yaml (keep sway damping on while lowering the wire).
+# fsm_node/params/fsm_improved.yaml (damp sway during the transport and while lowering the wire).
 # Values only; units and sources are in crane_control.yaml.
 sway_control:
   mode: improved
   ship_feedforward: "on"
 transport:
   ik_ship_pose: predicted
-  accelerations: directed
+  accelerations: rest
+  path: world

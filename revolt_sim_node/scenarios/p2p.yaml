@@ -15,12 +15,16 @@ initial:
 target: [0.0, 20.0, 7.69]  # m, world; F.1 P_desired_container
 fsm_start: CRANE_TRANSPORT
 fsm_end: CRANE_TRANSPORT   # after the transport the FSM goes to STANDBY: joints and winch still
-controller: {p2p_table: table7}
+controller: {p2p_table: table7, transport_path: joint}
 excitation: []
 choices:
   - "duration 40 s: the thesis plots the move (t_f = 10 s); the 30 s after it show the ship heel
      settling (roll period 47 s, damping ratio ~0.5), which is what offsets the tip."
   - "after t_f the joints stand still (FSM STANDBY): §8.2 verifies the point-to-point algorithm
      alone, so no station keeping corrects the offset."
+  - "transport_path joint also in improved mode: the improved world path (crane_control.yaml
+     transport.path) puts the tip on target at t_f while the ship is still heeling and relies
+     on station keeping after the move; with the joints standing still after t_f only the
+     joint path to the IK at the predicted heel ends on target once the ship has settled."
   - "the spreader hangs on 5 m of wire (F.2 initalWireLength); the thesis does not say whether
      it was attached in §8.2."
