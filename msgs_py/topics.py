@@ -160,7 +160,8 @@ DIAGNOSTICS = TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
 # --- controller / simulator debug topics (for the thesis figures, ch. 8) ------------------------
 TIP_SETPOINT = TopicSpec(
     "/crane_control/tip_setpoint", "geometry_msgs/msg/PointStamped", DEBUG,
-    "crane_control_node", "desired crane tip (end-effector) position x_d in world (m); "
+    "crane_control_node", "desired crane tip (end-effector) position x_d in world (m), the "
+    "setpoint station keeping tracks (improved mode: the transport's world path until t_f); "
     "figs 39-41, 63-71, 85-87")
 TIP_ERROR = TopicSpec(
     "/crane_control/tip_error", "geometry_msgs/msg/Vector3Stamped", DEBUG,
@@ -211,7 +212,8 @@ FSM_STATUS = TopicSpec(
     "/fsm/status", "diagnostic_msgs/msg/DiagnosticArray", COMMAND, "fsm_node",
     "FSM decision for the tick it answers, every tick (lockstep: the controllers wait for the "
     "status stamped t_k before they command tick k): status[0].name 'fsm', message = state, "
-    "values reason, since (s, sim time the state was entered)")
+    "values reason, since (s, sim time the state was entered) and the controllers it enables, "
+    "transport, sway, station_keeping, wire_control = '1' / '0'")
 
 SIM_START = TopicSpec(
     "/revolt_sim/start", "std_msgs/msg/Empty", LATCHED, "loading_run",
@@ -270,3 +272,22 @@ def topic(name: str) -> TopicSpec:
         return TOPICS[name]
     except KeyError:
         raise KeyError(f"unknown topic {name!r}; known: {', '.join(TOPICS)}") from None
+
+
+def table() -> str:
+    """Every topic and service of the project as a Markdown table (name, type, publisher,
+    QoS, content): ``python -m msgs_py.topics``.  DESIGN §5 lists the contract's topics;
+    this prints those and every one the project added, from the one table above."""
+    rows = ["| topic | type | from | QoS | content |", "|---|---|---|---|---|"]
+    for t in TOPICS.values():
+        q = t.qos
+        qos = ("reliable" if q.reliable else "best effort") + f", depth {q.depth}" \
+            + (", transient local" if q.transient_local else "")
+        rows.append(f"| `{t.name}` | {t.type_name} | {t.owner} | {qos} | {t.doc} |")
+    rows += ["", "| service | type | server | meaning |", "|---|---|---|---|"]
+    rows += [f"| `{s.name}` | {s.type_name} | {s.owner} | {s.doc} |" for s in SERVICES.values()]
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(table())

@@ -53,3 +53,12 @@ def test_qos_to_rclpy():
 def test_unknown_topic_error_names_it():
     with pytest.raises(KeyError, match="/nope"):
         topics.topic("/nope")
+
+
+def test_topic_table_lists_every_topic_and_service():
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "msgs_py.topics"], capture_output=True, text=True, check=True).stdout
+    rows = [r for r in out.splitlines() if r.startswith("| `")]
+    assert [r.split("`")[1] for r in rows] == list(topics.TOPICS) + list(topics.SERVICES)
+    assert "| `/fsm/status` | diagnostic_msgs/msg/DiagnosticArray | fsm_node | reliable, depth 10 |" in out
