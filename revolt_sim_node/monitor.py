@@ -172,6 +172,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         monitor = MonitorNode(scenario, settle=settle, context=context)
         monitor.say = say
         recorder = Recorder(monitor, bag) if bag is not None and not recorder_process else None
+        probes = {}
         if recorder is not None:
             publisher_counts = recorder.publisher_counts
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
@@ -210,6 +211,9 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
                         watch["started"] = True
                         timing["first_tick"] = time.perf_counter()
                         say("all nodes up; recording; first tick")
+                        for probe in probes.values():   # a probe would take every message of the run
+                            monitor.destroy_subscription(probe)
+                        probes.clear()
             for c in children:
                 code = c.poll()
                 if code is None or c.name in dead:
