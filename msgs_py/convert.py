@@ -339,10 +339,17 @@ def odometry_to_numpy(msg: Odometry) -> OdometryArrays:
     """``Odometry`` -> :class:`OdometryArrays` (rpy from the quaternion)."""
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     v, w = msg.twist.twist.linear, msg.twist.twist.angular
-    quat = np.array([o.x, o.y, o.z, o.w])
-    return OdometryArrays(time_to_seconds(msg.header.stamp), np.array([p.x, p.y, p.z]),
-                          euler_from_quaternion(quat), quat, np.array([v.x, v.y, v.z]),
-                          np.array([w.x, w.y, w.z]), msg.header.frame_id, msg.child_frame_id)
+    return odometry_arrays(time_to_seconds(msg.header.stamp), (p.x, p.y, p.z), (o.x, o.y, o.z, o.w),
+                           (v.x, v.y, v.z), (w.x, w.y, w.z), msg.header.frame_id, msg.child_frame_id)
+
+
+def odometry_arrays(t: float, position, quaternion, linear, angular, frame_id: str,
+                    child_frame_id: str) -> OdometryArrays:
+    """:class:`OdometryArrays` from the fields of an Odometry (also :mod:`msgs_py.wire`)."""
+    quat = np.array(quaternion, dtype=float)
+    return OdometryArrays(t, np.array(position, dtype=float), euler_from_quaternion(quat), quat,
+                          np.array(linear, dtype=float), np.array(angular, dtype=float),
+                          frame_id, child_frame_id)
 
 
 # --- joint states ----------------------------------------------------------------------------
@@ -385,7 +392,14 @@ def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
 
     Raises :class:`ConversionError` if a requested name is missing.
     """
-    have = list(msg.name)
+    return joint_state_arrays(time_to_seconds(msg.header.stamp), list(msg.name), msg.position,
+                              msg.velocity, msg.effort, names)
+
+
+def joint_state_arrays(t: float, have: list[str], position, velocity, effort,
+                       names: Sequence[str] | None = None) -> JointStateArrays:
+    """:class:`JointStateArrays` from the fields of a JointState, reordered to ``names``
+    (also :mod:`msgs_py.wire`); ConversionError if a requested name is missing."""
     order = list(range(len(have)))
     if names is not None:
         try:
@@ -397,9 +411,7 @@ def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
         arr = np.asarray(values, dtype=float)
         return arr[order] if arr.size else arr
 
-    return JointStateArrays(time_to_seconds(msg.header.stamp),
-                            tuple(have[i] for i in order), pick(msg.position),
-                            pick(msg.velocity), pick(msg.effort))
+    return JointStateArrays(t, tuple(have[i] for i in order), pick(position), pick(velocity), pick(effort))
 
 
 def crane_joint_state(t: float, q: ArrayLike, qd: ArrayLike, out: JointState | None = None) -> JointState:
@@ -545,11 +557,18 @@ def fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping
 
 def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
     """``/fsm/status`` -> :class:`FsmStatus`; ConversionError if it is not an FSM status."""
-    if len(msg.status) != 1 or msg.status[0].name != "fsm":
-        raise ConversionError(f"not an FSM status: {len(msg.status)} statuses")
-    st = msg.status[0]
-    values = {kv.key: kv.value for kv in st.values}
-    return FsmStatus(time_to_seconds(msg.header.stamp), st.message, values.get("reason", ""),
+    return fsm_status_record(time_to_seconds(msg.header.stamp),
+                             [(st.name, st.message, [(kv.key, kv.value) for kv in st.values]) for st in msg.status])
+
+
+def fsm_status_record(t: float, statuses: Sequence[tuple[str, str, Sequence[tuple[str, str]]]]) -> FsmStatus:
+    """:class:`FsmStatus` from ``(name, message, [(key, value), ...])`` of each status
+    (also :mod:`msgs_py.wire`); ConversionError if it is not an FSM status."""
+    if len(statuses) != 1 or statuses[0][0] != "fsm":
+        raise ConversionError(f"not an FSM status: {len(statuses)} statuses")
+    _, message, pairs = statuses[0]
+    values = dict(pairs)
+    return FsmStatus(t, message, values.get("reason", ""),
                      float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
 
 

@@ -1,0 +1,133 @@
+"""msgs_py.wire: the bytes the nodes publish are the canonical CDR of the messages the
+convert builders make (so bags do not change), and the raw decoders give the same records
+as the message converters for any CDR rclpy produces."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message, serialize_message
+
+from msgs_py import cdr, topics as T, wire
+from msgs_py import convert as cv
+from msgs_py.errors import ConversionError
+
+# finite and non-finite doubles (a diverging controller may publish inf / nan)
+doubles = st.floats(width=64)
+vec3 = st.tuples(doubles, doubles, doubles)
+small = st.floats(-4.0, 4.0)
+times = st.integers(0, 10**7).map(lambda k: k * 0.02) | st.floats(0, 1e6)
+text = st.text(st.characters(codec="utf-8", exclude_characters="\x00"), max_size=40)
+
+
+def same(a: bytes, msg) -> None:
+    assert a == cdr.serialize(msg)
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, st.tuples(small, small, small), vec3, vec3)
+def test_odometry_bytes_are_the_canonical_message(t, p, rpy, v, w):
+    same(wire.ship_odometry(t, p, rpy, v, w), cv.odometry(t, p, rpy, v, w))
+    same(wire.spreader_odometry(t, np.array(p), np.array(rpy), v, w),
+         cv.odometry(t, p, rpy, v, w, child_frame_id=T.SPREADER_FRAME))
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, vec3, doubles, doubles, doubles)
+def test_joint_state_point_wrench_clock_bytes(t, a, b, x, y, z):
+    same(wire.crane_joint_state(t, a, b), cv.crane_joint_state(t, a, b))
+    same(wire.joint_rate_cmd(t, np.array(a)), cv.joint_rate_cmd(t, a))
+    same(wire.winch_state(t, [x], [y], [z]), cv.winch_state(t, x, y, z))
+    same(wire.winch_speed_cmd(t, [x]), cv.winch_speed_cmd(t, x))
+    same(wire.winch_pair(t, [x], [y]), cv.winch_length_ref(t, x, y))
+    same(wire.point_stamped(t, a), cv.point_stamped(t, a))
+    same(wire.vector3_stamped(t, np.array(b)), cv.vector3_stamped(t, b))
+    same(wire.wrench_stamped(t, a, b), cv.wrench_stamped(t, a, b))
+    same(wire.clock(t), cv.clock(t))
+    same(wire.joint_reference(t, a, b, np.array(b)), cv.joint_reference(t, a, b, b))
+
+
+@settings(max_examples=150, deadline=None)
+@given(times, st.sampled_from(T.FSM_STATES), text, doubles,
+       st.fixed_dictionaries({k: st.booleans() for k in cv.FSM_CONTROLLERS}))
+def test_fsm_status_bytes_and_decoding(t, state, reason, since, enabled):
+    data = wire.fsm_status(t, state, reason, since, enabled)
+    msg = cv.fsm_status(t, state, reason, since, enabled)
+    same(data, msg)
+    got = wire.fsm_status_from(serialize_message(msg))     # rclpy's bytes (padding not zeroed)
+    want = cv.fsm_status_to_numpy(msg)
+    assert (got.t, got.state, got.reason, got.enabled) == (want.t, want.state, want.reason, want.enabled)
+    assert got.since == want.since or (math.isnan(got.since) and math.isnan(want.since))
+
+
+def arrays_equal(a, b) -> None:
+    assert type(a) is type(b)
+    for x, y in zip(a, b):
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+        else:
+            assert x == y
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, st.lists(text, max_size=4), st.data(), st.text(max_size=8))
+def test_joint_state_decoding_matches_the_converter(t, names, data, frame):
+    n = len(names)
+    field = lambda: data.draw(st.one_of(st.just([]), st.lists(doubles, min_size=n, max_size=n)))  # noqa: E731
+    msg = cv.joint_state(t, names, field(), field(), field(), frame_id=frame)
+    raw = serialize_message(msg)
+    arrays_equal(wire.joint_state(raw), cv.joint_state_to_numpy(msg))
+    want = data.draw(st.lists(st.sampled_from(names + ["slew"]), max_size=3))
+    try:
+        expected = cv.joint_state_to_numpy(msg, want)
+    except ConversionError:
+        with pytest.raises(ConversionError):
+            wire.joint_state(raw, want)
+    else:
+        arrays_equal(wire.joint_state(raw, want), expected)
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, st.tuples(small, small, small), vec3, vec3, text, text)
+def test_odometry_and_point_decoding_match_the_converters(t, p, rpy, v, w, frame, child):
+    msg = cv.odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child)
+    arrays_equal(wire.odometry(serialize_message(msg)), cv.odometry_to_numpy(msg))
+    pt = cv.point_stamped(t, p, frame_id=frame)
+    arrays_equal(wire.point(serialize_message(pt)), cv.point_to_numpy(pt))
+    assert wire.stamp_ns(serialize_message(pt)) == cv.time_to_ns(pt.header.stamp)
+    back = deserialize_message(wire.ship_odometry(t, p, rpy, v, w), T.SHIP_ODOM.msg_class())
+    arrays_equal(cv.odometry_to_numpy(back), cv.odometry_to_numpy(cv.odometry(t, p, rpy, v, w)))
+
+
+def test_bad_data_raises_wire_error():
+    good = serialize_message(cv.crane_joint_state(1.0, [1, 2, 3], [0, 0, 0]))
+    for data in (b"", b"\x00\x01\x00\x00", good[:20], b"\x00\x00\x00\x00" + good[4:], good[:-8]):
+        with pytest.raises(wire.WireError):
+            wire.joint_state(data, T.CRANE_JOINTS)
+    with pytest.raises(wire.WireError):
+        wire.odometry(serialize_message(cv.odometry(0.0, [0] * 3, [0] * 3, [0] * 3, [0] * 3))[:100])
+    with pytest.raises(ValueError):
+        wire.joint_rate_cmd(1.0, [1.0, 2.0])
+    with pytest.raises(ValueError):
+        wire.point_stamped(1.0, np.zeros(2))
+
+
+def test_big_endian_cdr_is_read_too():
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for spec, msg, decode in (
+            (T.CRANE_JOINT_STATES, cv.crane_joint_state(2.04, [1.0, -2.0, 3.5], [0.1, 0.2, 0.3]),
+             lambda d: wire.joint_state(d, T.CRANE_JOINTS)),
+            (T.SPREADER_ODOM, cv.odometry(2.04, [1, 2, 3], [0.1, -0.2, 0.3], [4, 5, 6], [7, 8, 9],
+                                          child_frame_id=T.SPREADER_FRAME), wire.odometry),
+            (T.CRANE_TIP, cv.point_stamped(2.04, [1.5, -2.0, 3.25]), wire.point),
+            (T.FSM_STATUS, cv.fsm_status(2.04, "WIRE_CONTROL", "sway timer", 30.0, {"wire_control": True}),
+             wire.fsm_status_from)):
+        le = cdr.serialize(msg)
+        be = store.serialize_cdr(store.deserialize_cdr(le, spec.type_name), spec.type_name, little_endian=False)
+        assert be[:2] == b"\x00\x00" and be != le
+        arrays_equal(decode(be), decode(le))
+    with pytest.raises(wire.WireError):
+        wire.stamp_ns(b"\x00\x02\x00\x00" + bytes(12))
