@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 import msgs_py.convert as cv
-from msgs_py import topics as T
+from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
@@ -42,14 +42,13 @@ class CraneControlNode(LockstepNode):
                                station_keeping=scenario.station_keeping)
         self._trajectory = None
         self._subs = [
-            self.input(T.SHIP_ODOM, "ship", cv.odometry_to_numpy),
-            self.input(T.CRANE_JOINT_STATES, "joints", lambda m: cv.joint_state_to_numpy(m, T.CRANE_JOINTS)),
-            self.input(T.SPREADER_ODOM, "spreader", lambda m: cv.odometry_to_numpy(m).position),
-            self.input(T.FSM_STATUS, "fsm", cv.fsm_status_to_numpy),
+            self.input(T.SHIP_ODOM, "ship", wire.odometry),
+            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: wire.joint_state(d, T.CRANE_JOINTS)),
+            self.input(T.SPREADER_ODOM, "spreader", lambda d: wire.odometry(d).position),
+            self.input(T.FSM_STATUS, "fsm", wire.fsm_status_from),
         ]
         pub = self.advertise
         self.pub_cmd = pub(T.JOINT_RATE_CMD)
-        self._cmd_msg = T.JOINT_RATE_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.TIP_SETPOINT, T.TIP_ERROR, T.STATION_KEEPING_CMD, T.SWAY_ERROR,
                                                          T.SWAY_CMD, T.JOINT_REFERENCE, T.P2P_GOAL)}
 
@@ -59,22 +58,22 @@ class CraneControlNode(LockstepNode):
         nu = np.concatenate([ship.linear, ship.angular])
         out = self.logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
                               q=joints.position, spreader=inp["spreader"], target=self.target)
-        self.pub_cmd.publish(cv.joint_rate_cmd(t, out.joint_rates, out=self._cmd_msg))
+        self.pub_cmd.publish(wire.joint_rate_cmd(t, out.joint_rates))
         self._publish_debug(t, out)
 
     def _publish_debug(self, t: float, out) -> None:
         d = self.debug
         live = lambda spec: d[spec.name].get_subscription_count() > 0  # noqa: E731
         if out.tip_setpoint is not None and live(T.TIP_SETPOINT):
-            d[T.TIP_SETPOINT.name].publish(cv.point_stamped(t, out.tip_setpoint))
+            d[T.TIP_SETPOINT.name].publish(wire.point_stamped(t, out.tip_setpoint))
         cmd = out.command.tip if out.command is not None else None
         if cmd is not None:
             for spec, value in ((T.TIP_ERROR, cmd.e_station_keeping), (T.STATION_KEEPING_CMD, cmd.u_station_keeping),
                                 (T.SWAY_ERROR, cmd.e_sway), (T.SWAY_CMD, cmd.u_sway)):
                 if live(spec):
-                    d[spec.name].publish(cv.vector3_stamped(t, value))
+                    d[spec.name].publish(wire.vector3_stamped(t, value))
         if out.q_ref is not None and live(T.JOINT_REFERENCE):
-            d[T.JOINT_REFERENCE.name].publish(cv.joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref))
+            d[T.JOINT_REFERENCE.name].publish(wire.joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref))
         traj = self.logic.controller.trajectory
         if traj is not None and traj is not self._trajectory:
             self._trajectory = traj

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 import msgs_py.convert as cv
-from msgs_py import topics as T
+from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
@@ -47,11 +47,11 @@ class FsmNode(LockstepNode):
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
         self._last_state = None
         self._subs = [
-            self.input(T.CRANE_TIP, "tip", lambda m: cv.point_to_numpy(m).xyz),
-            self.input(T.SPREADER_ODOM, "spreader", lambda m: cv.odometry_to_numpy(m).position),
-            self.input(T.WINCH_STATE, "winch", lambda m: cv.joint_state_to_numpy(m, (T.WINCH_JOINT,))),
-            self.input(T.SHIP_ODOM, "ship", cv.odometry_to_numpy),
-            self.input(T.CRANE_JOINT_STATES, "joints", lambda m: cv.joint_state_to_numpy(m, T.CRANE_JOINTS)),
+            self.input(T.CRANE_TIP, "tip", lambda d: wire.point(d).xyz),
+            self.input(T.SPREADER_ODOM, "spreader", lambda d: wire.odometry(d).position),
+            self.input(T.WINCH_STATE, "winch", lambda d: wire.joint_state(d, (T.WINCH_JOINT,))),
+            self.input(T.SHIP_ODOM, "ship", wire.odometry),
+            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: wire.joint_state(d, T.CRANE_JOINTS)),
             self.subscribe(T.WATCHDOG, self._on_watchdog),
         ]
         pub = self.advertise
@@ -94,7 +94,7 @@ class FsmNode(LockstepNode):
                             eta=np.concatenate([ship.position, ship.rpy]), q=inp["joints"].position,
                             wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
                             faults=list(self.watchdog.values()))
-        self.pub_status.publish(cv.fsm_status(t, d.state, d.reason, d.since, d.enabled))
+        self.pub_status.publish(wire.fsm_status(t, d.state, d.reason, d.since, d.enabled))
         if d.state != self._last_state:
             self._last_state = d.state
             self.pub_state.publish(cv.fsm_state(d.state))

@@ -6,6 +6,10 @@ may reach a node a few ticks after the simulator's first tick; a node that answe
 without it would start the operation late in one run and on time in the next.  A node
 that has not answered holds the graph (the simulator waits for its commands), so nothing
 is lost by waiting.
+
+Inputs are raw subscriptions decoded by :mod:`msgs_py.wire` (rclpy's own conversion into
+nested Python message objects costs more than the rest of a delivery); publish per-tick
+messages as bytes from the same module.
 """
 from __future__ import annotations
 
@@ -15,6 +19,7 @@ from rclpy.node import Node
 
 import msgs_py.convert as cv
 from msgs_py import topics as T
+from msgs_py import wire
 from msgs_py.sync import StampSync
 
 
@@ -32,9 +37,13 @@ class LockstepNode(Node):
     def advertise(self, spec):
         return self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())
 
-    def input(self, spec, name: str, convert):
-        """Subscribe ``spec`` as the lockstep input ``name`` (``convert(msg)`` is stored)."""
-        return self.subscribe(spec, lambda m: self._put(name, m, convert(m)))
+    def input(self, spec, name: str, decode):
+        """Subscribe ``spec`` (raw) as the lockstep input ``name``: ``decode(data)`` of the
+        serialized message is stored, its Header stamp decides the tick."""
+        put = self._put
+        stamp = wire.stamp_ns
+        return self.create_subscription(spec.msg_class(), spec.name, lambda data: put(name, stamp(data), decode(data)),
+                                        spec.qos.to_rclpy(), raw=True)
 
     def _on_target(self, msg) -> None:
         xyz = cv.point_to_numpy(msg).xyz
@@ -42,8 +51,7 @@ class LockstepNode(Node):
             self.target = xyz
             self._try_tick()
 
-    def _put(self, name: str, msg, value) -> None:
-        ns = cv.time_to_ns(msg.header.stamp)
+    def _put(self, name: str, ns: int, value) -> None:
         inputs = self.sync.put(name, ns, value)
         if inputs is not None:
             self._pending = (cv.ns_to_seconds(ns), inputs)

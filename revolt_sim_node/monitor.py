@@ -22,8 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-import msgs_py.convert as cv
-from msgs_py import topics as T
+from msgs_py import topics as T, wire
 from msgs_py.runtime import make_executor
 
 from rclpy.node import Node
@@ -53,11 +52,13 @@ class MonitorNode(Node):
         self.on_done = None
         self.say = lambda *a: None
         sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        self._subs = [sub(T.FSM_STATUS, self._on_fsm), sub(T.DIAGNOSTICS, self._on_diag)]
+        self._subs = [self.create_subscription(T.FSM_STATUS.msg_class(), T.FSM_STATUS.name, self._on_fsm,
+                                               T.FSM_STATUS.qos.to_rclpy(), raw=True),   # every tick: msgs_py.wire
+                      sub(T.DIAGNOSTICS, self._on_diag)]
         self.pub_start = self.create_publisher(T.SIM_START.msg_class(), T.SIM_START.name, T.SIM_START.qos.to_rclpy())
 
-    def _on_fsm(self, msg):
-        st = cv.fsm_status_to_numpy(msg)
+    def _on_fsm(self, data):
+        st = wire.fsm_status_from(data)
         self.last_t = max(self.last_t, st.t)
         if st.state != self.state:
             self.say(f"t = {st.t:.2f} s: fsm {st.state} ({st.reason})")

@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 import msgs_py.convert as cv
-from msgs_py import topics as T
+from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 
 from rclpy.node import Node
@@ -105,10 +105,11 @@ class RevoltSimNode(Node):
         self.pub_target = pub(T.LOADING_TARGET)
         self.pub_watchdog = pub(T.WATCHDOG)
         self.subs = {
+            # raw: decoded by msgs_py.wire (cheaper than rclpy's message objects)
             "crane": self.create_subscription(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
-                                              self._on_crane_cmd, T.JOINT_RATE_CMD.qos.to_rclpy()),
+                                              self._on_crane_cmd, T.JOINT_RATE_CMD.qos.to_rclpy(), raw=True),
             "winch": self.create_subscription(T.WINCH_SPEED_CMD.msg_class(), T.WINCH_SPEED_CMD.name,
-                                              self._on_winch_cmd, T.WINCH_SPEED_CMD.qos.to_rclpy()),
+                                              self._on_winch_cmd, T.WINCH_SPEED_CMD.qos.to_rclpy(), raw=True),
         }
         self.sub_target = self.create_subscription(T.LOADING_TARGET.msg_class(), T.LOADING_TARGET.name,
                                                    self._on_target, T.LOADING_TARGET.qos.to_rclpy())
@@ -126,10 +127,6 @@ class RevoltSimNode(Node):
         self.issue_counts: dict[str, int] = {}
         self._issue_kinds: set[str] = set()
         self._watch_since = {n: 0.0 for n in inputs}
-        # one message object per state topic, refilled every tick (rclpy serializes at
-        # publish time; building nested messages anew costs more than the physics)
-        self._msg = {spec.name: spec.msg_class()() for spec in (T.CLOCK_TOPIC, T.SHIP_ODOM, T.CRANE_JOINT_STATES,
-                                                               T.CRANE_TIP, T.SPREADER_ODOM, T.WINCH_STATE)}
 
     # -- start-up ------------------------------------------------------------------
     def _on_start(self, msg) -> None:
@@ -167,13 +164,13 @@ class RevoltSimNode(Node):
             self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
 
     # -- commands ------------------------------------------------------------------
-    def _on_crane_cmd(self, msg) -> None:
-        js = cv.joint_state_to_numpy(msg, T.CRANE_JOINTS)
-        self._receive("crane", cv.time_to_ns(msg.header.stamp), js.velocity)
+    def _on_crane_cmd(self, data: bytes) -> None:
+        js = wire.joint_state(data, T.CRANE_JOINTS)
+        self._receive("crane", wire.stamp_ns(data), js.velocity)
 
-    def _on_winch_cmd(self, msg) -> None:
-        js = cv.joint_state_to_numpy(msg, (T.WINCH_JOINT,))
-        self._receive("winch", cv.time_to_ns(msg.header.stamp), float(js.velocity[0]) if len(js.velocity) else math.nan)
+    def _on_winch_cmd(self, data: bytes) -> None:
+        js = wire.joint_state(data, (T.WINCH_JOINT,))
+        self._receive("winch", wire.stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
 
     def _receive(self, name: str, stamp_ns: int, value) -> None:
         if self.finished or not self._started or name not in self.lockstep.slots:
@@ -281,22 +278,23 @@ class RevoltSimNode(Node):
         t = sim.time
         eta = sim.ship_pose
         nu = sim.ship_twist
-        m = self._msg
         self._tick_wall = time.monotonic()
-        self.pub_clock.publish(cv.clock(t, out=m[T.CLOCK_TOPIC.name]))
-        self.pub_odom.publish(cv.odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6], out=m[T.SHIP_ODOM.name]))
-        self.pub_joints.publish(cv.crane_joint_state(t, sim.joint_angles, sim.joint_rates, out=m[T.CRANE_JOINT_STATES.name]))
-        self.pub_tip.publish(cv.point_stamped(t, sim.crane_tip, out=m[T.CRANE_TIP.name]))
-        self.pub_spreader.publish(cv.odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
-                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME, out=m[T.SPREADER_ODOM.name]))
-        self.pub_winch.publish(cv.winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension, out=m[T.WINCH_STATE.name]))
+        # serialized here (msgs_py.wire: canonical CDR, the bytes rclpy would send for the
+        # convert builders' messages), published as bytes: cheaper than message objects
+        self.pub_clock.publish(wire.clock(t))
+        self.pub_odom.publish(wire.ship_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
+        self.pub_joints.publish(wire.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
+        self.pub_tip.publish(wire.point_stamped(t, sim.crane_tip))
+        self.pub_spreader.publish(wire.spreader_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
+                                                         (0.0, 0.0, 0.0)))
+        self.pub_winch.publish(wire.winch_state(t, [sim.wire_length], [sim.winch_speed], [sim.wire_tension]))
         if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
             self.pub_markers.publish(cv.marker_array(t, scene(sim)))
         if self.scenario.excitation and self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
-            self.pub_excitation.publish(cv.wrench_stamped(t, w[0:3], w[3:6]))
+            self.pub_excitation.publish(wire.wrench_stamped(t, w[0:3], w[3:6]))
         if self.pub_spreader_force.get_subscription_count():
-            self.pub_spreader_force.publish(cv.wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
+            self.pub_spreader_force.publish(wire.wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
 
 
 def main(args=None) -> int:

@@ -9,8 +9,7 @@ when someone listens).  Parameters: ``scenario``, ``model_params``,
 from __future__ import annotations
 
 
-import msgs_py.convert as cv
-from msgs_py import topics as T
+from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
@@ -36,13 +35,12 @@ class WinchNode(LockstepNode):
                                heave_compensation=bool(g("heave_compensation")),
                                target_length=scenario.wire_target_length, mode=opts["mode"])
         self._subs = [
-            self.input(T.WINCH_STATE, "winch", lambda m: cv.joint_state_to_numpy(m, (T.WINCH_JOINT,))),
-            self.input(T.CRANE_TIP, "tip", lambda m: cv.point_to_numpy(m).xyz),
-            self.input(T.FSM_STATUS, "fsm", cv.fsm_status_to_numpy),
+            self.input(T.WINCH_STATE, "winch", lambda d: wire.joint_state(d, (T.WINCH_JOINT,))),
+            self.input(T.CRANE_TIP, "tip", lambda d: wire.point(d).xyz),
+            self.input(T.FSM_STATUS, "fsm", wire.fsm_status_from),
         ]
         pub = self.advertise
         self.pub_cmd = pub(T.WINCH_SPEED_CMD)
-        self._cmd_msg = T.WINCH_SPEED_CMD.msg_class()()
         self.debug = {spec.name: pub(spec) for spec in (T.WINCH_LENGTH_REF, T.WINCH_LENGTH_ERROR,
                                                          T.WINCH_CMD_COMPONENTS, T.SPREADER_SETPOINT)}
 
@@ -51,18 +49,18 @@ class WinchNode(LockstepNode):
         L = float(winch.position[0])
         rate, cmd = self.logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=L, tip_z=float(tip[2]),
                                     target=self.target, state=fsm.state)
-        self.pub_cmd.publish(cv.winch_speed_cmd(t, rate, out=self._cmd_msg))
+        self.pub_cmd.publish(wire.winch_speed_cmd(t, [rate]))
         if cmd is None:
             return
         d = self.debug
         live = lambda spec: d[spec.name].get_subscription_count() > 0  # noqa: E731
         if live(T.WINCH_LENGTH_REF):
-            d[T.WINCH_LENGTH_REF.name].publish(cv.winch_length_ref(t, cmd.length_reference, self.logic.controller.filter.v_d))
+            d[T.WINCH_LENGTH_REF.name].publish(wire.winch_pair(t, [cmd.length_reference], [self.logic.controller.filter.v_d]))
         if live(T.WINCH_LENGTH_ERROR):
-            d[T.WINCH_LENGTH_ERROR.name].publish(cv.winch_length_error(t, cmd.error, 0.0))
+            d[T.WINCH_LENGTH_ERROR.name].publish(wire.winch_pair(t, [cmd.error], [0.0]))
         if live(T.WINCH_CMD_COMPONENTS):
             pid = self.logic.controller.pid
-            d[T.WINCH_CMD_COMPONENTS.name].publish(cv.vector3_stamped(t, (0.0, pid.output, 0.0)))
+            d[T.WINCH_CMD_COMPONENTS.name].publish(wire.vector3_stamped(t, (0.0, pid.output, 0.0)))
 
 
 def main(args=None) -> int:
