@@ -93,8 +93,9 @@ def _compile(type_name: str, stack: tuple[str, ...]) -> list[Op]:
     return ops
 
 
-def _walk(ops: tuple[Op, ...], buf: bytearray, off: int, end: int, order: str) -> int:
-    """Zero the padding of ``buf`` from body offset ``off``; return the offset after the data."""
+def _walk(ops: tuple[Op, ...], buf: bytearray, off: int, end: int, order: str, trace: _Trace) -> int:
+    """Zero the padding of ``buf`` from body offset ``off``; return the offset after the data.
+    Every length read and every padding range is recorded in ``trace``."""
     base = 4  # the body starts after the encapsulation header
     for op in ops:
         code = op[0]
@@ -103,51 +104,104 @@ def _walk(ops: tuple[Op, ...], buf: bytearray, off: int, end: int, order: str) -
             rem = off % size
             if rem:
                 pad = size - rem
-                buf[base + off:base + off + pad] = bytes(pad)
+                trace.pad(base + off, base + off + pad, buf)
                 off += pad
             off += size * op[2]
         elif code == _STR or code == _ARR_STR:
             for _ in range(1 if code == _STR else op[1]):
-                off = _string(buf, off, end, order)
+                off = _string(buf, off, end, order, trace)
         else:
             rem = off & 3
             if rem:
-                buf[base + off:base + off + 4 - rem] = bytes(4 - rem)
+                trace.pad(base + off, base + off + 4 - rem, buf)
                 off += 4 - rem
             if off + 4 > end:
                 raise CdrError(f"sequence length at body offset {off} beyond end {end}")
             n = int.from_bytes(buf[base + off:base + off + 4], order)
+            trace.length(base + off, buf)
             off += 4
             if code == _SEQ_PRIM:
                 size = op[1]
                 if n:
                     rem = off % size
                     if rem:
-                        buf[base + off:base + off + size - rem] = bytes(size - rem)
+                        trace.pad(base + off, base + off + size - rem, buf)
                         off += size - rem
                     off += size * n
             elif code == _SEQ_STR:
                 for _ in range(n):
-                    off = _string(buf, off, end, order)
+                    off = _string(buf, off, end, order, trace)
             else:
                 if n > end:  # each element takes at least one byte
                     raise CdrError(f"sequence of {n} at body offset {off - 4} beyond end {end}")
                 for _ in range(n):
-                    off = _walk(op[1], buf, off, end, order)
+                    off = _walk(op[1], buf, off, end, order, trace)
         if off > end:
             raise CdrError(f"data runs to body offset {off}, beyond end {end}")
     return off
 
 
-def _string(buf: bytearray, off: int, end: int, order: str) -> int:
+def _string(buf: bytearray, off: int, end: int, order: str, trace: _Trace) -> int:
     rem = off & 3
     if rem:
-        buf[4 + off:4 + off + 4 - rem] = bytes(4 - rem)
+        trace.pad(4 + off, 4 + off + 4 - rem, buf)
         off += 4 - rem
     if off + 4 > end:
         raise CdrError(f"string length at body offset {off} beyond end {end}")
     n = int.from_bytes(buf[4 + off:8 + off], order)
+    trace.length(4 + off, buf)
     return off + 4 + n
+
+
+class _Trace:
+    """What one walk read and zeroed: the offsets and bytes of every length field, the
+    padding ranges.  The walk is a function of the layout, the data length, the byte order
+    and the length values it reads (each one fixes where the next field starts), so data of
+    the same type, length and order whose length fields hold the same bytes at the same
+    offsets has the same padding ranges and the same end: the walk need not run again."""
+
+    __slots__ = ("lengths", "pads")
+
+    def __init__(self) -> None:
+        self.lengths: list[tuple[int, bytes]] = []
+        self.pads: list[tuple[int, int]] = []
+
+    def length(self, at: int, buf: bytearray) -> None:
+        self.lengths.append((at, bytes(buf[at:at + 4])))
+
+    def pad(self, start: int, stop: int, buf: bytearray) -> None:
+        buf[start:stop] = bytes(stop - start)
+        self.pads.append((start, stop))
+
+
+class _Plan:
+    """A replayable walk (see :class:`_Trace`) for one (type, data length, byte order)."""
+
+    __slots__ = ("lengths", "pads", "end")
+
+    def __init__(self, trace: _Trace, end: int) -> None:
+        self.lengths = tuple(trace.lengths)
+        self.pads = tuple((a, b, bytes(b - a)) for a, b in trace.pads)
+        self.end = end
+
+    def apply(self, data: Union[bytes, bytearray, memoryview]) -> Union[bytes, None]:
+        """Canonical bytes of ``data``, or None if its length fields differ from the plan's."""
+        for at, raw in self.lengths:
+            if data[at:at + 4] != raw:
+                return None
+        if data[2:4] == b"\x00\x00" and len(data) == self.end and all(data[a:b] == z for a, b, z in self.pads):
+            return bytes(data)          # already canonical (the project's own publishers)
+        buf = bytearray(data)
+        buf[2:4] = b"\x00\x00"
+        for a, b, z in self.pads:
+            buf[a:b] = z
+        del buf[self.end:]
+        return bytes(buf)
+
+
+#: (type name, data length, encapsulation) -> the plan of the last walk of such data.
+_PLANS: dict[tuple[str, int, bytes], _Plan] = {}
+_MAX_PLANS = 4096
 
 
 def message_end(type_name: str, data: Union[bytes, bytearray, memoryview]) -> int:
@@ -171,13 +225,23 @@ def normalize(type_name: str, data: Union[bytes, bytearray, memoryview]) -> byte
     CdrError
         ``data`` is shorter than its definition requires, or has an unknown encapsulation.
     """
+    key = (type_name, len(data), bytes(data[:2]))
+    plan = _PLANS.get(key)
+    if plan is not None:
+        out = plan.apply(data)
+        if out is not None:
+            return out
     buf = bytearray(data)
     order = _ENCAPSULATIONS.get(bytes(buf[:2]))
     if len(buf) < 4 or order is None:
         raise CdrError(f"{type_name}: not CDR data (encapsulation {bytes(buf[:4]).hex()!r})")
     buf[2:4] = b"\x00\x00"
-    end = _walk(layout(type_name), buf, 0, len(buf) - 4, order)
+    trace = _Trace()
+    end = _walk(layout(type_name), buf, 0, len(buf) - 4, order, trace)
     del buf[4 + end:]
+    if len(_PLANS) >= _MAX_PLANS:
+        _PLANS.clear()
+    _PLANS[key] = _Plan(trace, 4 + end)
     return bytes(buf)
 
 

@@ -106,3 +106,58 @@ def test_truncated_and_foreign_data_raise_cdr_error():
             cdr.normalize("nav_msgs/msg/Odometry", canon[:cut])
     with pytest.raises(CdrError, match="encapsulation"):
         cdr.normalize("nav_msgs/msg/Odometry", b"\x07\x07" + canon[2:])
+
+
+def _normalize_fresh(type_name, data):
+    """normalize without the replay cache (the reference walk)."""
+    saved = dict(cdr._PLANS)
+    cdr._PLANS.clear()
+    try:
+        return cdr.normalize(type_name, data)
+    finally:
+        cdr._PLANS.clear()
+        cdr._PLANS.update(saved)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(names, st.integers(0, 2), st.binary(min_size=0, max_size=64)), min_size=1, max_size=6))
+def test_replayed_walks_equal_fresh_walks(runs):
+    """normalize replays the last walk of data of the same type and length: data whose
+    strings/sequences are laid out differently but have the same total length (names 'ab','c'
+    vs 'a','bc'), dirty padding (random bytes) and truncated data must still come out as the
+    reference walk gives them (or raise as it does)."""
+    tn = "sensor_msgs/msg/JointState"
+    for joint_names, nfields, noise in runs:
+        n = len(joint_names)
+        msg = cv.joint_state(0.02, joint_names, *([[0.5] * n] * nfields + [[]] * (3 - nfields)))
+        canon = cdr.serialize(msg)
+        dirty = bytearray(canon)
+        for i, b in enumerate(noise):       # scribble over bytes: padding, lengths, values alike
+            dirty[(i * 7) % len(dirty)] = b
+        for data in (canon, bytes(dirty), canon + b"\x00" * 4, canon[:-3]):
+            try:
+                want = _normalize_fresh(tn, data)
+            except CdrError:
+                with pytest.raises(CdrError):
+                    cdr.normalize(tn, data)
+                continue
+            assert cdr.normalize(tn, data) == want
+            assert cdr.normalize(tn, data) == want      # second call: from the plan
+
+
+def test_replay_checks_every_length_field():
+    """Same type and length, names 'ab','c' vs 'a','bc': the second must not reuse the first's plan."""
+    tn = "sensor_msgs/msg/JointState"
+    a = serialize_message(cv.joint_state(0.0, ["ab", "c"], [1.0, 2.0]))
+    b = bytearray(serialize_message(cv.joint_state(0.0, ["a", "bc"], [1.0, 2.0])))
+    assert len(a) == len(b)
+    cdr._PLANS.clear()
+    want_b = cdr.normalize(tn, bytes(b))
+    for start, stop, _ in cdr._PLANS[(tn, len(b), b"\x00\x01")].pads:   # dirty b's padding
+        b[start:stop] = b"\xff" * (stop - start)
+    b = bytes(b)
+    cdr._PLANS.clear()
+    ca = cdr.normalize(tn, a)                 # a's plan is cached
+    cb = cdr.normalize(tn, b)
+    assert cb == want_b and ca == _normalize_fresh(tn, a)
+    assert deserialize_message(cb, type(cv.joint_state(0.0, []))).name == ["a", "bc"]
