@@ -69,7 +69,7 @@ def load_point_to_point_tables(path: str | Path | None = None) -> dict[str, Poin
 
 def _vec3(v, name: str) -> np.ndarray:
     a = np.asarray(v, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
+    if a.shape != (3,) or not np.isfinite(a).all():
         raise ValueError(f"{name} must be 3 finite numbers [slew, luff, knuckle], got {v!r}")
     return a
 
@@ -102,6 +102,8 @@ class QuinticProfile:
 
     def evaluate(self, t):
         """(q, q̇, q̈) at time ``t`` ≥ 0 (s, scalar or array); q_f, 0, 0 after t_f (eq. 88, 94)."""
+        if isinstance(t, (float, int)) and math.isfinite(t) and t >= 0.0:
+            return self._evaluate_scalar(float(t))   # the controllers' per-tick call
         t = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t)) or np.any(t < 0.0):
             raise ValueError(f"trajectory time must be finite and ≥ 0 s (time since transport began), got {t.tolist()}")
@@ -116,6 +118,18 @@ class QuinticProfile:
         qdd = np.where(after, 0.0, qdd)
         if q.ndim == 0:
             return float(q), float(qd), float(qdd)
+        return q, qd, qdd
+
+    def _evaluate_scalar(self, t: float) -> tuple[float, float, float]:
+        """:meth:`evaluate` of one finite t ≥ 0 with Python floats: the same operations in the
+        same order as the array path (bit-identical), without 0-d array overhead."""
+        if t > self.t_f:
+            return float(self.q_f), 0.0, 0.0
+        a0, a1, a2, a3, a4, a5 = self.coefficients
+        tc = t
+        q = ((((a5 * tc + a4) * tc + a3) * tc + a2) * tc + a1) * tc + a0
+        qd = (((5.0 * a5 * tc + 4.0 * a4) * tc + 3.0 * a3) * tc + 2.0 * a2) * tc + a1
+        qdd = ((20.0 * a5 * tc + 12.0 * a4) * tc + 6.0 * a3) * tc + 2.0 * a2
         return q, qd, qdd
 
 

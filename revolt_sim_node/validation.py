@@ -15,6 +15,6 @@ def finite_vector(value, n: int, name: str, hint: str = "") -> np.ndarray:
         raise ValueError(f"{name} must be {n} numbers{' ' + hint if hint else ''}, got {value!r}") from None
     if arr.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},){' ' + hint if hint else ''}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():     # the method: np.all() costs 2x on tiny arrays
         raise ValueError(f"{name} must be finite, got {arr.tolist()}")
     return arr

@@ -44,7 +44,7 @@ def _as_rates(value) -> tuple[np.ndarray | None, str]:
         return None, f"joint-rate command {value!r} is not 3 numbers"
     if arr.shape != (3,):
         return None, f"joint-rate command has shape {arr.shape}, expected (3,)"
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         return None, f"joint-rate command is not finite: {arr.tolist()}"
     return arr, ""
 

@@ -186,7 +186,7 @@ class Simulation:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
-        if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(obs))):
+        if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
         self._x = x_new
         self._u = u
