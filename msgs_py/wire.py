@@ -271,6 +271,53 @@ def joint_reference(t: float, q, qd, qdd, names: Sequence[str] = CRANE_JOINTS) -
     return w.done()
 
 
+_MARKER_ADD, _MARKER_CUBE, _MARKER_LINE_STRIP = 0, 1, 4
+_I3 = struct.Struct("<3i")
+_F4 = struct.Struct("<4f")
+
+
+def marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> bytes:
+    """``visualization_msgs/MarkerArray`` of the scene primitives of
+    :mod:`revolt_sim_node.visualization` (``Box``: CUBE, ``Lines``: LINE_STRIP), as
+    :func:`msgs_py.convert.marker_array` builds it (every other Marker field at its default)."""
+    sec, nanosec = _stamp(t)
+    w = _Writer()
+    w.u32(len(primitives))
+    for prim in primitives:
+        w.stamp(sec, nanosec)
+        w.string(frame_id)
+        w.string(prim.ns)
+        box = hasattr(prim, "size")
+        w.align(4)
+        w.buf += _I3.pack(int(prim.id), _MARKER_CUBE if box else _MARKER_LINE_STRIP, _MARKER_ADD)
+        if box:
+            w.f64([float(v) for v in prim.centre] + [float(v) for v in prim.quaternion]
+                  + [float(v) for v in prim.size])
+        else:
+            w.f64((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, float(prim.width), 0.0, 0.0))
+        w.align(4)
+        w.buf += _F4.pack(*(float(c) for c in prim.colour[:4]))
+        w.stamp(0, 0)                      # lifetime
+        w.u8(0)                            # frame_locked
+        points = () if box else prim.points
+        w.u32(len(points))
+        if points:
+            w.f64([float(c) for p in points for c in (p[0], p[1], p[2])])
+        w.u32(0)                           # colors
+        w.string("")                       # texture_resource
+        w.stamp(0, 0)                      # texture: header, format, data
+        w.string("")
+        w.string("")
+        w.u32(0)
+        w.u32(0)                           # uv_coordinates
+        w.string("")                       # text
+        w.string("")                       # mesh_resource
+        w.string("")                       # mesh_file: filename, data
+        w.u32(0)
+        w.u8(0)                            # mesh_use_embedded_materials
+    return w.done()
+
+
 def diagnostic_array(t: float, statuses, frame_id: str = "") -> bytes:
     """``diagnostic_msgs/DiagnosticArray`` from ``(level byte, name, message, hardware_id,
     [(key, value), ...])`` tuples."""

@@ -289,7 +289,7 @@ class RevoltSimNode(Node):
                                                          (0.0, 0.0, 0.0)))
         self.pub_winch.publish(wire.winch_state(t, [sim.wire_length], [sim.winch_speed], [sim.wire_tension]))
         if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
-            self.pub_markers.publish(cv.marker_array(t, scene(sim)))
+            self.pub_markers.publish(wire.marker_array(t, scene(sim)))
         if self.scenario.excitation and self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
             self.pub_excitation.publish(wire.wrench_stamped(t, w[0:3], w[3:6]))

@@ -131,3 +131,17 @@ def test_big_endian_cdr_is_read_too():
         arrays_equal(decode(be), decode(le))
     with pytest.raises(wire.WireError):
         wire.stamp_ns(b"\x00\x02\x00\x00" + bytes(12))
+
+
+@settings(max_examples=60, deadline=None)
+@given(times, st.lists(st.floats(-0.3, 0.3), min_size=6, max_size=6), st.floats(5.0, 30.0))
+def test_marker_array_bytes_are_the_canonical_message(t, offsets, wire_length):
+    """The simulator's scene at random states, and a line with no points."""
+    from revolt_sim_node.model import Simulation, load_params
+    from revolt_sim_node.scenario import load_scenario
+    from revolt_sim_node.visualization import Lines, scene
+    sc = load_scenario("integrated")
+    sim = Simulation(load_params(sc.params_file), joints=np.asarray(sc.joints) + offsets[:3],
+                     wire_length=wire_length, ship_pose=[0.0, 0.0, 0.0, *offsets[3:]])
+    prims = scene(sim) + [Lines(9, "empty", (), 0.1, (1.0, 0.5, 0.25, 1.0))]
+    same(wire.marker_array(t, prims), cv.marker_array(t, prims))
