@@ -63,6 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulator: wall seconds a lockstep tick waits for a command before it counts as missed")
     ap.add_argument("--watchdog-ticks", type=int, default=None,
                     help="simulator: missed ticks after which it holds a controller's actuators itself")
+    ap.add_argument("--clock-every", type=int, default=None,
+                    help="simulator: ticks between /clock messages (default 1; lockstep uses message stamps)")
     ap.add_argument("--fsm-params", default=None, help="override file of fsm_node/params/fsm.yaml (limits, timer)")
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
@@ -78,6 +80,8 @@ def node_parameters(args, scenario) -> dict:
         sim["command_timeout"] = float(args.command_timeout)
     if getattr(args, "watchdog_ticks", None) is not None:
         sim["watchdog_ticks"] = int(args.watchdog_ticks)
+    if getattr(args, "clock_every", None) is not None:
+        sim["clock_every"] = int(args.clock_every)
     ctrl = dict(common, use_sim_time=True)
     mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
     fsm = dict(ctrl, **mode)
@@ -114,6 +118,9 @@ def main(argv=None) -> int:
         scenario = scenario_from_args(args)
     except ScenarioError as exc:
         print(f"loading_run: {exc}", file=sys.stderr)
+        return 2
+    if args.clock_every is not None and args.clock_every < 1:
+        print(f"loading_run: --clock-every must be >= 1 tick, got {args.clock_every}", file=sys.stderr)
         return 2
     lock = None
     if args.domain_id is None:       # reserved for this process's life (see ros_env.reserve_domain_id)

@@ -11,7 +11,12 @@ Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the 
 scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
 ``lockstep_inputs`` (which commands a tick waits for), ``command_timeout`` (s of wall
 time a lockstep tick waits for a command before it counts as missed), ``watchdog_ticks``
-(consecutive missed ticks after which the simulator holds that actuator itself).
+(consecutive missed ticks after which the simulator holds that actuator itself),
+``clock_every`` (ticks between ``/clock`` messages, default 1 = every tick; the lockstep
+logic runs on message stamps, so a larger value — Gazebo publishes ``/clock`` at 10 Hz by
+default — changes only the ``/clock`` messages and the other nodes' ROS time resolution, and
+the log time of stamp-less messages in a bag, e.g. ``/fsm/state``; it saves one delivery per
+node per tick).
 
 Safety (issue 6): every command goes through :meth:`Simulation.step_checked` (non-finite or
 wrongly sized commands ignored, rates clamped, joint ranges and the deck enforced, each
@@ -66,6 +71,7 @@ class RevoltSimNode(Node):
         self.declare_parameter("wait_for_start", False)
         self.declare_parameter("command_timeout", COMMAND_TIMEOUT)
         self.declare_parameter("watchdog_ticks", WATCHDOG_TICKS)
+        self.declare_parameter("clock_every", 1)
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
@@ -84,6 +90,9 @@ class RevoltSimNode(Node):
         self.command_timeout = float(g("command_timeout"))
         if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
             raise ValueError(f"command_timeout must be a positive number of seconds, got {self.command_timeout!r}")
+        self.clock_every = int(g("clock_every"))
+        if self.clock_every < 1:
+            raise ValueError(f"clock_every must be >= 1 tick, got {self.clock_every}")
         self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")))
         self.end_tick = int(round(self.scenario.duration / self.sim.control_period))
         self.finished = False
@@ -281,7 +290,8 @@ class RevoltSimNode(Node):
         self._tick_wall = time.monotonic()
         # serialized here (msgs_py.wire: canonical CDR, the bytes rclpy would send for the
         # convert builders' messages), published as bytes: cheaper than message objects
-        self.pub_clock.publish(wire.clock(t))
+        if sim.tick % self.clock_every == 0:
+            self.pub_clock.publish(wire.clock(t))
         self.pub_odom.publish(wire.ship_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
         self.pub_joints.publish(wire.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
         self.pub_tip.publish(wire.point_stamped(t, sim.crane_tip))

@@ -181,3 +181,32 @@ def test_two_runs_started_at_once_do_not_hear_each_other(tmp_path):
         assert len(clock) == n_ticks and np.all(np.diff(clock) > 0)      # one simulator, no foreign ticks
         status = bag_series(bag, T.FSM_STATUS.name)
         assert len(status) == n_ticks - 1 or len(status) == n_ticks
+
+
+def test_clock_every_changes_only_clock_and_stampless_log_times(tmp_path):
+    """--clock-every 5: the lockstep runs on stamps, so every stamped message of the bag is the
+    same (data and log time); only /clock thins out (every 5th tick) and stamp-less messages
+    (/fsm/state, /revolt_sim/start: log time = last /clock) may be logged earlier."""
+    runs = [launch(tmp_path, None, "--in-process", "--duration", "2", *extra, name=name)
+            for name, extra in (("every1", ()), ("every5", ("--clock-every", "5")))]
+    results = [finish(p) for p, _, _ in runs]
+    # 2 s: no touchdown, so exit code 1 for both; the summaries agree but for wall time and paths
+    assert [code for code, _, _ in results] == [1, 1], results
+    keep = lambda out: [ln for ln in out.splitlines() if not re.search(r"wall time|bag:|logs in|domain", ln)]  # noqa: E731
+    assert keep(results[0][1]) == keep(results[1][1]) and len(keep(results[0][1])) >= 3
+    bags = [{} for _ in runs]
+    for (_, bag, _), out in zip(runs, bags):
+        for m in BagReader(bag).messages():
+            out.setdefault(m.topic, []).append((m.log_time_ns, bytes(m.data)))
+    a, b = bags
+    assert set(a) == set(b)
+    n_ticks = int(round(2.0 / DT)) + 1
+    assert len(a[T.CLOCK_TOPIC.name]) == n_ticks
+    assert b[T.CLOCK_TOPIC.name] == a[T.CLOCK_TOPIC.name][::5]
+    stampless = {T.FSM_STATE.name, T.SIM_START.name, T.LOADING_TARGET.name}   # the target is stamped 0
+    for topic in set(a) - {T.CLOCK_TOPIC.name}:
+        if topic in stampless:
+            assert [d for _, d in a[topic]] == [d for _, d in b[topic]], topic
+        else:
+            assert a[topic] == b[topic], topic
+    assert finish(launch(tmp_path, None, "--clock-every", "0", name="bad")[0])[0] == 2
