@@ -5,7 +5,8 @@ it before ``rclpy`` or any generated message package.
 
 Modules: :mod:`~msgs_py.ros_env` (environment, isolated discovery), :mod:`~msgs_py.topics`
 (topic table, QoS), :mod:`~msgs_py.convert` (numpy <-> messages, quaternions, stamps),
-:mod:`~msgs_py.cdr` (canonical serialized bytes), :mod:`~msgs_py.msgdef` (``.msg`` files).
+:mod:`~msgs_py.cdr` (canonical serialized bytes), :mod:`~msgs_py.wire` (per-tick messages
+as bytes, raw decoders), :mod:`~msgs_py.msgdef` (``.msg`` files).
 """
 
 from msgs_py import ros_env as ros_env  # noqa: F401  (must run before any ROS import)
