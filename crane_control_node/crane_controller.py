@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from revolt_sim_node.model import ShipCraneModel, static_equilibrium
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.kernel import tip_in_world
 
 from .config import CraneControlParams
 from .inverse_kinematics import inverse_kinematics, world_to_body
@@ -94,7 +94,7 @@ class WorldPath:
         tau = max(0.0, float(t) - self.t_start)
         eta = self.eta_start + smoothstep(tau, self.trajectory.duration) * (self.eta_final - self.eta_start)
         q, _, _ = self.trajectory.evaluate(tau)
-        return eta[0:3] + rot_zyx(eta[3], eta[4], eta[5]) @ self.model.crane_tip(q)
+        return tip_in_world(eta, np.asarray(q, dtype=float), self.model.P)
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p, ṗ, p̈) at sim time ``t`` (s)."""

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from revolt_sim_node.model.kernel import damped_inverse_3x3
 from revolt_sim_node.validation import finite_vector
 
 from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
@@ -49,17 +50,18 @@ from .pid import PID
 
 # ------------------------------------------------------------------ joint-rate map
 def damped_inverse(A, sigma_min: float, damping_max: float) -> np.ndarray:
-    """Damped least-squares inverse of a square matrix A (singular-value filtered).
+    """Damped least-squares inverse of a 3x3 matrix A (singular-value filtered).
 
     A = U Σ Vᵀ; A⁺ = V diag(σ_i / (σ_i² + λ_i²)) Uᵀ with λ_i = 0 for σ_i ≥ ``sigma_min``
     and λ_i² = ``damping_max``² (1 − (σ_i/sigma_min)²) below it (Chiaverini 1997): the exact
-    inverse away from singularities, bounded gains near them.
+    inverse away from singularities, bounded gains near them.  Compiled
+    (:func:`revolt_sim_node.model.kernel.damped_inverse_3x3`): numpy's SVD call costs ~40 µs
+    of overhead per control tick.
     """
     A = np.asarray(A, dtype=float)
-    U, s, Vt = np.linalg.svd(A)
-    lam2 = np.where(s < sigma_min, damping_max**2 * (1.0 - (s / sigma_min) ** 2), 0.0)
-    gain = s / (s * s + lam2)
-    return (Vt.T * gain) @ U.T
+    if A.shape != (3, 3):
+        raise ValueError(f"damped_inverse needs a 3x3 matrix, got shape {A.shape}")
+    return damped_inverse_3x3(np.ascontiguousarray(A), float(sigma_min), float(damping_max))
 
 
 def limit_joint_rates(qd, rate_limit) -> np.ndarray:
