@@ -10,7 +10,8 @@ Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the 
 ``realtime``, ``duration`` (s, 0 = the scenario's), ``target`` ([x, y, z], empty = the
 scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
 ``lockstep_inputs`` (which commands a tick waits for), ``command_timeout`` (s of wall
-time a lockstep tick waits for a command before it counts as missed), ``watchdog_ticks``
+time a lockstep tick waits for a command before it counts as missed), ``start_timeout``
+(the same for an input that has not answered any tick yet: start-up grace), ``watchdog_ticks``
 (consecutive missed ticks after which the simulator holds that actuator itself),
 ``clock_every`` (ticks between ``/clock`` messages, default 1 = every tick; the lockstep
 logic runs on message stamps, so a larger value — Gazebo publishes ``/clock`` at 10 Hz by
@@ -49,6 +50,12 @@ _COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
 #: A healthy graph answers in ~1 ms; the first ticks of a child process (imports, numba
 #: caches) stay below 0.5 s on the project's 2-core machine; 2 s leaves room for a loaded one.
 COMMAND_TIMEOUT = 2.0
+#: Wall time a lockstep tick waits for an input that has not answered any tick yet (s): a
+#: controller's first tick may compile numba code or load caches for seconds on a fresh
+#: machine, and an input the simulator stopped waiting for would be lost ``WATCHDOG_TICKS``
+#: ticks later (HOLD at t = 0.2 s).  A controller that never answers is still declared
+#: missing after this, and lost the usual ``WATCHDOG_TICKS`` ticks later.
+START_TIMEOUT = 30.0
 #: Consecutive missed ticks before the simulator holds the actuator itself: 10 ticks =
 #: 0.2 s of sim time at 20 ms, inside the 0.5 s the issue allows for stopping the joints.
 WATCHDOG_TICKS = 10
@@ -70,6 +77,7 @@ class RevoltSimNode(Node):
         self.declare_parameter("lockstep_inputs", ["crane", "winch"])
         self.declare_parameter("wait_for_start", False)
         self.declare_parameter("command_timeout", COMMAND_TIMEOUT)
+        self.declare_parameter("start_timeout", START_TIMEOUT)
         self.declare_parameter("watchdog_ticks", WATCHDOG_TICKS)
         self.declare_parameter("clock_every", 1)
         g = lambda name: self.get_parameter(name).value  # noqa: E731
@@ -90,6 +98,9 @@ class RevoltSimNode(Node):
         self.command_timeout = float(g("command_timeout"))
         if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
             raise ValueError(f"command_timeout must be a positive number of seconds, got {self.command_timeout!r}")
+        self.start_timeout = float(g("start_timeout"))
+        if not (math.isfinite(self.start_timeout) and self.start_timeout > 0.0):
+            raise ValueError(f"start_timeout must be a positive number of seconds, got {self.start_timeout!r}")
         self.clock_every = int(g("clock_every"))
         if self.clock_every < 1:
             raise ValueError(f"clock_every must be >= 1 tick, got {self.clock_every}")
@@ -193,8 +204,12 @@ class RevoltSimNode(Node):
             self._step()
 
     def _on_watch(self) -> None:
-        """Lockstep timeout: step without the commands that did not come in time."""
-        if not self.finished and time.monotonic() - self._tick_wall > self.command_timeout:
+        """Lockstep timeout: step without the commands that did not come in time.  Until
+        every input has answered once the wait is ``start_timeout`` (start-up grace)."""
+        timeout = self.command_timeout
+        if any(s.stamp_ns < 0 for s in self.lockstep.slots.values()):
+            timeout = max(timeout, self.start_timeout)
+        if not self.finished and time.monotonic() - self._tick_wall > timeout:
             self._step(count_late=True)
 
     def _on_realtime_tick(self) -> None:

@@ -87,6 +87,28 @@ def test_a_silent_controller_is_held_by_the_watchdog_and_the_graph_keeps_ticking
     assert any(m.startswith("crane_control_node commands stopped") for _, m in crane.diag)
 
 
+def test_a_controller_slow_to_answer_its_first_tick_is_waited_for(ros_context):
+    """Start-up grace: the fake crane's first answer comes 0.8 s of wall time after tick 0
+    (a cold numba cache compiles for seconds); with command_timeout 0.2 s and no grace that
+    tick would be missed, the simulator would stop waiting and lose the crane after
+    watchdog_ticks ticks.  With start_timeout 5 s tick 0 waits for it: nothing is missed,
+    nothing is lost, and every tick carries the crane's command."""
+    import time as _time
+    first = []
+
+    def slow_first(t):
+        if not first:
+            first.append(t)
+            _time.sleep(0.8)
+        return (0.05, 0.0, 0.0)
+    sim, crane = run(ros_context, slow_first, 0.5, command_timeout=0.2, watchdog_ticks=2, start_timeout=5.0)
+    assert sim.sim.time >= 0.5 - 1e-9
+    assert not any(e.lost for entries in crane.watchdog for e in entries)
+    assert sim.lockstep.slots["crane"].missed == 0
+    rates = [js.velocity[0] for t, js in crane.joints if t > 0.0]
+    assert rates and all(v == 0.05 for v in rates)
+
+
 def lost_time(crane) -> float:
     lost = [e for entries in crane.watchdog for e in entries if e.lost]
     assert lost and lost[0].name == "crane"
