@@ -149,6 +149,7 @@ class CraneController:
         world tip target (m), ship at pose ``eta``, ``wire_length`` m of wire out (for the
         heel prediction).  Raises ``UnreachableTarget``."""
         q_c = np.asarray(q_c, dtype=float)
+        self.trajectory = self.path = None      # an unreachable new target leaves no old plan behind
         q_f, eta_f = self._ik(q_c, tip_target_world, eta, wire_length)
         constraints = self.p2p.with_endpoints(q_i=q_c, q_f=q_f)
         if self.params.transport.accelerations == "directed":
@@ -157,7 +158,6 @@ class CraneController:
             constraints = constraints.at_rest()
         self.trajectory = JointTrajectory(constraints)
         self.t_transport = float(t)
-        self.path = None
         if self.params.transport.path == "world":
             self.path = WorldPath(self.model, self.trajectory, t, eta, eta_f)
         return self.trajectory
@@ -180,6 +180,8 @@ class CraneController:
         R = np.asarray(R, dtype=float)
         tip = np.asarray(tip, dtype=float)
         done = self.trajectory is not None and t - self.t_transport >= self.trajectory.duration
+        if not (transport or sway or station_keeping):
+            self.path = None     # HOLD / STANDBY: a RESUME re-plans; never pick up a stale path
         on_path = self.path is not None and (transport or (bool(sway or station_keeping) and t < self.path.t_end))
         sk_on = bool(station_keeping and not transport) or on_path
         feedback_on = bool(sway or sk_on) and (not transport or on_path)
@@ -198,8 +200,10 @@ class CraneController:
             if ship_twist is None:
                 raise ValueError("ship_feedforward is on: CraneController.update needs ship_twist ν")
             v_ship = ship_induced_tip_velocity(ship_twist, R, self.model.crane_tip(q_c))
-        tip_cmd = self.tip_controller.update(p_sp, tip, spreader, sway=sway, station_keeping=sk_on,
-                                             sway_reference=d_ref)
+        # the sway term runs only where its output is used (not during a joint-path transport),
+        # so its engage ramp and the thesis PIDs start when it really acts
+        tip_cmd = self.tip_controller.update(p_sp, tip, spreader, sway=bool(sway) and (not transport or on_path),
+                                             station_keeping=sk_on, sway_reference=d_ref)
         qd_fb = zero
         if feedback_on:
             qd_fb = joint_rates_from_tip_velocity(tip_cmd.v_cmd + v_ff, self.model.tip_jacobian(q_c), R,

@@ -24,7 +24,7 @@ s³ + (k + c) s² + ω0² s + c ω0², Hurwitz for all k, c > 0, and the equilib
 (no second integrator to fight).  k = 2 ζ_s ω0 makes the sway term alone a pendulum damper
 of ratio ζ_s (d̈ + k ḋ + ω0² d = 0).  With ζ_s = 0.85 and the station-keeping PI at
 K = 0.3 1/s, Ti = 10 s the slowest closed-loop mode (quartic with the integral) keeps a
-damping ratio ≥ 0.43 for ℓ = 5–15 m (0.35 at 20 m; tests/test_sway_control.py).  The PIDs start bumpless; the
+damping ratio ≥ 0.43 for ℓ = 5–15 m (tested in tests/test_sway_control.py; 0.35 at 20 m).  The PIDs start bumpless; the
 transport is tracked by the same loops (:class:`crane_controller.WorldPath`), with the sway
 term acting on the swing about the load's planned lag (``sway_reference``).
 

@@ -61,8 +61,9 @@ class PointToPointConstraints:
     def at_rest(self) -> "PointToPointConstraints":
         """Same angles, rates and durations with zero start and end accelerations (with zero
         end rates: the minimum-jerk quintic).  Tables 7/8 start and stop each joint with a
-        step in acceleration; on the slew at ~20 m radius that is a step of ~1-2 m/s² in
-        tip acceleration, which swings the load by L a / g ≈ 0.5-1 m."""
+        step in acceleration; Table 8's slew at ~20 m radius steps the tip's acceleration
+        by ~2 m/s² at the start and ~1 m/s² at the end, which swung the load 0.8-1.7 m in
+        the integrated run."""
         return dataclasses.replace(self, qdd_i=(0.0, 0.0, 0.0), qdd_f=(0.0, 0.0, 0.0))
 
 

@@ -82,7 +82,7 @@ class _Writer:
         return at
 
     def string(self, s: str) -> None:
-        data = s.encode()
+        data = s.split("\x00", 1)[0].encode()     # rclpy (a C string) ends it at the first NUL
         self.u32(len(data) + 1)
         self.buf += data
         self.buf += b"\x00"

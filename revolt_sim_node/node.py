@@ -53,9 +53,10 @@ COMMAND_TIMEOUT = 2.0
 #: Wall time a lockstep tick waits for an input that has not answered any tick yet (s): a
 #: controller's first tick may compile numba code or load caches for seconds on a fresh
 #: machine, and an input the simulator stopped waiting for would be lost ``WATCHDOG_TICKS``
-#: ticks later (HOLD at t = 0.2 s).  A controller that never answers is still declared
-#: missing after this, and lost the usual ``WATCHDOG_TICKS`` ticks later.
-START_TIMEOUT = 30.0
+#: ticks later (HOLD at t = 0.2 s).  A controller that never answers is declared missing
+#: after this one wait and lost the usual ``WATCHDOG_TICKS`` ticks later; 10 s stays well
+#: below the launcher's 30 s "graph stalled" limit.
+START_TIMEOUT = 10.0
 #: Consecutive missed ticks before the simulator holds the actuator itself: 10 ticks =
 #: 0.2 s of sim time at 20 ms, inside the 0.5 s the issue allows for stopping the joints.
 WATCHDOG_TICKS = 10
@@ -207,8 +208,8 @@ class RevoltSimNode(Node):
         """Lockstep timeout: step without the commands that did not come in time.  Until
         every input has answered once the wait is ``start_timeout`` (start-up grace)."""
         timeout = self.command_timeout
-        if any(s.stamp_ns < 0 for s in self.lockstep.slots.values()):
-            timeout = max(timeout, self.start_timeout)
+        if any(s.stamp_ns < 0 and s.missed == 0 for s in self.lockstep.slots.values()):
+            timeout = max(timeout, self.start_timeout)    # only the first wait of a silent input
         if not self.finished and time.monotonic() - self._tick_wall > timeout:
             self._step(count_late=True)
 

@@ -299,8 +299,8 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period (4.5 s; tenders ask ±50 mm within 5 s)"
-    band: [0.0, 1.0]
-    band_why: "the target itself (measured 0.43 period; the previous design, which stopped the transport 2.5 m off the world setpoint and then pulled the tip there, took 2.0 periods)"
+    band: [0.25, 0.65]
+    band_why: "measured 0.42 (graph) / 0.43 (headless) period ± ~0.2; the previous design, which stopped the transport 2.5 m off the world setpoint and then pulled the tip there, took 2.0 periods"
     why: "met in improved mode: the transport follows its path in the world frame with the predicted heel (crane_controller.WorldPath), damping the swing about the load's planned lag, with a minimum-jerk quintic, so it ends on the setpoint at rest with the load under the tip"
   - id: target_sway_impulse_x
     metric: "sway x (improved): settles to ±5 cm after the pulse within one period"
@@ -310,8 +310,8 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period"
-    band: [0.0, 1.0]
-    band_why: "the target itself (measured 0.66 period with damping ratio 0.85 and station-keeping K = 0.3 1/s; 0.7 / 0.5 gave 1.29)"
+    band: [0.45, 0.85]
+    band_why: "measured 0.64 (graph) / 0.66 (headless) period ± 0.2 with damping ratio 0.85 and station-keeping K = 0.3 1/s (0.7 / 0.5 gave 1.29)"
     why: "met in improved mode"
   - id: target_sway_impulse_y
     metric: "sway y (improved): settles to ±5 cm after the pulse within one period"
@@ -321,6 +321,6 @@ rows:
     thesis: ""
     target: [0.0, 1.0]
     target_text: "≤ 1 period"
-    band: [0.0, 1.0]
-    band_why: "the target itself (measured 0.66 period, as for x)"
+    band: [0.45, 0.85]
+    band_why: "measured 0.64 / 0.66 period ± 0.2, as for x"
     why: "met in improved mode"

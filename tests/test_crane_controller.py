@@ -1,4 +1,4 @@
-"""CraneController: transport → feedback hand-over, heel-predicting IK, ship feed-forward."""
+"""CraneController: thesis switch, improved world-path transport, heel-predicting IK, ship feed-forward."""
 import math
 
 import numpy as np
@@ -115,3 +115,47 @@ def test_everything_off_commands_zero():
                    sway=False, station_keeping=False)
     np.testing.assert_array_equal(out.joint_rates, 0.0)
     assert out.tip is None
+
+
+def test_an_unreachable_new_target_leaves_no_old_plan():
+    """A planned job, then a target out of reach: the old world path must not survive (the
+    crane would track it back to the previous job's end point)."""
+    from crane_control_node.inverse_kinematics import UnreachableTarget
+    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
+    assert c.path is not None
+    with pytest.raises(UnreachableTarget):
+        c.start_transport(5.0, Q0, np.array([0.0, 200.0, 22.69]), ETA, 5.0)
+    assert c.path is None and c.trajectory is None
+    tip = body_to_world(MODEL.crane_tip(Q0), ETA)
+    out = c.update(5.02, q_c=Q0, R=np.eye(3), tip=tip, spreader=tip - [0, 0, 5.0], tip_setpoint=tip,
+                   transport=True, sway=True, station_keeping=False, ship_twist=np.zeros(6))
+    np.testing.assert_array_equal(out.joint_rates, 0.0)
+
+
+def test_hold_drops_the_path_so_a_resume_does_not_pick_it_up():
+    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
+    tip = body_to_world(MODEL.crane_tip(Q0), ETA)
+    kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip - [0, 0, 5.0], tip_setpoint=tip, ship_twist=np.zeros(6))
+    c.update(1.0, transport=True, sway=True, station_keeping=False, **kw)
+    c.update(1.02, transport=False, sway=False, station_keeping=False, **kw)        # HOLD
+    out = c.update(3.0, transport=False, sway=True, station_keeping=True, **kw)     # RESUME into sway
+    np.testing.assert_allclose(out.tip_setpoint, tip, atol=1e-12)                  # the world setpoint, not p(3 s)
+
+
+def test_joint_path_transport_leaves_the_sway_loop_untouched():
+    """sway enabled during a joint-path transport (thesis crane, FSM sway_in_transport on):
+    the term is not used there, so its state must not run either (thesis PIDs would wind
+    up, the improved engage ramp would be spent before the term acts)."""
+    thesis_world = CraneController(THESIS, MODEL, DT, TABLE8)
+    thesis_world.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
+    fresh = CraneController(THESIS, MODEL, DT, TABLE8)
+    fresh.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
+    tip = body_to_world(MODEL.crane_tip(Q0), ETA)
+    kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip + [0.3, 0.2, -5.0], tip_setpoint=tip, ship_twist=np.zeros(6))
+    for k in range(100):
+        thesis_world.update(k * DT, transport=True, sway=True, station_keeping=False, **kw)
+    a = thesis_world.update(2.0, transport=False, sway=True, station_keeping=True, **kw)
+    b = fresh.update(2.0, transport=False, sway=True, station_keeping=True, **kw)
+    np.testing.assert_array_equal(a.tip.u_sway, b.tip.u_sway)

@@ -62,6 +62,15 @@ def test_fsm_status_bytes_and_decoding(t, state, reason, since, enabled):
     assert got.since == want.since or (math.isnan(got.since) and math.isnan(want.since))
 
 
+@given(times, st.sampled_from(T.FSM_STATES), st.text(st.characters(codec="utf-8"), max_size=20), doubles)
+def test_strings_with_a_nul_end_there_as_in_rclpy(t, state, reason, since):
+    """rclpy serializes a str as a C string: it ends at the first NUL (an exception text in
+    an FSM reason could carry one).  wire does the same, so the bytes stay rclpy's."""
+    reason = reason + "\x00tail"
+    enabled = {k: True for k in cv.FSM_CONTROLLERS}
+    same(wire.fsm_status(t, state, reason, since, enabled), cv.fsm_status(t, state, reason, since, enabled))
+
+
 def arrays_equal(a, b) -> None:
     assert type(a) is type(b)
     for x, y in zip(a, b):

@@ -113,3 +113,18 @@ def lost_time(crane) -> float:
     lost = [e for entries in crane.watchdog for e in entries if e.lost]
     assert lost and lost[0].name == "crane"
     return round(lost[0].since, 9)
+
+
+def test_start_grace_is_one_wait_not_every_tick(ros_context):
+    """A crane that never answers, and nothing else to pace the ticks: only tick 0 waits the
+    start_timeout (1 s); later ticks wait command_timeout (0.2 s) each, and the input is lost
+    after watchdog_ticks (2).  10 ticks then take ~1 + 9 × 0.2 = 2.8 s of wall time, not
+    10 × 1 s."""
+    import time as _time
+    t0 = _time.monotonic()
+    sim, crane = run(ros_context, lambda t: None, 0.2, command_timeout=0.2, watchdog_ticks=2, start_timeout=1.0,
+                     lockstep_inputs=["crane"])
+    wall = _time.monotonic() - t0
+    assert sim.sim.time >= 0.2 - 1e-9
+    assert sim.lockstep.slots["crane"].lost
+    assert wall < 6.0, wall      # 2.8 s expected (+ node start-up); 10 s without the fix

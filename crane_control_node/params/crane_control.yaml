@@ -6,7 +6,7 @@
 # so K is in 1/s (the thesis code writes "{}") and minI/maxI are in m/s.
 
 sway_control:
-  mode: {value: thesis, choices: [thesis, improved], unit: "-", source: "thesis = eq. 95-100 with the app. N.1/N.2 PIDs in parallel; improved = project law (sway_control.py): P-only scheduled pendulum damping + one slow station-keeping PI, smooth hand-over"}
+  mode: {value: thesis, choices: [thesis, improved], unit: "-", source: "thesis = eq. 95-100 with the app. N.1/N.2 PIDs in parallel; improved = project law (sway_control.py): P-only scheduled pendulum damping + one slow station-keeping PI, engaged smoothly (engage_time)"}
   damping_ratio: {value: 0.85, unit: "-", source: "project choice (improved mode): sway gain k = 2*zeta*sqrt(g/l) damps the bare pendulum at zeta; with station keeping (K = 0.3 1/s) the slowest closed-loop mode keeps damping >= 0.43 for l = 5-15 m (sway_control.py). 0.7 settles an impulse to 5 cm in 1.29 periods, 0.85 in 0.66, 1.0 in 0.72 with less damped slow modes"}
   engage_time: {value: 2.0, unit: s, source: "project choice (improved mode): the sway term's gain ramps in (smoothstep) over this after the loop switches on. A load already swinging 1.6 m after a HOLD mid-transport met the full gain with a 3.8 m/s step in tip velocity, which slackened the wire; 2 s is under half a pendulum period (4.5 s at 5 m)"}
   min_pendulum_length: {value: 2.0, unit: m, source: "project choice: bounds the scheduled sway gain at 2*zeta*sqrt(g/2 m) = 3.1 1/s for a short wire"}
