@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from revolt_sim_node.model import ModelParams, ShipCraneModel
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.kernel import rot_zyx, tip_in_world
 
 from .config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
 from .crane_controller import CraneCommand, CraneController
@@ -70,7 +70,7 @@ class CraneTick:
         eta = np.asarray(eta, float)
         q = np.asarray(q, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
-        tip = eta[0:3] + R @ self.model.crane_tip(q)
+        tip = tip_in_world(eta, q, self.model.P)
         if target is None:
             return CraneTickOutput(np.zeros(3), tip, None, None, None, None, None)
         tip_sp = tip_setpoint_above(target, self.params.setpoint.tip_clearance)
