@@ -57,6 +57,9 @@ COMMAND_TIMEOUT = 2.0
 #: after this one wait and lost the usual ``WATCHDOG_TICKS`` ticks later; 10 s stays well
 #: below the launcher's 30 s "graph stalled" limit.
 START_TIMEOUT = 10.0
+#: While an input has not answered its first tick, the tick's state is sent again this
+#: often (s): a subscriber matched after tick 0 went out would otherwise never see it.
+START_REPUBLISH = 0.5
 #: Consecutive missed ticks before the simulator holds the actuator itself: 10 ticks =
 #: 0.2 s of sim time at 20 ms, inside the 0.5 s the issue allows for stopping the joints.
 WATCHDOG_TICKS = 10
@@ -145,6 +148,7 @@ class RevoltSimNode(Node):
         self._tick_timer = None
         self._watch_timer = None
         self._tick_wall = math.nan          # monotonic time the current tick's state went out
+        self._republished = -math.inf       # monotonic time of the last start-up repeat
         self.issue_counts: dict[str, int] = {}
         self._issue_kinds: set[str] = set()
         self._watch_since = {n: 0.0 for n in inputs}
@@ -208,9 +212,16 @@ class RevoltSimNode(Node):
         """Lockstep timeout: step without the commands that did not come in time.  Until
         every input has answered once the wait is ``start_timeout`` (start-up grace)."""
         timeout = self.command_timeout
+        now = time.monotonic()
         if any(s.stamp_ns < 0 and s.missed == 0 for s in self.lockstep.slots.values()):
             timeout = max(timeout, self.start_timeout)    # only the first wait of a silent input
-        if not self.finished and time.monotonic() - self._tick_wall > timeout:
+            # a node whose subscriptions matched only after the state went out (discovery is
+            # not symmetric) never saw it: send this tick's state again; nodes that already
+            # answered it drop the repeat (StampSync ignores stamps they have completed)
+            if now - max(self._tick_wall, self._republished) > START_REPUBLISH:
+                self._republished = now
+                self._publish_state(repeat=True)
+        if not self.finished and now - self._tick_wall > timeout:
             self._step(count_late=True)
 
     def _on_realtime_tick(self) -> None:
@@ -298,15 +309,19 @@ class RevoltSimNode(Node):
         self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [(level, "revolt_sim_node", message, {})]))
 
     # -- state -----------------------------------------------------------------------
-    def _publish_state(self) -> None:
+    def _publish_state(self, repeat: bool = False) -> None:
+        """The tick's state; ``repeat``: the lockstep state topics again (start-up, see
+        :meth:`_on_watch`), without /clock, markers or excitations and without restarting
+        the tick's timeout."""
         sim = self.sim
         t = sim.time
         eta = sim.ship_pose
         nu = sim.ship_twist
-        self._tick_wall = time.monotonic()
+        if not repeat:
+            self._tick_wall = time.monotonic()
         # serialized here (msgs_py.wire: canonical CDR, the bytes rclpy would send for the
         # convert builders' messages), published as bytes: cheaper than message objects
-        if sim.tick % self.clock_every == 0:
+        if not repeat and sim.tick % self.clock_every == 0:
             self.pub_clock.publish(wire.clock(t))
         self.pub_odom.publish(wire.ship_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
         self.pub_joints.publish(wire.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
@@ -314,6 +329,8 @@ class RevoltSimNode(Node):
         self.pub_spreader.publish(wire.spreader_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
                                                          (0.0, 0.0, 0.0)))
         self.pub_winch.publish(wire.winch_state(t, [sim.wire_length], [sim.winch_speed], [sim.wire_tension]))
+        if repeat:
+            return
         if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
             self.pub_markers.publish(wire.marker_array(t, scene(sim)))
         if self.scenario.excitation and self.pub_excitation.get_subscription_count():

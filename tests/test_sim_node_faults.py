@@ -128,3 +128,21 @@ def test_start_grace_is_one_wait_not_every_tick(ros_context):
     assert sim.sim.time >= 0.2 - 1e-9
     assert sim.lockstep.slots["crane"].lost
     assert wall < 6.0, wall      # 2.8 s expected (+ node start-up); 10 s without the fix
+
+
+def test_a_controller_that_missed_tick_0_gets_it_again(ros_context):
+    """Discovery is not symmetric: a controller may match the state topics only after tick 0
+    went out.  The fake crane drops the first state it sees; the simulator repeats the
+    tick's state while an input has not answered its first tick (every START_REPUBLISH =
+    0.5 s), the crane answers the repeat, and nothing is missed or lost."""
+    seen = []
+
+    def drop_first(t):
+        seen.append(t)
+        return None if len(seen) == 1 else (0.05, 0.0, 0.0)
+    sim, crane = run(ros_context, drop_first, 0.5, command_timeout=0.2, watchdog_ticks=2, start_timeout=5.0)
+    assert seen[:2] == [0.0, 0.0]                       # tick 0 twice: the original and a repeat
+    assert sim.lockstep.slots["crane"].missed == 0
+    assert not any(e.lost for entries in crane.watchdog for e in entries)
+    rates = [js.velocity[0] for t, js in crane.joints if t > 0.0]
+    assert rates and all(v == 0.05 for v in rates)
