@@ -34,7 +34,7 @@ from typing import Any, Optional, Union
 
 from bags.errors import BagError
 from bags.recording import RecordingSession
-from bags.rosnode import StopFlag, make_executor, private_context, spin_while
+from bags.rosnode import StopFlag, make_executor, private_context
 from bags.writer import BagWriter
 from msgs_py import topics as tp
 

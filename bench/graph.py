@@ -21,7 +21,7 @@ WALL = re.compile(r"sim time ([\d.]+) s, wall time ([\d.]+) s")
 
 def run(args: list[str], bag: Path | None) -> tuple[float, float, int, float]:
     """(sim s, wall s, messages in the bag, peak RSS MiB of the launcher and its children)."""
-    cmd = [sys.executable, "-m", "revolt_sim_node.launcher", "--quiet", *args]
+    cmd = [sys.executable, "-m", "revolt_sim_node.runs.launcher", "--quiet", *args]
     cmd += ["--bag", str(bag)] if bag is not None else ["--no-bag"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from revolt_sim_node.parameters import ParameterError, load_dataclasses  # noqa: F401  (re-export)
 
-from .pid import PIDGains
+from control_common.pid import PIDGains
+from control_common.transport import TransportParams
 
 DEFAULT_CRANE_CONTROL_FILE = Path(__file__).resolve().parent / "params" / "crane_control.yaml"
 
@@ -53,28 +54,6 @@ class JointRateMapParams:
             raise ValueError(f"joint_rates.dls_damping_max must be > 0 m/rad, got {self.dls_damping_max!r}")
         if len(self.rate_limit) != 3 or not all(v > 0.0 for v in self.rate_limit):
             raise ValueError(f"joint_rates.rate_limit must be 3 positive rad/s values, got {self.rate_limit!r}")
-
-
-IK_SHIP_POSES = ("current", "predicted")
-
-
-@dataclass(frozen=True)
-class TransportParams:
-    """Ship pose the transport's IK is solved at (the IK is body-frame, the target world-frame)."""
-    ik_ship_pose: str        # "current" (thesis) or "predicted" (static heel at the final pose)
-    heel_iterations: float   # -, fixed-point iterations IK ↔ static equilibrium ("predicted")
-    accelerations: str       # "table" (Table 7/8 as printed), "directed" (signs follow the move), "rest" (q̈ = 0 at both ends)
-    path: str                # "joint" (thesis: quintic rates open loop) or "world" (tip tracks the world path)
-
-    def __post_init__(self):
-        if self.ik_ship_pose not in IK_SHIP_POSES:
-            raise ValueError(f"transport.ik_ship_pose must be one of {', '.join(IK_SHIP_POSES)}, got {self.ik_ship_pose!r}")
-        if self.accelerations not in ("table", "directed", "rest"):
-            raise ValueError(f"transport.accelerations must be 'table', 'directed' or 'rest', got {self.accelerations!r}")
-        if self.path not in ("joint", "world"):
-            raise ValueError(f"transport.path must be 'joint' or 'world', got {self.path!r}")
-        if not (self.heel_iterations >= 1 and float(self.heel_iterations).is_integer()):
-            raise ValueError(f"transport.heel_iterations must be a positive integer, got {self.heel_iterations!r}")
 
 
 @dataclass(frozen=True)

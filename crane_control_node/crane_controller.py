@@ -28,14 +28,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from revolt_sim_node.model import ShipCraneModel, static_equilibrium
+from revolt_sim_node.model import ShipCraneModel
 from revolt_sim_node.model.kernel import tip_in_world
 
 from .config import CraneControlParams
-from .inverse_kinematics import inverse_kinematics, world_to_body
 from .sway_control import (SwayStationKeeping, TipCommand, joint_rates_from_tip_velocity, limit_joint_rates,
                            ship_induced_tip_velocity, smoothstep)
-from .trajectory import JointTrajectory, PointToPointConstraints
+from control_common.trajectory import JointTrajectory
+from control_common.transport import TransportPlanner
 
 
 @dataclass(frozen=True)
@@ -47,26 +47,6 @@ class CraneCommand:
     tip: TipCommand | None           # tip-controller details (None when off)
     transport_done: bool             # the quintic has reached its t_f
     tip_setpoint: np.ndarray         # m, world: the setpoint station keeping tracked this tick
-
-
-def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *, iterations: int,
-                      slew_near: float | None = None, with_pose: bool = False):
-    """Joints (rad) that put the tip at a world point (m) once the ship has settled.
-
-    The IK is body-frame; the ship's static equilibrium (heave, roll, pitch; x, y, ψ of
-    ``eta`` kept) depends on the crane pose and on the spreader hanging on ``wire_length`` m
-    of wire.  Start from the IK at ``eta`` and iterate IK ↔ equilibrium ``iterations`` times
-    (a contraction, ~0.3x per iteration at the thesis container pose).  ``with_pose``:
-    return (q, η) with the ship pose η the last IK was solved at.
-    """
-    crane = model_params.crane
-    eta = np.asarray(eta, dtype=float).copy()
-    q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
-    for _ in range(int(iterations)):
-        eq = static_equilibrium(model_params, q, wire_length)
-        eta[2:5] = (eq.heave, eq.roll, eq.pitch)
-        q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
-    return (q, eta) if with_pose else q
 
 
 class WorldPath:
@@ -109,54 +89,30 @@ class CraneController:
     Parameters
     ----------
     params : CraneControlParams
-    model : ShipCraneModel (for the crane geometry and the tip Jacobian)
+    planner : control_common.transport.TransportPlanner
+        Plans the transport (the FSM checks reach with the same planner); its model gives
+        the crane geometry and the tip Jacobian.
     dt : float, s, control period
-    p2p : PointToPointConstraints
-        Rates, accelerations and durations of the move (Table 8 for the integrated run);
-        its q_i / q_f are replaced by the joint state and the IK.
     mode : "thesis" | "improved", optional (overrides the YAML)
     """
 
-    def __init__(self, params: CraneControlParams, model: ShipCraneModel, dt: float,
-                 p2p: PointToPointConstraints, *, mode: str | None = None):
+    def __init__(self, params: CraneControlParams, planner: TransportPlanner, dt: float, *, mode: str | None = None):
         self.params = params
-        self.model = model
+        self.planner = planner
+        self.model = planner.model
         self.dt = float(dt)
-        self.p2p = p2p
-        self.tip_controller = SwayStationKeeping(params, dt, model.params.environment.gravity, mode=mode)
+        self.tip_controller = SwayStationKeeping(params, dt, self.model.params.environment.gravity, mode=mode)
         self.mode = self.tip_controller.mode
         self.trajectory: JointTrajectory | None = None
         self.path: WorldPath | None = None      # improved mode (transport.path = world)
         self.t_transport = 0.0
 
-    def _ik(self, q_c, tip_target_world, eta, wire_length: float):
-        q_c = np.asarray(q_c, dtype=float)
-        n = int(self.params.transport.heel_iterations) if self.params.transport.ik_ship_pose == "predicted" else 0
-        return ik_at_static_heel(self.model.params, tip_target_world, eta, wire_length, iterations=n,
-                                 slew_near=q_c[0], with_pose=True)
-
-    def final_joints(self, q_c, tip_target_world, eta, wire_length: float) -> np.ndarray:
-        """IK of the world tip target (rad), at the ship pose chosen by ``transport.ik_ship_pose``.
-
-        ``current``: at ``eta`` as it is now (thesis).  ``predicted``: at the static
-        equilibrium (heave, roll, pitch; x, y, ψ kept) of the ship carrying the crane in the
-        final pose and the spreader on ``wire_length`` m of wire, iterated with the IK.
-        """
-        return self._ik(q_c, tip_target_world, eta, wire_length)[0]
-
     def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float) -> JointTrajectory:
         """Plan the point-to-point move at sim time ``t`` (s) from joints ``q_c`` (rad) to the
         world tip target (m), ship at pose ``eta``, ``wire_length`` m of wire out (for the
         heel prediction).  Raises ``UnreachableTarget``."""
-        q_c = np.asarray(q_c, dtype=float)
         self.trajectory = self.path = None      # an unreachable new target leaves no old plan behind
-        q_f, eta_f = self._ik(q_c, tip_target_world, eta, wire_length)
-        constraints = self.p2p.with_endpoints(q_i=q_c, q_f=q_f)
-        if self.params.transport.accelerations == "directed":
-            constraints = constraints.directed()
-        elif self.params.transport.accelerations == "rest":
-            constraints = constraints.at_rest()
-        self.trajectory = JointTrajectory(constraints)
+        self.trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length)
         self.t_transport = float(t)
         if self.params.transport.path == "world":
             self.path = WorldPath(self.model, self.trajectory, t, eta, eta_f)

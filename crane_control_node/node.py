@@ -18,11 +18,9 @@ from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
-from revolt_sim_node.closed_loop import controller_options
 from revolt_sim_node.model import load_params
-from revolt_sim_node.scenario import load_scenario
-
-from .tick import CraneTick
+from revolt_sim_node.runs.profile import crane_tick, resolve_profile
+from revolt_sim_node.runs.scenario import load_scenario
 
 
 class CraneControlNode(LockstepNode):
@@ -36,11 +34,8 @@ class CraneControlNode(LockstepNode):
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
-        opts = controller_options(scenario, g("mode") or None)
-        self.logic = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
-                               transport_path=opts["transport_path"],
-                               sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
-                               station_keeping=scenario.station_keeping)
+        profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")))
+        self.logic = crane_tick(scenario, profile, model, model.simulation.control_period)
         self._trajectory = None
         self._subs = [
             self.input(T.SHIP_ODOM, "ship", wire.odometry),

@@ -43,7 +43,7 @@ from revolt_sim_node.model.kernel import damped_inverse_3x3
 from revolt_sim_node.validation import finite_vector
 
 from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
-from .pid import PID
+from control_common.pid import PID
 
 
 

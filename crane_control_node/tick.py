@@ -1,27 +1,22 @@
 """One control tick of the crane side, from measurements and the FSM decision (pure).
 
 ``crane_control_node`` maps its topics onto :meth:`CraneTick.tick`; the headless closed
-loop (:mod:`revolt_sim_node.closed_loop`) calls the same method, so both run the same code.
+loop (:mod:`revolt_sim_node.runs.closed_loop`) calls the same method, so both run the same code.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from revolt_sim_node.model import ModelParams, ShipCraneModel
+from revolt_sim_node.model import ModelParams
 from revolt_sim_node.model.kernel import rot_zyx, tip_in_world
 
-from .config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
+from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController
-from .inverse_kinematics import UnreachableTarget, tip_setpoint_above
-from .trajectory import load_point_to_point_tables
-
-#: Controller modes a scenario can choose; "improved" adds the override file.
-MODES = {"thesis": None, "improved": DEFAULT_CRANE_CONTROL_FILE.parent / "crane_control_improved.yaml"}
-
+from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_above
+from control_common.transport import TransportPlanner
 
 @dataclass(frozen=True)
 class CraneTickOutput:
@@ -35,26 +30,16 @@ class CraneTickOutput:
 
 
 class CraneTick:
-    def __init__(self, model_params: ModelParams, dt: float, *, mode: str = "improved", p2p_table: str = "table8",
-                 sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
-                 params_file=None, transport_path: str | None = None):
-        """``sway_compensation`` / ``station_keeping`` false switch that loop off in every
-        state (the thesis' runs without sway compensation, §8.3; the crane standing still
-        while the wire is controlled, §8.4).  ``transport_path`` ("joint" | "world")
-        overrides the mode's ``transport.path`` (a scenario whose joints stand still after
-        the move needs "joint": the world path ends on target only while station keeping
-        follows it)."""
-        if mode not in MODES:
-            raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
-        self.params = load_crane_control_params(params_file if params_file is not None else MODES[mode])
-        if transport_path is not None:
-            self.params = dataclasses.replace(
-                self.params, transport=dataclasses.replace(self.params.transport, path=transport_path))
-        tables = load_point_to_point_tables()
-        if p2p_table not in tables:
-            raise ValueError(f"p2p_table must be one of {', '.join(tables)}, got {p2p_table!r}")
-        self.model = ShipCraneModel(model_params)
-        self.controller = CraneController(self.params, self.model, dt, tables[p2p_table])
+    def __init__(self, model_params: ModelParams, dt: float, params: CraneControlParams, planner: TransportPlanner, *,
+                 sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None):
+        """``params``: the crane controller's parameters (the run's profile,
+        :mod:`revolt_sim_node.runs.profile`); ``planner``: the transport planner (the FSM
+        checks reach with the same one).  ``sway_compensation`` / ``station_keeping`` false
+        switch that loop off in every state (the thesis' runs without sway compensation,
+        §8.3; the crane standing still while the wire is controlled, §8.4)."""
+        self.params = params
+        self.model = planner.model
+        self.controller = CraneController(params, planner, dt)
         self.sway_compensation = bool(sway_compensation)
         self.station_keeping = bool(station_keeping)
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
@@ -63,7 +48,7 @@ class CraneTick:
 
     @property
     def transport_duration(self) -> float:
-        return max(self.controller.p2p.t_f)
+        return self.controller.planner.duration
 
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
              target) -> CraneTickOutput:

@@ -41,13 +41,10 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from revolt_sim_node.parameters import load_dataclasses
 
-DEFAULT_FSM_FILE = Path(__file__).resolve().parent / "params" / "fsm.yaml"
 
 
 class State(str, enum.Enum):
@@ -114,18 +111,6 @@ class FsmParams:
         for name in ("sway_in_wire_control", "sway_in_transport"):
             if getattr(self, name) not in ("off", "on"):
                 raise ValueError(f"fsm.{name} must be 'off' or 'on', got {getattr(self, name)!r}")
-
-
-def load_fsm_files(path: str | Path | None = None) -> dict:
-    """Every section of ``fsm.yaml`` (``fsm``, ``safety``), overlaid with ``path``."""
-    from .safety import SafetyParams
-    objects, _ = load_dataclasses(DEFAULT_FSM_FILE, {"fsm": FsmParams, "safety": SafetyParams}, path)
-    return objects
-
-
-def load_fsm_params(path: str | Path | None = None) -> FsmParams:
-    """Defaults from ``fsm.yaml``, optionally overlaid with the YAML file at ``path``."""
-    return load_fsm_files(path)["fsm"]
 
 
 @dataclass(frozen=True)

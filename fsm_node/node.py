@@ -20,12 +20,9 @@ from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
-from crane_control_node.tick import CraneTick
-from revolt_sim_node.closed_loop import controller_options
 from revolt_sim_node.model import load_params
-from revolt_sim_node.scenario import load_scenario
-
-from .tick import FsmTick
+from revolt_sim_node.runs.profile import fsm_tick, resolve_profile
+from revolt_sim_node.runs.scenario import load_scenario
 
 
 class FsmNode(LockstepNode):
@@ -38,13 +35,8 @@ class FsmNode(LockstepNode):
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
-        opts = controller_options(scenario, g("mode") or None)
-        crane = CraneTick(model, model.simulation.control_period, mode=opts["mode"], p2p_table=opts["p2p_table"],
-                          transport_path=opts["transport_path"])
-        self.logic = FsmTick(model, mode=opts["mode"], transport_duration=crane.transport_duration,
-                             start_state=scenario.fsm_start, end_after=scenario.fsm_end,
-                             sway_time_max=scenario.sway_time_max, params_file=g("fsm_params") or None,
-                             planner=crane.controller)
+        profile = resolve_profile(scenario, g("mode") or None, fsm_params_file=g("fsm_params") or None)
+        self.logic = fsm_tick(scenario, profile, model)
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
         self._last_state = None
         self._subs = [

@@ -21,7 +21,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from crane_control_node.inverse_kinematics import UnreachableTarget
+from control_common.inverse_kinematics import UnreachableTarget
 from revolt_sim_node.model.limits import joint_limit_violations
 from revolt_sim_node.model.params import ActuatorParams
 

@@ -7,19 +7,16 @@ reasons.  :meth:`FsmTick.resume` / :meth:`FsmTick.abort` are the RESUME and ABOR
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from crane_control_node.config import load_crane_control_params
-from crane_control_node.inverse_kinematics import tip_setpoint_above
+from control_common.inverse_kinematics import tip_setpoint_above
 from revolt_sim_node.model import ModelParams
 
-from .fsm import ACTIVE, DEFAULT_FSM_FILE, FsmInputs, LoadingFSM, State, load_fsm_files
-from .safety import non_finite, plant_faults, reach_faults
+from .fsm import ACTIVE, FsmInputs, FsmParams, LoadingFSM, State
+from .safety import SafetyParams, non_finite, plant_faults, reach_faults
 
-MODES = {"thesis": None, "improved": DEFAULT_FSM_FILE.parent / "fsm_improved.yaml"}
 
 
 @dataclass(frozen=True)
@@ -31,25 +28,20 @@ class FsmDecision:
 
 
 class FsmTick:
-    """Parameters: ``planner`` — an object with ``final_joints(q, tip_target, eta,
-    wire_length)`` (the crane controller's, so the reach check plans exactly as the crane
-    will) or None (no reach check); ``params_file`` — an override of ``fsm.yaml`` (any of
-    its sections, ``fsm`` and ``safety``)."""
+    """``planner``: the transport planner (:class:`control_common.transport.TransportPlanner`,
+    the crane's, so the reach check plans exactly the move the crane will make) or None
+    (no reach check)."""
 
-    def __init__(self, model_params: ModelParams, *, mode: str = "improved", transport_duration: float,
-                 start_state: str = "CRANE_TRANSPORT", end_after: str = "WIRE_CONTROL",
-                 sway_time_max: float | None = None, params_file=None, planner=None):
-        """``end_after``: the run's last phase (scenario ``fsm_end``); ``sway_time_max`` (s,
-        inf = never) overrides the parameter file's t_max (scenario ``sway_time_max``)."""
-        if mode not in MODES:
-            raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
-        files = load_fsm_files(params_file if params_file is not None else MODES[mode])
-        params = files["fsm"]
-        if sway_time_max is not None:
-            params = dataclasses.replace(params, sway_time_max=float(sway_time_max))
+    def __init__(self, model_params: ModelParams, params: FsmParams, safety: SafetyParams, *,
+                 transport_duration: float, tip_clearance: float, start_state: str = "CRANE_TRANSPORT",
+                 end_after: str = "WIRE_CONTROL", planner=None):
+        """``params`` / ``safety``: the FSM's and the safety checks' parameters (the run's
+        profile, :mod:`revolt_sim_node.runs.profile`); ``transport_duration`` (s): the
+        planned move's duration; ``tip_clearance`` (m): the tip setpoint's height above the
+        container top; ``end_after``: the run's last phase (scenario ``fsm_end``)."""
         self.fsm = LoadingFSM(params, end_after=State(end_after))
-        self.safety = files["safety"]
-        self.clearance = load_crane_control_params().setpoint.tip_clearance
+        self.safety = safety
+        self.clearance = float(tip_clearance)
         self.model_params = model_params
         self.transport_duration = float(transport_duration)
         self.start_state = State(start_state)

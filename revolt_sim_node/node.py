@@ -42,7 +42,7 @@ from rclpy.parameter import Parameter
 
 from .lockstep import Lockstep
 from .model import Simulation, SimulationDiverged, load_params
-from .scenario import load_scenario
+from .runs.scenario import load_scenario
 from .visualization import scene
 
 _COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}

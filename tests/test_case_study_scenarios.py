@@ -7,11 +7,15 @@ import pytest
 
 from crane_control_node.config import load_crane_control_params
 from crane_control_node.tick import CraneTick
-from fsm_node.fsm import FsmInputs, LoadingFSM, State, load_fsm_params
-from revolt_sim_node.closed_loop import run, scenario_model_params
-from revolt_sim_node.model import Simulation, load_params
-from revolt_sim_node.scenario import ScenarioError, load_scenario, scenario_names
+from fsm_node.config import load_fsm_params
+from fsm_node.fsm import FsmInputs, LoadingFSM, State
+from revolt_sim_node.runs.closed_loop import run, scenario_model_params
+from control_common.trajectory import load_point_to_point_tables
+from control_common.transport import TransportPlanner
+from revolt_sim_node.model import ShipCraneModel, Simulation, load_params
+from revolt_sim_node.runs.scenario import ScenarioError, load_scenario, scenario_names
 from winch_node.tick import WinchTick
+from winch_node.winch_controller import load_winch_params
 
 DESIGN_NAMES = ("p2p", "sway_x", "sway_y", "wire_lowering", "integrated")
 
@@ -75,16 +79,18 @@ def test_infinite_sway_timer_keeps_sway_compensation():
 
 def test_winch_lowers_to_the_commanded_length():
     p = load_params()
-    w = WinchTick(p, 0.02, target_length=10.0)
+    w = WinchTick(p, 0.02, load_winch_params(), target_length=10.0)
     w.tick(0.0, wire_control=True, wire_length=2.5, tip_z=20.0, target=(0.0, 20.0, 7.69))
     assert w.controller.target_length == 10.0
     with pytest.raises(ValueError, match="target wire length must be a positive"):
-        WinchTick(p, 0.02, target_length=-1.0)
+        WinchTick(p, 0.02, load_winch_params(), target_length=-1.0)
 
 
 def test_crane_without_station_keeping_stands_still():
     p = load_params()
-    c = CraneTick(p, 0.02, station_keeping=False)
+    cp = load_crane_control_params()
+    c = CraneTick(p, 0.02, cp, TransportPlanner(ShipCraneModel(p), cp.transport, load_point_to_point_tables()["table8"]),
+                  station_keeping=False)
     out = c.tick(0.0, state="WIRE_CONTROL", since=0.0,
                  enabled={"transport": False, "sway": False, "station_keeping": True, "wire_control": True},
                  eta=[0, 0, 7.36, 0, 0, 0], nu=np.zeros(6), q=[math.pi, 0.663, -0.995],

@@ -7,7 +7,6 @@ the stiff, non-smooth parts of the model, so this is where a step that is too la
 import math
 
 import numpy as np
-import pytest
 
 from revolt_sim_node.model import Simulation, load_params
 

@@ -6,8 +6,9 @@ import pytest
 
 from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
 from crane_control_node.crane_controller import CraneController, WorldPath
-from crane_control_node.inverse_kinematics import body_to_world
-from crane_control_node.trajectory import load_point_to_point_tables
+from control_common.inverse_kinematics import body_to_world
+from control_common.trajectory import load_point_to_point_tables
+from control_common.transport import TransportPlanner
 from revolt_sim_node.model import ShipCraneModel, load_params, static_equilibrium
 
 PLANT = load_params()
@@ -22,7 +23,7 @@ Q0 = np.array([math.pi, 0.663, -0.995])
 
 def _switch(params):
     """Transport for 12 s (slew still moving), then feedback; returns the commands."""
-    c = CraneController(params, MODEL, DT, TABLE8)
+    c = CraneController(params, TransportPlanner(MODEL, params.transport, TABLE8), DT)
     target = body_to_world(MODEL.crane_tip(TABLE8.q_f), ETA)
     c.start_transport(0.0, Q0, target, ETA, 5.0)
     tip = body_to_world(MODEL.crane_tip(Q0), ETA)
@@ -40,7 +41,7 @@ def test_thesis_switches_abruptly():
 
 
 def _world_path(eta_final):
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     target = np.array([0.0, 20.0, 22.69])
     c.start_transport(2.0, Q0, target, ETA, 5.0)
     return c, WorldPath(MODEL, c.trajectory, 2.0, ETA, eta_final), target
@@ -73,7 +74,7 @@ def test_world_path_velocity_is_the_tip_velocity_of_the_reference():
 def test_improved_transport_on_a_still_ship_plays_the_reference():
     """Tip on the path, load hanging at its planned lag, ship still: the command is the
     quintic's q̇_ref up to the path's difference error (1e-3 m/s over σ ≥ 6 m/rad)."""
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
     c.path = WorldPath(MODEL, c.trajectory, 0.0, ETA, ETA)   # no heel change: pure reference
     g = PLANT.environment.gravity
@@ -89,19 +90,19 @@ def test_improved_transport_on_a_still_ship_plays_the_reference():
 
 
 def test_predicted_ik_pose_puts_the_tip_on_target_at_the_static_heel():
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     target = np.array([0.0, 20.0, 22.69])
-    q_f = c.final_joints(Q0, target, ETA, 5.0)
+    q_f = c.planner.final_joints(Q0, target, ETA, 5.0)
     eq = static_equilibrium(PLANT, q_f, 5.0)
     eta_f = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
     # 10 fixed-point iterations contracting ~0.3x each: residual < 0.1 mm; 1 mm bound
     np.testing.assert_allclose(body_to_world(MODEL.crane_tip(q_f), eta_f), target, atol=1e-3)
-    q_now = CraneController(THESIS, MODEL, DT, TABLE8).final_joints(Q0, target, ETA, 5.0)
+    q_now = CraneController(THESIS, TransportPlanner(MODEL, THESIS.transport, TABLE8), DT).planner.final_joints(Q0, target, ETA, 5.0)
     assert np.abs(q_f - q_now).max() > 1e-3        # the prediction really changes the answer
 
 
 def test_feedforward_needs_the_ship_twist():
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     tip = body_to_world(MODEL.crane_tip(Q0), ETA)
     with pytest.raises(ValueError, match="ship_twist"):
         c.update(0.0, q_c=Q0, R=np.eye(3), tip=tip, spreader=tip, tip_setpoint=tip, transport=False,
@@ -109,7 +110,7 @@ def test_feedforward_needs_the_ship_twist():
 
 
 def test_everything_off_commands_zero():
-    c = CraneController(THESIS, MODEL, DT, TABLE8)
+    c = CraneController(THESIS, TransportPlanner(MODEL, THESIS.transport, TABLE8), DT)
     tip = body_to_world(MODEL.crane_tip(Q0), ETA)
     out = c.update(0.0, q_c=Q0, R=np.eye(3), tip=tip, spreader=tip, tip_setpoint=tip, transport=False,
                    sway=False, station_keeping=False)
@@ -120,8 +121,8 @@ def test_everything_off_commands_zero():
 def test_an_unreachable_new_target_leaves_no_old_plan():
     """A planned job, then a target out of reach: the old world path must not survive (the
     crane would track it back to the previous job's end point)."""
-    from crane_control_node.inverse_kinematics import UnreachableTarget
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    from control_common.inverse_kinematics import UnreachableTarget
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
     assert c.path is not None
     with pytest.raises(UnreachableTarget):
@@ -134,7 +135,7 @@ def test_an_unreachable_new_target_leaves_no_old_plan():
 
 
 def test_hold_drops_the_path_so_a_resume_does_not_pick_it_up():
-    c = CraneController(IMPROVED, MODEL, DT, TABLE8)
+    c = CraneController(IMPROVED, TransportPlanner(MODEL, IMPROVED.transport, TABLE8), DT)
     c.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
     tip = body_to_world(MODEL.crane_tip(Q0), ETA)
     kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip - [0, 0, 5.0], tip_setpoint=tip, ship_twist=np.zeros(6))
@@ -148,9 +149,9 @@ def test_joint_path_transport_leaves_the_sway_loop_untouched():
     """sway enabled during a joint-path transport (thesis crane, FSM sway_in_transport on):
     the term is not used there, so its state must not run either (thesis PIDs would wind
     up, the improved engage ramp would be spent before the term acts)."""
-    thesis_world = CraneController(THESIS, MODEL, DT, TABLE8)
+    thesis_world = CraneController(THESIS, TransportPlanner(MODEL, THESIS.transport, TABLE8), DT)
     thesis_world.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
-    fresh = CraneController(THESIS, MODEL, DT, TABLE8)
+    fresh = CraneController(THESIS, TransportPlanner(MODEL, THESIS.transport, TABLE8), DT)
     fresh.start_transport(0.0, Q0, np.array([0.0, 20.0, 22.69]), ETA, 5.0)
     tip = body_to_world(MODEL.crane_tip(Q0), ETA)
     kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip + [0.3, 0.2, -5.0], tip_setpoint=tip, ship_twist=np.zeros(6))

@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from crane_control_node.sway_control import cross3
-from crane_control_node.trajectory import QuinticProfile
+from control_common.trajectory import QuinticProfile
 
 finite = st.floats(-1e6, 1e6, allow_nan=False)
 vec3 = st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=3, max_size=3)

@@ -11,11 +11,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fsm_node.fsm import FsmInputs, LoadingFSM, State, load_fsm_files, load_fsm_params
-from revolt_sim_node.closed_loop import make_ticks, scenario_model_params
+from fsm_node.config import load_fsm_files, load_fsm_params
+from fsm_node.fsm import FsmInputs, LoadingFSM, State
+from revolt_sim_node.runs.closed_loop import scenario_model_params
+from revolt_sim_node.runs.profile import make_ticks, resolve_profile
 from revolt_sim_node.lockstep import Lockstep
 from revolt_sim_node.model import ParameterError, Simulation, load_params
-from revolt_sim_node.scenario import ScenarioError, load_scenario
+from revolt_sim_node.runs.scenario import ScenarioError, load_scenario
 
 PARAMS = load_params()
 LIM = PARAMS.actuators
@@ -217,13 +219,13 @@ def test_safety_defaults_are_documented_and_checked():
 # -- the closed loop (same tick code as the node graph) ------------------------------------------------
 
 class Loop:
-    """Plant + the three tick adapters in lockstep order (revolt_sim_node.closed_loop.run, step by step)."""
+    """Plant + the three tick adapters in lockstep order (revolt_sim_node.runs.closed_loop.run, step by step)."""
 
     def __init__(self, target=None, **fsm_safety):
         self.sc = load_scenario("integrated", target=target)
         p = scenario_model_params(self.sc)
         self.sim = Simulation(p, joints=self.sc.joints, wire_length=self.sc.wire_length)
-        self.crane, self.winch, self.fsm = make_ticks(self.sc, p, self.sim.control_period)
+        self.crane, self.winch, self.fsm = make_ticks(self.sc, resolve_profile(self.sc), p, self.sim.control_period)
         self.fsm.safety = dataclasses.replace(self.fsm.safety, **fsm_safety)
         self.target = np.asarray(self.sc.target, float)
 

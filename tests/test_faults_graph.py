@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
@@ -30,7 +29,7 @@ HOLD_WITHIN = 0.5         # s of sim time (issue 6): joints stopped and HOLD aft
 
 def launch(tmp_path: Path, domain: int | None, *extra: str, name: str = "run"):
     bag, run_dir = tmp_path / f"{name}.mcap", tmp_path / f"{name}-dir"
-    argv = [sys.executable, "-m", "revolt_sim_node.launcher", "--bag", str(bag), "--run-dir", str(run_dir), *extra]
+    argv = [sys.executable, "-m", "revolt_sim_node.runs.launcher", "--bag", str(bag), "--run-dir", str(run_dir), *extra]
     if domain is not None:
         argv += ["--domain-id", str(domain)]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -83,7 +82,7 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
     try:
         assert lis.until(lambda: lis.t >= 5.0 or proc.poll() is not None, 90), "the run did not reach t = 5 s"
         assert lis.state == "CRANE_TRANSPORT"
-        os.kill(int((run_dir / "crane_control_node.pid").read_text()), signal.SIGKILL)
+        os.kill(int((run_dir / "control_common.pid").read_text()), signal.SIGKILL)
         assert lis.until(lambda: lis.state == "HOLD", 30), f"no HOLD after the kill (state {lis.state})"
         t_hold_seen = lis.t
         restarted = subprocess.Popen([sys.executable, "-m", "crane_control_node.node", "--ros-args", "--params-file",

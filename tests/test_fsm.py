@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from fsm_node.fsm import ENABLED, Controllers, FsmInputs, LoadingFSM, State, combined_error, load_fsm_params
+from fsm_node.config import load_fsm_params
+from fsm_node.fsm import ENABLED, Controllers, FsmInputs, LoadingFSM, State, combined_error
 
 P = load_fsm_params()
 W = 1500.0 * 9.81            # spreader weight, N

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from crane_control_node.inverse_kinematics import (UnreachableTarget, body_to_world, inverse_kinematics,
+from control_common.inverse_kinematics import (UnreachableTarget, body_to_world, inverse_kinematics,
                                                    is_reachable, tip_setpoint_above, workspace_margin,
                                                    world_to_body)
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params

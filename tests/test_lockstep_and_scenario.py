@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from revolt_sim_node.lockstep import Lockstep
-from revolt_sim_node.scenario import ScenarioError, load_scenario, scenario_names
+from revolt_sim_node.runs.scenario import ScenarioError, load_scenario, scenario_names
 from revolt_sim_node.visualization import quaternion_from_matrix, scene
 from revolt_sim_node.model import Simulation
 from revolt_sim_node.model.kernel import rot_zyx

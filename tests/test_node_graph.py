@@ -12,8 +12,8 @@ import msgs_py.convert as cv
 from msgs_py import ros_env
 from msgs_py import topics as T
 from msgs_py.runtime import make_executor
-from revolt_sim_node.launcher import make_nodes, node_parameters
-from revolt_sim_node.scenario import load_scenario
+from revolt_sim_node.runs.graph import make_nodes, node_parameters
+from revolt_sim_node.runs.scenario import load_scenario
 
 ORDER = ["CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "STANDBY"]
 
@@ -114,7 +114,7 @@ def test_in_process_graph_is_deterministic(two_runs):
 def test_loading_run_multi_process_exits_0_and_prints_the_summary(tmp_path):
     env = dict(os.environ)
     bag = tmp_path / "run.mcap"
-    out = subprocess.run([sys.executable, "-m", "revolt_sim_node.launcher", "--scenario", "integrated",
+    out = subprocess.run([sys.executable, "-m", "revolt_sim_node.runs.launcher", "--scenario", "integrated",
                           "--bag", str(bag), "--run-dir", str(tmp_path / "logs")],
                          env=env, capture_output=True, text=True, timeout=400)
     assert out.returncode == 0, out.stdout + out.stderr

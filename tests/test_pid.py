@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from crane_control_node.pid import PID, PIDGains
+from control_common.pid import PID, PIDGains
 
 THESIS = PIDGains(K=1.0, Ti=1.0, Td=1.0, N=1.0, minI=-2.0, maxI=2.0)   # app. N.1
 DT = 0.02

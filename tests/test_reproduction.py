@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from revolt_sim_node import reproduce as R
-from revolt_sim_node.metrics import bag_metrics
+from revolt_sim_node.runs.metrics import bag_metrics
 
 RUNS, ROWS = R.load_reproduction()
 

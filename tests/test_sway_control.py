@@ -8,7 +8,7 @@ import pytest
 from pathlib import Path
 
 from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE as CTRL_FILE, load_crane_control_params
-from crane_control_node.inverse_kinematics import body_to_world
+from control_common.inverse_kinematics import body_to_world
 from crane_control_node.sway_control import (SwayStationKeeping, damped_inverse, joint_rates_from_tip_velocity,
                                              limit_joint_rates, smoothstep)
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from crane_control_node.trajectory import JointTrajectory, QuinticProfile, load_point_to_point_tables
+from control_common.trajectory import JointTrajectory, QuinticProfile, load_point_to_point_tables
 
 TABLES = load_point_to_point_tables()
 

@@ -13,11 +13,9 @@ from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
-from revolt_sim_node.closed_loop import controller_options
 from revolt_sim_node.model import load_params
-from revolt_sim_node.scenario import load_scenario
-
-from .tick import WinchTick
+from revolt_sim_node.runs.profile import resolve_profile, winch_tick
+from revolt_sim_node.runs.scenario import load_scenario
 
 
 class WinchNode(LockstepNode):
@@ -30,10 +28,8 @@ class WinchNode(LockstepNode):
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         self.model = load_params(g("model_params") or scenario.params_file)
-        opts = controller_options(scenario, g("mode") or None)
-        self.logic = WinchTick(self.model, self.model.simulation.control_period,
-                               heave_compensation=bool(g("heave_compensation")),
-                               target_length=scenario.wire_target_length, mode=opts["mode"])
+        profile = resolve_profile(scenario, g("mode") or None, heave_compensation=bool(g("heave_compensation")))
+        self.logic = winch_tick(scenario, profile, self.model, self.model.simulation.control_period)
         self._subs = [
             self.input(T.WINCH_STATE, "winch", lambda d: wire.joint_state(d, (T.WINCH_JOINT,))),
             self.input(T.CRANE_TIP, "tip", lambda d: wire.point(d).xyz),

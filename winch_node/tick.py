@@ -10,32 +10,27 @@ the same method.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
 from revolt_sim_node.model import ModelParams
 
-from .winch_controller import WinchCommand, WinchController, load_winch_params, wire_length_to_set_down
-
-
-#: Controller modes a scenario can choose; "improved" adds the override file.
-MODES = {"thesis": None, "improved": Path(__file__).resolve().parent / "params" / "winch_improved.yaml"}
+from .winch_controller import WinchCommand, WinchControlParams, WinchController, wire_length_to_set_down
 
 
 class WinchTick:
-    def __init__(self, model_params: ModelParams, dt: float, *, heave_compensation: bool = True,
-                 target_length: float | None = None, mode: str = "thesis", params_file=None):
-        """``target_length`` (m, scenario ``wire_target_length``): lower to this unstretched
-        length instead of the landing length computed from the target."""
+    def __init__(self, model_params: ModelParams, dt: float, params: WinchControlParams, *,
+                 heave_compensation: bool = True, target_length: float | None = None):
+        """``params``: the winch controller's parameters (the run's profile,
+        :mod:`revolt_sim_node.runs.profile`); ``target_length`` (m, scenario
+        ``wire_target_length``): lower to this unstretched length instead of the landing
+        length computed from the target."""
         if target_length is not None and not (math.isfinite(target_length) and target_length > 0.0):
             raise ValueError(f"target wire length must be a positive number of metres, got {target_length!r}")
         self.target_length = None if target_length is None else float(target_length)
         self.model_params = model_params
         sp, g = model_params.spreader, model_params.environment.gravity
-        if mode not in MODES:
-            raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
-        self.params = load_winch_params(params_file if params_file is not None else MODES[mode])
+        self.params = params
         self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
                                           static_stretch=sp.mass * g / model_params.wire.EA)
         self._enabled = False

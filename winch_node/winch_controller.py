@@ -22,7 +22,7 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-from crane_control_node.pid import PID, PIDGains
+from control_common.pid import PID, PIDGains
 from revolt_sim_node.parameters import load_dataclasses
 
 from .reference_filter import ReferenceFilter, ReferenceFilterParams

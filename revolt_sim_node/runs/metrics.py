@@ -4,7 +4,7 @@
 whose inputs the bag holds; nothing comes from a simulator's or controller's internal state,
 so any bag (``loading_run``, ``loading_reproduce`` or a headless run) can be re-evaluated:
 
-    python -m revolt_sim_node.metrics BAG [BAG ...]
+    python -m revolt_sim_node.runs.metrics BAG [BAG ...]
 
 Only plant parameters (g, spreader and container size, ship depth and draught) come from
 ``params/model.yaml``.  Definitions (units in the key names' entries of :data:`UNITS`):
@@ -27,7 +27,7 @@ Only plant parameters (g, spreader and container size, ship depth and draught) c
   (the lowering is over by then); attenuation = 1 − spreader / tip amplitude.
 * wire: max |e_wire| (``/winch/length_error``), final unstretched length.
 * landing (WIRE_CONTROL visited): touchdown, landing error, overshoot and residual sway as
-  :func:`revolt_sim_node.summary.summarize` defines them; mean roll and draught
+  :func:`revolt_sim_node.runs.summary.summarize` defines them; mean roll and draught
   (H − deck height) over the ``ROLL_WINDOW`` s before touchdown; sway settling after the end
   of transport (first SWAY_COMPENSATION sample) until touchdown.
 """
@@ -43,7 +43,7 @@ import numpy as np
 from bags.series import Run, Series, load_run
 from msgs_py import topics as T
 
-from .model import load_params
+from ..model import load_params
 from .summary import summarize
 
 #: m, sway band of the settling time: container-crane tenders ask ±50 mm (issue 5).
@@ -267,7 +267,7 @@ def bag_metrics(bag, model_params=None) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m revolt_sim_node.metrics",
+    ap = argparse.ArgumentParser(prog="python -m revolt_sim_node.runs.metrics",
                                  description="Case-study metrics (thesis ch. 8) of recorded bags.")
     ap.add_argument("bags", nargs="+", type=Path)
     args = ap.parse_args(argv)

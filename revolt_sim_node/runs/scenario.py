@@ -1,6 +1,6 @@
 """Scenarios: initial conditions, target, excitation and switches of one run (pure, no rclpy).
 
-A scenario file (``revolt_sim_node/scenarios/NAME.yaml`` or any path) says what the
+A scenario file (``revolt_sim_node/runs/scenarios/NAME.yaml`` or any path) says what the
 thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  Keys:
 
     name, description, thesis: text
@@ -9,7 +9,7 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
         ``at_tip_setpoint``: the crane starts at the desired end-effector point above the
         target (tip setpoint = target + the crane controller's ``setpoint.tip_clearance``):
         the IK of that world point at the ship's static equilibrium for the resulting pose
-        (IK <-> equilibrium iterated, :func:`crane_control_node.crane_controller.ik_at_static_heel`),
+        (IK <-> equilibrium iterated, :func:`control_common.transport.ik_at_static_heel`),
         so the run starts at rest with the tip on its setpoint.
     target: [x, y, z] m, world, container top centre
     fsm_start: STANDBY | CRANE_TRANSPORT | SWAY_COMPENSATION | WIRE_CONTROL
@@ -297,10 +297,10 @@ def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None =
     """Joint angles (rad) that put the tip on its setpoint above ``target`` (world, m) with
     the ship at its static equilibrium for that pose and ``wire_length`` m of wire out."""
     from crane_control_node.config import load_crane_control_params
-    from crane_control_node.crane_controller import ik_at_static_heel
-    from crane_control_node.inverse_kinematics import UnreachableTarget, tip_setpoint_above
+    from control_common.transport import ik_at_static_heel
+    from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_above
 
-    from .model import load_params
+    from ..model import load_params
 
     p = load_params(params_file).replace(container__top_centre=tuple(target))
     cp = load_crane_control_params()

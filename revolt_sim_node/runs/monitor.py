@@ -27,7 +27,7 @@ from msgs_py.runtime import make_executor
 
 from rclpy.node import Node
 
-from .model import load_params
+from ..model import load_params
 from .summary import summary_from_bag
 
 COMPLETE = "operation complete"
@@ -154,7 +154,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
 
     from bags.recorder import Recorder, drain
 
-    from .launcher import MODULES, NODES, make_nodes
+    from .graph import MODULES, NODES, make_nodes
 
     context = Context()
     context.init(domain_id=int(env["ROS_DOMAIN_ID"]))

@@ -1,7 +1,7 @@
 # The thesis' case studies (§8.2–8.5) as reproduction runs and report rows, for
 # loading_reproduce (revolt_sim_node/reproduce.py) and tests/test_reproduction.py.
 #
-# runs: id -> scenario (revolt_sim_node/scenarios/*.yaml), controller mode, and the
+# runs: id -> scenario (revolt_sim_node/runs/scenarios/*.yaml), controller mode, and the
 # "without compensation" switches (loading_run --no-sway-comp / --no-heave-comp).
 runs:
   p2p-thesis: {scenario: p2p, controller: thesis}

@@ -1,4 +1,4 @@
-"""Record a headless closed-loop run (:mod:`revolt_sim_node.closed_loop`) as the node graph's bag.
+"""Record a headless closed-loop run (:mod:`revolt_sim_node.runs.closed_loop`) as the node graph's bag.
 
 ``loading_run`` records what the four nodes publish; the headless loop runs the same tick
 code without ROS.  :class:`ClosedLoopBag` builds, tick by tick, the messages those nodes
@@ -22,7 +22,7 @@ from msgs_py import topics as T
 from bags.recording import RecordingSession
 from bags.writer import BagWriter
 
-from .visualization import scene
+from ..visualization import scene
 
 #: Ticks between ``/visualization/markers`` (the simulator node's ``markers_every`` default).
 MARKERS_EVERY = 5

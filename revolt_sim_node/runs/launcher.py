@@ -32,12 +32,8 @@ from pathlib import Path
 import yaml
 
 from msgs_py import ros_env
+from .graph import node_parameters
 from .scenario import ScenarioError, scenario_from_args
-
-NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
-MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
-           "winch_node": "winch_node.node", "fsm_node": "fsm_node.node"}
-
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
@@ -69,47 +65,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
     return ap
-
-
-def node_parameters(args, scenario) -> dict:
-    """The ``--params-file`` content: every node's ROS parameters for this run."""
-    common = {"scenario": scenario.source}
-    sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
-               target=[float(v) for v in scenario.target], wait_for_start=True)
-    if getattr(args, "command_timeout", None) is not None:
-        sim["command_timeout"] = float(args.command_timeout)
-    if getattr(args, "watchdog_ticks", None) is not None:
-        sim["watchdog_ticks"] = int(args.watchdog_ticks)
-    if getattr(args, "clock_every", None) is not None:
-        sim["clock_every"] = int(args.clock_every)
-    ctrl = dict(common, use_sim_time=True)
-    mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
-    fsm = dict(ctrl, **mode)
-    if getattr(args, "fsm_params", None):
-        fsm["fsm_params"] = str(Path(args.fsm_params).resolve())
-    return {
-        "revolt_sim_node": {"ros__parameters": sim},
-        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
-        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation, **mode)},
-        "fsm_node": {"ros__parameters": fsm},
-    }
-
-
-def _overrides(params: dict):
-    from rclpy.parameter import Parameter
-    return [Parameter(k, value=v) for k, v in params["ros__parameters"].items()]
-
-
-def make_nodes(params: dict, context=None) -> list:
-    """Construct the four nodes in this process (for ``--in-process`` and tests)."""
-    from crane_control_node.node import CraneControlNode
-    from fsm_node.node import FsmNode
-    from winch_node.node import WinchNode
-
-    from .node import RevoltSimNode
-    classes = {"revolt_sim_node": RevoltSimNode, "crane_control_node": CraneControlNode,
-               "winch_node": WinchNode, "fsm_node": FsmNode}
-    return [classes[n](context=context, parameter_overrides=_overrides(params[n])) for n in NODES]
 
 
 def main(argv=None) -> int:

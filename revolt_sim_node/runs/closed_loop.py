@@ -4,7 +4,7 @@ Exactly the per-tick code the node graph runs (``CraneTick``, ``WinchTick``, ``F
 in the same order as the lockstep graph (FSM decides on the state of tick k, the
 controllers command tick k with that decision), for batch studies, tuning and tests.
 
-    python -m revolt_sim_node.closed_loop --scenario integrated [--controller thesis] [--bag OUT.mcap]
+    python -m revolt_sim_node.runs.closed_loop --scenario integrated [--controller thesis] [--bag OUT.mcap]
 """
 from __future__ import annotations
 
@@ -15,39 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from crane_control_node.tick import CraneTick
-from fsm_node.tick import FsmTick
-from winch_node.tick import WinchTick
-
-from .model import Simulation, load_params
+from ..model import Simulation, load_params
+from .profile import make_ticks, resolve_profile
 from .scenario import Scenario, ScenarioError, scenario_from_args
 from .summary import RunSummary, summarize
 
 
-def controller_options(scenario: Scenario, mode: str | None = None) -> dict:
-    """Controller mode and point-to-point table of a scenario (``controller:`` block)."""
-    opts = {"mode": "improved", "p2p_table": "table8", "transport_path": None}
-    opts.update({k: v for k, v in scenario.controller.items() if k in opts})
-    if mode is not None:
-        opts["mode"] = mode
-    return opts
-
-
-def make_ticks(scenario: Scenario, model_params, dt: float, mode: str | None = None):
-    opts = controller_options(scenario, mode)
-    crane = CraneTick(model_params, dt, mode=opts["mode"], p2p_table=opts["p2p_table"],
-                      transport_path=opts["transport_path"],
-                      sway_compensation=scenario.sway_compensation, station_keeping=scenario.station_keeping,
-                      wire_length=scenario.wire_length)
-    winch = WinchTick(model_params, dt, heave_compensation=scenario.heave_compensation,
-                      target_length=scenario.wire_target_length, mode=opts["mode"])
-    fsm = FsmTick(model_params, mode=opts["mode"], transport_duration=crane.transport_duration,
-                  start_state=scenario.fsm_start, end_after=scenario.fsm_end, sway_time_max=scenario.sway_time_max,
-                  planner=crane.controller)
-    return crane, winch, fsm
-
-
 def scenario_model_params(scenario: Scenario):
+    """The plant parameters of ``scenario``: its override file, the container on its target."""
     return load_params(scenario.params_file).replace(container__top_centre=tuple(scenario.target))
 
 
@@ -66,11 +41,11 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
     """Run ``scenario`` to completion (STANDBY after wire control, plus ``settle`` s) or its duration.
 
     ``bag`` (path, optional): also record the run as the node graph would
-    (:class:`revolt_sim_node.headless_bag.ClosedLoopBag`).
+    (:class:`revolt_sim_node.runs.headless_bag.ClosedLoopBag`).
     """
     p = scenario_model_params(scenario)
     sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
-    crane, winch, fsm = make_ticks(scenario, p, sim.control_period, mode)
+    crane, winch, fsm = make_ticks(scenario, resolve_profile(scenario, mode), p, sim.control_period)
     rec = None
     if bag is not None:
         from .headless_bag import ClosedLoopBag

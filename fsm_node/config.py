@@ -1,0 +1,24 @@
+"""The supervisor's parameter files: ``params/fsm.yaml`` (sections ``fsm`` and ``safety``)
+and its overrides, loaded with the project's one loader (:mod:`revolt_sim_node.parameters`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from revolt_sim_node.parameters import load_dataclasses
+
+from .fsm import FsmParams
+from .safety import SafetyParams
+
+DEFAULT_FSM_FILE = Path(__file__).resolve().parent / "params" / "fsm.yaml"
+
+
+def load_fsm_files(path: str | Path | None = None) -> dict:
+    """Every section of ``fsm.yaml`` (``fsm``, ``safety``), overlaid with ``path``."""
+    objects, _ = load_dataclasses(DEFAULT_FSM_FILE, {"fsm": FsmParams, "safety": SafetyParams}, path)
+    return objects
+
+
+def load_fsm_params(path: str | Path | None = None) -> FsmParams:
+    """Defaults from ``fsm.yaml``, optionally overlaid with the YAML file at ``path``."""
+    return load_fsm_files(path)["fsm"]

@@ -1,0 +1,61 @@
+"""The node graph of a run: which nodes, each node's ROS parameters, and constructing them.
+
+``loading_run`` starts these four nodes (one process each, ``python -m MODULE``, or all in
+one process); :func:`node_parameters` writes the ``--params-file`` every node reads.
+"""
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+
+NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
+MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
+           "winch_node": "winch_node.node", "fsm_node": "fsm_node.node"}
+#: Each node's class, ``module:Class`` (``--in-process`` constructs them in one process).
+NODE_CLASSES = {"revolt_sim_node": "revolt_sim_node.node:RevoltSimNode",
+                "crane_control_node": "crane_control_node.node:CraneControlNode",
+                "winch_node": "winch_node.node:WinchNode", "fsm_node": "fsm_node.node:FsmNode"}
+
+
+def node_parameters(args, scenario) -> dict:
+    """The ``--params-file`` content: every node's ROS parameters for this run."""
+    common = {"scenario": scenario.source}
+    sim = dict(common, duration=float(scenario.duration), realtime=bool(args.realtime),
+               target=[float(v) for v in scenario.target], wait_for_start=True)
+    if getattr(args, "command_timeout", None) is not None:
+        sim["command_timeout"] = float(args.command_timeout)
+    if getattr(args, "watchdog_ticks", None) is not None:
+        sim["watchdog_ticks"] = int(args.watchdog_ticks)
+    if getattr(args, "clock_every", None) is not None:
+        sim["clock_every"] = int(args.clock_every)
+    ctrl = dict(common, use_sim_time=True)
+    mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
+    fsm = dict(ctrl, **mode)
+    if getattr(args, "fsm_params", None):
+        fsm["fsm_params"] = str(Path(args.fsm_params).resolve())
+    return {
+        "revolt_sim_node": {"ros__parameters": sim},
+        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
+        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation, **mode)},
+        "fsm_node": {"ros__parameters": fsm},
+    }
+
+
+def _overrides(params: dict):
+    from rclpy.parameter import Parameter
+    return [Parameter(k, value=v) for k, v in params["ros__parameters"].items()]
+
+
+def node_class(name: str) -> type:
+    """The node class of ``name``, imported by its dotted path as a launch file names an
+    executable: the runs layer does not import the node layer above it (DESIGN §8)."""
+    module, _, cls = NODE_CLASSES[name].partition(":")
+    return getattr(importlib.import_module(module), cls)
+
+
+def make_nodes(params: dict, context=None) -> list:
+    """Construct the four nodes in this process (for ``--in-process`` and tests)."""
+    return [node_class(n)(context=context, parameter_overrides=_overrides(params[n])) for n in NODES]
+
+

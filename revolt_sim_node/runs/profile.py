@@ -1,0 +1,117 @@
+"""The controller profile of a run: every controller's parameters, resolved once from the
+scenario and the command line, and the ticks built from it.
+
+A scenario's ``controller:`` block chooses a mode (``thesis`` | ``improved``), a
+point-to-point table and optionally the transport path; the command line may override the
+mode and switch compensation off.  :func:`resolve_profile` turns that into typed parameter
+objects (the mode's override files laid over each controller's defaults), and
+:func:`crane_tick`, :func:`winch_tick`, :func:`fsm_tick` build the per-tick logic from it.
+The node graph (each node builds its own tick) and the headless closed loop (all three)
+use these same functions, so the two engines cannot configure the controllers differently.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+from control_common.trajectory import PointToPointConstraints, load_point_to_point_tables
+from control_common.transport import TransportPlanner
+from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE, CraneControlParams, load_crane_control_params
+from crane_control_node.tick import CraneTick
+from fsm_node.config import DEFAULT_FSM_FILE, load_fsm_files
+from fsm_node.fsm import FsmParams
+from fsm_node.safety import SafetyParams
+from fsm_node.tick import FsmTick
+from revolt_sim_node.model import ModelParams, ShipCraneModel
+from winch_node.tick import WinchTick
+from winch_node.winch_controller import DEFAULT_WINCH_FILE, WinchControlParams, load_winch_params
+
+from .scenario import Scenario
+
+#: The controller modes, and each controller's override file in that mode (None: the
+#: controller's defaults, which are the thesis' values).
+MODE_FILES: dict[str, dict[str, Path | None]] = {
+    "thesis": {"crane": None, "winch": None, "fsm": None},
+    "improved": {"crane": DEFAULT_CRANE_CONTROL_FILE.parent / "crane_control_improved.yaml",
+                 "winch": DEFAULT_WINCH_FILE.parent / "winch_improved.yaml",
+                 "fsm": DEFAULT_FSM_FILE.parent / "fsm_improved.yaml"},
+}
+MODES = tuple(MODE_FILES)
+DEFAULT_MODE = "improved"
+
+
+@dataclass(frozen=True)
+class ControllerProfile:
+    """Every controller parameter of one run."""
+    mode: str                       # "thesis" | "improved"
+    crane: CraneControlParams       # with the scenario's transport path, if it sets one
+    winch: WinchControlParams
+    fsm: FsmParams                  # with the scenario's sway_time_max, if it sets one
+    safety: SafetyParams
+    p2p_table: str                  # "table7" | "table8"
+    p2p: PointToPointConstraints    # that table
+    sway_compensation: bool         # false: the thesis' runs without sway compensation
+    heave_compensation: bool        # false: the thesis' runs without heave compensation
+    station_keeping: bool           # false: crane-tip station keeping off in every state (§8.4)
+
+
+def resolve_profile(scenario: Scenario, mode: str | None = None, *, fsm_params_file=None,
+                    sway_compensation: bool | None = None, heave_compensation: bool | None = None) -> ControllerProfile:
+    """The profile of ``scenario`` (its ``controller:`` block and switches); ``mode`` and the
+    compensation switches override the scenario's, ``fsm_params_file`` is laid over the FSM's
+    parameters last (``loading_run --fsm-params``)."""
+    chosen = scenario.controller
+    mode = mode if mode is not None else chosen.get("mode", DEFAULT_MODE)
+    if mode not in MODE_FILES:
+        raise ValueError(f"controller mode must be one of {', '.join(MODES)}, got {mode!r}")
+    files = MODE_FILES[mode]
+    crane = load_crane_control_params(files["crane"])
+    if chosen.get("transport_path") is not None:
+        crane = dataclasses.replace(crane, transport=dataclasses.replace(crane.transport, path=chosen["transport_path"]))
+    fsm_files = load_fsm_files(fsm_params_file if fsm_params_file is not None else files["fsm"])
+    fsm = fsm_files["fsm"]
+    if scenario.sway_time_max is not None:
+        fsm = dataclasses.replace(fsm, sway_time_max=float(scenario.sway_time_max))
+    tables = load_point_to_point_tables()
+    table = chosen.get("p2p_table", "table8")
+    if table not in tables:
+        raise ValueError(f"p2p_table must be one of {', '.join(tables)}, got {table!r}")
+    return ControllerProfile(
+        mode=mode, crane=crane, winch=load_winch_params(files["winch"]), fsm=fsm, safety=fsm_files["safety"],
+        p2p_table=table, p2p=tables[table],
+        sway_compensation=scenario.sway_compensation if sway_compensation is None else bool(sway_compensation),
+        heave_compensation=scenario.heave_compensation if heave_compensation is None else bool(heave_compensation),
+        station_keeping=scenario.station_keeping)
+
+
+def transport_planner(profile: ControllerProfile, model_params: ModelParams) -> TransportPlanner:
+    """The transport planner the crane plays and the FSM checks reach with."""
+    return TransportPlanner(ShipCraneModel(model_params), profile.crane.transport, profile.p2p)
+
+
+def crane_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float,
+               planner: TransportPlanner | None = None) -> CraneTick:
+    return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params),
+                     sway_compensation=profile.sway_compensation, station_keeping=profile.station_keeping,
+                     wire_length=scenario.wire_length)
+
+
+def winch_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float) -> WinchTick:
+    return WinchTick(model_params, dt, profile.winch, heave_compensation=profile.heave_compensation,
+                     target_length=scenario.wire_target_length)
+
+
+def fsm_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams,
+             planner: TransportPlanner | None = None) -> FsmTick:
+    planner = planner or transport_planner(profile, model_params)
+    return FsmTick(model_params, profile.fsm, profile.safety, transport_duration=planner.duration,
+                   tip_clearance=profile.crane.setpoint.tip_clearance, planner=planner,
+                   start_state=scenario.fsm_start, end_after=scenario.fsm_end)
+
+
+def make_ticks(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float):
+    """(crane, winch, fsm) ticks of a headless run; crane and FSM share one planner."""
+    planner = transport_planner(profile, model_params)
+    return (crane_tick(scenario, profile, model_params, dt, planner), winch_tick(scenario, profile, model_params, dt),
+            fsm_tick(scenario, profile, model_params, planner))
