@@ -82,7 +82,7 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
     try:
         assert lis.until(lambda: lis.t >= 5.0 or proc.poll() is not None, 90), "the run did not reach t = 5 s"
         assert lis.state == "CRANE_TRANSPORT"
-        os.kill(int((run_dir / "control_common.pid").read_text()), signal.SIGKILL)
+        os.kill(int((run_dir / "crane_control_node.pid").read_text()), signal.SIGKILL)
         assert lis.until(lambda: lis.state == "HOLD", 30), f"no HOLD after the kill (state {lis.state})"
         t_hold_seen = lis.t
         restarted = subprocess.Popen([sys.executable, "-m", "crane_control_node.node", "--ros-args", "--params-file",

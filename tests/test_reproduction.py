@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from revolt_sim_node import reproduce as R
+from revolt_sim_node.runs import reproduce as R
 from revolt_sim_node.runs.metrics import bag_metrics
 
 RUNS, ROWS = R.load_reproduction()
