@@ -22,7 +22,8 @@ from rosbags.typesys import get_types_from_msg
 from bags.errors import BagFormatError
 from bags.reader import BagReader, recover
 from bags.recording import RecordingSession
-from bags.schema import SEPARATOR, parse_ros2msg_schema, ros2msg_schema
+from bags.schema import (SEPARATOR, full_text, installed_msg_text, msg_dependencies,
+                         parse_ros2msg_schema, ros2msg_schema)
 from bags.synthetic import synthetic_run
 from bags.writer import BagWriter
 from msgs_py import topics
@@ -107,13 +108,144 @@ def test_schemas_are_complete_ros2msg(bag):
 
 
 def test_schema_text_format():
+    """As rosbag2 writes it: file text verbatim, then "\\n", 80 '=', ``MSG: <name as the field
+    spells it>`` per dependency, depth-first, a file's dependencies in sorted order."""
     text = ros2msg_schema("geometry_msgs/msg/PointStamped")
     lines = text.splitlines()
-    assert lines.count(SEPARATOR) == 3  # Header, Time, Point
+    assert lines.count(SEPARATOR) == 3  # Point, Header, Time
     deps = [lines[i + 1] for i, line in enumerate(lines) if line == SEPARATOR]
-    assert deps == ["MSG: std_msgs/msg/Header", "MSG: builtin_interfaces/msg/Time",
-                    "MSG: geometry_msgs/msg/Point"]
+    # "Point point" (bare: the file's package) sorts before "std_msgs/Header header"
+    assert deps == ["MSG: geometry_msgs/Point", "MSG: std_msgs/Header",
+                    "MSG: builtin_interfaces/Time"]
     assert "std_msgs/Header header" in lines[: lines.index(SEPARATOR)]
+    assert all(lines[i - 1] == "" for i, line in enumerate(lines) if line == SEPARATOR)
+    assert text.endswith("uint32 nanosec\n")
+    assert text.startswith(installed_msg_text("geometry_msgs/msg/PointStamped"))
+
+
+#: rcl_interfaces/msg/ParameterEvent as rosbag2's recorder stored it: the schema record of
+#: rosbag2's own test bag rosbag2_cpp/test/rosbag2_cpp/bags/topics_and_services.mcap (recorded
+#: with rolling in 2023; local_message_definition_source.cpp is the same on the jazzy branch).
+ROSBAG2_PARAMETER_EVENT = (
+    '# This message contains a parameter event.\n'
+    '# Because the parameter event was an atomic update, a specific parameter name\n'
+    '# can only be in one of the three sets.\n'
+    '\n'
+    '# The time stamp when this parameter event occurred.\n'
+    'builtin_interfaces/Time stamp\n'
+    '\n'
+    '# Fully qualified ROS path to node.\n'
+    'string node\n'
+    '\n'
+    '# New parameters that have been set for this node.\n'
+    'Parameter[] new_parameters\n'
+    '\n'
+    '# Parameters that have been changed during this event.\n'
+    'Parameter[] changed_parameters\n'
+    '\n'
+    '# Parameters that have been deleted during this event.\n'
+    'Parameter[] deleted_parameters\n'
+    '\n'
+    '================================================================================\n'
+    'MSG: builtin_interfaces/Time\n'
+    '# This message communicates ROS Time defined here:\n'
+    '# https://design.ros2.org/articles/clock_and_time.html\n'
+    '\n'
+    '# The seconds component, valid over all int32 values.\n'
+    'int32 sec\n'
+    '\n'
+    '# The nanoseconds component, valid in the range [0, 1e9).\n'
+    'uint32 nanosec\n'
+    '\n'
+    '================================================================================\n'
+    'MSG: rcl_interfaces/Parameter\n'
+    '# This is the message to communicate a parameter. It is an open struct with an enum in\n'
+    '# the descriptor to select which value is active.\n'
+    '\n'
+    '# The full name of the parameter.\n'
+    'string name\n'
+    '\n'
+    "# The parameter's value which can be one of several types, see\n"
+    '# `ParameterValue.msg` and `ParameterType.msg`.\n'
+    'ParameterValue value\n'
+    '\n'
+    '================================================================================\n'
+    'MSG: rcl_interfaces/ParameterValue\n'
+    '# Used to determine which of the next *_value fields are set.\n'
+    '# ParameterType.PARAMETER_NOT_SET indicates that the parameter was not set\n'
+    '# (if gotten) or is uninitialized.\n'
+    '# Values are enumerated in `ParameterType.msg`.\n'
+    '\n'
+    '# The type of this parameter, which corresponds to the appropriate field below.\n'
+    'uint8 type\n'
+    '\n'
+    '# "Variant" style storage of the parameter value. Only the value corresponding\n'
+    '# the type field will have valid information.\n'
+    '\n'
+    '# Boolean value, can be either true or false.\n'
+    'bool bool_value\n'
+    '\n'
+    '# Integer value ranging from -9,223,372,036,854,775,808 to\n'
+    '# 9,223,372,036,854,775,807.\n'
+    'int64 integer_value\n'
+    '\n'
+    '# A double precision floating point value following IEEE 754.\n'
+    'float64 double_value\n'
+    '\n'
+    '# A textual value with no practical length limit.\n'
+    'string string_value\n'
+    '\n'
+    '# An array of bytes, used for non-textual information.\n'
+    'byte[] byte_array_value\n'
+    '\n'
+    '# An array of boolean values.\n'
+    'bool[] bool_array_value\n'
+    '\n'
+    '# An array of 64-bit integer values.\n'
+    'int64[] integer_array_value\n'
+    '\n'
+    '# An array of 64-bit floating point values.\n'
+    'float64[] double_array_value\n'
+    '\n'
+    '# An array of string values.\n'
+    'string[] string_array_value\n'
+)
+
+
+def test_schema_text_is_what_rosbag2_writes():
+    """rosbag2's algorithm on rosbag2's files gives rosbag2's bytes: the files are cut back out
+    of the text rosbag2 recorded, and full_text must put them together the same way (bare
+    names take the file's package, sorted order, each once, a blank line before each block)."""
+    blocks = ROSBAG2_PARAMETER_EVENT.split(f"\n{SEPARATOR}\n")
+    files = {"rcl_interfaces/msg/ParameterEvent": blocks[0]}
+    for b in blocks[1:]:
+        header, _, body = b.partition("\n")
+        files[header.removeprefix("MSG: ")] = body
+    assert list(files)[1:] == ["builtin_interfaces/Time", "rcl_interfaces/Parameter",
+                               "rcl_interfaces/ParameterValue"]
+    assert full_text("rcl_interfaces/msg/ParameterEvent", files.__getitem__) == \
+        ROSBAG2_PARAMETER_EVENT
+    # rosbag2_cpp's test_local_message_definition_source.cpp, can_find_msg_deps
+    small = {"rosbag2_test_msgdefs/ComplexMsg": "rosbag2_test_msgdefs/BasicMsg b\n",
+             "rosbag2_test_msgdefs/BasicMsg": "float32 c\n"}
+    assert full_text("rosbag2_test_msgdefs/ComplexMsg", small.__getitem__) == (
+        "rosbag2_test_msgdefs/BasicMsg b\n"
+        "\n"
+        "================================================================================\n"
+        "MSG: rosbag2_test_msgdefs/BasicMsg\n"
+        "float32 c\n")
+
+
+def test_dependencies_found_as_rosbag2_finds_them():
+    text = ("# Foo[] commented_out\n"
+            "uint8 KIND=1\n"
+            "string<=8 bounded\n"
+            "  Zed[<=3] zs\n"
+            "other_pkg/msg/Spelled spelled\n"
+            "Bar[4] bars # a comment\n"
+            "wstring w\n"
+            "float64[] values [1.0, 2.0]\n")
+    assert msg_dependencies(text, "pkg") == ["other_pkg/msg/Spelled", "pkg/Bar", "pkg/Zed"]
 
 
 def test_incomplete_schema_is_rejected():
