@@ -14,7 +14,8 @@ In-process (``loading_run --in-process``)::
 
 As a child process (``loading_run``): ``bag_record -o run.mcap`` with the run's environment
 (:func:`msgs_py.ros_env.isolated_ros_env`); it prints ``recording <path>`` once subscribed,
-finalises the file on SIGINT/SIGTERM and prints ``bag written: <path> (<n> messages)``.
+finalises the file on SIGINT/SIGTERM and prints ``bag written: <path> (<n> messages)``
+(plus how many arrived late, if any: :class:`~bags.recording.RecordingSession`).
 A SIGKILL leaves every finished chunk readable (``bag_info --recover``).
 
 Subscriptions keep up to ``depth`` (default 1000) messages per topic so that a busy recorder
@@ -193,12 +194,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 drain(executor, recorder)
             finally:
                 n = recorder.received
+                late = sum(c.late for c in recorder.session.counters().values())
                 recorder.close()
                 executor.shutdown()
     except (BagError, KeyError) as exc:
         print(f"bag_record: {exc}", file=sys.stderr)
         return 1
-    print(f"bag written: {path} ({n} messages)", flush=True)
+    late_note = f", {late} late (written at the last released log time)" if late else ""
+    print(f"bag written: {path} ({n} messages{late_note})", flush=True)
     return 0
 
 

@@ -12,7 +12,13 @@ subscriptions, or from a test) and writes them through a :class:`~bags.writer.Ba
   had heard of when it arrived — it can differ by one tick between runs);
 * messages are held for ``reorder_window_ns`` of simulation time and released sorted by
   (log time, channel id, arrival order), so cross-topic arrival jitter does not change the
-  file; a message older than what was already released is written at once ("late");
+  file;
+* **log times never decrease in file order** (what MCAP readers and Foxglove's player expect
+  of a file read front to back): a message whose log time is older than what was already
+  released ("late": in a multi-process run a topic's delivery can lag the others by more
+  than the window, e.g. ``/visualization/markers`` stamped 7.30 s arriving after 7.50 s was
+  released) is written at once with the last released log time; its publish time keeps its
+  own (the stamp), and :attr:`TopicCounters.late` counts it;
 * chunks are cut at every ``chunk_period_ns`` of simulation time or ``chunk_bytes``,
   whichever comes first, so chunk boundaries are deterministic too.
 """
@@ -144,7 +150,7 @@ class RecordingSession:
         log_ns = stamp if stamp > 0 else self._clock_ns
         if self._released_ns is not None and log_ns < self._released_ns:
             route.counters.late += 1
-            self._emit(log_ns, route.channel_id, canon)
+            self._emit(self._released_ns, route.channel_id, canon, publish_ns=log_ns)
             return
         self._arrivals += 1
         heapq.heappush(self._heap, (log_ns, route.channel_id, self._arrivals, canon))
@@ -177,11 +183,12 @@ class RecordingSession:
             self._released_ns = log_ns
             self._emit(log_ns, cid, data)
 
-    def _emit(self, log_ns: int, cid: int, data: bytes) -> None:
+    def _emit(self, log_ns: int, cid: int, data: bytes, publish_ns: Optional[int] = None) -> None:
         index = log_ns // self.chunk_period_ns
         if self._chunk_index is None:
             self._chunk_index = index
         elif index > self._chunk_index or self.writer.pending_chunk_bytes >= self.chunk_bytes:
             self.writer.end_chunk()
             self._chunk_index = max(index, self._chunk_index)
-        self.writer.write(cid, max(log_ns, 0), data)
+        self.writer.write(cid, max(log_ns, 0), data,
+                          None if publish_ns is None else max(publish_ns, 0))

@@ -27,6 +27,7 @@ from bags.schema import (SEPARATOR, full_text, installed_msg_text, msg_dependenc
 from bags.synthetic import synthetic_run
 from bags.writer import BagWriter
 from msgs_py import topics
+from msgs_py.cdr import normalize
 
 SAMPLES = list(synthetic_run(2.5))
 
@@ -275,6 +276,39 @@ def test_log_time_is_simulation_time(bag):
         assert m.log_time_ns % 20_000_000 == 0
     fsm = [m.log_time_ns for m in reader.messages(topics=[topics.FSM_STATE.name])]
     assert fsm[0] == 0 and fsm[1] == 500_000_000  # String: time of the preceding /clock
+
+
+def test_log_times_never_go_back_in_file_order(tmp_path):
+    """A message that arrives after the reorder window has passed its stamp (seen in a
+    multi-process bag: /visualization/markers stamped 7.30 s written after 7.42 s) is written
+    at the last released log time, with its stamp as publish time: log times in file order
+    never decrease, and the data is the message's, unchanged."""
+    path = tmp_path / "late.mcap"
+    session = RecordingSession(BagWriter(path), reorder_window_s=0.2, chunk_period_s=1.0)
+    for spec in topics.TOPICS.values():
+        session.add_topic(spec.name, spec.type_name, [spec.qos])
+    late = next(s for s in SAMPLES if s.spec.name == topics.MARKERS.name and s.t == 1.0)
+    late_data = serialize_message(late.msg)
+    delivered = False
+    for s in SAMPLES:  # the marker of t = 1.00 s arrives after every message up to t = 1.60 s
+        if s.t > 1.6 and not delivered:
+            session.on_message(late.spec.name, late_data)
+            delivered = True
+        if s is not late:
+            session.on_message(s.spec.name, serialize_message(s.msg))
+    assert delivered
+    assert session.counters()[topics.MARKERS.name].late == 1
+    session.close()
+    with open(path, "rb") as f:
+        order = [(ch.topic, m.log_time, m.publish_time, m.data)
+                 for _, ch, m in make_reader(f).iter_messages(log_time_order=False)]
+    times = [t for _, t, _, _ in order]
+    assert all(a <= b for a, b in zip(times, times[1:])), "log time went back in file order"
+    (marker,) = [o for o in order if o[0] == topics.MARKERS.name and o[2] == 1_000_000_000]
+    # released: everything up to the newest stamp minus the window (t = 1.60 s + one tick - 0.2)
+    assert 1_000_000_000 < marker[1] <= 1_420_000_000
+    assert marker[3] == normalize("visualization_msgs/msg/MarkerArray", late_data)
+    assert len(order) == len(SAMPLES)
 
 
 def test_same_run_twice_gives_identical_files(tmp_path):
