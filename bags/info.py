@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Optional
 
+import yaml
+
 from bags.cli import run
 from bags.reader import BagReader, BagSummary, recover
 
@@ -29,6 +31,18 @@ def _t(ns: Optional[int]) -> str:
     return "-" if ns is None else f"{ns / 1e9:.9f} s"
 
 
+def ros_distro(metadata: dict[str, dict[str, str]]) -> str:
+    """ROS distro of a bag: ``ros_distro`` in the ``rosbag2`` record's ``serialized_metadata``
+    (jazzy and later), else that record's ``ROS_DISTRO`` key (humble), else ``-``."""
+    record = metadata.get("rosbag2", {})
+    try:
+        info = yaml.safe_load(record.get("serialized_metadata", "") or "{}")
+    except yaml.YAMLError:
+        info = None
+    distro = info.get("ros_distro") if isinstance(info, dict) else None
+    return str(distro or record.get("ROS_DISTRO") or "-")
+
+
 def format_info(s: BagSummary) -> str:
     """The ``bag_info`` text of a summary."""
     name_w = max([len(t.name) for t in s.topics] + [5])
@@ -38,7 +52,7 @@ def format_info(s: BagSummary) -> str:
         f"Bag size:          {_size(s.size_bytes)}",
         "Storage id:        mcap",
         f"Profile:           {s.profile or '-'}   (library: {s.library or '-'})",
-        f"ROS Distro:        {s.metadata.get('rosbag2', {}).get('ROS_DISTRO', '-')}",
+        f"ROS Distro:        {ros_distro(s.metadata)}",
         f"Duration:          {s.duration_ns / 1e9:.9f} s",
         f"Start:             {_t(s.start_ns)} (simulation time)",
         f"End:               {_t(s.end_ns)} (simulation time)",

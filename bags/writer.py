@@ -4,8 +4,15 @@
   definition text (:mod:`bags.schema`); channels with message encoding ``cdr`` and metadata
   ``offered_qos_profiles`` (YAML list, rosbag2 metadata v9 keys) and ``topic_type_hash``;
 * zstd-compressed chunks, message indexes, a summary with statistics, and a ``rosbag2``
-  metadata record (``serialized_metadata`` = the bag's ``metadata.yaml`` content, and
-  ``ROS_DISTRO``) written at :meth:`BagWriter.close`.
+  metadata record written at :meth:`BagWriter.close` with the one key jazzy's plugin writes,
+  ``serialized_metadata`` = the bag's ``metadata.yaml`` content (BagMetadata v9, ``ros_distro``
+  inside; humble's separate ``ROS_DISTRO`` key is gone since rosbag2 #1423).
+
+YAML text (the QoS lists and the metadata) is emitted the way rosbag2's yaml-cpp emits it:
+block style, sequences indented under their key, ``""`` for an empty string, ``~`` for the
+empty ``custom_data``, no trailing newline, and no anchors or aliases (PyYAML would write
+``&id001``/``*id001`` for the shared ``{sec: 0, nsec: 0}`` of a QoS profile; yaml-cpp never
+does).
 
 Chunks are cut only when the caller says so (:meth:`BagWriter.end_chunk`), so that chunk
 boundaries depend on the data (simulation time), not on wall time, and every finished chunk
@@ -40,11 +47,38 @@ _NEVER = 1 << 62
 MESSAGE_OVERHEAD = 31
 
 
+class _Rosbag2Dumper(yaml.SafeDumper):
+    """PyYAML dumper that writes what yaml-cpp's ``YAML::Dump`` writes for rosbag2's nodes."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True  # yaml-cpp never writes anchors: a shared dict is written out each time
+
+    def increase_indent(self, flow: bool = False, indentless: bool = False) -> None:
+        super().increase_indent(flow, False)  # "key:\n  - item", as yaml-cpp indents
+
+
+def _represent_str(dumper: yaml.SafeDumper, value: str) -> yaml.Node:
+    return dumper.represent_scalar("tag:yaml.org,2002:str", value, style='"' if value == "" else None)
+
+
+def _represent_none(dumper: yaml.SafeDumper, value: None) -> yaml.Node:
+    return dumper.represent_scalar("tag:yaml.org,2002:null", "~")
+
+
+_Rosbag2Dumper.add_representer(str, _represent_str)
+_Rosbag2Dumper.add_representer(type(None), _represent_none)
+
+
+def rosbag2_yaml(data: Any) -> str:
+    """``data`` as rosbag2 (yaml-cpp) writes YAML: see the module doc."""
+    return yaml.dump(data, Dumper=_Rosbag2Dumper, sort_keys=False, default_flow_style=False,
+                     allow_unicode=True, width=1 << 30).rstrip("\n")
+
+
 def qos_yaml(profiles: Sequence[Union[Qos, dict[str, Any]]]) -> str:
     """``offered_qos_profiles`` text: a YAML list of rosbag2 (v9) QoS dicts."""
     items = [p.to_rosbag2() if isinstance(p, Qos) else dict(p) for p in profiles]
-    return yaml.safe_dump(items, sort_keys=False, default_flow_style=False).strip() if items \
-        else ""
+    return rosbag2_yaml(items) if items else ""
 
 
 @dataclass
@@ -213,7 +247,7 @@ class BagWriter:
                        "starting_time": {"nanoseconds_since_epoch": start},
                        "duration": {"nanoseconds": duration},
                        "message_count": tot.count}],
-            "custom_data": {},
+            "custom_data": None,  # rosbag2 writes an empty map as null: "custom_data: ~"
             "ros_distro": ROS_DISTRO,
         }
 
@@ -225,10 +259,10 @@ class BagWriter:
         if self._file is None:
             return
         self.end_chunk()
-        # rosbag2 stores the BagMetadata node itself (no "rosbag2_bagfile_information" key).
-        text = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False)
-        self._mcap.add_metadata("rosbag2", {"serialized_metadata": text,
-                                            "ROS_DISTRO": ROS_DISTRO})
+        # rosbag2 (MCAPStorage::update_metadata) stores the BagMetadata node itself (no
+        # "rosbag2_bagfile_information" key, unlike metadata.yaml) and nothing else.
+        self._mcap.add_metadata("rosbag2",
+                                {"serialized_metadata": rosbag2_yaml(self.rosbag2_metadata())})
         self._mcap.finish()
         self._file.flush()
         os.fsync(self._file.fileno())

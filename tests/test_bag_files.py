@@ -93,9 +93,56 @@ def test_file_layout_is_rosbag2_mcap(bag):
     (rosbag2,) = [m for m in meta if m.name == "rosbag2"]
     info = yaml.safe_load(rosbag2.metadata["serialized_metadata"])
     assert info["message_count"] == len(SAMPLES) and info["storage_identifier"] == "mcap"
-    assert rosbag2.metadata["ROS_DISTRO"] == "jazzy"
+    assert info["ros_distro"] == "jazzy"
     assert {t["topic_metadata"]["name"] for t in info["topics_with_message_count"]} == \
         set(topics.TOPICS)
+
+
+#: rosbag2 jazzy's BagMetadata as YAML::convert<BagMetadata>::encode writes it
+#: (rosbag2_storage/include/rosbag2_storage/yaml.hpp), key for key, in order.
+ROSBAG2_KEYS = ["version", "storage_identifier", "duration", "starting_time", "message_count",
+                "topics_with_message_count", "compression_format", "compression_mode",
+                "relative_file_paths", "files", "custom_data", "ros_distro"]
+ROSBAG2_TOPIC_KEYS = ["name", "type", "serialization_format", "offered_qos_profiles",
+                      "type_description_hash"]
+ROSBAG2_QOS_KEYS = ["history", "depth", "reliability", "durability", "deadline", "lifespan",
+                    "liveliness", "liveliness_lease_duration", "avoid_ros_namespace_conventions"]
+
+
+def test_rosbag2_metadata_as_rosbag2_writes_it(bag, tmp_path):
+    with open(bag, "rb") as f:
+        reader = make_reader(f)
+        (record,) = [m for m in reader.iter_metadata() if m.name == "rosbag2"]
+        channels = reader.get_summary().channels.values()
+    assert list(record.metadata) == ["serialized_metadata"]  # jazzy: ros_distro is inside
+    text = record.metadata["serialized_metadata"]
+    qos_texts = [ch.metadata["offered_qos_profiles"] for ch in channels]
+    for t in [text, *qos_texts]:  # yaml-cpp writes no anchors or aliases
+        assert "&id" not in t and "*id" not in t and not t.endswith("\n")
+    info = yaml.safe_load(text)
+    assert list(info) == ROSBAG2_KEYS and info["version"] == 9
+    for entry in info["topics_with_message_count"]:
+        assert list(entry) == ["topic_metadata", "message_count"]
+        assert list(entry["topic_metadata"]) == ROSBAG2_TOPIC_KEYS
+        for qos in entry["topic_metadata"]["offered_qos_profiles"]:
+            assert list(qos) == ROSBAG2_QOS_KEYS
+    assert list(info["files"][0]) == ["path", "starting_time", "duration", "message_count"]
+    # yaml-cpp's spelling of empty values, and sequences indented under their key
+    assert 'compression_format: ""\n' in text and "\ncustom_data: ~\n" in text
+    assert "\nrelative_file_paths:\n  - run.mcap\n" in text
+    # a rosbag2 directory: metadata.yaml is that node under rosbag2_bagfile_information, as
+    # rosbag2's MetadataIo writes it; rosbags' directory reader parses every key of it
+    d = tmp_path / "run"
+    d.mkdir()
+    (d / "run.mcap").write_bytes(bag.read_bytes())
+    (d / "metadata.yaml").write_text("rosbag2_bagfile_information:\n" + "".join(
+        f"  {line}\n" for line in text.splitlines()))
+    with AnyReader([d]) as r:
+        assert r.message_count == len(SAMPLES)
+        assert {c.topic for c in r.connections} == set(topics.TOPICS)
+        for conn in r.connections:
+            assert conn.ext.offered_qos_profiles and conn.digest.startswith("RIHS01_")
+        assert sum(1 for _ in r.messages()) == len(SAMPLES)
 
 
 def test_schemas_are_complete_ros2msg(bag):

@@ -30,6 +30,7 @@ def test_bag_info_lists_topics_counts_rates(bag, capsys):
     out = capsys.readouterr().out
     assert "Status:            complete" in out
     assert "Duration:          1.000000000 s" in out
+    assert "ROS Distro:        jazzy" in out  # from serialized_metadata, as rosbag2 stores it
     line = next(l for l in out.splitlines() if l.strip().startswith("/revolt/odom "))
     assert "nav_msgs/msg/Odometry" in line and "count      51" in line and "50.00 Hz" in line
 
