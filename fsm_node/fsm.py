@@ -185,11 +185,11 @@ class LoadingFSM:
         p = self.params
         c = float(inputs.spreader_clearance)
         if p.touchdown_rule == "clearance" and c <= p.touchdown_margin:
-            return f"touchdown: spreader bottom {c:.3f} m above the container top ≤ margin {p.touchdown_margin:.3f} m"
+            return f"touchdown: spreader bottom {c:.3f} m above the container top <= margin {p.touchdown_margin:.3f} m"
         slack = float(inputs.wire_tension) < p.slack_tension_fraction * float(inputs.spreader_weight)
         if slack and c <= p.slack_clearance:
-            return (f"touchdown: wire slack (tension {inputs.wire_tension:.0f} N < {p.slack_tension_fraction:g}·m g) "
-                    f"with the spreader {c:.3f} m above the container top ≤ {p.slack_clearance:.3f} m")
+            return (f"touchdown: wire slack (tension {inputs.wire_tension:.0f} N < {p.slack_tension_fraction:g}*m*g) "
+                    f"with the spreader {c:.3f} m above the container top <= {p.slack_clearance:.3f} m")
         return None
 
     # -- transitions ----------------------------------------------------------------
@@ -287,7 +287,7 @@ class LoadingFSM:
         elif s is State.SWAY_COMPENSATION:
             dt = t - self.state_since
             if dt >= p.sway_time_max:
-                timer = f"sway timer: {dt:.2f} s ≥ t_max {p.sway_time_max:.2f} s"
+                timer = f"sway timer: {dt:.2f} s >= t_max {p.sway_time_max:.2f} s"
                 sway = float(inputs.sway)
                 if not sway <= p.sway_settled_tolerance:
                     unsettled = f"sway {sway:.3f} m not settled (tolerance {p.sway_settled_tolerance:.3f} m)"

@@ -65,10 +65,10 @@ def plant_faults(state: State, p: SafetyParams, *, roll: float | None, tension: 
     if roll is not None and abs(roll) > p.roll_limit:
         out.append(f"roll {math.degrees(roll):.2f} deg beyond the limit {math.degrees(p.roll_limit):.2f} deg")
     if tension > p.tension_limit_factor * weight:
-        out.append(f"wire tension {tension:.0f} N above the limit {p.tension_limit_factor:g}·m g = "
+        out.append(f"wire tension {tension:.0f} N above the limit {p.tension_limit_factor:g}*m*g = "
                    f"{p.tension_limit_factor * weight:.0f} N")
     if state in (State.CRANE_TRANSPORT, State.SWAY_COMPENSATION) and tension < p.slack_fault_fraction * weight:
-        out.append(f"wire slack while {state}: tension {tension:.0f} N < {p.slack_fault_fraction:g}·m g = "
+        out.append(f"wire slack while {state}: tension {tension:.0f} N < {p.slack_fault_fraction:g}*m*g = "
                    f"{p.slack_fault_fraction * weight:.0f} N")
     return out
 
