@@ -3,13 +3,22 @@
 The whole pytest process discovers only on localhost (set before any context exists);
 each test's :func:`ros_context` picks a fresh random domain id, so tests neither hear each
 other nor other ROS graphs on the machine.
+
+:func:`foxglove_decoder` installs Foxglove's TypeScript libraries (the versions pinned in
+``tests/foxglove/package.json`` + ``package-lock.json``) with ``npm ci`` when
+``tests/foxglove/node_modules`` is missing or holds other versions, so ``make test`` on a fresh
+clone does it (node 20 and npm are needed; node_modules is git-ignored).
 """
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
+import subprocess
 import sys
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 
@@ -52,3 +61,34 @@ def spin_until(executor: object, done: Callable[[], bool], timeout_s: float = 5.
             return False
         executor.spin_once(timeout_sec=0.05)  # type: ignore[attr-defined]
     return True
+
+
+FOXGLOVE_DIR = Path(__file__).resolve().parent / "foxglove"
+
+
+def foxglove_pins() -> dict[str, str]:
+    """The exact versions ``tests/foxglove/package.json`` pins, by package name."""
+    return dict(json.loads((FOXGLOVE_DIR / "package.json").read_text())["dependencies"])
+
+
+def _foxglove_installed() -> bool:
+    for name, version in foxglove_pins().items():
+        pkg = FOXGLOVE_DIR / "node_modules" / name / "package.json"
+        if not pkg.is_file() or json.loads(pkg.read_text()).get("version") != version:
+            return False
+    return True
+
+
+@pytest.fixture(scope="session")
+def foxglove_decoder() -> list[str]:
+    """``[node, tests/foxglove/decode.mjs]``, with the pinned packages installed (npm ci)."""
+    node, npm = shutil.which("node"), shutil.which("npm")
+    if node is None or npm is None:
+        pytest.fail("the Foxglove check needs node (20) and npm on PATH (tests/foxglove)")
+    if not _foxglove_installed():
+        r = subprocess.run([npm, "ci", "--no-audit", "--no-fund", "--loglevel=error"],
+                           cwd=FOXGLOVE_DIR, capture_output=True, text=True, timeout=900)
+        if r.returncode != 0 or not _foxglove_installed():
+            pytest.fail(f"npm ci in {FOXGLOVE_DIR} failed (exit {r.returncode}): "
+                        f"{(r.stderr or r.stdout).strip()[-2000:]}")
+    return [node, str(FOXGLOVE_DIR / "decode.mjs")]

@@ -1,7 +1,7 @@
 // Decode every message of an MCAP bag with Foxglove's own TypeScript stack and print a JSON
 // report on stdout (used by tests/test_foxglove_decode.py; see bags/README.md).
 //
-//   node decode.mjs BAG.mcap
+//   node decode.mjs BAG.mcap [--values TOPIC]...
 //
 // 1. file order (McapStreamReader, CRCs checked): every record read in order, messages counted
 //    per topic, log times checked to be non-decreasing in file order;
@@ -13,8 +13,9 @@
 //
 // Report: {library versions, topics: {topic: {type, count, file_order_count, decoded,
 // failures, roundtrip_mismatches, schema_error, first_error, first}}, totals, file_order}.
-// `first` is the first decoded message of the topic (bigint -> number when exact, else
-// string; typed arrays -> arrays).  Exit code 0 whenever a report was printed; 2 on bad usage
+// `first` is the first decoded message of the topic; with `--values TOPIC`, `values[TOPIC]` lists
+// every decoded message of that topic with its log time, in log-time order (bigint -> number
+// when exact, else string; typed arrays -> arrays; float64 values print exactly).  Exit code 0 whenever a report was printed; 2 on bad usage
 // or an unreadable file (message on stderr).
 
 import { readFileSync } from "node:fs";
@@ -59,11 +60,18 @@ function equalBytes(a, b) {
 }
 
 async function main() {
-  const path = process.argv[2];
-  if (path === undefined || process.argv.length > 3) {
-    process.stderr.write("usage: node decode.mjs BAG.mcap\n");
+  const args = process.argv.slice(2);
+  const path = args.shift();
+  const wanted = new Set();
+  while (args.length >= 2 && args[0] === "--values") {
+    args.shift();
+    wanted.add(args.shift());
+  }
+  if (path === undefined || path.startsWith("-") || args.length > 0) {
+    process.stderr.write("usage: node decode.mjs BAG.mcap [--values TOPIC]...\n");
     return 2;
   }
+  const values = Object.fromEntries([...wanted].map((topic) => [topic, []]));
   let bytes;
   try {
     bytes = new Uint8Array(await readFile(path));
@@ -160,6 +168,7 @@ async function main() {
       const value = codec.reader.readMessage(msg.data);
       entry.decoded++;
       if (entry.first === null) entry.first = { log_time: msg.logTime, message: value };
+      values[ch.topic]?.push({ log_time: msg.logTime, message: value });
       const again = codec.writer.writeMessage(value);
       if (!equalBytes(again, msg.data)) {
         entry.roundtrip_mismatches++;
@@ -171,22 +180,23 @@ async function main() {
       entry.first_error ??= `log time ${msg.logTime}: ${err.message ?? err}`;
     }
   }
-  const values = Object.values(topics);
-  const sum = (key) => values.reduce((n, t) => n + t[key], 0);
+  const entries = Object.values(topics);
+  const sum = (key) => entries.reduce((n, t) => n + t[key], 0);
   const report = {
     versions,
     path,
     topics,
     totals: {
-      topics: values.length,
+      topics: entries.length,
       messages: sum("count"),
       decoded: sum("decoded"),
       failures: sum("failures"),
       roundtrip_mismatches: sum("roundtrip_mismatches"),
-      schema_errors: values.filter((t) => t.schema_error !== null).length,
+      schema_errors: entries.filter((t) => t.schema_error !== null).length,
       statistics_message_count: reader.statistics?.messageCount ?? null,
     },
     file_order: fileOrder,
+    values,
   };
   process.stdout.write(toJson(report) + "\n");
   return 0;
