@@ -54,7 +54,7 @@ class UnreachableTarget(ValueError):
         else:
             self.shortfall = self.reach_min - self.distance
             msg = (f"tip target {self.target.tolist()} m (body frame) is {self.shortfall:.3f} m inside the "
-                   f"crane's inner limit: {self.distance:.3f} m from the luff joint ≤ |L1 − L2| = {self.reach_min:.3f} m")
+                   f"crane's inner limit: {self.distance:.3f} m from the luff joint <= |L1 - L2| = {self.reach_min:.3f} m")
         super().__init__(msg)
 
 
