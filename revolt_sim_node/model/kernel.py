@@ -49,25 +49,87 @@ X_ETA, X_P, X_Q, X_L, X_RS, X_VS = 0, 6, 12, 15, 16, 19
 NU = 13
 U_QD, U_LD, U_FSHIP, U_MSHIP, U_FSPR = 0, 3, 4, 7, 10
 
-# parameter vector P
-P_G = 0
-P_MSHIP = 1
-P_RCG = 2          # 3
-P_IG = 5           # 9, row-major, about CoG
-P_A = 14           # 36, row-major
-P_D = 50           # 36, row-major
-P_C33, P_C44, P_C55, P_Z0 = 86, 87, 88, 89
-P_L1, P_L2, P_H, P_BOFF, P_KCOG, P_NCOG = 90, 91, 92, 93, 94, 95
-P_M1, P_M2, P_M3 = 96, 97, 98
-P_I1, P_I2, P_I3 = 99, 102, 105   # 3 each (joint/luff axis, along arm, third)
-P_MS, P_SLEN, P_SWID, P_SHGT, P_DRAG = 108, 109, 110, 111, 112
-P_WIND = 113       # 3
-P_EA, P_WZETA = 116, 117
-P_CTOP = 118       # 3
-P_CLEN, P_CWID, P_CHGT = 121, 122, 123
-P_KC, P_ZC, P_MU, P_VEPS = 124, 125, 126, 127
-P_GRAV_ON, P_HYDRO_ON, P_FIXED_SHIP, P_CONTACT_ON = 128, 129, 130, 131
-NP = 132
+# parameter vector P: one ordered table of (name, size); the offsets below and
+# ship_crane.pack_parameters (which fills each entry by name) both derive from it
+PARAMETERS = (
+    ("gravity", 1),                # m/s², g
+    ("ship_mass", 1),              # kg
+    ("ship_cog", 3),               # m, ship CoG in the body frame
+    ("ship_inertia", 9),           # kg m², about the CoG, body axes, row-major
+    ("added_mass", 36),            # A (6x6, row-major)
+    ("damping", 36),               # D (6x6, row-major)
+    ("C33", 1), ("C44", 1), ("C55", 1),      # hydrostatic restoring
+    ("deck_height", 1),            # m, body-origin z at the design floating position
+    ("L1", 1), ("L2", 1), ("h", 1),          # m, crane geometry
+    ("base_cog_offset", 1), ("boom_cog", 1), ("jib_cog", 1),   # m
+    ("base_mass", 1), ("boom_mass", 1), ("jib_mass", 1),       # kg
+    ("base_inertia", 3), ("boom_inertia", 3), ("jib_inertia", 3),   # kg m², (joint/luff axis, along arm, third)
+    ("spreader_mass", 1), ("spreader_length", 1), ("spreader_width", 1), ("spreader_height", 1),
+    ("spreader_drag", 1),          # N s/m, linear drag per axis
+    ("wind", 3),                   # m/s, world: air velocity at the spreader
+    ("wire_EA", 1), ("wire_damping_ratio", 1),
+    ("container_top", 3),          # m, world: top-face centre
+    ("container_length", 1), ("container_width", 1), ("container_height", 1),
+    ("contact_stiffness", 1), ("contact_damping_ratio", 1),
+    ("contact_friction", 1), ("contact_friction_velocity", 1),
+    ("gravity_on", 1), ("hydrostatics_on", 1), ("fixed_ship", 1), ("contact_on", 1),   # switches, 0/1
+)
+
+
+def _layout(table) -> tuple[dict[str, int], int]:
+    """({name: offset}, total size) of an ordered (name, size) table, entries back to back."""
+    offsets, at = {}, 0
+    for name, size in table:
+        if name in offsets or size < 1:
+            raise ValueError(f"parameter table: {name!r} repeated or of size {size}")
+        offsets[name], at = at, at + size
+    return offsets, at
+
+
+PARAMETER_OFFSET, NP = _layout(PARAMETERS)
+#: Offsets as module-level ints (numba freezes globals into the compiled code as constants).
+P_G = PARAMETER_OFFSET["gravity"]
+P_MSHIP = PARAMETER_OFFSET["ship_mass"]
+P_RCG = PARAMETER_OFFSET["ship_cog"]
+P_IG = PARAMETER_OFFSET["ship_inertia"]
+P_A = PARAMETER_OFFSET["added_mass"]
+P_D = PARAMETER_OFFSET["damping"]
+P_C33 = PARAMETER_OFFSET["C33"]
+P_C44 = PARAMETER_OFFSET["C44"]
+P_C55 = PARAMETER_OFFSET["C55"]
+P_Z0 = PARAMETER_OFFSET["deck_height"]
+P_L1 = PARAMETER_OFFSET["L1"]
+P_L2 = PARAMETER_OFFSET["L2"]
+P_H = PARAMETER_OFFSET["h"]
+P_BOFF = PARAMETER_OFFSET["base_cog_offset"]
+P_KCOG = PARAMETER_OFFSET["boom_cog"]
+P_NCOG = PARAMETER_OFFSET["jib_cog"]
+P_M1 = PARAMETER_OFFSET["base_mass"]
+P_M2 = PARAMETER_OFFSET["boom_mass"]
+P_M3 = PARAMETER_OFFSET["jib_mass"]
+P_I1 = PARAMETER_OFFSET["base_inertia"]
+P_I2 = PARAMETER_OFFSET["boom_inertia"]
+P_I3 = PARAMETER_OFFSET["jib_inertia"]
+P_MS = PARAMETER_OFFSET["spreader_mass"]
+P_SLEN = PARAMETER_OFFSET["spreader_length"]
+P_SWID = PARAMETER_OFFSET["spreader_width"]
+P_SHGT = PARAMETER_OFFSET["spreader_height"]
+P_DRAG = PARAMETER_OFFSET["spreader_drag"]
+P_WIND = PARAMETER_OFFSET["wind"]
+P_EA = PARAMETER_OFFSET["wire_EA"]
+P_WZETA = PARAMETER_OFFSET["wire_damping_ratio"]
+P_CTOP = PARAMETER_OFFSET["container_top"]
+P_CLEN = PARAMETER_OFFSET["container_length"]
+P_CWID = PARAMETER_OFFSET["container_width"]
+P_CHGT = PARAMETER_OFFSET["container_height"]
+P_KC = PARAMETER_OFFSET["contact_stiffness"]
+P_ZC = PARAMETER_OFFSET["contact_damping_ratio"]
+P_MU = PARAMETER_OFFSET["contact_friction"]
+P_VEPS = PARAMETER_OFFSET["contact_friction_velocity"]
+P_GRAV_ON = PARAMETER_OFFSET["gravity_on"]
+P_HYDRO_ON = PARAMETER_OFFSET["hydrostatics_on"]
+P_FIXED_SHIP = PARAMETER_OFFSET["fixed_ship"]
+P_CONTACT_ON = PARAMETER_OFFSET["contact_on"]
 
 # observation vector (see observe())
 O_TIP = 0          # 3 tip position, world

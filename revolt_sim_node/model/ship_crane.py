@@ -12,36 +12,49 @@ from . import kernel as K
 from .params import ModelParams, load_params
 
 
+def parameter_values(params: ModelParams, *, gravity: bool = True, hydrostatics: bool = True,
+                     fixed_ship: bool = False, contact: bool = True) -> dict:
+    """Each entry of the kernel's parameter table (:data:`.kernel.PARAMETERS`) by name."""
+    s, c, sp, w, ct, co = params.ship, params.crane, params.spreader, params.wire, params.container, params.contact
+    return {
+        "gravity": params.environment.gravity,
+        "ship_mass": s.mass, "ship_cog": s.cog_body, "ship_inertia": s.inertia_cog,
+        "added_mass": s.added_mass, "damping": s.damping,
+        "C33": s.C33, "C44": s.C44, "C55": s.C55, "deck_height": s.deck_height,
+        "L1": c.L1, "L2": c.L2, "h": c.h,
+        "base_cog_offset": c.base_cog_offset, "boom_cog": c.boom_cog, "jib_cog": c.jib_cog,
+        "base_mass": c.base_mass, "boom_mass": c.boom_mass, "jib_mass": c.jib_mass,
+        "base_inertia": c.base_inertia, "boom_inertia": c.boom_inertia, "jib_inertia": c.jib_inertia,
+        "spreader_mass": sp.mass, "spreader_length": sp.length, "spreader_width": sp.width,
+        "spreader_height": sp.height, "spreader_drag": sp.drag_coefficient,
+        "wind": (0.0, 0.0, 0.0),       # no wind parameter yet: still air
+        "wire_EA": w.EA, "wire_damping_ratio": w.damping_ratio,
+        "container_top": ct.top_centre,
+        "container_length": ct.length, "container_width": ct.width, "container_height": ct.height,
+        "contact_stiffness": co.stiffness, "contact_damping_ratio": co.damping_ratio,
+        "contact_friction": co.friction_coefficient, "contact_friction_velocity": co.friction_velocity,
+        "gravity_on": float(gravity), "hydrostatics_on": float(hydrostatics),
+        "fixed_ship": float(fixed_ship), "contact_on": float(contact),
+    }
+
+
 def pack_parameters(params: ModelParams, *, gravity: bool = True, hydrostatics: bool = True,
                     fixed_ship: bool = False, contact: bool = True) -> np.ndarray:
-    """Flatten ``params`` into the kernel's parameter vector (layout in :mod:`.kernel`)."""
-    s, c, sp, w, ct, co = params.ship, params.crane, params.spreader, params.wire, params.container, params.contact
+    """Flatten ``params`` into the kernel's parameter vector: every entry of
+    :data:`.kernel.PARAMETERS`, in its order, from :func:`parameter_values`."""
+    values = parameter_values(params, gravity=gravity, hydrostatics=hydrostatics, fixed_ship=fixed_ship,
+                              contact=contact)
+    if values.keys() != K.PARAMETER_OFFSET.keys():
+        raise RuntimeError(f"parameter_values does not match kernel.PARAMETERS: "
+                             f"missing {sorted(K.PARAMETER_OFFSET.keys() - values.keys())}, "
+                             f"unknown {sorted(values.keys() - K.PARAMETER_OFFSET.keys())}")
     P = np.zeros(K.NP)
-    P[K.P_G] = params.environment.gravity
-    P[K.P_MSHIP] = s.mass
-    P[K.P_RCG:K.P_RCG + 3] = s.cog_body
-    P[K.P_IG:K.P_IG + 9] = s.inertia_cog.ravel()
-    P[K.P_A:K.P_A + 36] = s.added_mass.ravel()
-    P[K.P_D:K.P_D + 36] = s.damping.ravel()
-    P[K.P_C33], P[K.P_C44], P[K.P_C55] = s.C33, s.C44, s.C55
-    P[K.P_Z0] = s.deck_height
-    P[K.P_L1], P[K.P_L2], P[K.P_H] = c.L1, c.L2, c.h
-    P[K.P_BOFF], P[K.P_KCOG], P[K.P_NCOG] = c.base_cog_offset, c.boom_cog, c.jib_cog
-    P[K.P_M1], P[K.P_M2], P[K.P_M3] = c.base_mass, c.boom_mass, c.jib_mass
-    P[K.P_I1:K.P_I1 + 3] = c.base_inertia
-    P[K.P_I2:K.P_I2 + 3] = c.boom_inertia
-    P[K.P_I3:K.P_I3 + 3] = c.jib_inertia
-    P[K.P_MS], P[K.P_SLEN], P[K.P_SWID], P[K.P_SHGT] = sp.mass, sp.length, sp.width, sp.height
-    P[K.P_DRAG] = sp.drag_coefficient
-    P[K.P_EA], P[K.P_WZETA] = w.EA, w.damping_ratio
-    P[K.P_CTOP:K.P_CTOP + 3] = ct.top_centre
-    P[K.P_CLEN], P[K.P_CWID], P[K.P_CHGT] = ct.length, ct.width, ct.height
-    P[K.P_KC], P[K.P_ZC] = co.stiffness, co.damping_ratio
-    P[K.P_MU], P[K.P_VEPS] = co.friction_coefficient, co.friction_velocity
-    P[K.P_GRAV_ON] = float(gravity)
-    P[K.P_HYDRO_ON] = float(hydrostatics)
-    P[K.P_FIXED_SHIP] = float(fixed_ship)
-    P[K.P_CONTACT_ON] = float(contact)
+    for name, size in K.PARAMETERS:
+        v = np.asarray(values[name], dtype=float).ravel()
+        if v.size != size:
+            raise ValueError(f"parameter {name!r}: {v.size} values for {size} slots")
+        at = K.PARAMETER_OFFSET[name]
+        P[at:at + size] = v
     return P
 
 
