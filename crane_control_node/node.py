@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 import msgs_py.convert as cv
+from control_common import linalg
 from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
@@ -41,6 +42,9 @@ class CraneControlNode(LockstepNode):
                                transport_path=opts["transport_path"],
                                sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
                                station_keeping=scenario.station_keeping)
+        # compile / load numba's cache now, not in tick 0: on a cold cache the DLS inverse
+        # compiles for ~2 s, and the simulator waits only so long for a first answer
+        linalg.warm_up()
         self._trajectory = None
         self._subs = [
             self.input(T.SHIP_ODOM, "ship", wire.odometry),

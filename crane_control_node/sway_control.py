@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from revolt_sim_node.model.kernel import damped_inverse_3x3
+from control_common.linalg import damped_inverse_3x3
 from revolt_sim_node.validation import finite_vector
 
 from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
@@ -55,7 +55,7 @@ def damped_inverse(A, sigma_min: float, damping_max: float) -> np.ndarray:
     A = U Σ Vᵀ; A⁺ = V diag(σ_i / (σ_i² + λ_i²)) Uᵀ with λ_i = 0 for σ_i ≥ ``sigma_min``
     and λ_i² = ``damping_max``² (1 − (σ_i/sigma_min)²) below it (Chiaverini 1997): the exact
     inverse away from singularities, bounded gains near them.  Compiled
-    (:func:`revolt_sim_node.model.kernel.damped_inverse_3x3`): numpy's SVD call costs ~40 µs
+    (:func:`control_common.linalg.damped_inverse_3x3`): numpy's SVD call costs ~40 µs
     of overhead per control tick.
     """
     A = np.asarray(A, dtype=float)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from control_common import linalg
 from crane_control_node.tick import CraneTick
 from fsm_node.tick import FsmTick
 from winch_node.tick import WinchTick
@@ -71,6 +72,7 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
     p = scenario_model_params(scenario)
     sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
     crane, winch, fsm = make_ticks(scenario, p, sim.control_period, mode)
+    linalg.warm_up()           # the controllers' compiled helpers, before the first tick
     rec = None
     if bag is not None:
         from .headless_bag import ClosedLoopBag

@@ -7,6 +7,7 @@ import pytest
 
 from pathlib import Path
 
+from control_common.linalg import damped_inverse_3x3
 from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE as CTRL_FILE, load_crane_control_params
 from crane_control_node.inverse_kinematics import body_to_world
 from crane_control_node.sway_control import (SwayStationKeeping, damped_inverse, joint_rates_from_tip_velocity,
@@ -215,20 +216,9 @@ def test_improved_gains_keep_every_closed_loop_mode_damped():
     assert worst >= 0.43, worst   # computed 0.437 at 15 m
 
 
-def test_compiled_damped_inverse_equals_the_svd_formula():
-    """The compiled DLS inverse (adjugate when every σ ≥ 1.02 σ_min, SVD otherwise) against
-    the SVD formula in numpy, on random and near-singular 3x3 matrices: round-off (1e-12
-    relative to the largest entry)."""
-    def reference(A, sm, dm):
-        U, s, Vt = np.linalg.svd(A)
-        lam2 = np.where(s < sm, dm**2 * (1.0 - (s / sm) ** 2), 0.0)
-        return (Vt.T * (s / (s * s + lam2))) @ U.T
-    rng = np.random.default_rng(7)
-    for k in range(3000):
-        A = rng.normal(size=(3, 3)) * rng.uniform(0.1, 30.0)
-        if k % 3 == 0:       # nearly dependent columns: the filtered branch
-            A[:, 2] = A[:, 0] * rng.uniform(-1.0, 1.0) + 1e-3 * rng.normal(size=3)
-        r = reference(A, 1.0, 1.0)
-        np.testing.assert_allclose(damped_inverse(A, 1.0, 1.0), r, atol=1e-12 * max(1.0, np.abs(r).max()))
+def test_damped_inverse_is_the_compiled_one_and_checks_the_shape():
+    """The compiled kernel itself is tested in tests/test_linalg.py."""
+    A = np.random.default_rng(7).normal(size=(3, 3))
+    assert damped_inverse(A.tolist(), 1.0, 1.0).tobytes() == damped_inverse_3x3(A, 1.0, 1.0).tobytes()
     with pytest.raises(ValueError, match="3x3"):
         damped_inverse(np.eye(2), 1.0, 1.0)

@@ -80,9 +80,8 @@ class ShipCraneModel:
         # simulator's command watchdog if it happened in a node's first tick
         self.mass_matrix((0.0, 0.5, -0.5))
         self.tip_jacobian((0.0, 0.5, -0.5))
-        # the controllers' compiled helpers too (the SVD one compiles for ~2 s on a cold cache)
+        # the controllers' compiled tip point too
         K.tip_in_world(np.zeros(6), np.array([0.0, 0.5, -0.5]), self.P)
-        K.damped_inverse_3x3(np.eye(3), 1.0, 1.0)
 
     # -- kinematics ---------------------------------------------------------------
     def crane_points(self, q_c) -> dict[str, np.ndarray]:
