@@ -28,8 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from revolt_sim_node.model import ShipCraneModel, static_equilibrium
-from revolt_sim_node.model.kernel import tip_in_world
+from revolt_sim_node.model import ShipCraneModel, static_equilibrium, tip_in_world
 
 from .config import CraneControlParams
 from .inverse_kinematics import inverse_kinematics, world_to_body

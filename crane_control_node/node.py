@@ -20,7 +20,7 @@ from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
 from revolt_sim_node.closed_loop import controller_options
-from revolt_sim_node.model import load_params
+from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.scenario import load_scenario
 
 from .tick import CraneTick
@@ -42,8 +42,9 @@ class CraneControlNode(LockstepNode):
                                transport_path=opts["transport_path"],
                                sway_compensation=bool(g("sway_compensation")), wire_length=scenario.wire_length,
                                station_keeping=scenario.station_keeping)
-        # compile / load numba's cache now, not in tick 0: on a cold cache the DLS inverse
-        # compiles for ~2 s, and the simulator waits only so long for a first answer
+        # compile / load numba's cache now, not in tick 0: on a cold cache the kernel and the
+        # DLS inverse compile for seconds, and the simulator waits only so long for a first answer
+        warm_up(model, simulation=False)
         linalg.warm_up()
         self._trajectory = None
         self._subs = [

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from revolt_sim_node.model import ModelParams, ShipCraneModel
-from revolt_sim_node.model.kernel import rot_zyx, tip_in_world
+from revolt_sim_node.model import ModelParams, ShipCraneModel, tip_in_world
+from revolt_sim_node.model.kernel import rot_zyx
 
 from .config import DEFAULT_CRANE_CONTROL_FILE, load_crane_control_params
 from .crane_controller import CraneCommand, CraneController

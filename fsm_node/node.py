@@ -22,7 +22,7 @@ from msgs_py.lockstep_node import LockstepNode
 
 from crane_control_node.tick import CraneTick
 from revolt_sim_node.closed_loop import controller_options
-from revolt_sim_node.model import load_params
+from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.scenario import load_scenario
 
 from .tick import FsmTick
@@ -45,6 +45,7 @@ class FsmNode(LockstepNode):
                              start_state=scenario.fsm_start, end_after=scenario.fsm_end,
                              sway_time_max=scenario.sway_time_max, params_file=g("fsm_params") or None,
                              planner=crane.controller)
+        warm_up(model, simulation=False)   # the planner's kinematics, compiled now and not in tick 0
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
         self._last_state = None
         self._subs = [

@@ -20,7 +20,7 @@ from crane_control_node.tick import CraneTick
 from fsm_node.tick import FsmTick
 from winch_node.tick import WinchTick
 
-from .model import Simulation, load_params
+from .model import Simulation, load_params, warm_up
 from .scenario import Scenario, ScenarioError, scenario_from_args
 from .summary import RunSummary, summarize
 
@@ -70,6 +70,7 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
     (:class:`revolt_sim_node.headless_bag.ClosedLoopBag`).
     """
     p = scenario_model_params(scenario)
+    warm_up(p)                 # the plant's compiled kernel, before anything times a tick
     sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
     crane, winch, fsm = make_ticks(scenario, p, sim.control_period, mode)
     linalg.warm_up()           # the controllers' compiled helpers, before the first tick

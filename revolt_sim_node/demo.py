@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from .model import Simulation, load_params
+from .model import Simulation, load_params, warm_up
 
 
 def quintic_rate(t: float, delta: float, duration: float) -> float:
@@ -31,7 +31,9 @@ def main(argv=None) -> int:
 
     print("compiling / loading the physics kernel ...", flush=True)
     t_load = time.perf_counter()
-    sim = Simulation(load_params(args.params))
+    params = load_params(args.params)
+    warm_up(params)
+    sim = Simulation(params)
     print(f"ready in {time.perf_counter() - t_load:.1f} s; physics step {sim.physics_step * 1e3:.0f} ms, "
           f"control period {sim.control_period * 1e3:.0f} ms")
     print(f"start: heave {sim.ship_pose[2]:.3f} m (design {sim.params.ship.deck_height:.3f} m), "

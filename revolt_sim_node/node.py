@@ -41,7 +41,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .lockstep import Lockstep
-from .model import Simulation, SimulationDiverged, load_params
+from .model import Simulation, SimulationDiverged, load_params, warm_up
 from .scenario import load_scenario
 from .visualization import scene
 
@@ -91,6 +91,7 @@ class RevoltSimNode(Node):
                                       duration=g("duration") or None)
         model_file = g("model_params") or self.scenario.params_file
         params = load_params(model_file).replace(container__top_centre=tuple(self.scenario.target))
+        warm_up(params)          # compile / load the kernel now, not in the first tick
         self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length)
         self.realtime = bool(g("realtime"))
         self.markers_every = max(0, int(g("markers_every")))

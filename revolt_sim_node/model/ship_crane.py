@@ -74,14 +74,8 @@ class ShipCraneModel:
 
     def __init__(self, params: ModelParams | None = None):
         self.params = params if params is not None else load_params()
+        # cheap: nothing compiles here; a run or a node calls model.warm_up() where it starts
         self.P = pack_parameters(self.params)
-        # compile (or load from numba's cache) the kinematics now, not inside a control tick:
-        # on a fresh machine the first call compiles for seconds, long enough to trip the
-        # simulator's command watchdog if it happened in a node's first tick
-        self.mass_matrix((0.0, 0.5, -0.5))
-        self.tip_jacobian((0.0, 0.5, -0.5))
-        # the controllers' compiled tip point too
-        K.tip_in_world(np.zeros(6), np.array([0.0, 0.5, -0.5]), self.P)
 
     # -- kinematics ---------------------------------------------------------------
     def crane_points(self, q_c) -> dict[str, np.ndarray]:

@@ -159,7 +159,6 @@ class Simulation:
         self._u = np.zeros(K.NU)
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
-        K.advance(self._x, self._u, self._P, self.physics_step, 1)   # compile now (see ShipCraneModel)
 
     # -- stepping -----------------------------------------------------------------
     def step(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
