@@ -48,9 +48,12 @@ class CraneCommand:
     tip_setpoint: np.ndarray         # m, world: the setpoint station keeping tracked this tick
 
 
-def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *, iterations: int,
+def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, iterations: int,
                       slew_near: float | None = None, with_pose: bool = False):
     """Joints (rad) that put the tip at a world point (m) once the ship has settled.
+
+    ``model``: the :class:`ShipCraneModel` every equilibrium is solved on (or the
+    ``ModelParams`` to build it from, once per call).
 
     The IK is body-frame; the ship's static equilibrium (heave, roll, pitch; x, y, ψ of
     ``eta`` kept) depends on the crane pose and on the spreader hanging on ``wire_length`` m
@@ -58,11 +61,13 @@ def ik_at_static_heel(model_params, tip_target_world, eta, wire_length: float, *
     (a contraction, ~0.3x per iteration at the thesis container pose).  ``with_pose``:
     return (q, η) with the ship pose η the last IK was solved at.
     """
-    crane = model_params.crane
+    if not isinstance(model, ShipCraneModel):
+        model = ShipCraneModel(model)
+    crane = model.params.crane
     eta = np.asarray(eta, dtype=float).copy()
     q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     for _ in range(int(iterations)):
-        eq = static_equilibrium(model_params, q, wire_length)
+        eq = static_equilibrium(model, q, wire_length)
         eta[2:5] = (eq.heave, eq.roll, eq.pitch)
         q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     return (q, eta) if with_pose else q
@@ -131,7 +136,7 @@ class CraneController:
     def _ik(self, q_c, tip_target_world, eta, wire_length: float):
         q_c = np.asarray(q_c, dtype=float)
         n = int(self.params.transport.heel_iterations) if self.params.transport.ik_ship_pose == "predicted" else 0
-        return ik_at_static_heel(self.model.params, tip_target_world, eta, wire_length, iterations=n,
+        return ik_at_static_heel(self.model, tip_target_world, eta, wire_length, iterations=n,
                                  slew_near=q_c[0], with_pose=True)
 
     def final_joints(self, q_c, tip_target_world, eta, wire_length: float) -> np.ndarray:

@@ -159,3 +159,22 @@ def test_joint_path_transport_leaves_the_sway_loop_untouched():
     a = thesis_world.update(2.0, transport=False, sway=True, station_keeping=True, **kw)
     b = fresh.update(2.0, transport=False, sway=True, station_keeping=True, **kw)
     np.testing.assert_array_equal(a.tip.u_sway, b.tip.u_sway)
+
+
+def test_ik_at_static_heel_reuses_the_model(monkeypatch):
+    """The IK <-> equilibrium iteration builds no model per iteration (none at all when given
+    one, as CraneController does) and gives the answer of the solve from ModelParams, bit for bit."""
+    import revolt_sim_node.model.ship_crane as ship_crane
+    from crane_control_node.crane_controller import ik_at_static_heel
+
+    target = np.array([0.0, 20.0, 22.69])
+    from_params = ik_at_static_heel(PLANT, target, ETA, 5.0, iterations=10, slew_near=math.pi, with_pose=True)
+    packs = []
+    pack = ship_crane.pack_parameters
+    monkeypatch.setattr(ship_crane, "pack_parameters", lambda *a, **k: packs.append(1) or pack(*a, **k))
+    from_model = ik_at_static_heel(MODEL, target, ETA, 5.0, iterations=10, slew_near=math.pi, with_pose=True)
+    assert packs == []
+    for a, b in zip(from_model, from_params):
+        assert a.tobytes() == b.tobytes()
+    ik_at_static_heel(PLANT, target, ETA, 5.0, iterations=10)
+    assert packs == [1]          # from ModelParams: one model for all ten iterations

@@ -72,3 +72,14 @@ def test_equilibrium_solver_is_an_equilibrium_of_the_dynamics(q):
     # 1 µm / 1 µrad: far below anything a user sees, far above round-off
     np.testing.assert_allclose(sim.ship_pose[:5], start[:5], atol=1e-6)
     assert abs(sim.spreader_velocity).max() < 1e-6
+
+
+@pytest.mark.parametrize("q", [PARKED, ABEAM_PORT, (0.3, 1.1, -1.9)])
+def test_equilibrium_on_a_model_equals_the_one_from_parameters(q):
+    """static_equilibrium reuses a ShipCraneModel (no model built per call): bit for bit the
+    solve from ModelParams, with and without the spreader."""
+    p = load_params()
+    model = ShipCraneModel(p)
+    for with_spreader in (True, False):
+        assert static_equilibrium(model, q, 5.0, with_spreader=with_spreader) == \
+            static_equilibrium(p, q, 5.0, with_spreader=with_spreader)

@@ -48,8 +48,13 @@ class Equilibrium:
     pitch: float   # rad
 
 
-def static_equilibrium(params: ModelParams, q_c, wire_length: float, *, with_spreader: bool = True) -> Equilibrium:
+def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: float, *,
+                       with_spreader: bool = True) -> Equilibrium:
     """Solve for the upright-free static pose: buoyancy + restoring = weights.
+
+    ``model``: the :class:`ShipCraneModel` to solve on (its parameters and packed vector are
+    reused: a caller that solves often, such as the IK ↔ heel iteration, builds it once), or
+    the :class:`ModelParams` to build one from.
 
     The spreader hangs at rest below the tip, so its weight acts at the tip.  Heave has
     a closed form; roll and pitch solve ∂V/∂φ = ∂V/∂θ = 0 with
@@ -58,15 +63,18 @@ def static_equilibrium(params: ModelParams, q_c, wire_length: float, *, with_spr
     """
     from scipy.optimize import fsolve
 
-    model = ShipCraneModel(params)
+    if not isinstance(model, ShipCraneModel):
+        model = ShipCraneModel(model)
+    params = model.params
     g = params.environment.gravity
     s = params.ship
-    cogs = model.link_cogs(q_c)
+    G, _ = K.crane_frames(finite_vector(q_c, 3, "q_c"), model.P)    # link CoGs and tip, body frame
+    cogs = G[3:6]
     masses = params.crane.link_masses
     first_moment = masses @ cogs
     total = masses.sum()
     if with_spreader:
-        first_moment = first_moment + params.spreader.mass * model.crane_tip(q_c)
+        first_moment = first_moment + params.spreader.mass * G[2]
         total += params.spreader.mass
     heave = s.deck_height - g * total / s.C33
     Sx, Sy, Sz = first_moment
@@ -136,7 +144,7 @@ class Simulation:
             if fixed_ship or not hydrostatics:
                 eta0 = np.array([0.0, 0.0, self.params.ship.deck_height, 0.0, 0.0, 0.0])
             else:
-                eq = static_equilibrium(self.params, q0, L0)
+                eq = static_equilibrium(self.model, q0, L0)
                 eta0 = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
         else:
             eta0 = finite_vector(ship_pose, 6, "ship_pose")
