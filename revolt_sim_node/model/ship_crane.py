@@ -46,8 +46,8 @@ def pack_parameters(params: ModelParams, *, gravity: bool = True, hydrostatics: 
                               contact=contact)
     if values.keys() != K.PARAMETER_OFFSET.keys():
         raise RuntimeError(f"parameter_values does not match kernel.PARAMETERS: "
-                             f"missing {sorted(K.PARAMETER_OFFSET.keys() - values.keys())}, "
-                             f"unknown {sorted(values.keys() - K.PARAMETER_OFFSET.keys())}")
+                           f"missing {sorted(K.PARAMETER_OFFSET.keys() - values.keys())}, "
+                           f"unknown {sorted(values.keys() - K.PARAMETER_OFFSET.keys())}")
     P = np.zeros(K.NP)
     for name, size in K.PARAMETERS:
         v = np.asarray(values[name], dtype=float).ravel()
@@ -74,7 +74,7 @@ class ShipCraneModel:
 
     def __init__(self, params: ModelParams | None = None):
         self.params = params if params is not None else load_params()
-        # cheap: nothing compiles here; a run or a node calls model.warm_up() where it starts
+        # cheap: nothing compiles here (runs and nodes call revolt_sim_node.model.warm_up())
         self.P = pack_parameters(self.params)
 
     # -- kinematics ---------------------------------------------------------------
