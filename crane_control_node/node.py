@@ -14,11 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 import msgs_py.convert as cv
+from control_common import linalg
 from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
-from revolt_sim_node.model import load_params
+from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.runs.profile import crane_tick, resolve_profile
 from revolt_sim_node.runs.scenario import load_scenario
 
@@ -36,6 +37,10 @@ class CraneControlNode(LockstepNode):
         model = load_params(g("model_params") or scenario.params_file)
         profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")))
         self.logic = crane_tick(scenario, profile, model, model.simulation.control_period)
+        # compile / load numba's cache now, not in tick 0: on a cold cache the kernel and the
+        # DLS inverse compile for seconds, and the simulator waits only so long for a first answer
+        warm_up(model, simulation=False)
+        linalg.warm_up()
         self._trajectory = None
         self._subs = [
             self.input(T.SHIP_ODOM, "ship", wire.odometry),

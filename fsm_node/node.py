@@ -20,7 +20,7 @@ from msgs_py import topics as T, wire
 from msgs_py.runtime import node_main
 from msgs_py.lockstep_node import LockstepNode
 
-from revolt_sim_node.model import load_params
+from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.runs.profile import fsm_tick, resolve_profile
 from revolt_sim_node.runs.scenario import load_scenario
 
@@ -37,6 +37,7 @@ class FsmNode(LockstepNode):
         model = load_params(g("model_params") or scenario.params_file)
         profile = resolve_profile(scenario, g("mode") or None, fsm_params_file=g("fsm_params") or None)
         self.logic = fsm_tick(scenario, profile, model)
+        warm_up(model, simulation=False)   # the planner's kinematics, compiled now and not in tick 0
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
         self._last_state = None
         self._subs = [

@@ -15,7 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import Simulation, load_params
+from control_common import linalg
+
+from ..model import Simulation, load_params, warm_up
 from .profile import make_ticks, resolve_profile
 from .scenario import Scenario, ScenarioError, scenario_from_args
 from .summary import RunSummary, summarize
@@ -44,8 +46,10 @@ def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
     (:class:`revolt_sim_node.runs.headless_bag.ClosedLoopBag`).
     """
     p = scenario_model_params(scenario)
+    warm_up(p)                 # the plant's compiled kernel, before anything times a tick
     sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
     crane, winch, fsm = make_ticks(scenario, resolve_profile(scenario, mode), p, sim.control_period)
+    linalg.warm_up()           # the controllers' compiled helpers, before the first tick
     rec = None
     if bag is not None:
         from .headless_bag import ClosedLoopBag
