@@ -1,7 +1,9 @@
 """One control tick of the crane side, from measurements and the FSM decision (pure).
 
-``crane_control_node`` maps its topics onto :meth:`CraneTick.tick`; the headless closed
-loop (:mod:`revolt_sim_node.runs.closed_loop`) calls the same method, so both run the same code.
+``crane_control_node`` maps its topics onto :meth:`CraneTick.tick` through :data:`INPUTS`
+and :func:`tick_inputs`, and publishes what :class:`CraneOutputs` says; the headless closed
+loop (:mod:`revolt_sim_node.runs.closed_loop`) uses the same three, so both engines run
+the same code on the same bytes.
 """
 from __future__ import annotations
 
@@ -10,6 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
+                            encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_sim_node.model import ModelParams, tip_in_world
 from revolt_sim_node.model.rotations import rot_zyx
 
@@ -17,6 +22,7 @@ from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController
 from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_above
 from control_common.transport import TransportPlanner
+
 
 @dataclass(frozen=True)
 class CraneTickOutput:
@@ -76,3 +82,58 @@ class CraneTick:
         if self.controller.trajectory is not None:
             q_ref, qd_ref, qdd_ref = self.controller.trajectory.evaluate(max(0.0, t - self.controller.t_transport))
         return CraneTickOutput(cmd.joint_rates, tip, cmd.tip_setpoint, cmd, q_ref, qd_ref, qdd_ref)
+
+
+# -- what the crane side reads and publishes (one description: node and headless loop) ----------
+
+#: The tick's inputs, name -> (topic, decoder of its CDR bytes): ``crane_control_node``
+#: subscribes to these, and the headless closed loop decodes the simulator's and the FSM's
+#: bytes with the same decoders, so both feed :meth:`CraneTick.tick_inputs` the same values.
+INPUTS = {
+    "ship": (T.SHIP_ODOM, decode_odometry),
+    "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
+    "spreader": (T.SPREADER_ODOM, lambda data: decode_odometry(data).position),
+    "fsm": (T.FSM_STATUS, decode_fsm_status),
+}
+
+
+def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOutput:
+    """:meth:`CraneTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s)."""
+    ship, fsm = inputs["ship"], inputs["fsm"]
+    eta = np.concatenate([ship.position, ship.rpy])
+    nu = np.concatenate([ship.linear, ship.angular])
+    return logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
+                      q=inputs["joints"].position, spreader=inputs["spreader"], target=target)
+
+
+class CraneOutputs:
+    """What ``crane_control_node`` publishes for each tick's output, as (topic, CDR bytes):
+    ``/crane/joint_rate_cmd`` always; the setpoints and errors (``/crane_control/*``) when
+    the tick has them and ``wanted(topic)`` (the node: someone subscribes); the
+    point-to-point goal once per planned move."""
+
+    COMMAND = T.JOINT_RATE_CMD
+    DEBUG = (T.TIP_SETPOINT, T.TIP_ERROR, T.STATION_KEEPING_CMD, T.SWAY_ERROR, T.SWAY_CMD, T.JOINT_REFERENCE,
+             T.P2P_GOAL)
+
+    def __init__(self):
+        self._trajectory = None
+
+    def messages(self, t: float, out: CraneTickOutput, trajectory, wanted=lambda spec: True) -> list:
+        msgs = [(T.JOINT_RATE_CMD, encode_joint_rate_cmd(t, out.joint_rates))]
+        if out.tip_setpoint is not None and wanted(T.TIP_SETPOINT):
+            msgs.append((T.TIP_SETPOINT, encode_point_stamped(t, out.tip_setpoint)))
+        cmd = out.command.tip if out.command is not None else None
+        if cmd is not None:
+            for spec, value in ((T.TIP_ERROR, cmd.e_station_keeping), (T.STATION_KEEPING_CMD, cmd.u_station_keeping),
+                                (T.SWAY_ERROR, cmd.e_sway), (T.SWAY_CMD, cmd.u_sway)):
+                if wanted(spec):
+                    msgs.append((spec, encode_vector3_stamped(t, value)))
+        if out.q_ref is not None and wanted(T.JOINT_REFERENCE):
+            msgs.append((T.JOINT_REFERENCE, encode_joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref)))
+        if trajectory is not None and trajectory is not self._trajectory:
+            self._trajectory = trajectory
+            c = trajectory.constraints
+            msgs.append((T.P2P_GOAL, encode_p2p_goal(t, c.q_i, c.qd_i, c.qdd_i, c.q_f, c.qd_f, c.qdd_f,
+                                                     trajectory.duration)))
+        return msgs

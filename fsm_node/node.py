@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_odometry, decode_point_stamped, encode_fsm_status
 from msgs_py.ros import messages, service_class
 from msgs_py.ros.lockstep_node import LockstepNode
 from msgs_py.ros.runtime import node_main
@@ -25,10 +24,12 @@ from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.runs.profile import fsm_tick, resolve_profile
 from revolt_sim_node.runs.scenario import load_scenario
 
+from .tick import INPUTS, FsmOutputs, tick_inputs
+
 
 class FsmNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
-        super().__init__("fsm_node", ("tip", "spreader", "winch", "ship", "joints"), context=context, parameter_overrides=parameter_overrides)
+        super().__init__("fsm_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
@@ -40,19 +41,10 @@ class FsmNode(LockstepNode):
         self.logic = fsm_tick(scenario, profile, model)
         warm_up(model, simulation=False)   # the planner's kinematics, compiled now and not in tick 0
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
-        self._last_state = None
-        self._subs = [
-            self.input(T.CRANE_TIP, "tip", lambda d: decode_point_stamped(d).xyz),
-            self.input(T.SPREADER_ODOM, "spreader", lambda d: decode_odometry(d).position),
-            self.input(T.WINCH_STATE, "winch", lambda d: decode_joint_state(d, (T.WINCH_JOINT,))),
-            self.input(T.SHIP_ODOM, "ship", decode_odometry),
-            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: decode_joint_state(d, T.CRANE_JOINTS)),
-            self.subscribe(T.WATCHDOG, self._on_watchdog),
-        ]
-        pub = self.advertise
-        self.pub_status = pub(T.FSM_STATUS)
-        self.pub_state = pub(T.FSM_STATE)
-        self.pub_diag = pub(T.DIAGNOSTICS)
+        self.outputs = FsmOutputs()
+        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
+        self._subs.append(self.subscribe(T.WATCHDOG, self._on_watchdog))
+        self.pubs = {spec.name: self.advertise(spec) for spec in FsmOutputs.TOPICS}
         self._t = 0.0
         self._services = [
             self.create_service(service_class(T.FSM_RESUME), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
@@ -63,14 +55,14 @@ class FsmNode(LockstepNode):
         response.success, response.message = action()
         level = "OK" if response.success else "WARN"
         self.get_logger().info(f"{action.__name__}: {'done' if response.success else 'refused'}: {response.message}")
-        self.pub_diag.publish(messages.diagnostic_array(self._t, [(level, "fsm_node", action.__name__, {"message": response.message})]))
+        self._publish([FsmOutputs.diagnostic(self._t, level, action.__name__, {"message": response.message})])
         return response
 
     def _on_target(self, msg) -> None:
         xyz = messages.point_to_numpy(msg).xyz
         if not np.all(np.isfinite(xyz)):
-            self.pub_diag.publish(messages.diagnostic_array(self._t, [("WARN", "fsm_node", "target ignored",
-                                                                       {"reason": f"non-finite target {xyz.tolist()}"})]))
+            self._publish([FsmOutputs.diagnostic(self._t, "WARN", "target ignored",
+                                                 {"reason": f"non-finite target {xyz.tolist()}"})])
         super()._on_target(msg)
 
     def _on_watchdog(self, msg) -> None:
@@ -80,22 +72,17 @@ class FsmNode(LockstepNode):
             else:
                 self.watchdog.pop(e.name, None)
 
+    def _publish(self, msgs) -> None:
+        for spec, data in msgs:
+            self.pubs[spec.name].publish(data)
+
     def on_tick(self, t: float, inp: dict) -> None:
-        winch = inp["winch"]
-        tension = float(winch.effort[0]) if len(winch.effort) else float("nan")
-        ship = inp["ship"]
         self._t = t
-        d = self.logic.tick(t, tip=inp["tip"], spreader=inp["spreader"], wire_tension=tension, target=self.target,
-                            eta=np.concatenate([ship.position, ship.rpy]), q=inp["joints"].position,
-                            wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
-                            faults=list(self.watchdog.values()))
-        self.pub_status.publish(encode_fsm_status(t, d.state, d.reason, d.since, d.enabled))
-        if d.state != self._last_state:
-            self._last_state = d.state
-            self.pub_state.publish(messages.fsm_state(d.state))
+        before = self.outputs.state
+        d = tick_inputs(self.logic, t, inp, self.target, self.watchdog.values())
+        self._publish(self.outputs.messages(t, d))
+        if d.state != before:
             self.get_logger().info(f"t = {t:.2f} s: {d.state} ({d.reason})")
-            level = "ERROR" if d.state in ("HOLD", "ABORTED") else "OK"
-            self.pub_diag.publish(messages.diagnostic_array(t, [(level, "fsm_node", d.state, {"reason": d.reason})]))
 
 
 def main(args=None) -> int:

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_joint_state, decode_odometry, decode_point_stamped, encode_diagnostic_array,
+                            encode_fsm_status, encode_string)
 from control_common.inverse_kinematics import tip_setpoint_above
 from revolt_sim_node.model import ModelParams
 
@@ -124,3 +127,53 @@ class FsmTick:
         return FsmDecision(fsm.state.value, fsm.reason, fsm.state_since,
                            {"transport": en.transport, "sway": en.sway, "station_keeping": en.station_keeping,
                             "wire_control": en.wire_control})
+
+
+# -- what the supervisor reads and publishes (one description: node and headless loop) ----------
+
+#: The tick's inputs, name -> (topic, decoder of its CDR bytes) (see crane_control_node.tick.INPUTS).
+INPUTS = {
+    "tip": (T.CRANE_TIP, lambda data: decode_point_stamped(data).xyz),
+    "spreader": (T.SPREADER_ODOM, lambda data: decode_odometry(data).position),
+    "winch": (T.WINCH_STATE, lambda data: decode_joint_state(data, (T.WINCH_JOINT,))),
+    "ship": (T.SHIP_ODOM, decode_odometry),
+    "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
+}
+NODE_NAME = "fsm_node"
+
+
+def tick_inputs(logic: FsmTick, t: float, inputs: dict, target, faults=()) -> FsmDecision:
+    """:meth:`FsmTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s) and the
+    external faults (the command watchdog's reasons)."""
+    winch, ship = inputs["winch"], inputs["ship"]
+    return logic.tick(t, tip=inputs["tip"], spreader=inputs["spreader"],
+                      wire_tension=float(winch.effort[0]) if len(winch.effort) else float("nan"), target=target,
+                      eta=np.concatenate([ship.position, ship.rpy]), q=inputs["joints"].position,
+                      wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
+                      faults=list(faults))
+
+
+class FsmOutputs:
+    """What ``fsm_node`` publishes for each decision, as (topic, CDR bytes): ``/fsm/status``
+    stamped t_k every tick (the controllers wait for it); when the state changes,
+    ``/fsm/state`` (latched) and the state with its reason on ``/diagnostics`` (ERROR for
+    HOLD and ABORTED, else OK)."""
+
+    TOPICS = (T.FSM_STATUS, T.FSM_STATE, T.DIAGNOSTICS)
+
+    def __init__(self):
+        self.state = None        # the last state published on /fsm/state
+
+    def messages(self, t: float, d: FsmDecision) -> list:
+        msgs = [(T.FSM_STATUS, encode_fsm_status(t, d.state, d.reason, d.since, d.enabled))]
+        if d.state != self.state:
+            self.state = d.state
+            level = "ERROR" if d.state in (State.HOLD.value, State.ABORTED.value) else "OK"
+            msgs += [(T.FSM_STATE, encode_string(d.state)),
+                     (T.DIAGNOSTICS, encode_diagnostic_array(t, [(level, NODE_NAME, d.state, {"reason": d.reason})]))]
+        return msgs
+
+    @staticmethod
+    def diagnostic(t: float, level: str, message: str, values: dict) -> tuple:
+        """A ``/diagnostics`` status of the supervisor (service answers, ignored targets)."""
+        return T.DIAGNOSTICS, encode_diagnostic_array(t, [(level, NODE_NAME, message, values)])

@@ -208,6 +208,25 @@ def encode_joint_reference(t: float, q, qd, qdd, names: Sequence[str] = CRANE_JO
     return pack(*sec_nanosec(t), *_values(q, n, "q"), *_values(qd, n, "qd"), *_values(qdd, n, "qdd"))
 
 
+_goals = _Shapes()
+
+
+def encode_p2p_goal(t: float, q_i, qd_i, qdd_i, q_f, qd_f, qdd_f, t_f: float,
+                    names: Sequence[str] = CRANE_JOINTS) -> bytes:
+    """``/crane_control/p2p_goal``: ``JointTrajectory`` with the initial constraints at time 0
+    and the final ones at ``t_f`` (s), as :func:`msgs_py.ros.messages.p2p_goal`."""
+    names = tuple(str(n) for n in names)
+    n = len(names)
+    point = {"positions": Var(n), "velocities": Var(n), "accelerations": Var(n)}
+    pack = _goals.get(names) or _goals.get_or_make(names, lambda: Writer(
+        "trajectory_msgs/msg/JointTrajectory", {
+            "header.stamp": VAR, "header.frame_id": "", "joint_names": list(names),
+            "points": [dict(point), dict(point, time_from_start=VAR)]}).packer)
+    return pack(*sec_nanosec(t), *_values(q_i, n, "q_i"), *_values(qd_i, n, "qd_i"), *_values(qdd_i, n, "qdd_i"),
+                *_values(q_f, n, "q_f"), *_values(qd_f, n, "qd_f"), *_values(qdd_f, n, "qdd_f"),
+                *sec_nanosec(t_f))
+
+
 _MARKER_ADD, _MARKER_CUBE, _MARKER_LINE_STRIP = 0, 1, 4      # visualization_msgs/Marker constants
 _markers = _Shapes()
 
@@ -281,9 +300,43 @@ def encode_fsm_status(t: float, state: str, reason: str, since: float, enabled: 
     return pack(*sec_nanosec(t))
 
 
+def encode_command_watchdog(t: float, entries: Iterable[R.WatchdogEntry]) -> bytes:
+    """``/revolt_sim/watchdog`` (:func:`msgs_py.records.watchdog_diagnostics`) stamped ``t``."""
+    return encode_diagnostic_array(t, R.watchdog_diagnostics(entries))
+
+
+_strings = _Shapes()
+_empty = Writer("std_msgs/msg/Empty", {}).packer
+_time = Writer("builtin_interfaces/msg/Time", {"sec": VAR, "nanosec": VAR}).packer
+
+
+def encode_string(text: str) -> bytes:
+    """``std_msgs/String`` (e.g. ``/fsm/state``; a string is part of a writer's shape, so one
+    writer is kept per distinct text)."""
+    text = str(text)
+    return _strings.get_or_make(text, lambda: Writer("std_msgs/msg/String", {"data": text}).packer)()
+
+
+def encode_empty() -> bytes:
+    """``std_msgs/Empty`` (the start gate ``/revolt_sim/start``)."""
+    return _empty()
+
+
+def encode_time(t: float) -> bytes:
+    """``builtin_interfaces/Time`` at ``t`` (s) (``/revolt_sim/stop``)."""
+    return _time(*sec_nanosec(t))
+
+
 # --- decoders ----------------------------------------------------------------------------------
 
 _stamp = Reader("std_msgs/msg/Header", ("stamp",)).read
+_time_read = Reader("builtin_interfaces/msg/Time", ("sec", "nanosec")).read
+
+
+def decode_time_ns(data: bytes) -> int:
+    """A ``builtin_interfaces/Time`` message (``/revolt_sim/stop``) in integer nanoseconds."""
+    sec, nanosec = _time_read(data)
+    return int(sec) * NS_PER_S + int(nanosec)
 
 
 def decode_stamp_ns(data: bytes) -> int:

@@ -197,6 +197,12 @@ SIM_START = TopicSpec(
     "start gate: with wait_for_start, the simulator publishes its first tick only after this "
     "(the launcher sends it once the recorder has matched every publisher)")
 
+SIM_STOP = TopicSpec(
+    "/revolt_sim/stop", "builtin_interfaces/msg/Time", LATCHED, "loading_run",
+    "the run's last tick (sim time): the simulator answers it like any other, then publishes "
+    "'finished' on /diagnostics and stops (the launcher sends it when the operation is "
+    "complete, --settle s ahead; a run without it ends at the scenario's duration)")
+
 WATCHDOG = TopicSpec(
     "/revolt_sim/watchdog", "diagnostic_msgs/msg/DiagnosticArray", LATCHED, "revolt_sim_node",
     "command watchdog, published when it changes: one status per command input, name "
@@ -210,7 +216,7 @@ TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, WATCHDOG)}
+    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG)}
 
 
 @dataclass(frozen=True)

@@ -34,9 +34,7 @@ import time
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import (decode_joint_state, decode_stamp_ns, encode_clock, encode_crane_joint_state,
-                            encode_marker_array, encode_odometry, encode_point_stamped, encode_winch_state,
-                            encode_wrench_stamped)
+from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import node_main
@@ -48,9 +46,8 @@ from rclpy.parameter import Parameter
 from .lockstep import Lockstep
 from .model import Simulation, SimulationDiverged, load_params, warm_up
 from .runs.scenario import load_scenario
-from .visualization import scene
+from .sim_tick import COMMAND_TOPICS, SimTick
 
-_COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
 #: Wall time a lockstep tick waits for a command before the tick counts as missed (s).
 #: A healthy graph answers in ~1 ms; the first ticks of a child process (imports, numba
 #: caches) stay below 0.5 s on the project's 2-core machine; 2 s leaves room for a loaded one.
@@ -99,11 +96,10 @@ class RevoltSimNode(Node):
         warm_up(params)          # compile / load the kernel now, not in the first tick
         self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length)
         self.realtime = bool(g("realtime"))
-        self.markers_every = max(0, int(g("markers_every")))
         inputs = tuple(g("lockstep_inputs"))
-        unknown = set(inputs) - set(_COMMAND_TOPICS)
+        unknown = set(inputs) - set(COMMAND_TOPICS)
         if unknown:
-            raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(_COMMAND_TOPICS)}")
+            raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(COMMAND_TOPICS)}")
         self.period_ns = seconds_to_ns(self.sim.control_period)
         self.command_timeout = float(g("command_timeout"))
         if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
@@ -121,19 +117,9 @@ class RevoltSimNode(Node):
         self.wall_start = math.nan
         self.wall_end = math.nan
 
-        pub = lambda spec: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))  # noqa: E731
-        self.pub_clock = pub(T.CLOCK_TOPIC)
-        self.pub_odom = pub(T.SHIP_ODOM)
-        self.pub_joints = pub(T.CRANE_JOINT_STATES)
-        self.pub_tip = pub(T.CRANE_TIP)
-        self.pub_spreader = pub(T.SPREADER_ODOM)
-        self.pub_winch = pub(T.WINCH_STATE)
-        self.pub_markers = pub(T.MARKERS)
-        self.pub_diag = pub(T.DIAGNOSTICS)
-        self.pub_excitation = pub(T.EXCITATION)
-        self.pub_spreader_force = pub(T.SPREADER_FORCE)
-        self.pub_target = pub(T.LOADING_TARGET)
-        self.pub_watchdog = pub(T.WATCHDOG)
+        self.tick = SimTick(self.sim, self.scenario, markers_every=int(g("markers_every")), clock_every=self.clock_every)
+        self.pubs = {spec.name: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
+                     for spec in SimTick.PUBLISHES}
         self.subs = {
             # raw: decoded by msgs_py.codecs (cheaper than rclpy's message objects)
             "crane": self.create_subscription(message_class(T.JOINT_RATE_CMD), T.JOINT_RATE_CMD.name,
@@ -143,7 +129,10 @@ class RevoltSimNode(Node):
         }
         self.sub_target = self.create_subscription(message_class(T.LOADING_TARGET), T.LOADING_TARGET.name,
                                                    self._on_target, qos_profile(T.LOADING_TARGET))
-        self.pub_target.publish(messages.point_stamped(0.0, self.scenario.target))
+        self.sub_stop = self.create_subscription(message_class(T.SIM_STOP), T.SIM_STOP.name, self._on_stop,
+                                                 qos_profile(T.SIM_STOP), raw=True)
+        self.stop_tick = None               # the last tick, once the launcher has asked for one
+        self._publish([self.tick.target_message()])
         self._started = False
         self._gate_open = not bool(g("wait_for_start"))
         self.sub_start = self.create_subscription(message_class(T.SIM_START), T.SIM_START.name, self._on_start,
@@ -155,8 +144,6 @@ class RevoltSimNode(Node):
         self._watch_timer = None
         self._tick_wall = math.nan          # monotonic time the current tick's state went out
         self._republished = -math.inf       # monotonic time of the last start-up repeat
-        self.issue_counts: dict[str, int] = {}
-        self._issue_kinds: set[str] = set()
         self._watch_since = {n: 0.0 for n in inputs}
 
     # -- start-up ------------------------------------------------------------------
@@ -179,7 +166,7 @@ class RevoltSimNode(Node):
         if missing:
             if time.monotonic() - self._wait_since > 5.0:
                 self.get_logger().info("waiting for: " + ", ".join(
-                    _COMMAND_TOPICS[n].name if n in _COMMAND_TOPICS else T.SIM_START.name for n in missing))
+                    COMMAND_TOPICS[n].name if n in COMMAND_TOPICS else T.SIM_START.name for n in missing))
                 self._wait_since = time.monotonic()
             return
         self._start_timer.cancel()
@@ -239,38 +226,38 @@ class RevoltSimNode(Node):
         if np.all(np.isfinite(top)) and not np.allclose(top, self.sim.params.container.top_centre):
             self.sim.move_container(top)
 
+    def _on_stop(self, data: bytes) -> None:
+        """``/revolt_sim/stop``: the run's last tick (the launcher sends it when the operation
+        is complete, ``settle`` s ahead); a tick already past it ends the run at once."""
+        stop_ns = decode_time_ns(data)
+        self.stop_tick = max(0, -(-(stop_ns - self.period_ns // 2) // self.period_ns))   # ceil, half a tick early
+
+    @property
+    def last_tick(self) -> int:
+        """The tick whose state is the run's last (answered like any other, then the run ends)."""
+        return self.end_tick if self.stop_tick is None else min(self.end_tick, self.stop_tick)
+
     # -- stepping --------------------------------------------------------------------
     def _step(self, count_late: bool = False) -> None:
         held = self.lockstep.advance(count_late=count_late)
-        t = self.sim.time
+        self._report_watchdog()
+        if self.sim.tick >= self.last_tick:     # the last tick is answered: the run ends here
+            self._finish()
+            return
         rates = held.get("crane")
         winch = held.get("winch")
         rates = np.zeros(3) if rates is None else rates     # None: lost (or not yet sent): hold
         winch = 0.0 if winch is None else winch
         try:
-            cmd = self.sim.step_checked(rates, winch, external=self.scenario.ship_wrench(t),
-                                        spreader_force=self.scenario.spreader_force(t))
+            issues = self.tick.step(rates, winch)
         except SimulationDiverged as exc:
             self._diagnose("ERROR", f"simulation diverged, run stopped with the last finite state: {exc}")
             self.exit_code = 3
             self._finish()
             return
-        self._report_issues(t, cmd.issues)
-        self._report_watchdog()
-        if self.sim.tick >= self.end_tick:
-            self._publish_state()
-            self._finish()
-            return
+        for text in issues:
+            self._diagnose("WARN", text)
         self._publish_state()
-
-    def _report_issues(self, t: float, issues) -> None:
-        """Count every command issue; report a kind on ``/diagnostics`` when it starts."""
-        kinds = {i.kind for i in issues}
-        for i in issues:
-            self.issue_counts[i.kind] = self.issue_counts.get(i.kind, 0) + 1
-            if i.kind not in self._issue_kinds:
-                self._diagnose("WARN", f"command {i.kind} at t = {t:.2f} s: {i.message}")
-        self._issue_kinds = kinds
 
     def _report_watchdog(self) -> None:
         events, self.lockstep.events[:] = list(self.lockstep.events), []
@@ -280,7 +267,7 @@ class RevoltSimNode(Node):
         for name, what, tick in events:
             t = tick * self.sim.control_period
             self._watch_since[name] = t
-            topic = _COMMAND_TOPICS[name].name
+            topic = COMMAND_TOPICS[name].name
             if what == "lost":
                 self._diagnose("ERROR", f"{_OWNERS[name]} commands stopped: no {topic} for {n} ticks at t = {t:.2f} s; "
                                         f"the simulator holds the {name} actuators")
@@ -289,12 +276,12 @@ class RevoltSimNode(Node):
         self._publish_watchdog()
 
     def _publish_watchdog(self) -> None:
-        self.pub_watchdog.publish(messages.command_watchdog(self.sim.time, [
-            WatchdogEntry(s.name, _COMMAND_TOPICS[s.name].name, s.lost, s.missed, self._watch_since[s.name])
-            for s in self.lockstep.slots.values()]))
+        self._publish([self.tick.watchdog_message([
+            WatchdogEntry(s.name, COMMAND_TOPICS[s.name].name, s.lost, s.missed, self._watch_since[s.name])
+            for s in self.lockstep.slots.values()])])
 
     def stop(self) -> None:
-        """Stop ticking now (the launcher ends a run that is complete before its duration)."""
+        """Stop ticking now (a launcher that ends the run early, e.g. on a failure)."""
         if not self.finished:
             self._finish()
 
@@ -304,46 +291,27 @@ class RevoltSimNode(Node):
         for timer in (self._tick_timer, self._watch_timer):
             if timer is not None:
                 timer.cancel()
-        late = self.lockstep.late_counts()
-        # sim-time facts only: wall time would make two runs' bags differ
-        values = {"sim_time": f"{self.sim.time:.3f}", **{f"late_{k}": str(v) for k, v in late.items()},
-                  **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
-        self.pub_diag.publish(messages.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
+        self._publish([self.tick.finished_message(self.lockstep.late_counts())])
 
     def _diagnose(self, level: str, message: str) -> None:
         self.get_logger().warning(message)
-        self.pub_diag.publish(messages.diagnostic_array(self.sim.time, [(level, "revolt_sim_node", message, {})]))
+        self._publish([self.tick.diagnostic(level, message)])
 
     # -- state -----------------------------------------------------------------------
+    def _publish(self, msgs) -> None:
+        for spec, data in msgs:
+            self.pubs[spec.name].publish(data)
+
+    def _live(self, spec) -> bool:
+        return self.pubs[spec.name].get_subscription_count() > 0
+
     def _publish_state(self, repeat: bool = False) -> None:
-        """The tick's state; ``repeat``: the lockstep state topics again (start-up, see
-        :meth:`_on_watch`), without /clock, markers or excitations and without restarting
-        the tick's timeout."""
-        sim = self.sim
-        t = sim.time
-        eta = sim.ship_pose
-        nu = sim.ship_twist
+        """The tick's messages (:meth:`SimTick.state_messages`: canonical CDR, published as
+        bytes); ``repeat``: the lockstep state topics again (start-up, see :meth:`_on_watch`),
+        without /clock, markers or excitations and without restarting the tick's timeout."""
         if not repeat:
             self._tick_wall = time.monotonic()
-        # serialized here (msgs_py.codecs: canonical CDR, the bytes rclpy would send for the
-        # msgs_py.ros.messages builders' messages), published as bytes: cheaper than message objects
-        if not repeat and sim.tick % self.clock_every == 0:
-            self.pub_clock.publish(encode_clock(t))
-        self.pub_odom.publish(encode_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
-        self.pub_joints.publish(encode_crane_joint_state(t, sim.joint_angles, sim.joint_rates))
-        self.pub_tip.publish(encode_point_stamped(t, sim.crane_tip))
-        self.pub_spreader.publish(encode_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
-                                                  (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME))
-        self.pub_winch.publish(encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension))
-        if repeat:
-            return
-        if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
-            self.pub_markers.publish(encode_marker_array(t, scene(sim)))
-        if self.scenario.excitation and self.pub_excitation.get_subscription_count():
-            w = self.scenario.ship_wrench(t)
-            self.pub_excitation.publish(encode_wrench_stamped(t, w[0:3], w[3:6]))
-        if self.pub_spreader_force.get_subscription_count():
-            self.pub_spreader_force.publish(encode_wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
+        self._publish(self.tick.state_messages(repeat=repeat, wanted=self._live))
 
 
 def main(args=None) -> int:

@@ -4,8 +4,9 @@ control, then reference filter + heave compensation + winch PID down to the land
 HOLD) the controller restarts from the measured length and tip height; non-finite
 measurements hold the winch (the FSM holds on them too).
 
-``winch_node`` maps its topics onto :meth:`WinchTick.tick`; the headless closed loop calls
-the same method.
+``winch_node`` maps its topics onto :meth:`WinchTick.tick` through :data:`INPUTS` and
+:func:`tick_inputs` and publishes what :class:`WinchOutputs` says; the headless closed loop
+uses the same three.
 """
 from __future__ import annotations
 
@@ -13,6 +14,10 @@ import math
 
 import numpy as np
 
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_point_stamped, encode_point_stamped,
+                            encode_vector3_stamped, encode_winch_length_error, encode_winch_length_ref,
+                            encode_winch_speed_cmd)
 from revolt_sim_node.model import ModelParams
 
 from .winch_controller import WinchCommand, WinchControlParams, WinchController, wire_length_to_set_down
@@ -62,3 +67,50 @@ class WinchTick:
                 c.start(wire_length, tip_z, wire_length_to_set_down(tip_z, top, p.spreader.height, self.params.landing.slack))
         cmd = c.update(wire_length, tip_z)
         return cmd.payout_rate, cmd
+
+
+# -- what the winch side reads and publishes (one description: node and headless loop) ----------
+
+#: The tick's inputs, name -> (topic, decoder of its CDR bytes) (see crane_control_node.tick.INPUTS).
+INPUTS = {
+    "winch": (T.WINCH_STATE, lambda data: decode_joint_state(data, (T.WINCH_JOINT,))),
+    "tip": (T.CRANE_TIP, lambda data: decode_point_stamped(data).xyz),
+    "fsm": (T.FSM_STATUS, decode_fsm_status),
+}
+
+
+def tick_inputs(logic: WinchTick, t: float, inputs: dict, target) -> tuple[float, WinchCommand | None]:
+    """:meth:`WinchTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s)."""
+    fsm = inputs["fsm"]
+    return logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=float(inputs["winch"].position[0]),
+                      tip_z=float(inputs["tip"][2]), target=target, state=fsm.state)
+
+
+class WinchOutputs:
+    """What ``winch_node`` publishes for each tick, as (topic, CDR bytes): ``/winch/speed_cmd``
+    always; while wire control runs and ``wanted(topic)``: the length reference and error,
+    the command's parts (x = the reference filter's rate fed forward, y = the PID's output,
+    z = the heave offset's rate fed forward; x + y + z = the command) and the spreader
+    setpoint (below the measured tip at the height the reference would hang the spreader:
+    z_tip − L_ref (1 + m g / EA))."""
+
+    COMMAND = T.WINCH_SPEED_CMD
+    DEBUG = (T.WINCH_LENGTH_REF, T.WINCH_LENGTH_ERROR, T.WINCH_CMD_COMPONENTS, T.SPREADER_SETPOINT)
+
+    def messages(self, t: float, rate: float, cmd: WinchCommand | None, logic: WinchTick, tip,
+                 wanted=lambda spec: True) -> list:
+        msgs = [(T.WINCH_SPEED_CMD, encode_winch_speed_cmd(t, rate))]
+        if cmd is None:
+            return msgs
+        c = logic.controller
+        if wanted(T.WINCH_LENGTH_REF):
+            msgs.append((T.WINCH_LENGTH_REF, encode_winch_length_ref(t, cmd.length_reference, c.filter.v_d)))
+        if wanted(T.WINCH_LENGTH_ERROR):
+            msgs.append((T.WINCH_LENGTH_ERROR, encode_winch_length_error(t, cmd.error, 0.0)))
+        if wanted(T.WINCH_CMD_COMPONENTS):
+            msgs.append((T.WINCH_CMD_COMPONENTS, encode_vector3_stamped(
+                t, (cmd.feedforward, cmd.feedback, cmd.heave_feedforward))))
+        if wanted(T.SPREADER_SETPOINT):
+            z = float(tip[2]) - cmd.length_reference * (1.0 + c.static_stretch)
+            msgs.append((T.SPREADER_SETPOINT, encode_point_stamped(t, (float(tip[0]), float(tip[1]), z))))
+        return msgs

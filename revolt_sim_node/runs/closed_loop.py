@@ -1,8 +1,14 @@
-"""A scenario run without ROS: the plant and the three tick adapters in one Python loop.
+"""A scenario run without ROS: the four nodes' per-tick code in one Python loop.
 
-Exactly the per-tick code the node graph runs (``CraneTick``, ``WinchTick``, ``FsmTick``),
-in the same order as the lockstep graph (FSM decides on the state of tick k, the
-controllers command tick k with that decision), for batch studies, tuning and tests.
+:class:`ClosedLoop` runs, tick by tick and in the lockstep graph's order, exactly what the
+node graph runs: the simulator's :class:`~revolt_sim_node.sim_tick.SimTick` publishes the
+state of tick k as CDR bytes; the FSM decides on it (its inputs decoded from those bytes
+with the decoders its node uses, ``fsm_node.tick.INPUTS``), and its status bytes go to the
+crane and winch ticks the same way; their command bytes are decoded as the simulator node
+decodes them, and the plant integrates to k+1.  Every message either engine publishes comes
+from the one description next to each tick, so the headless bag (``--bag``) has the graph's
+topics, counts and bytes, and the run ends at the same tick (:mod:`.completion`).  For
+batch studies, tuning and tests (~50x real time).
 
     python -m revolt_sim_node.runs.closed_loop --scenario integrated [--controller thesis] [--bag OUT.mcap]
 """
@@ -12,15 +18,22 @@ import argparse
 import sys
 import time
 from dataclasses import dataclass, field
-
-import numpy as np
+from typing import Callable
 
 from control_common import linalg
+from crane_control_node import tick as crane_io
+from fsm_node import tick as fsm_io
+from msgs_py import topics as T
+from msgs_py.codecs import decode_joint_state, decode_point_stamped, encode_empty, encode_time
+from msgs_py.records import WatchdogEntry
+from winch_node import tick as winch_io
 
 from ..model import Simulation, load_params, warm_up
-from .profile import make_ticks, resolve_profile
+from ..sim_tick import COMMAND_TOPICS, SimTick
+from .completion import SETTLE, Completion
+from .profile import ControllerProfile, make_ticks, resolve_profile
 from .scenario import Scenario, ScenarioError, scenario_from_args
-from .summary import RunSummary, summarize
+from .summary import RunSummary, SummaryTap
 
 
 def scenario_model_params(scenario: Scenario):
@@ -30,6 +43,7 @@ def scenario_model_params(scenario: Scenario):
 
 @dataclass
 class Trace:
+    """Plant truth per tick (not through messages): for tests and plots of internal state."""
     t: list = field(default_factory=list)
     spreader: list = field(default_factory=list)
     tip: list = field(default_factory=list)
@@ -38,68 +52,122 @@ class Trace:
     fsm_states: list = field(default_factory=list)
 
 
-def run(scenario: Scenario, *, mode: str | None = None, settle: float = 2.0,
+def _decode(inputs: dict, data: dict) -> dict:
+    return {name: decode(data[spec.name]) for name, (spec, decode) in inputs.items()}
+
+
+class ClosedLoop:
+    """One headless run of ``scenario``; :meth:`step` advances one tick, :meth:`run` to the end.
+
+    ``record(spec, data)``: called with every message the graph would publish (a bag, a tap).
+    ``faults()``: external fault reasons handed to the FSM each tick (the graph's command
+    watchdog; none in a healthy headless run)."""
+
+    def __init__(self, scenario: Scenario, *, mode: str | None = None, profile: ControllerProfile | None = None,
+                 settle: float = SETTLE, record: Callable[[T.TopicSpec, bytes], None] | None = None):
+        self.scenario = scenario
+        self.model_params = p = scenario_model_params(scenario)
+        warm_up(p)                 # the plant's compiled kernel, before anything times a tick
+        linalg.warm_up()           # the controllers' compiled helpers
+        self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
+        self.dt = self.sim.control_period
+        self.sim_tick = SimTick(self.sim, scenario)
+        self.profile = profile or resolve_profile(scenario, mode)
+        self.crane, self.winch, self.fsm = make_ticks(scenario, self.profile, p, self.dt)
+        self.crane_out, self.winch_out, self.fsm_out = crane_io.CraneOutputs(), winch_io.WinchOutputs(), fsm_io.FsmOutputs()
+        self.completion = Completion(scenario.duration, settle)
+        self.record = record
+        self.faults: Callable[[], list] = lambda: []
+        self.trace = Trace()
+        self.tap = SummaryTap()
+        self.finished = False
+        self.last_decision = None
+        self.wall_time = 0.0
+        # what the graph publishes before tick 0: the latched target (the nodes read it back),
+        # the launcher's start gate, the simulator's first watchdog report
+        spec, data = self.sim_tick.target_message()
+        self.target = decode_point_stamped(data).xyz
+        self._emit([(spec, data), (T.SIM_START, encode_empty()), self.sim_tick.watchdog_message(
+            [WatchdogEntry(name, topic.name, False, 0, 0.0) for name, topic in COMMAND_TOPICS.items()])])
+
+    def _emit(self, msgs) -> None:
+        for spec, data in msgs:
+            self.tap.put(spec.name, data)
+            if self.record is not None:
+                self.record(spec, data)
+
+    def step(self) -> bool:
+        """One tick (state, FSM, controllers, integration); False once the run has ended."""
+        if self.finished:
+            return False
+        wall0 = time.perf_counter()
+        sim, tr = self.sim, self.trace
+        t = sim.time
+        tr.t.append(t)
+        tr.spreader.append(sim.spreader_position)
+        tr.tip.append(sim.crane_tip)
+        tr.roll.append(sim.ship_pose[3])
+        state = self.sim_tick.state_messages()
+        self._emit(state)
+        data = {spec.name: d for spec, d in state}
+        d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target, self.faults())
+        self.last_decision = d
+        if not tr.fsm_states or d.state != tr.fsm_states[-1]:
+            tr.fsm_times.append(d.since)
+            tr.fsm_states.append(d.state)
+        fsm_msgs = self.fsm_out.messages(t, d)
+        self._emit(fsm_msgs)
+        data.update({spec.name: b for spec, b in fsm_msgs if spec is T.FSM_STATUS})
+        if self.completion.update(t, d.state):       # the launcher's stop request
+            self._emit([(T.SIM_STOP, encode_time(self.completion.end_time))])
+        out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data), self.target)
+        crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory)
+        winch_inputs = _decode(winch_io.INPUTS, data)
+        rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
+        winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"])
+        self._emit(crane_msgs + winch_msgs)
+        if self.completion.is_last(t, self.dt):     # the last tick is answered: the simulator finishes
+            self._emit([self.sim_tick.finished_message({name: 0 for name in COMMAND_TOPICS})])
+            self.finished = True
+            self.wall_time += time.perf_counter() - wall0
+            return False
+        # the commands as the simulator node decodes them
+        rates = decode_joint_state(crane_msgs[0][1], T.CRANE_JOINTS).velocity
+        payout = decode_joint_state(winch_msgs[0][1], (T.WINCH_JOINT,)).velocity
+        for text in self.sim_tick.step(rates, float(payout[0])):
+            self._emit([self.sim_tick.diagnostic("WARN", text)])
+        self.wall_time += time.perf_counter() - wall0
+        return True
+
+    def run(self) -> RunSummary:
+        """Step to the end; the summary (from the run's messages, as the launcher computes it)."""
+        while self.step():
+            pass
+        return self.summary()
+
+    def summary(self) -> RunSummary:
+        return self.tap.summary(self.scenario, self.model_params, wall_time=self.wall_time,
+                                end_time=self.completion.end_time)
+
+
+def run(scenario: Scenario, *, mode: str | None = None, settle: float = SETTLE,
         bag=None) -> tuple[RunSummary, Trace, Simulation]:
     """Run ``scenario`` to completion (STANDBY after wire control, plus ``settle`` s) or its duration.
 
     ``bag`` (path, optional): also record the run as the node graph would
     (:class:`revolt_sim_node.runs.headless_bag.ClosedLoopBag`).
     """
-    p = scenario_model_params(scenario)
-    warm_up(p)                 # the plant's compiled kernel, before anything times a tick
-    sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
-    crane, winch, fsm = make_ticks(scenario, resolve_profile(scenario, mode), p, sim.control_period)
-    linalg.warm_up()           # the controllers' compiled helpers, before the first tick
     rec = None
     if bag is not None:
         from .headless_bag import ClosedLoopBag
-        rec = ClosedLoopBag(bag, scenario)
-    target = np.asarray(scenario.target, float)
-    tr = Trace()
-    end = scenario.duration
-    visited_wire = False
-    wall0 = time.perf_counter()
-    n = int(round(scenario.duration / sim.control_period))
-    for _ in range(n + 1):
-        t = sim.time
-        eta, nu, q = sim.ship_pose, sim.ship_twist, sim.joint_angles
-        spreader, tip = sim.spreader_position, sim.crane_tip
-        tr.t.append(t)
-        tr.spreader.append(spreader)
-        tr.tip.append(tip)
-        tr.roll.append(eta[3])
+        rec = ClosedLoopBag(bag)
+    loop = ClosedLoop(scenario, mode=mode, settle=settle, record=None if rec is None else rec.put)
+    try:
+        summary = loop.run()
+    finally:
         if rec is not None:
-            rec.state(sim)
-        if t > end + 1e-9 or sim.tick >= n:
-            break
-        d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=sim.wire_tension, target=target, eta=eta, q=q,
-                     wire_length=sim.wire_length)
-        if not tr.fsm_states or d.state != tr.fsm_states[-1]:
-            tr.fsm_times.append(d.since)
-            tr.fsm_states.append(d.state)
-        visited_wire |= d.state == "WIRE_CONTROL"
-        if visited_wire and d.state == "STANDBY" and end == scenario.duration:
-            end = min(scenario.duration, t + settle)
-        c = crane.tick(t, state=d.state, since=d.since, enabled=d.enabled, eta=eta, nu=nu, q=q,
-                       spreader=spreader, target=target)
-        payout, wcmd = winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=sim.wire_length,
-                                  tip_z=tip[2], target=target, state=d.state)
-        if rec is not None:
-            rec.fsm(t, d)
-            rec.crane(t, c, crane.controller)
-            rec.winch(t, payout, wcmd, winch.controller)
-        sim.step_checked(c.joint_rates, payout, external=scenario.ship_wrench(t),
-                         spreader_force=scenario.spreader_force(t))
-    wall = time.perf_counter() - wall0
-    if rec is not None:
-        if sim.tick >= n:
-            rec.finished(sim, wall)
-        rec.close()
-    summary = summarize(t=tr.t, spreader=tr.spreader, tip=tr.tip, roll=tr.roll, fsm_times=tr.fsm_times,
-                        fsm_states=tr.fsm_states, container_top=target, spreader_height=p.spreader.height,
-                        container_size=(p.container.length, p.container.width), wall_time=wall,
-                        gravity=p.environment.gravity)
-    return summary, tr, sim
+            rec.close()
+    return summary, loop.trace, loop.sim
 
 
 def main(argv=None) -> int:
@@ -110,7 +178,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-heave-comp", action="store_true")
     ap.add_argument("--target", nargs=3, type=float)
     ap.add_argument("--duration", type=float)
-    ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after touchdown")
+    ap.add_argument("--settle", type=float, default=SETTLE, help="seconds to keep running after touchdown")
     ap.add_argument("--bag", default=None, help="also record the run as the node graph would (MCAP file)")
     args = ap.parse_args(argv)
     if args.bag is not None and not args.bag.endswith(".mcap"):

@@ -23,30 +23,33 @@ import time
 from pathlib import Path
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_fsm_status
+from msgs_py.codecs import decode_fsm_status, encode_empty, encode_time
 from msgs_py.ros import message_class, qos_profile
 from msgs_py.ros.runtime import make_executor
 
 from rclpy.node import Node
 
 from ..model import load_params
-from .summary import summary_from_bag
+from ..sim_tick import NODE_NAME as SIM_NODE
+from .completion import SETTLE, Completion
+from .summary import SummaryTap, summary_from_bag
 
-COMPLETE = "operation complete"
 #: Topics whose publishers must be matched before the first tick (one per node at least).
 GATE_TOPICS = (T.CLOCK_TOPIC.name, T.SHIP_ODOM.name, T.CRANE_TIP.name, T.SPREADER_ODOM.name, T.WINCH_STATE.name,
                T.JOINT_RATE_CMD.name, T.WINCH_SPEED_CMD.name, T.FSM_STATUS.name)
 
 
 class MonitorNode(Node):
-    """Watches the FSM and the simulator; decides when the run is over."""
+    """Watches the FSM and the simulator; decides when the run is over.
 
-    def __init__(self, scenario, *, settle: float = 2.0, context=None):
+    On the decision that completes the operation (:class:`~.completion.Completion`) it sends
+    the run's last tick to the simulator (``/revolt_sim/stop``, ``settle`` s ahead); the run
+    is over when the simulator has answered that tick and published ``finished``."""
+
+    def __init__(self, scenario, *, settle: float = SETTLE, context=None):
         super().__init__("loading_monitor", context=context)
         self.scenario = scenario
-        self.settle = float(settle)
-        self.visited_wire_control = False
-        self.complete_at = math.nan
+        self.completion = Completion(scenario.duration, settle)
         self.sim_finished = False
         self.last_t = 0.0
         self.state = ""
@@ -57,7 +60,13 @@ class MonitorNode(Node):
         self._subs = [self.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name, self._on_fsm,
                                                qos_profile(T.FSM_STATUS), raw=True),   # every tick: msgs_py.codecs
                       sub(T.DIAGNOSTICS, self._on_diag)]
-        self.pub_start = self.create_publisher(message_class(T.SIM_START), T.SIM_START.name, qos_profile(T.SIM_START))
+        pub = lambda spec: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))  # noqa: E731
+        self.pub_start = pub(T.SIM_START)
+        self.pub_stop = pub(T.SIM_STOP)
+
+    def open_gate(self) -> None:
+        """The start gate: the simulator publishes its first tick."""
+        self.pub_start.publish(encode_empty())
 
     def _on_fsm(self, data):
         st = decode_fsm_status(data)
@@ -65,31 +74,27 @@ class MonitorNode(Node):
         if st.state != self.state:
             self.say(f"t = {st.t:.2f} s: fsm {st.state} ({st.reason})")
         self.state, self.reason = st.state, st.reason
-        if st.state == "WIRE_CONTROL":
-            self.visited_wire_control = True
-        if st.state == "STANDBY" and self.visited_wire_control and not math.isfinite(self.complete_at):
-            self.complete_at = st.t
+        if self.completion.update(st.t, st.state):
+            self.pub_stop.publish(encode_time(self.completion.end_time))
         if self.on_done is not None and self.done():
             self.on_done()
 
     def _on_diag(self, msg):
         for s in msg.status:
-            if s.name == "revolt_sim_node" and s.message == "finished":
+            if s.name == SIM_NODE and s.message == "finished":
                 self.sim_finished = True
+        if self.on_done is not None and self.done():
+            self.on_done()
 
     @property
     def end_time(self) -> float:
         """Sim time up to which the run counts (completion + settle, or the scenario end)."""
-        if math.isfinite(self.complete_at):
-            return min(self.complete_at + self.settle, self.scenario.duration)
-        return self.scenario.duration
+        return self.completion.end_time
 
     def done(self) -> str:
         """Why the run is over, or '' while it goes on."""
-        if math.isfinite(self.complete_at) and self.last_t >= self.end_time - 1e-9:
-            return COMPLETE
         if self.sim_finished:
-            return "scenario duration reached"
+            return self.completion.reason()
         if self.state == "ABORTED":
             return f"operation aborted ({self.reason})"
         return ""
@@ -143,172 +148,241 @@ class Child:
 RECORDER = "bag_record"
 
 
-def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
-              keep_going: bool = False, recorder_process: bool = False) -> int:
-    """Start the graph, record it, stop it when the operation is complete, print the summary.
+class GraphRun:
+    """One ``loading_run`` of the node graph: start it, record it, watch it, stop it when
+    the operation is complete, print the summary.  :meth:`run` does it all; the named state
+    (:attr:`failure`, :attr:`reason`, :attr:`dead`, :attr:`timing`) is what a test or a
+    caller inspects afterwards.
 
     ``keep_going``: a dead node is reported but does not end the run.  ``recorder_process``:
     record in a ``bag_record`` child (its death does not end the run; the bag is recovered).
     """
-    from bags.reader import BagReader, recover
-    from rclpy.context import Context
-    from rclpy.task import Future
 
-    from bags.recorder import Recorder, drain
+    #: Wall time between "every gate topic matched" and opening the start gate (s): let
+    #: the other side of discovery settle.
+    GATE_SETTLE = 0.3
+    #: A graph whose sim time does not advance for this long (wall s) has stalled.
+    STALL_LIMIT = 30.0
 
-    from .graph import MODULES, NODES, make_nodes
+    def __init__(self, *, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
+                 keep_going: bool = False, recorder_process: bool = False):
+        self.scenario, self.params, self.params_file = scenario, params, params_file
+        self.run_dir, self.env, self.in_process = Path(run_dir), env, bool(in_process)
+        self.bag = None if bag is None else Path(bag)
+        self.settle, self.say = settle, say
+        self.keep_going, self.recorder_process = bool(keep_going), bool(recorder_process)
+        self.children: list[Child] = []
+        self.nodes: list = []
+        self.recorder = None
+        self.monitor: MonitorNode | None = None
+        self.tap = SummaryTap()           # the summary's series, taken from the recorder live
+        self.failure = ""                 # why the run failed ('' = it did not)
+        self.reason = ""                  # why it ended
+        self.dead: dict[str, str] = {}    # child name -> report
+        self.started = False              # the start gate is open
+        self.timing = {"start": time.perf_counter(), "first_tick": math.nan, "end": math.nan}
+        self._gate_since = math.nan
+        self._progress = (-1.0, time.monotonic())   # (sim time, wall time it was last seen to change)
+        self._probes: dict = {}
+        self._done = None
+        self.wall_limit = max(120.0, 10.0 * scenario.duration)   # a hung graph must not hang the caller
 
-    context = Context()
-    context.init(domain_id=int(env["ROS_DOMAIN_ID"]))
-    recorder = None
-    children: list[Child] = []
-    nodes = []
-    failure = ""
-    reason = ""
-    dead: dict[str, str] = {}     # child name -> report
-    if bag is not None:
-        bag = Path(bag)
-        bag.parent.mkdir(parents=True, exist_ok=True)
-    wall0 = time.perf_counter()
-    timing = {"first_tick": math.nan, "end": math.nan}
-    try:
-        monitor = MonitorNode(scenario, settle=settle, context=context)
-        monitor.say = say
-        recorder = Recorder(monitor, bag) if bag is not None and not recorder_process else None
-        probes = {}
-        if recorder is not None:
-            publisher_counts = recorder.publisher_counts
+    # -- start -----------------------------------------------------------------------
+    def _start(self, context) -> None:
+        from bags.recorder import Recorder
+
+        from .graph import MODULES, NODES, make_nodes
+
+        if self.bag is not None:
+            self.bag.parent.mkdir(parents=True, exist_ok=True)
+        self.monitor = monitor = MonitorNode(self.scenario, settle=self.settle, context=context)
+        monitor.say = self.say
+        if self.bag is not None and not self.recorder_process:
+            self.recorder = Recorder(monitor, self.bag)
+            for topic in SummaryTap.TOPICS:
+                self.recorder.taps[topic] = lambda data, topic=topic: self.tap.put(topic, data)
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
-            probes = {tp: monitor.create_subscription(message_class(T.TOPICS[tp]), tp, lambda m: None,
-                                                      qos_profile(T.TOPICS[tp]), raw=True) for tp in GATE_TOPICS}
-            publisher_counts = lambda: {tp: sub.get_publisher_count() for tp, sub in probes.items()}  # noqa: E731
-        if bag is not None and recorder_process:
-            children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(bag)], run_dir, env))
-        if in_process:
-            nodes = make_nodes(params, context=context)
+            self._probes = {tp: monitor.create_subscription(message_class(T.TOPICS[tp]), tp, lambda m: None,
+                                                            qos_profile(T.TOPICS[tp]), raw=True) for tp in GATE_TOPICS}
+        if self.bag is not None and self.recorder_process:
+            self.children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(self.bag)],
+                                       self.run_dir, self.env))
+        if self.in_process:
+            self.nodes = make_nodes(self.params, context=context)
         else:
-            children += [Child.node(n, MODULES[n], params_file, run_dir, env) for n in NODES]
+            self.children += [Child.node(n, MODULES[n], self.params_file, self.run_dir, self.env) for n in NODES]
 
-        def recorder_ready() -> bool:
-            """The bag_record child subscribes to every gate topic (seen from the monitor)."""
-            if not (bag is not None and recorder_process):
-                return True
-            return all(any(i.node_name == "bag_recorder" for i in monitor.get_subscriptions_info_by_topic(tp))
-                       for tp in GATE_TOPICS)
-        done = Future()
-        wall_limit = max(120.0, 10.0 * scenario.duration)   # a hung graph must not hang the caller
-        watch = {"gate_since": math.nan, "started": False, "progress_t": -1.0, "progress_wall": time.monotonic()}
+    def _publisher_counts(self) -> dict:
+        if self.recorder is not None:
+            return self.recorder.publisher_counts()
+        return {tp: sub.get_publisher_count() for tp, sub in self._probes.items()}
 
-        def check():
-            nonlocal failure, reason
-            if done.done():          # stopping: children exit on purpose now
-                return
-            now = time.monotonic()
-            if not watch["started"]:
-                counts = publisher_counts()
-                if all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS) and recorder_ready():
-                    if not math.isfinite(watch["gate_since"]):
-                        watch["gate_since"] = now
-                    elif now - watch["gate_since"] > 0.3:     # let the other side of discovery settle
-                        monitor.pub_start.publish(message_class(T.SIM_START)())
-                        watch["started"] = True
-                        timing["first_tick"] = time.perf_counter()
-                        say("all nodes up; recording; first tick")
-                        for probe in probes.values():   # a probe would take every message of the run
-                            monitor.destroy_subscription(probe)
-                        probes.clear()
-            for c in children:
-                code = c.poll()
-                if code is None or c.name in dead:
-                    continue
-                what = "recorder" if c.name == RECORDER else "node"
-                dead[c.name] = (f"{what} '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
-                                f"log {c.log_path}:\n{c.tail()}")
-                if c.name == RECORDER:
-                    print(f"loading_run: {dead[c.name]}\nloading_run: the simulation goes on; the bag's completed "
-                          f"chunks will be recovered", file=sys.stderr, flush=True)
-                elif keep_going:
-                    print(f"loading_run: {dead[c.name]}\nloading_run: --keep-going: the run goes on (restart the node, "
-                          f"then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
-                else:
-                    failure = dead[c.name]
-            if monitor.last_t != watch["progress_t"]:
-                watch["progress_t"], watch["progress_wall"] = monitor.last_t, now
-            elif now - watch["progress_wall"] > 30.0:
-                failure = f"no progress for 30 s of wall time at sim time {monitor.last_t:.2f} s (graph stalled)"
-            if time.perf_counter() - wall0 > wall_limit:
-                failure = f"wall-time limit {wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
-            reason = reason or monitor.done()
-            if (failure or reason) and not done.done():
-                done.set_result(True)
+    def _recorder_ready(self) -> bool:
+        """The bag_record child subscribes to every gate topic (seen from the monitor)."""
+        if not (self.bag is not None and self.recorder_process):
+            return True
+        return all(any(i.node_name == "bag_recorder" for i in self.monitor.get_subscriptions_info_by_topic(tp))
+                   for tp in GATE_TOPICS)
 
-        timer = monitor.create_timer(0.05, check)
-        monitor.on_done = check   # the FSM status callback ends the run promptly, not only the timer
+    def _try_open_gate(self, now: float) -> None:
+        counts = self._publisher_counts()
+        if not (all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS) and self._recorder_ready()):
+            return
+        if not math.isfinite(self._gate_since):
+            self._gate_since = now
+        elif now - self._gate_since > self.GATE_SETTLE:
+            self.monitor.open_gate()
+            self.started = True
+            self.timing["first_tick"] = time.perf_counter()
+            self.say("all nodes up; recording; first tick")
+            for probe in self._probes.values():   # a probe would take every message of the run
+                self.monitor.destroy_subscription(probe)
+            self._probes.clear()
+
+    # -- watch -----------------------------------------------------------------------
+    def _check(self) -> None:
+        """Every 50 ms and on every FSM status: start gate, children, progress, limits."""
+        if self._done.done():          # stopping: children exit on purpose now
+            return
+        now = time.monotonic()
+        monitor = self.monitor
+        if not self.started:
+            self._try_open_gate(now)
+        for c in self.children:
+            code = c.poll()
+            if code is None or c.name in self.dead:
+                continue
+            what = "recorder" if c.name == RECORDER else "node"
+            self.dead[c.name] = (f"{what} '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
+                                 f"log {c.log_path}:\n{c.tail()}")
+            if c.name == RECORDER:
+                print(f"loading_run: {self.dead[c.name]}\nloading_run: the simulation goes on; the bag's completed "
+                      f"chunks will be recovered", file=sys.stderr, flush=True)
+            elif self.keep_going:
+                print(f"loading_run: {self.dead[c.name]}\nloading_run: --keep-going: the run goes on (restart the "
+                      f"node, then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
+            else:
+                self.failure = self.dead[c.name]
+        if monitor.last_t != self._progress[0]:
+            self._progress = (monitor.last_t, now)
+        elif now - self._progress[1] > self.STALL_LIMIT:
+            self.failure = (f"no progress for {self.STALL_LIMIT:.0f} s of wall time at sim time {monitor.last_t:.2f} s "
+                            f"(graph stalled)")
+        if time.perf_counter() - self.timing["start"] > self.wall_limit:
+            self.failure = f"wall-time limit {self.wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
+        self.reason = self.reason or monitor.done()
+        if (self.failure or self.reason) and not self._done.done():
+            self._done.set_result(True)
+
+    def _spin(self, context) -> None:
+        from rclpy.task import Future
+
+        self._done = Future()
+        timer = self.monitor.create_timer(0.05, self._check)
+        self.monitor.on_done = self._check   # the FSM status callback ends the run promptly, not only the timer
         # EventsExecutor: add the nodes once every entity exists (entities created on a node
         # after add_node were not always picked up in this rclpy build)
-        executor = make_executor(context=context)
-        for n in [monitor] + nodes:
+        self.executor = executor = make_executor(context=context)
+        for n in [self.monitor] + self.nodes:
             executor.add_node(n)
+
         def on_sigterm(signum, frame):
             raise KeyboardInterrupt
         previous = signal.signal(signal.SIGTERM, on_sigterm)
         try:
-            while not done.done():
+            while not self._done.done():
                 # a finite timeout: EventsExecutor's spin_until_future_complete(timeout=None)
                 # busy-waits without running callbacks in this rclpy build (measured)
-                executor.spin_until_future_complete(done, timeout_sec=1.0)
+                executor.spin_until_future_complete(self._done, timeout_sec=1.0)
         except KeyboardInterrupt:   # Ctrl-C or SIGTERM: stop the graph, keep the bag
-            failure = f"interrupted at sim time {monitor.last_t:.2f} s; the bag is finalised"
-            done.set_result(True) if not done.done() else None
+            self.failure = f"interrupted at sim time {self.monitor.last_t:.2f} s; the bag is finalised"
+            if not self._done.done():
+                self._done.set_result(True)
         finally:
             signal.signal(signal.SIGTERM, previous)
-        timing["end"] = time.perf_counter()
-        # cleanup must not be interrupted: a second Ctrl-C would lose the bag's summary
+        self.timing["end"] = time.perf_counter()
+        self.monitor.on_done = None
+        self.monitor.destroy_timer(timer)
+
+    # -- stop ------------------------------------------------------------------------
+    def _stop(self) -> None:
+        """Stop the simulator, the children, drain and finalise the bag.  Not interruptible:
+        a second Ctrl-C would lose the bag's summary."""
+        from bags.recorder import drain
+
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        monitor.on_done = None
-        monitor.destroy_timer(timer)
-        for n in nodes:          # in-process: stop the simulator so the recorder can drain
+        for n in self.nodes:          # in-process: stop the simulator so the recorder can drain
             if hasattr(n, "stop"):
                 n.stop()
-        for c in children:
+        for c in self.children:
             c.stop()
-        if recorder is not None:
+        if self.recorder is not None:
             try:
-                drain(executor, recorder)
+                drain(self.executor, self.recorder)
             except KeyboardInterrupt:
                 pass
-            recorder.close()
-    finally:
-        if recorder is not None:
-            recorder.close()         # idempotent: the bag is finalised whatever happened
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        for c in children:
-            c.stop()
-        for n in nodes:
-            n.destroy_node()
-        context.try_shutdown()
-    wall = timing["end"] - timing["first_tick"] if math.isfinite(timing["end"]) else math.nan
-    if not failure and dead:
-        failure = "; ".join(r.splitlines()[0] for r in dead.values())
-    if failure:
-        print(f"loading_run: FAILED: {failure}", file=sys.stderr)
-    say(f"run ended: {reason or 'failure'}")
-    if bag is None:
-        print(f"not recorded (--no-bag): sim time {monitor.last_t:.2f} s, wall time {wall:.2f} s "
-              f"({monitor.last_t / wall:.1f}x real time), final state {monitor.state}")
-        return 1 if failure else 0
-    if recorder_process and not BagReader(bag).summary().complete:   # the recorder died: keep its chunks
-        damaged, bag = bag, bag.with_name(bag.stem + "-recovered.mcap")
-        fixed = recover(damaged, bag)
-        print(f"loading_run: bag {damaged} was not finalised; recovered {fixed.message_count} messages "
-              f"(sim time up to {(fixed.end_ns or 0) * 1e-9:.2f} s) into {bag}", file=sys.stderr)
-    summary = summary_from_bag(bag, scenario, load_params(scenario.params_file).replace(
-        container__top_centre=tuple(scenario.target)), wall_time=wall, end_time=monitor.end_time)
-    for line in summary.lines():
-        print(line)
-    print(f"bag: {bag}")
-    if failure:
-        return 1
-    return 0 if summary.landed or not scenario.expects_landing else 1
+            self.recorder.close()
+
+    def run(self) -> int:
+        """Start, watch, stop, summarise; the exit code (0: the run did what the scenario asks)."""
+        from rclpy.context import Context
+
+        context = Context()
+        context.init(domain_id=int(self.env["ROS_DOMAIN_ID"]))
+        try:
+            self._start(context)
+            self._spin(context)
+            self._stop()
+        finally:
+            if self.recorder is not None:
+                self.recorder.close()         # idempotent: the bag is finalised whatever happened
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            for c in self.children:
+                c.stop()
+            for n in self.nodes:
+                n.destroy_node()
+            context.try_shutdown()
+        return self._report()
+
+    # -- report ----------------------------------------------------------------------
+    @property
+    def wall_time(self) -> float:
+        """s of wall time from the first tick to the end of the run."""
+        return self.timing["end"] - self.timing["first_tick"] if math.isfinite(self.timing["end"]) else math.nan
+
+    def _report(self) -> int:
+        from bags.reader import BagReader, recover
+
+        monitor, bag, wall = self.monitor, self.bag, self.wall_time
+        if not self.failure and self.dead:
+            self.failure = "; ".join(r.splitlines()[0] for r in self.dead.values())
+        if self.failure:
+            print(f"loading_run: FAILED: {self.failure}", file=sys.stderr)
+        self.say(f"run ended: {self.reason or 'failure'}")
+        if bag is None:
+            print(f"not recorded (--no-bag): sim time {monitor.last_t:.2f} s, wall time {wall:.2f} s "
+                  f"({monitor.last_t / wall:.1f}x real time), final state {monitor.state}")
+            return 1 if self.failure else 0
+        model = load_params(self.scenario.params_file).replace(container__top_centre=tuple(self.scenario.target))
+        if self.recorder is not None:      # the series were taken live from the recorder
+            summary = self.tap.summary(self.scenario, model, wall_time=wall, end_time=monitor.end_time)
+        else:
+            if not BagReader(bag).summary().complete:   # the bag_record child died: keep its chunks
+                damaged, bag = bag, bag.with_name(bag.stem + "-recovered.mcap")
+                fixed = recover(damaged, bag)
+                print(f"loading_run: bag {damaged} was not finalised; recovered {fixed.message_count} messages "
+                      f"(sim time up to {(fixed.end_ns or 0) * 1e-9:.2f} s) into {bag}", file=sys.stderr)
+            summary = summary_from_bag(bag, self.scenario, model, wall_time=wall, end_time=monitor.end_time)
+        for line in summary.lines():
+            print(line)
+        print(f"bag: {bag}")
+        if self.failure:
+            return 1
+        return 0 if summary.landed or not self.scenario.expects_landing else 1
+
+
+def run_graph(**kwargs) -> int:
+    """Run the node graph once (:class:`GraphRun`); the exit code."""
+    return GraphRun(**kwargs).run()

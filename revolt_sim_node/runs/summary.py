@@ -21,6 +21,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from msgs_py import topics as T
+from msgs_py.codecs import decode_fsm_status, decode_odometry, decode_point_stamped
+
 
 @dataclass
 class RunSummary:
@@ -97,41 +100,69 @@ def summarize(*, t, spreader, tip, roll, fsm_times, fsm_states, container_top, s
     return out
 
 
+class SummaryTap:
+    """The series a :class:`RunSummary` needs, collected from a run's messages as CDR bytes:
+    live from the recorder (``loading_run``), from the headless loop's messages, or from a
+    bag (:func:`summary_from_bag`), so every engine computes the summary the same way.
+
+    Phase start times are the ``since`` of each new state on ``/fsm/status`` (the sim time
+    the FSM entered it, independent of ``/clock``)."""
+
+    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name)
+
+    def __init__(self):
+        self._rows = {n: ([], []) for n in self.TOPICS[:3]}
+        self._fsm: list = []             # (t, since, state) of every status
+
+    def put(self, topic: str, data: bytes) -> None:
+        """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
+        if topic == T.FSM_STATUS.name:
+            st = decode_fsm_status(data)
+            self._fsm.append((st.t, st.since, st.state))
+        elif topic == T.SPREADER_ODOM.name:
+            o = decode_odometry(data)
+            self._put(topic, o.t, o.position)
+        elif topic == T.SHIP_ODOM.name:
+            o = decode_odometry(data)
+            self._put(topic, o.t, o.rpy)
+        elif topic == T.CRANE_TIP.name:
+            p = decode_point_stamped(data)
+            self._put(topic, p.t, p.xyz)
+
+    def _put(self, topic: str, t: float, xyz) -> None:
+        rows = self._rows[topic]
+        rows[0].append(t)
+        rows[1].append(xyz)
+
+    def summary(self, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
+        """The summary, the series cut at ``end_time`` (s; completion + settle)."""
+        (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
+            (np.array(self._rows[n][0]), np.array(self._rows[n][1], float).reshape(-1, 3))
+            for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
+        # align the three series on their common stamps (one row per tick each; a start-up
+        # repeat of a tick's state is dropped by the intersection)
+        t, i_s, i_t = np.intersect1d(t_s, t_t, return_indices=True)
+        t, j, i_o = np.intersect1d(t, t_o, return_indices=True)
+        i_s, i_t = i_s[j], i_t[j]
+        keep = t <= (end_time if end_time is not None else math.inf) + 1e-9
+        fsm_times, fsm_states = [], []
+        for t_k, since, state in self._fsm:
+            if (end_time is None or t_k <= end_time + 1e-9) and (not fsm_states or state != fsm_states[-1]):
+                fsm_times.append(since)
+                fsm_states.append(state)
+        p = model_params
+        return summarize(t=t[keep], spreader=v_s[i_s][keep], tip=v_t[i_t][keep], roll=v_o[i_o][keep, 0],
+                         fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
+                         spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
+                         wall_time=wall_time, gravity=p.environment.gravity)
+
+
 def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
     """The summary of a recorded run (issue 5: every number from the bag, none from internal
     state).  ``end_time`` (s) cuts the series (completion + settle)."""
-    from rclpy.serialization import deserialize_message
-
     from bags.reader import BagReader
-    from msgs_py import topics as T
-    from msgs_py.ros import message_class, messages
 
-    decode = {T.SPREADER_ODOM.name: lambda m: messages.odometry_to_numpy(m).position,
-              T.CRANE_TIP.name: lambda m: messages.point_to_numpy(m).xyz,
-              T.SHIP_ODOM.name: lambda m: messages.odometry_to_numpy(m).rpy}
-    rows = {n: ([], []) for n in decode}
-    classes = {n: message_class(T.TOPICS[n]) for n in decode}
-    for m in BagReader(bag).messages(list(decode)):
-        msg = deserialize_message(m.data, classes[m.topic])
-        rows[m.topic][0].append(messages.time_to_seconds(msg.header.stamp))
-        rows[m.topic][1].append(decode[m.topic](msg))
-    (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
-        (np.array(rows[n][0]), np.array(rows[n][1]).reshape(-1, 3))
-        for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
-    # align the three series on their common stamps (one row per tick each)
-    t, i_s, i_t = np.intersect1d(t_s, t_t, return_indices=True)
-    t, j, i_o = np.intersect1d(t, t_o, return_indices=True)
-    i_s, i_t = i_s[j], i_t[j]
-    keep = t <= (end_time if end_time is not None else math.inf) + 1e-9
-    fsm_times, fsm_states = [], []
-    cls = message_class(T.FSM_STATUS)
-    for m in BagReader(bag).messages([T.FSM_STATUS.name]):
-        st = messages.fsm_status_to_numpy(deserialize_message(m.data, cls))
-        if (end_time is None or st.t <= end_time + 1e-9) and (not fsm_states or st.state != fsm_states[-1]):
-            fsm_times.append(st.since)
-            fsm_states.append(st.state)
-    p = model_params
-    return summarize(t=t[keep], spreader=v_s[i_s][keep], tip=v_t[i_t][keep], roll=v_o[i_o][keep, 0],
-                     fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
-                     spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
-                     wall_time=wall_time, gravity=p.environment.gravity)
+    tap = SummaryTap()
+    for m in BagReader(bag).messages(list(SummaryTap.TOPICS)):
+        tap.put(m.topic, m.data)
+    return tap.summary(scenario, model_params, wall_time=wall_time, end_time=end_time)

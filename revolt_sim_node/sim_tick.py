@@ -1,0 +1,134 @@
+"""The simulator's side of one tick, without ROS: step the plant with checked commands and
+say what ``revolt_sim_node`` publishes (pure; DESIGN §8 layer 3, beside the controllers' ticks).
+
+:class:`SimTick` is the one description of the simulator's messages: the node publishes the
+``(topic, CDR bytes)`` pairs it returns, and the headless closed loop
+(:mod:`revolt_sim_node.runs.closed_loop`) records the same pairs and decodes the controllers'
+inputs from them, so both engines put the same bytes in a bag and feed the controllers the
+same values (the quaternion of an odometry, for one, is what the controllers read back).
+
+What is published when:
+
+* once, at construction: ``/loading/target`` (latched);
+* at the start and on every watchdog change: ``/revolt_sim/watchdog``;
+* every tick k: ``/clock`` (every ``clock_every`` ticks), the state topics stamped t_k,
+  ``/visualization/markers`` every ``markers_every`` ticks, ``/revolt_sim/excitation``
+  when the scenario has an excitation, ``/revolt_sim/spreader_force``;
+* on a command issue that starts (a clamp, a non-finite value, ...): a WARN on
+  ``/diagnostics``; at the end: the ``finished`` diagnostic (sim-time facts only).
+"""
+from __future__ import annotations
+
+from typing import Callable, Iterable
+
+from msgs_py import topics as T
+from msgs_py.codecs import (encode_clock, encode_command_watchdog, encode_crane_joint_state, encode_diagnostic_array,
+                            encode_marker_array, encode_odometry, encode_point_stamped, encode_winch_state,
+                            encode_wrench_stamped)
+from msgs_py.records import WatchdogEntry
+
+from .model import Simulation
+from .visualization import scene
+
+#: ``(topic, serialized message)``: what a tick hands to its publishers or to a bag.
+Message = tuple[T.TopicSpec, bytes]
+#: Which optional topics to build (the node: those someone subscribes to; a bag: all).
+Wanted = Callable[[T.TopicSpec], bool]
+EVERY = lambda spec: True  # noqa: E731
+
+#: Ticks between ``/visualization/markers`` (10 Hz at the 20 ms control period).
+MARKERS_EVERY = 5
+NODE_NAME = "revolt_sim_node"
+#: The simulator's command inputs: lockstep input name -> topic.
+COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
+#: The state topics of a tick, in the order they go out (the lockstep inputs of the others).
+STATE_TOPICS = (T.SHIP_ODOM, T.CRANE_JOINT_STATES, T.CRANE_TIP, T.SPREADER_ODOM, T.WINCH_STATE)
+
+
+class SimTick:
+    """One simulation and the scenario's loads on it; see the module docstring.
+
+    :attr:`PUBLISHES`: every topic the simulator node advertises.
+
+    ``scenario``: anything with ``target``, ``excitation`` (truthy if the ship is excited),
+    ``ship_wrench(t)`` (6, N / N m, world) and ``spreader_force(t)`` (3, N, world)."""
+
+    PUBLISHES = (T.CLOCK_TOPIC,) + STATE_TOPICS + (T.MARKERS, T.EXCITATION, T.SPREADER_FORCE, T.DIAGNOSTICS,
+                                                    T.WATCHDOG, T.LOADING_TARGET)
+
+    def __init__(self, sim: Simulation, scenario, *, markers_every: int = MARKERS_EVERY, clock_every: int = 1):
+        if clock_every < 1:
+            raise ValueError(f"clock_every must be >= 1 tick, got {clock_every}")
+        self.sim = sim
+        self.scenario = scenario
+        self.markers_every = max(0, int(markers_every))
+        self.clock_every = int(clock_every)
+        self.issue_counts: dict[str, int] = {}
+        self._issue_kinds: set[str] = set()
+
+    # -- what goes out ---------------------------------------------------------------
+    def target_message(self) -> Message:
+        """``/loading/target`` (latched), stamped 0."""
+        return T.LOADING_TARGET, encode_point_stamped(0.0, self.scenario.target)
+
+    def state_messages(self, *, repeat: bool = False, wanted: Wanted = EVERY) -> list[Message]:
+        """The tick's messages, stamped t_k.  ``repeat``: only the state topics again (the
+        node's start-up repeat for a subscriber that matched late)."""
+        sim = self.sim
+        t, tick = sim.time, sim.tick
+        eta, nu = sim.ship_pose, sim.ship_twist
+        out: list[Message] = []
+        if not repeat and tick % self.clock_every == 0:
+            out.append((T.CLOCK_TOPIC, encode_clock(t)))
+        out += [
+            (T.SHIP_ODOM, encode_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6])),
+            (T.CRANE_JOINT_STATES, encode_crane_joint_state(t, sim.joint_angles, sim.joint_rates)),
+            (T.CRANE_TIP, encode_point_stamped(t, sim.crane_tip)),
+            (T.SPREADER_ODOM, encode_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
+                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME)),
+            (T.WINCH_STATE, encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension)),
+        ]
+        if repeat:
+            return out
+        if self.markers_every and tick % self.markers_every == 0 and wanted(T.MARKERS):
+            out.append((T.MARKERS, encode_marker_array(t, scene(sim))))
+        if self.scenario.excitation and wanted(T.EXCITATION):
+            w = self.scenario.ship_wrench(t)
+            out.append((T.EXCITATION, encode_wrench_stamped(t, w[0:3], w[3:6])))
+        if wanted(T.SPREADER_FORCE):
+            out.append((T.SPREADER_FORCE, encode_wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0))))
+        return out
+
+    def watchdog_message(self, entries: Iterable[WatchdogEntry]) -> Message:
+        """``/revolt_sim/watchdog``: every command input's state, stamped now."""
+        return T.WATCHDOG, encode_command_watchdog(self.sim.time, entries)
+
+    def diagnostic(self, level: str, message: str, values: dict | None = None) -> Message:
+        """A ``/diagnostics`` status of the simulator, stamped now."""
+        return T.DIAGNOSTICS, encode_diagnostic_array(self.sim.time, [(level, NODE_NAME, message, values or {})])
+
+    def finished_message(self, late: dict[str, int]) -> Message:
+        """The end-of-run diagnostic: sim-time facts only (wall time would make two runs'
+        bags differ): sim time, late commands per input, command issues per kind."""
+        values = {"sim_time": f"{self.sim.time:.3f}", **{f"late_{k}": str(v) for k, v in late.items()},
+                  **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
+        return self.diagnostic("OK", "finished", values)
+
+    # -- stepping --------------------------------------------------------------------
+    def step(self, joint_rates, winch_speed: float) -> list[str]:
+        """Integrate one tick with the held commands through the actuator checks; returns
+        the command issues that start this tick, as text for a WARN on ``/diagnostics``
+        (:meth:`diagnostic`).  Raises :class:`~revolt_sim_node.model.SimulationDiverged`
+        (the state stays at the last finite one)."""
+        sim = self.sim
+        t = sim.time
+        cmd = sim.step_checked(joint_rates, winch_speed, external=self.scenario.ship_wrench(t),
+                               spreader_force=self.scenario.spreader_force(t))
+        out = []
+        kinds = {i.kind for i in cmd.issues}
+        for i in cmd.issues:
+            self.issue_counts[i.kind] = self.issue_counts.get(i.kind, 0) + 1
+            if i.kind not in self._issue_kinds:
+                out.append(f"command {i.kind} at t = {t:.2f} s: {i.message}")
+        self._issue_kinds = kinds
+        return out
