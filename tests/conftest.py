@@ -2,7 +2,8 @@
 
 The whole pytest process discovers only on localhost (set before any context exists);
 each test's :func:`ros_context` picks a fresh random domain id, so tests neither hear each
-other nor other ROS graphs on the machine.
+other nor other ROS graphs on the machine.  Helper functions shared by several test modules
+are in the ``helpers`` package (tests/helpers), not here: test modules never import conftest.
 
 :func:`foxglove_decoder` installs Foxglove's TypeScript libraries (the versions pinned in
 ``tests/foxglove/package.json`` + ``package-lock.json``) with ``npm ci`` when
@@ -13,19 +14,14 @@ clone does it (node 20 and npm are needed; node_modules is git-ignored).
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
-import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from msgs_py import ros_env
-
-# tests import their shared reference helpers (physics_helpers.py) as plain modules
-sys.path.insert(0, os.path.dirname(__file__))
 
 ros_env.apply_ros_env(ros_env.isolated_ros_env())
 
@@ -52,15 +48,13 @@ def ros_context(domain_id: int) -> Iterator[object]:
         ctx.try_shutdown()
 
 
-def spin_until(executor: object, done: Callable[[], bool], timeout_s: float = 5.0) -> bool:
-    """Spin ``executor`` once at a time until ``done()`` or ``timeout_s`` of wall time."""
-    import time
-    deadline = time.monotonic() + timeout_s
-    while not done():
-        if time.monotonic() > deadline:
-            return False
-        executor.spin_once(timeout_sec=0.05)  # type: ignore[attr-defined]
-    return True
+@pytest.fixture(scope="session")
+def synthetic_bag(tmp_path_factory) -> Path:
+    """A bag of 1 s of the synthetic run (every topic), recorded once per session; read-only."""
+    from bags.synthetic import synthetic_run
+    from helpers.bags import record
+    return record(tmp_path_factory.mktemp("synthetic_bag") / "run.mcap",
+                  samples=list(synthetic_run(1.0)))
 
 
 FOXGLOVE_DIR = Path(__file__).resolve().parent / "foxglove"

@@ -21,7 +21,7 @@ from msgs_py import ros_env
 from msgs_py import topics as T
 from msgs_py.runtime import make_executor
 
-from conftest import spin_until
+from helpers.ros import spin_until
 
 DT = 0.02                 # s, control period
 HOLD_WITHIN = 0.5         # s of sim time (issue 6): joints stopped and HOLD after a controller dies

@@ -16,7 +16,7 @@ import pytest
 
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params
 
-from physics_helpers import composite_spatial_inertia, zero_crossing_periods
+from helpers.physics import composite_spatial_inertia, zero_crossing_periods
 
 PARKED = (math.pi, 0.663, -0.995)
 

@@ -4,29 +4,20 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from pathlib import Path
 
-import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from bags import info
 from bags.reader import BagReader
-from bags.synthetic import synthetic_run
 from msgs_py import cdr, ros_env
 from msgs_py import topics as tp
 
-from conftest import spin_until
-from test_bag_files import record
+from helpers.ros import spin_until
 
 
-@pytest.fixture(scope="module")
-def bag(tmp_path_factory) -> Path:
-    return record(tmp_path_factory.mktemp("bag") / "run.mcap", samples=list(synthetic_run(1.0)))
-
-
-def test_bag_info_lists_topics_counts_rates(bag, capsys):
-    assert info.main([str(bag)]) == 0
+def test_bag_info_lists_topics_counts_rates(synthetic_bag, capsys):
+    assert info.main([str(synthetic_bag)]) == 0
     out = capsys.readouterr().out
     assert "Status:            complete" in out
     assert "Duration:          1.000000000 s" in out
@@ -35,9 +26,9 @@ def test_bag_info_lists_topics_counts_rates(bag, capsys):
     assert "nav_msgs/msg/Odometry" in line and "count      51" in line and "50.00 Hz" in line
 
 
-def test_bag_info_truncated_and_recover(bag, tmp_path, capsys):
+def test_bag_info_truncated_and_recover(synthetic_bag, tmp_path, capsys):
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(bag.read_bytes()[: bag.stat().st_size * 2 // 3])
+    cut.write_bytes(synthetic_bag.read_bytes()[: synthetic_bag.stat().st_size * 2 // 3])
     assert info.main([str(cut), "--recover", str(tmp_path / "fixed.mcap")]) == 0
     out = capsys.readouterr().out
     assert "INCOMPLETE" in out and "unreadable from offset" in out
@@ -52,11 +43,11 @@ def test_bag_info_bad_input_is_one_line(tmp_path, capsys):
     assert err.count("\n") == 0 and "bad.mcap" in err and "not an MCAP file" in err
 
 
-def test_replay_reaches_independent_subscriber_in_order(bag, ros_context, domain_id):
+def test_replay_reaches_independent_subscriber_in_order(synthetic_bag, ros_context, domain_id):
     """A subscriber in this process receives, from a bag_replay child process, every recorded
     message of every topic, byte for byte (canonical CDR), in recorded log-time order."""
     recorded: dict[str, list] = {}
-    for m in BagReader(bag).messages():
+    for m in BagReader(synthetic_bag).messages():
         recorded.setdefault(m.topic, []).append(m)
     ex = SingleThreadedExecutor(context=ros_context)
     node = Node("listener", context=ros_context, start_parameter_services=False)
@@ -69,7 +60,7 @@ def test_replay_reaches_independent_subscriber_in_order(bag, ros_context, domain
                                  lambda d, n=name: received.append((n, d)), qos.to_rclpy(),
                                  raw=True)
     total = sum(len(v) for v in recorded.values())
-    proc = subprocess.Popen([sys.executable, "-m", "bags.replay", str(bag), "--rate", "2",
+    proc = subprocess.Popen([sys.executable, "-m", "bags.replay", str(synthetic_bag), "--rate", "2",
                              "--wait-subscribers", "1"], env=ros_env.isolated_ros_env(domain_id),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -95,7 +86,7 @@ def test_replay_reaches_independent_subscriber_in_order(bag, ros_context, domain
         latest = max(latest, t)
 
 
-def test_replay_rejects_unknown_topic(bag, capsys):
+def test_replay_rejects_unknown_topic(synthetic_bag, capsys):
     from bags import replay
-    assert replay.main([str(bag), "--topics", "/nope"]) == 1
+    assert replay.main([str(synthetic_bag), "--topics", "/nope"]) == 1
     assert "/nope" in capsys.readouterr().err

@@ -3,7 +3,7 @@ import numpy as np
 
 from revolt_sim_node.model import Simulation, load_params
 
-from test_convergence import container_under_spreader
+from helpers.plant import container_under_spreader
 
 
 def test_land_rest_and_lift_off():

@@ -8,7 +8,7 @@ import pytest
 from revolt_sim_node.model import ShipCraneModel, load_params
 from revolt_sim_node.model import kernel as K
 
-from physics_helpers import (composite_spatial_inertia, crane_tip_reference,
+from helpers.physics import (composite_spatial_inertia, crane_tip_reference,
                              fixed_base_crane_inertia)
 
 RNG = np.random.default_rng(20261212)
@@ -104,7 +104,7 @@ def test_kinetic_energy_matches_independent_body_velocities(model, q):
 
     Equal quadratic forms for random ω pin down all of B, including the ship–crane
     coupling block B_sc that the other tests see only through B itself."""
-    from physics_helpers import crane_links
+    from helpers.physics import crane_links
     p = model.params
     q = np.asarray(q, float)
     eps = 1e-6

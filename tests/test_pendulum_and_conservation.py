@@ -7,7 +7,7 @@ import pytest
 
 from revolt_sim_node.model import Simulation, load_params
 
-from physics_helpers import zero_crossing_periods
+from helpers.physics import zero_crossing_periods
 
 
 def test_pendulum_period():

@@ -11,19 +11,13 @@ from bags.synthetic import synthetic_run
 from msgs_py import convert as cv
 from msgs_py import topics as tp
 
-from test_bag_files import record
+from helpers.bags import record
 
 mpimg = pytest.importorskip("matplotlib.image")
 
 
-@pytest.fixture(scope="module")
-def bag(tmp_path_factory):
-    return record(tmp_path_factory.mktemp("plotbag") / "run.mcap",
-                  samples=list(synthetic_run(1.0)))
-
-
-def test_series_equal_what_was_published(bag):
-    run = load_run(bag)
+def test_series_equal_what_was_published(synthetic_bag):
+    run = load_run(synthetic_bag)
     tips = [s for s in synthetic_run(1.0) if s.spec is tp.CRANE_TIP]
     tip = run.get(tp.CRANE_TIP.name)
     np.testing.assert_array_equal(tip.v, [cv.point_to_numpy(s.msg).xyz for s in tips])
@@ -33,8 +27,8 @@ def test_series_equal_what_was_published(bag):
     assert len(run.p2p_goals) == 1 and run.p2p_goals[0].t_f == 10.0
 
 
-def test_every_figure_written_and_drawn(bag, tmp_path, capsys):
-    assert plot.main([str(bag), "--out", str(tmp_path)]) == 0
+def test_every_figure_written_and_drawn(synthetic_bag, tmp_path, capsys):
+    assert plot.main([str(synthetic_bag), "--out", str(tmp_path)]) == 0
     index = (tmp_path / "index.md").read_text()
     for spec in plot.FIGURES:
         png = tmp_path / f"{spec.name}.png"

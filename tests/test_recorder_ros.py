@@ -21,7 +21,7 @@ from bags.synthetic import synthetic_run
 from msgs_py import ros_env
 from msgs_py import topics as tp
 
-from conftest import spin_until
+from helpers.ros import spin_until
 
 
 def by_topic(samples):

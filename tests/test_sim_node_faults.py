@@ -13,7 +13,7 @@ from msgs_py import topics as T
 from msgs_py.runtime import make_executor
 from revolt_sim_node.node import RevoltSimNode
 
-from conftest import spin_until
+from helpers.ros import spin_until
 
 
 class FakeControllers:

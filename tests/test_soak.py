@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from test_faults import Loop
+from helpers.fault_loop import Loop
 
 HOUR = 3600.0            # s
 WINDOW = 600.0           # s, envelopes are compared per 10 min

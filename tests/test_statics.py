@@ -7,7 +7,7 @@ import pytest
 
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, static_equilibrium
 
-from physics_helpers import critically_damped
+from helpers.physics import critically_damped
 
 PARKED = (math.pi, 0.663, -0.995)        # over the stern, Table 7 q_i
 ABEAM_PORT = (math.pi / 2, 0.702, -1.006)  # to port, Table 7/8 q_f luff and knuckle

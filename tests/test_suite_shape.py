@@ -1,0 +1,54 @@
+"""The suite's shape: shared pieces come from the ``helpers`` package or conftest fixtures,
+never from another test module; the import check can fail; ``helpers`` is tests/helpers."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import helpers
+from helpers.suite_shape import imports_of_test_modules, is_test_module_name, suite_files
+
+TESTS = Path(__file__).resolve().parent
+
+
+def test_no_test_module_imports_another_test_module():
+    files = {p.name for p in suite_files(TESTS)}
+    assert "test_soak.py" in files and "conftest.py" in files and "bags.py" in files
+    assert imports_of_test_modules(TESTS) == []
+
+
+@pytest.mark.parametrize("source, name", [
+    ("from test_faults import Loop\n", "test_faults"),
+    ("import test_bag_files as tb\n", "test_bag_files"),
+    ("from tests.test_convergence import container_under_spreader\n", "tests.test_convergence"),
+    ("from tests import test_convergence\n", "tests"),
+    ("from conftest import spin_until\n", "conftest"),
+    ("def f():\n    from test_convergence import manoeuvre\n", "test_convergence"),
+    ("import importlib\nm = importlib.import_module('test_plot')\n", "test_plot"),
+    ("m = __import__('test_plot')\n", "test_plot"),
+])
+def test_the_check_catches_a_test_module_import_in_a_scratch_suite(tmp_path, source, name):
+    (tmp_path / "test_a.py").write_text("def test_a():\n    pass\n")
+    (tmp_path / "test_b.py").write_text(source)
+    assert any("test_b.py:" in f and f"imports {name}" in f for f in imports_of_test_modules(tmp_path))
+
+
+def test_the_check_catches_a_helper_that_imports_a_test_module(tmp_path):
+    (tmp_path / "helpers").mkdir()
+    (tmp_path / "helpers" / "loops.py").write_text("from test_faults import Loop\n")
+    assert imports_of_test_modules(tmp_path) == ["helpers/loops.py:1: imports test_faults"]
+
+
+def test_helper_and_library_imports_pass_the_check(tmp_path):
+    (tmp_path / "test_b.py").write_text(
+        "import unittest\nimport pytest\nfrom helpers.bags import record\nfrom helpers import physics\n"
+        "from msgs_py import topics\nfrom hypothesis import strategies as st\n")
+    assert imports_of_test_modules(tmp_path) == []
+    assert not is_test_module_name("helpers.fault_loop") and is_test_module_name("tests.helpers")
+
+
+def test_helpers_is_the_package_in_tests():
+    """pyproject's pythonpath = ["tests"]: the same package from make test, make test-fast,
+    pytest tests/test_x.py and a fresh clone, whatever the import mode."""
+    assert Path(helpers.__file__).resolve().parent == TESTS / "helpers"
