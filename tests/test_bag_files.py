@@ -359,6 +359,7 @@ def test_time_and_topic_filters(bag):
         list(r.messages(topics=["/nope"]))
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(st.floats(0.0, 1.0))
 def test_truncated_bag_gives_prefix_or_one_line_error(bag, tmp_path_factory, frac):

@@ -249,6 +249,7 @@ def test_the_issues_10_degree_roll_limit_holds_the_nominal_job_on_this_plant():
     assert 5.0 < t_hold < 30.0
 
 
+@pytest.mark.slow
 @settings(max_examples=50, deadline=None)
 @given(tip=st.lists(_bad_float, min_size=3, max_size=3), spreader=st.lists(_bad_float, min_size=3, max_size=3),
        tension=_bad_float, roll=_bad_float, target=st.lists(_bad_float, min_size=3, max_size=3))

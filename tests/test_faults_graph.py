@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
@@ -22,6 +23,8 @@ from msgs_py import topics as T
 from msgs_py.runtime import make_executor
 
 from helpers.ros import spin_until
+
+pytestmark = pytest.mark.slow   # every test drives loading_run as a multi-process graph
 
 DT = 0.02                 # s, control period
 HOLD_WITHIN = 0.5         # s of sim time (issue 6): joints stopped and HOLD after a controller dies

@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -43,6 +44,7 @@ def test_bag_info_bad_input_is_one_line(tmp_path, capsys):
     assert err.count("\n") == 0 and "bad.mcap" in err and "not an MCAP file" in err
 
 
+@pytest.mark.slow
 def test_replay_reaches_independent_subscriber_in_order(synthetic_bag, ros_context, domain_id):
     """A subscriber in this process receives, from a bag_replay child process, every recorded
     message of every topic, byte for byte (canonical CDR), in recorded log-time order."""

@@ -27,6 +27,7 @@ def test_series_equal_what_was_published(synthetic_bag):
     assert len(run.p2p_goals) == 1 and run.p2p_goals[0].t_f == 10.0
 
 
+@pytest.mark.slow
 def test_every_figure_written_and_drawn(synthetic_bag, tmp_path, capsys):
     assert plot.main([str(synthetic_bag), "--out", str(tmp_path)]) == 0
     index = (tmp_path / "index.md").read_text()
@@ -39,6 +40,7 @@ def test_every_figure_written_and_drawn(synthetic_bag, tmp_path, capsys):
     assert "without data" not in capsys.readouterr().out  # the synthetic run has every topic
 
 
+@pytest.mark.slow
 def test_bag_without_controller_topics_still_gives_every_figure(tmp_path):
     samples = [s for s in synthetic_run(0.2) if s.spec is tp.CLOCK_TOPIC]
     bag = record(tmp_path / "clock_only.mcap", samples=samples)

@@ -101,6 +101,7 @@ def _publish_run(ros_context, duration_s: float):
     return ex, source
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_recorder_process_finalises_on_signal(ros_context, domain_id, tmp_path, sig):
     path = tmp_path / "proc.mcap"
@@ -118,6 +119,7 @@ def test_recorder_process_finalises_on_signal(ros_context, domain_id, tmp_path, 
     assert bag_by_topic(path) == by_topic(source.published)
 
 
+@pytest.mark.slow
 def test_recorder_process_killed_leaves_readable_chunks(ros_context, domain_id, tmp_path):
     path = tmp_path / "killed.mcap"
     proc = _spawn_recorder(path, domain_id)

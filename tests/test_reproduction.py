@@ -25,12 +25,14 @@ def reproduction(tmp_path_factory):
     return out, metrics, results, code
 
 
+@pytest.mark.slow
 def test_every_run_completes(reproduction):
     _, metrics, results, code = reproduction
     assert code == 0, {k: r["code"] for k, r in results.items()}
     assert set(metrics) == set(RUNS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
 def test_metric_inside_its_band(reproduction, row):
     _, metrics, _, _ = reproduction
@@ -51,6 +53,7 @@ def test_every_thesis_case_study_is_in_the_table():
     assert any(r.target is not None for r in ROWS)
 
 
+@pytest.mark.slow
 def test_bands_separate_with_and_without_compensation(reproduction):
     """The bands are not so wide that a run without compensation would pass for one with it."""
     rows = {r.id: r for r in ROWS}
@@ -62,6 +65,7 @@ def test_bands_separate_with_and_without_compensation(reproduction):
     assert not R.in_band(metrics["integrated-thesis"]["landing_error_xy"], rows["integrated_landing_error_improved"].band)
 
 
+@pytest.mark.slow
 def test_report_has_every_row_and_the_why(reproduction):
     out, metrics, results, _ = reproduction
     text = R.report(RUNS, ROWS, metrics, results, "headless")
@@ -73,6 +77,7 @@ def test_report_has_every_row_and_the_why(reproduction):
     assert "impulse 5000 N for 0.2 s" in text and "3.15e8 N" in text
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave"])
 def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path, run_id):
     """The real recorded path (node graph + recorder) and the headless bag agree — also for
@@ -89,6 +94,7 @@ def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path
         assert graph[k] == pytest.approx(v, rel=1e-9, abs=1e-12, nan_ok=True), k
 
 
+@pytest.mark.slow
 def test_loading_reproduce_writes_bags_figures_and_report(tmp_path, capsys):
     rc = R.main(["--out", str(tmp_path), "--engine", "headless", "--only", "sway_x-thesis-nocomp"])
     assert rc == 0

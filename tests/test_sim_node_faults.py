@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -115,6 +116,7 @@ def lost_time(crane) -> float:
     return round(lost[0].since, 9)
 
 
+@pytest.mark.slow
 def test_start_grace_is_one_wait_not_every_tick(ros_context):
     """A crane that never answers, and nothing else to pace the ticks: only tick 0 waits the
     start_timeout (1 s); later ticks wait command_timeout (0.2 s) each, and the input is lost

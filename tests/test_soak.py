@@ -7,8 +7,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from helpers.fault_loop import Loop
+
+pytestmark = pytest.mark.slow   # one simulated hour, 180 000 closed-loop ticks
 
 HOUR = 3600.0            # s
 WINDOW = 600.0           # s, envelopes are compared per 10 min
