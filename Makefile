@@ -1,11 +1,12 @@
-# The two commands a user needs: `make demo` and `make test`.
-# Both create .venv and install the project (editable) on first use.
+# The two commands a user needs: `make demo` and `make test` (the whole suite, as CI runs it);
+# `make test-fast` is the edit loop (everything but the tests marked slow).
+# All create .venv and install the project (editable) on first use.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-fast bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,6 +19,9 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
 
 bench: $(STAMP)
 	$(PY) -m bench
