@@ -31,6 +31,8 @@ from msgs_py import topics as T
 from revolt_sim_node.runs.closed_loop import run
 from revolt_sim_node.runs.scenario import load_scenario
 
+pytestmark = pytest.mark.slow   # a headless integrated run, a graph run and node decoding them
+
 
 @pytest.fixture(scope="module")
 def integrated(tmp_path_factory):
