@@ -141,6 +141,10 @@ class WinchCommand:
     filtered_length: float  # m, x_d from the reference filter
     heave_offset: float     # m, Δz_tip / (1 + m g/EA) added to the reference (0 without compensation)
     error: float            # m, L_ref − L
+    feedforward: float      # m/s, the reference filter's rate fed forward (0 unless feedforward.rate is on)
+    feedback: float         # m/s, the winch PID's output on L_ref − L (L_ref holds the heave offset)
+    heave_feedforward: float  # m/s, the heave offset's rate fed forward (0 unless feedforward.rate is on)
+    # payout_rate = feedforward + feedback + heave_feedforward
 
 
 class WinchController:
@@ -194,12 +198,15 @@ class WinchController:
         x_d, v_d, _ = self.filter.update(self.target_length)
         dz = (z - self._z_tip0) / (1.0 + self.static_stretch) if self.heave_compensation else 0.0
         L_ref = x_d + dz
-        u = self.pid.update(L_ref, L)
+        u_fb = self.pid.update(L_ref, L)
+        u, ff, dz_rate = u_fb, 0.0, 0.0
         if self.params.feedforward.rate == "on":
             # the winch is a velocity source: feed the reference's rate forward (filter rate +
             # the tip's vertical speed, backward difference: one tick of lag, 0.7° at a 10 s heave)
+            ff = v_d
             dz_rate = 0.0 if self._dz_prev is None else (dz - self._dz_prev) / self.dt
             u += v_d + dz_rate
         self._dz_prev = dz
         return WinchCommand(payout_rate=u, length_reference=L_ref, filtered_length=x_d,
-                            heave_offset=dz, error=self.pid.error)
+                            heave_offset=dz, error=self.pid.error, feedforward=ff, feedback=u_fb,
+                            heave_feedforward=dz_rate)
