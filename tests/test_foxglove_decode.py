@@ -32,6 +32,8 @@ from msgs_py.ros import message_class
 from revolt_sim_node.runs.closed_loop import run
 from revolt_sim_node.runs.scenario import load_scenario
 
+pytestmark = pytest.mark.slow   # a headless integrated run, a graph run and node decoding them
+
 
 @pytest.fixture(scope="module")
 def integrated(tmp_path_factory):

@@ -22,7 +22,7 @@ from msgs_py import ros_env
 from msgs_py import topics as tp
 from msgs_py.ros import message_class, qos_profile
 
-from conftest import spin_until
+from helpers.ros import spin_until
 
 
 def by_topic(samples):
@@ -102,6 +102,7 @@ def _publish_run(ros_context, duration_s: float):
     return ex, source
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_recorder_process_finalises_on_signal(ros_context, domain_id, tmp_path, sig):
     path = tmp_path / "proc.mcap"
@@ -119,6 +120,7 @@ def test_recorder_process_finalises_on_signal(ros_context, domain_id, tmp_path, 
     assert bag_by_topic(path) == by_topic(source.published)
 
 
+@pytest.mark.slow
 def test_recorder_process_killed_leaves_readable_chunks(ros_context, domain_id, tmp_path):
     path = tmp_path / "killed.mcap"
     proc = _spawn_recorder(path, domain_id)
