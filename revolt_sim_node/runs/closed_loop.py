@@ -24,8 +24,9 @@ from control_common import linalg
 from crane_control_node import tick as crane_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_point_stamped, encode_empty, encode_time
+from msgs_py.codecs import decode_joint_state, decode_point_stamped, decode_stamp_ns, encode_empty, encode_time
 from msgs_py.records import WatchdogEntry
+from msgs_py.timing import ns_to_seconds
 from winch_node import tick as winch_io
 
 from ..model import Simulation, load_params, warm_up
@@ -110,6 +111,7 @@ class ClosedLoop:
         state = self.sim_tick.state_messages()
         self._emit(state)
         data = {spec.name: d for spec, d in state}
+        t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
         d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target, self.faults())
         self.last_decision = d
         if not tr.fsm_states or d.state != tr.fsm_states[-1]:
