@@ -68,7 +68,7 @@ def test_bad_commands_are_ignored_reported_and_never_reach_the_state(ros_context
     warns = [m for lvl, m in crane.diag if lvl == bytes((DIAGNOSTIC_LEVELS["WARN"],))]
     assert any("command invalid" in m and "not finite" in m for m in warns)
     assert any("command rate_clamped" in m and "clamped to 0.35 rad/s" in m for m in warns)
-    assert sim.issue_counts["invalid"] > 0 and sim.issue_counts["rate_clamped"] > 0
+    assert sim.tick.issue_counts["invalid"] > 0 and sim.tick.issue_counts["rate_clamped"] > 0
 
 
 def test_a_silent_controller_is_held_by_the_watchdog_and_the_graph_keeps_ticking(ros_context):

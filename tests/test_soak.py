@@ -1,15 +1,14 @@
 """Soak (issue 6): one simulated hour in HOLD under a sinusoidal roll moment stays bounded,
-with flat memory.  Pure closed loop (plant + the three tick adapters, no ROS): 180 000 ticks
-through rclpy would take ~15 min of wall time on the project's 2-core machine; the per-tick
-code the nodes run is the same, so the ROS graph adds nothing the soak is about."""
+with flat memory.  The production headless loop (the nodes' per-tick code on their
+messages, no ROS): 180 000 ticks through rclpy would take ~15 min of wall time on the
+project's 2-core machine, and the ROS graph adds nothing the soak is about."""
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
 from helpers.fault_loop import Loop
+from revolt_sim_node.runs.scenario import Excitation
 
 pytestmark = pytest.mark.slow   # one simulated hour, 180 000 closed-loop ticks
 
@@ -25,18 +24,17 @@ def rss_kib() -> int:
 
 
 def test_one_hour_in_hold_with_sinusoidal_roll_stays_bounded_with_flat_memory():
-    loop = Loop()
+    roll = Excitation("sinusoid", "ship", axis=3, amplitude=AMPLITUDE, period=PERIOD)
+    loop = Loop(duration=HOUR + 10.0, excitation=(roll,))
     loop.step()
     loop.fsm.fsm.request_hold(loop.sim.time, "soak test")
     q0, L0 = loop.sim.joint_angles, loop.sim.wire_length
     n_win = int(round(WINDOW / loop.sim.control_period))
-    wrench = np.zeros(6)
     roll_env, sway_env, rss, states = [], [], [], set()
     for w in range(int(HOUR / WINDOW)):
         roll_max = sway_max = 0.0
         for _ in range(n_win):
-            wrench[3] = AMPLITUDE * math.sin(2.0 * math.pi * loop.sim.time / PERIOD)
-            d = loop.step(wrench)
+            d = loop.step()
             states.add(d.state)
             s = loop.sim
             roll_max = max(roll_max, abs(s.ship_pose[3]))

@@ -62,10 +62,12 @@ class ClosedLoop:
 
     ``record(spec, data)``: called with every message the graph would publish (a bag, a tap).
     ``faults()``: external fault reasons handed to the FSM each tick (the graph's command
-    watchdog; none in a healthy headless run)."""
+    watchdog; none in a healthy headless run).  ``summary`` / ``trace``: keep the series of
+    :meth:`summary` / :attr:`trace` (both grow with the run; a soak turns them off)."""
 
     def __init__(self, scenario: Scenario, *, mode: str | None = None, profile: ControllerProfile | None = None,
-                 settle: float = SETTLE, record: Callable[[T.TopicSpec, bytes], None] | None = None):
+                 settle: float = SETTLE, record: Callable[[T.TopicSpec, bytes], None] | None = None,
+                 summary: bool = True, trace: bool = True):
         self.scenario = scenario
         self.model_params = p = scenario_model_params(scenario)
         warm_up(p)                 # the plant's compiled kernel, before anything times a tick
@@ -78,9 +80,12 @@ class ClosedLoop:
         self.crane_out, self.winch_out, self.fsm_out = crane_io.CraneOutputs(), winch_io.WinchOutputs(), fsm_io.FsmOutputs()
         self.completion = Completion(scenario.duration, settle)
         self.record = record
+        # the optional topics (markers, setpoints, errors) only when someone records them,
+        # as the nodes build them only when someone subscribes
+        self.wanted = (lambda spec: True) if record is not None else (lambda spec: False)
         self.faults: Callable[[], list] = lambda: []
-        self.trace = Trace()
-        self.tap = SummaryTap()
+        self.trace = Trace() if trace else None
+        self.tap = SummaryTap() if summary else None
         self.finished = False
         self.last_decision = None
         self.wall_time = 0.0
@@ -93,7 +98,8 @@ class ClosedLoop:
 
     def _emit(self, msgs) -> None:
         for spec, data in msgs:
-            self.tap.put(spec.name, data)
+            if self.tap is not None:
+                self.tap.put(spec.name, data)
             if self.record is not None:
                 self.record(spec, data)
 
@@ -103,18 +109,18 @@ class ClosedLoop:
             return False
         wall0 = time.perf_counter()
         sim, tr = self.sim, self.trace
-        t = sim.time
-        tr.t.append(t)
-        tr.spreader.append(sim.spreader_position)
-        tr.tip.append(sim.crane_tip)
-        tr.roll.append(sim.ship_pose[3])
-        state = self.sim_tick.state_messages()
+        if tr is not None:
+            tr.t.append(sim.time)
+            tr.spreader.append(sim.spreader_position)
+            tr.tip.append(sim.crane_tip)
+            tr.roll.append(sim.ship_pose[3])
+        state = self.sim_tick.state_messages(wanted=self.wanted)
         self._emit(state)
         data = {spec.name: d for spec, d in state}
         t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
         d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target, self.faults())
         self.last_decision = d
-        if not tr.fsm_states or d.state != tr.fsm_states[-1]:
+        if tr is not None and (not tr.fsm_states or d.state != tr.fsm_states[-1]):
             tr.fsm_times.append(d.since)
             tr.fsm_states.append(d.state)
         fsm_msgs = self.fsm_out.messages(t, d)
@@ -123,10 +129,10 @@ class ClosedLoop:
         if self.completion.update(t, d.state):       # the launcher's stop request
             self._emit([(T.SIM_STOP, encode_time(self.completion.end_time))])
         out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data), self.target)
-        crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory)
+        crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory, self.wanted)
         winch_inputs = _decode(winch_io.INPUTS, data)
         rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
-        winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"])
+        winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
         self._emit(crane_msgs + winch_msgs)
         if self.completion.is_last(t, self.dt):     # the last tick is answered: the simulator finishes
             self._emit([self.sim_tick.finished_message({name: 0 for name in COMMAND_TOPICS})])
@@ -148,6 +154,8 @@ class ClosedLoop:
         return self.summary()
 
     def summary(self) -> RunSummary:
+        if self.tap is None:
+            raise ValueError("this ClosedLoop keeps no summary series (summary=False)")
         return self.tap.summary(self.scenario, self.model_params, wall_time=self.wall_time,
                                 end_time=self.completion.end_time)
 

@@ -17,6 +17,7 @@ Definitions (the thesis, §8.5, reports these by eye from its figures):
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -111,14 +112,15 @@ class SummaryTap:
     TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name)
 
     def __init__(self):
-        self._rows = {n: ([], []) for n in self.TOPICS[:3]}
-        self._fsm: list = []             # (t, since, state) of every status
+        self._rows = {n: (array("d"), array("d")) for n in self.TOPICS[:3]}   # stamps; x, y, z per row
+        self._fsm: list = []             # (t, since, state) of every status that changes the state
 
     def put(self, topic: str, data: bytes) -> None:
         """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
         if topic == T.FSM_STATUS.name:
             st = decode_fsm_status(data)
-            self._fsm.append((st.t, st.since, st.state))
+            if not self._fsm or st.state != self._fsm[-1][2]:
+                self._fsm.append((st.t, st.since, st.state))
         elif topic == T.SPREADER_ODOM.name:
             o = decode_odometry(data)
             self._put(topic, o.t, o.position)
@@ -130,14 +132,14 @@ class SummaryTap:
             self._put(topic, p.t, p.xyz)
 
     def _put(self, topic: str, t: float, xyz) -> None:
-        rows = self._rows[topic]
-        rows[0].append(t)
-        rows[1].append(xyz)
+        stamps, values = self._rows[topic]
+        stamps.append(t)
+        values.extend(xyz)
 
     def summary(self, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
         """The summary, the series cut at ``end_time`` (s; completion + settle)."""
         (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
-            (np.array(self._rows[n][0]), np.array(self._rows[n][1], float).reshape(-1, 3))
+            (np.frombuffer(self._rows[n][0].tobytes(), float), np.frombuffer(self._rows[n][1].tobytes(), float).reshape(-1, 3))
             for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
         # align the three series on their common stamps (one row per tick each; a start-up
         # repeat of a tick's state is dropped by the intersection)

@@ -1,4 +1,6 @@
-"""The closed loop of the fault and soak tests: plant + the three tick adapters, no ROS.
+"""The closed loop of the fault and soak tests: the production headless loop
+(:class:`revolt_sim_node.runs.closed_loop.ClosedLoop`, the nodes' per-tick code on the
+nodes' bytes) on the integrated scenario, with the FSM's safety limits overridden.
 
 Used by ``test_faults`` (unreachable target, roll limit, bad measurements) and ``test_soak``
 (one hour in HOLD)."""
@@ -6,33 +8,27 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
-from revolt_sim_node.model import Simulation
-from revolt_sim_node.runs.closed_loop import scenario_model_params
-from revolt_sim_node.runs.profile import make_ticks, resolve_profile
-from revolt_sim_node.runs.scenario import load_scenario
+from revolt_sim_node.runs.closed_loop import ClosedLoop
+from revolt_sim_node.runs.profile import resolve_profile
+from revolt_sim_node.runs.scenario import Excitation, load_scenario
 
 
-class Loop:
-    """Plant + the three tick adapters in lockstep order (revolt_sim_node.runs.closed_loop.run, step by step)."""
+class Loop(ClosedLoop):
+    """``ClosedLoop`` of ``integrated`` (``target``, ``duration`` s, extra ``excitation``
+    on the ship) with the ``safety`` limits of ``fsm_safety``; :meth:`step` returns the
+    FSM's decision of the tick."""
 
-    def __init__(self, target=None, **fsm_safety):
-        self.sc = load_scenario("integrated", target=target)
-        p = scenario_model_params(self.sc)
-        self.sim = Simulation(p, joints=self.sc.joints, wire_length=self.sc.wire_length)
-        self.crane, self.winch, self.fsm = make_ticks(self.sc, resolve_profile(self.sc), p, self.sim.control_period)
-        self.fsm.safety = dataclasses.replace(self.fsm.safety, **fsm_safety)
-        self.target = np.asarray(self.sc.target, float)
+    def __init__(self, target=None, *, duration: float | None = None, excitation: tuple[Excitation, ...] = (),
+                 **fsm_safety):
+        sc = load_scenario("integrated", target=target, duration=duration)
+        if excitation:
+            sc = dataclasses.replace(sc, excitation=sc.excitation + tuple(excitation))
+        profile = resolve_profile(sc)
+        profile = dataclasses.replace(profile, safety=dataclasses.replace(profile.safety, **fsm_safety))
+        super().__init__(sc, profile=profile, summary=False, trace=False)
+        self.sc = sc
 
-    def step(self, wrench=None):
-        s = self.sim
-        t, eta, q, tip, spr = s.time, s.ship_pose, s.joint_angles, s.crane_tip, s.spreader_position
-        d = self.fsm.tick(t, tip=tip, spreader=spr, wire_tension=s.wire_tension, target=self.target, eta=eta, q=q,
-                          wire_length=s.wire_length)
-        c = self.crane.tick(t, state=d.state, since=d.since, enabled=d.enabled, eta=eta, nu=s.ship_twist, q=q,
-                            spreader=spr, target=self.target)
-        v, _ = self.winch.tick(t, wire_control=d.enabled["wire_control"], wire_length=s.wire_length, tip_z=tip[2],
-                               target=self.target)
-        s.step_checked(c.joint_rates, v, external=wrench)
-        return d
+    def step(self):
+        if not super().step() and not self.finished:
+            raise AssertionError("the closed loop did not step")
+        return self.last_decision

@@ -1,0 +1,115 @@
+"""The layers of DESIGN §8, as import-linter contracts in pyproject.toml, hold; no import cycles.
+
+``lint-imports`` checks the contracts; these tests also show that a contract can fail (a
+scratch copy of the packages with one wrong import), that every module of the project is
+placed in a layer (a new module cannot escape the contract), and that no two modules
+import each other, directly or through others.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import grimp
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]
+PACKAGES = tuple(CONFIG["root_packages"])
+LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")
+
+
+def _lint(cwd: Path) -> subprocess.CompletedProcess:
+    env = {"PATH": str(Path(sys.executable).parent), "PYTHONPATH": str(cwd), "HOME": str(cwd)}
+    return subprocess.run([str(LINT_IMPORTS), str(cwd / "pyproject.toml"), "--no-cache"],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_lint_imports_passes_with_the_layer_contracts():
+    r = _lint(ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "broken" not in r.stdout.lower().split("contracts:")[-1] or "0 broken" in r.stdout
+
+
+@pytest.mark.parametrize("module_file, imported", [
+    ("revolt_sim_node/model/kernel.py", "crane_control_node.tick"),      # plant -> controller
+    ("crane_control_node/sway_control.py", "winch_node.tick"),           # controller -> another controller
+    ("msgs_py/records.py", "rclpy"),                                     # messages -> rclpy
+    ("control_common/pid.py", "nav_msgs.msg"),                           # shared controller logic -> message classes
+    ("revolt_sim_node/runs/metrics.py", "fsm_node.node"),                # runs -> node
+    ("msgs_py/codecs.py", "msgs_py.ros.messages"),                       # messages -> ROS plumbing
+])
+def test_a_wrong_import_breaks_a_contract(tmp_path, module_file, imported):
+    """The contracts can fail: a copy of the packages with one forbidden import added to
+    an existing module is refused, naming the import."""
+    for pkg in PACKAGES:
+        shutil.copytree(ROOT / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    with open(tmp_path / module_file, "a") as f:
+        f.write(f"\nimport {imported}  # deliberately wrong\n")
+    r = _lint(tmp_path)
+    assert r.returncode != 0, r.stdout
+    assert "BROKEN" in r.stdout.upper() and imported.split(".")[0] in r.stdout, r.stdout
+
+
+def _contract_modules() -> set[str]:
+    names: set[str] = set()
+    for c in CONFIG["contracts"]:
+        for layer in c.get("layers", []):
+            for sep in ("|", ":"):
+                layer = layer.replace(sep, " ")
+            names.update(layer.split())
+    return names
+
+
+def _project_graph():
+    return grimp.build_graph(*PACKAGES, cache_dir=None)
+
+
+def test_every_module_is_in_a_layer():
+    placed = _contract_modules()
+    graph = _project_graph()
+    loose = sorted(m for m in graph.modules
+                   if m.split(".")[0] in PACKAGES and not graph.find_children(m)     # a module, not a package
+                   and not any(m == p or m.startswith(p + ".") for p in placed))
+    assert not loose, f"modules in no layer of pyproject.toml's [tool.importlinter] contracts: {loose}"
+
+
+def test_no_import_cycles_between_modules():
+    """Tarjan's strongly connected components over the direct imports between modules."""
+    graph = _project_graph()
+    mods = sorted(m for m in graph.modules if m.split(".")[0] in PACKAGES)
+    edges = {m: sorted(i for i in graph.find_modules_directly_imported_by(m) if i in graph.modules
+                       and i.split(".")[0] in PACKAGES) for m in mods}
+    index, low, stack, on, cycles, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in edges[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                cycles.append(sorted(comp))
+
+    sys.setrecursionlimit(10_000)
+    for m in mods:
+        if m not in index:
+            visit(m)
+    assert not cycles, f"import cycles: {cycles}"
