@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.rotations import rot_zyx
 from revolt_sim_node.model.params import CraneParams
 from revolt_sim_node.validation import finite_vector
 

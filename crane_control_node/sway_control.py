@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from control_common.linalg import damped_inverse_3x3
+from revolt_sim_node.model.rotations import cross
 from revolt_sim_node.validation import finite_vector
 
 from .config import CraneControlParams, JointRateMapParams, SWAY_MODES
@@ -221,12 +222,5 @@ def ship_induced_tip_velocity(nu, R, tip_body) -> np.ndarray:
     """
     nu = finite_vector(nu, 6, "ship twist ν")
     r = finite_vector(tip_body, 3, "tip position (body frame)")
-    return np.asarray(R, dtype=float) @ (nu[0:3] + cross3(nu[3:6], r))
+    return np.asarray(R, dtype=float) @ (nu[0:3] + cross(nu[3:6], r))
 
-
-def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b of two float 3-vectors: the same products and differences as ``np.cross``
-    (bit for bit), without its ~18 µs of generic-shape handling."""
-    a0, a1, a2 = a.tolist()
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])

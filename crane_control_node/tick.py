@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from revolt_sim_node.model import ModelParams, tip_in_world
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.rotations import rot_zyx
 
 from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController

@@ -19,6 +19,7 @@ import numpy as np
 from msgs_py import ros_env  # noqa: F401  (AMENT_PREFIX_PATH before generated messages)
 from msgs_py.errors import ConversionError
 from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
+from revolt_sim_node.model.rotations import euler_from_quaternion, quaternion_from_euler
 
 from builtin_interfaces.msg import Duration, Time  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
@@ -86,7 +87,7 @@ def _restamp(h: Header, t: float, frame_id: str) -> None:
         h.frame_id = frame_id
 
 
-# --- rotations -------------------------------------------------------------------------------
+# --- shapes ----------------------------------------------------------------------------------
 
 
 def _vec(x: ArrayLike, n: int, what: str) -> np.ndarray:
@@ -94,69 +95,6 @@ def _vec(x: ArrayLike, n: int, what: str) -> np.ndarray:
     if arr.shape != (n,):
         raise ConversionError(f"{what}: expected shape ({n},), got {arr.shape}")
     return arr
-
-
-def quaternion_from_euler(rpy: ArrayLike) -> np.ndarray:
-    """Quaternion [x, y, z, w] of roll/pitch/yaw ``rpy`` (rad), R = Rz(ψ)Ry(θ)Rx(φ).
-
-    Accepts shape (3,) or (N, 3); returns (4,) or (N, 4), unit norm, w >= 0 not enforced.
-    """
-    if isinstance(rpy, (tuple, list, np.ndarray)) and np.shape(rpy) == (3,):
-        r, p, y = (float(v) for v in rpy)
-        cr, cp, cy = math.cos(0.5 * r), math.cos(0.5 * p), math.cos(0.5 * y)
-        sr, sp, sy = math.sin(0.5 * r), math.sin(0.5 * p), math.sin(0.5 * y)
-        return np.array([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-                         cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy])
-    a = np.asarray(rpy, dtype=float)
-    if a.shape[-1:] != (3,):
-        raise ConversionError(f"rpy: expected last dimension 3, got shape {a.shape}")
-    cr, cp, cy = np.cos(a[..., 0] / 2), np.cos(a[..., 1] / 2), np.cos(a[..., 2] / 2)
-    sr, sp, sy = np.sin(a[..., 0] / 2), np.sin(a[..., 1] / 2), np.sin(a[..., 2] / 2)
-    return np.stack([sr * cp * cy - cr * sp * sy,
-                     cr * sp * cy + sr * cp * sy,
-                     cr * cp * sy - sr * sp * cy,
-                     cr * cp * cy + sr * sp * sy], axis=-1)
-
-
-def euler_from_quaternion(q: ArrayLike) -> np.ndarray:
-    """Roll/pitch/yaw (rad) of quaternion(s) [x, y, z, w] (normalised first).
-
-    Pitch in [-π/2, π/2], roll and yaw in (-π, π].  Shape (4,) -> (3,), (N, 4) -> (N, 3).
-    """
-    if isinstance(q, (tuple, list, np.ndarray)) and np.shape(q) == (4,):
-        x, y, z, w = (float(v) for v in q)
-        n = math.sqrt(x * x + y * y + z * z + w * w)
-        x, y, z, w = x / n, y / n, z / n, w / n
-        return np.array([math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
-                         math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
-                         math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
-    a = np.asarray(q, dtype=float)
-    if a.shape[-1:] != (4,):
-        raise ConversionError(f"quaternion: expected last dimension 4, got shape {a.shape}")
-    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    x, y, z, w = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=-1)
-
-
-def rotation_matrix_zyx(rpy: ArrayLike) -> np.ndarray:
-    """R_world_body = Rz(ψ)·Ry(θ)·Rx(φ) for ``rpy`` = (φ, θ, ψ) (rad); shape (3, 3)."""
-    r, p, y = _vec(rpy, 3, "rpy")
-    rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
-    ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
-    rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
-
-
-def quaternion_to_matrix(q: ArrayLike) -> np.ndarray:
-    """Rotation matrix (3, 3) of a quaternion [x, y, z, w] (normalised first)."""
-    x, y, z, w = _vec(q, 4, "quaternion") / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 # --- result records --------------------------------------------------------------------------

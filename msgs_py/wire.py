@@ -31,6 +31,7 @@ import numpy as np
 
 from msgs_py.errors import CdrError
 from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, SPREADER_FRAME, WINCH_JOINT, WORLD_FRAME
+from revolt_sim_node.model.rotations import quaternion_from_euler
 
 NS_PER_S = 1_000_000_000
 _HEADER = b"\x00\x01\x00\x00"           # CDR little endian, options 0
@@ -185,7 +186,6 @@ class OdometryEncoder:
         self._t = _Template(w.done(), stamp_at)
 
     def __call__(self, t: float, position, rpy, linear, angular) -> bytes:
-        from msgs_py.convert import quaternion_from_euler   # scalar path: plain floats
         px, py, pz = _three(position, "position")
         qx, qy, qz, qw = quaternion_from_euler(_three(rpy, "rpy")).tolist()
         buf = self._t.start(t)

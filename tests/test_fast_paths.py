@@ -4,8 +4,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from crane_control_node.sway_control import cross3
 from control_common.trajectory import QuinticProfile
+from revolt_sim_node.model.rotations import cross
 
 finite = st.floats(-1e6, 1e6, allow_nan=False)
 vec3 = st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=3, max_size=3)
@@ -13,13 +13,16 @@ vec3 = st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_
 
 @settings(max_examples=300, deadline=None)
 @given(vec3, vec3)
-def test_cross3_is_np_cross_bit_for_bit(a, b):
+def test_cross_is_np_cross_bit_for_bit(a, b):
+    """The compiled cross product (kernel and per-tick controller code) gives np.cross's bits."""
     a, b = np.array(a), np.array(b)
     with np.errstate(all="ignore"):
         want = np.cross(a, b)
-        got = cross3(a, b)
+        got = cross(a, b)
+        got_slice = cross(np.r_[0.0, a][1:], b)      # a non-owning view, as nu[3:6]
     assert got.dtype == want.dtype and got.shape == (3,)
     assert np.array_equal(got, want, equal_nan=True)
+    assert np.array_equal(got_slice, want, equal_nan=True)
 
 
 @settings(max_examples=300, deadline=None)

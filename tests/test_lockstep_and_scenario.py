@@ -8,7 +8,7 @@ from revolt_sim_node.lockstep import Lockstep
 from revolt_sim_node.runs.scenario import ScenarioError, load_scenario, scenario_names
 from revolt_sim_node.visualization import quaternion_from_matrix, scene
 from revolt_sim_node.model import Simulation
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.rotations import rot_zyx
 
 PERIOD = 20_000_000  # ns
 

@@ -1,4 +1,4 @@
-"""msgs_py.convert: numpy <-> message round trips, rotations, stamps."""
+"""msgs_py.convert: numpy <-> message round trips, stamps."""
 
 import math
 
@@ -16,42 +16,6 @@ vec3 = st.tuples(finite, finite, finite)
 rpy_st = st.tuples(st.floats(-math.pi + 1e-6, math.pi - 1e-6),
                    st.floats(-math.pi / 2 + 0.01, math.pi / 2 - 0.01),
                    st.floats(-math.pi + 1e-6, math.pi - 1e-6))
-
-
-@settings(max_examples=300, deadline=None)
-@given(rpy_st)
-def test_euler_quaternion_round_trip(rpy):
-    q = cv.quaternion_from_euler(rpy)
-    # unit norm to rounding (a few ulp of 1)
-    np.testing.assert_allclose(np.linalg.norm(q), 1.0, atol=1e-15 * 10)
-    # asin near |θ| = π/2 - 0.01 amplifies rounding by 1/cos θ ≈ 100: 1e-12 rad is ample.
-    np.testing.assert_allclose(cv.euler_from_quaternion(q), rpy, atol=1e-12)
-
-
-@settings(max_examples=100, deadline=None)
-@given(rpy_st)
-def test_quaternion_matches_zyx_matrix(rpy):
-    # Both are products of three rotations in float64: agree to ~10 ulp.
-    np.testing.assert_allclose(cv.quaternion_to_matrix(cv.quaternion_from_euler(rpy)),
-                               cv.rotation_matrix_zyx(rpy), atol=1e-14 * 10)
-
-
-def test_rep103_axes():
-    # yaw +90°: body x (forward) points along world +y; roll +90°: body y points along world +z.
-    np.testing.assert_allclose(cv.rotation_matrix_zyx([0, 0, math.pi / 2]) @ [1, 0, 0],
-                               [0, 1, 0], atol=1e-15)
-    np.testing.assert_allclose(cv.rotation_matrix_zyx([math.pi / 2, 0, 0]) @ [0, 1, 0],
-                               [0, 0, 1], atol=1e-15)
-    # zyx order: pitch is applied after yaw about the yawed axis -> R = Rz Ry, not Ry Rz.
-    r = cv.rotation_matrix_zyx([0, 0.3, 0.5])
-    np.testing.assert_allclose(r, cv.rotation_matrix_zyx([0, 0, 0.5])
-                               @ cv.rotation_matrix_zyx([0, 0.3, 0]), atol=1e-15)
-
-
-def test_vectorised_rotations():
-    rpy = np.array([[0.1, 0.2, 0.3], [-0.4, 0.5, -2.0]])
-    np.testing.assert_allclose(cv.euler_from_quaternion(cv.quaternion_from_euler(rpy)), rpy,
-                               atol=1e-14)
 
 
 def test_stamps_exact_for_20ms_ticks():

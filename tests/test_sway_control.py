@@ -13,7 +13,7 @@ from control_common.inverse_kinematics import body_to_world
 from crane_control_node.sway_control import (SwayStationKeeping, damped_inverse, joint_rates_from_tip_velocity,
                                              limit_joint_rates, smoothstep)
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params
-from revolt_sim_node.model.kernel import rot_zyx
+from revolt_sim_node.model.rotations import rot_zyx
 
 PARAMS = load_params()
 MODEL = ShipCraneModel(PARAMS)

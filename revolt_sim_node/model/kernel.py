@@ -34,6 +34,8 @@ import math
 
 import numpy as np
 
+from .rotations import cross, euler_rate_matrix, rot_zyx
+
 try:  # numba is a declared dependency; the fallback keeps the module importable for docs
     from numba import njit as _njit
 
@@ -143,52 +145,6 @@ NO = 16
 
 
 # ---------------------------------------------------------------- small math
-@jit
-def rot_zyx(phi, theta, psi):
-    """R_world_body = Rz(ψ) Ry(θ) Rx(φ) (thesis eq. 11, Fossen)."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    R = np.empty((3, 3))
-    R[0, 0] = cp * ct
-    R[0, 1] = -sp * cf + cp * st * sf
-    R[0, 2] = sp * sf + cp * cf * st
-    R[1, 0] = sp * ct
-    R[1, 1] = cp * cf + sf * st * sp
-    R[1, 2] = -cp * sf + st * sp * cf
-    R[2, 0] = -st
-    R[2, 1] = ct * sf
-    R[2, 2] = ct * cf
-    return R
-
-
-@jit
-def euler_rate_matrix(phi, theta):
-    """T(Θ) with Θ̇ = T(Θ) ω_b (zyx Euler angles; singular at θ = ±90°)."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, tt = math.cos(theta), math.tan(theta)
-    T = np.empty((3, 3))
-    T[0, 0] = 1.0
-    T[0, 1] = sf * tt
-    T[0, 2] = cf * tt
-    T[1, 0] = 0.0
-    T[1, 1] = cf
-    T[1, 2] = -sf
-    T[2, 0] = 0.0
-    T[2, 1] = sf / ct
-    T[2, 2] = cf / ct
-    return T
-
-
-@jit
-def cross(a, b):
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
-
-
 @jit
 def mv(A, x):
     """3x3 matrix times 3-vector (A may be any layout)."""

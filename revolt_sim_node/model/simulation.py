@@ -15,6 +15,7 @@ from . import kernel as K
 from .limits import CheckedCommand, check_command
 from ..validation import finite_vector
 from .params import ModelParams, compute_substeps, load_params
+from .rotations import rot_zyx
 from .ship_crane import ShipCraneModel, pack_parameters
 
 #: Thesis start pose of the crane (Table 7/8 q_i) in this project's convention:
@@ -155,7 +156,7 @@ class Simulation:
         x[K.X_Q:K.X_Q + 3] = q0
         x[K.X_L] = L0
         # spreader hanging at rest under the tip, statically stretched by m g L / EA
-        tip_w = eta0[0:3] + K.rot_zyx(*eta0[3:6]) @ self.model.crane_tip(q0)
+        tip_w = eta0[0:3] + rot_zyx(*eta0[3:6]) @ self.model.crane_tip(q0)
         hang = L0 * (1.0 + self.params.spreader.mass * self.params.environment.gravity * float(gravity) / self.params.wire.EA)
         x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang]) + finite_vector(spreader_offset, 3, "spreader_offset")
         x[K.X_VS:K.X_VS + 3] = finite_vector(spreader_velocity, 3, "spreader_velocity")
@@ -247,7 +248,7 @@ class Simulation:
     @property
     def ship_rotation(self) -> np.ndarray:
         """R_world_body (3x3)."""
-        return K.rot_zyx(*self._x[K.X_ETA + 3:K.X_ETA + 6])
+        return rot_zyx(*self._x[K.X_ETA + 3:K.X_ETA + 6])
 
     @property
     def ship_momentum(self) -> np.ndarray:
