@@ -27,9 +27,9 @@ from typing import Optional
 
 from bags.reader import BagReader
 from bags.synthetic import synthetic_run
-from msgs_py import convert as cv
 from msgs_py import ros_env
 from msgs_py import topics as tp
+from msgs_py.ros import message_class, messages, qos_profile
 
 
 #: none: no recorder; in-process: Recorder on the run's executor; process: bag_record child
@@ -57,15 +57,15 @@ def _run(duration_s: float, mode: str, out: Path) -> tuple[float, int, int]:
         sim = Node("sim", context=ctx, start_parameter_services=False)
         ctl = Node("controller", context=ctx, start_parameter_services=False)
         source = SyntheticPublisher(sim, samples)
-        cmd_pub = ctl.create_publisher(tp.JOINT_RATE_CMD.msg_class(), tp.JOINT_RATE_CMD.name,
-                                       tp.JOINT_RATE_CMD.qos.to_rclpy())
+        cmd_pub = ctl.create_publisher(message_class(tp.JOINT_RATE_CMD), tp.JOINT_RATE_CMD.name,
+                                       qos_profile(tp.JOINT_RATE_CMD))
         got = []
-        ctl.create_subscription(tp.CRANE_JOINT_STATES.msg_class(), tp.CRANE_JOINT_STATES.name,
-                                lambda m: cmd_pub.publish(cv.joint_rate_cmd(
-                                    cv.time_to_seconds(m.header.stamp), m.velocity)),
-                                tp.CRANE_JOINT_STATES.qos.to_rclpy())
-        sim.create_subscription(tp.JOINT_RATE_CMD.msg_class(), tp.JOINT_RATE_CMD.name,
-                                lambda m: got.append(1), tp.JOINT_RATE_CMD.qos.to_rclpy())
+        ctl.create_subscription(message_class(tp.CRANE_JOINT_STATES), tp.CRANE_JOINT_STATES.name,
+                                lambda m: cmd_pub.publish(messages.joint_rate_cmd(
+                                    messages.time_to_seconds(m.header.stamp), m.velocity)),
+                                qos_profile(tp.CRANE_JOINT_STATES))
+        sim.create_subscription(message_class(tp.JOINT_RATE_CMD), tp.JOINT_RATE_CMD.name,
+                                lambda m: got.append(1), qos_profile(tp.JOINT_RATE_CMD))
         for n in (sim, ctl):
             ex.add_node(n)
         expected_subs = 1

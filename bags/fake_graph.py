@@ -11,6 +11,7 @@ from typing import Any, Optional
 
 from bags.synthetic import Sample, synthetic_run
 from msgs_py import topics as tp
+from msgs_py.ros import message_class, qos_profile
 
 
 class SyntheticPublisher:
@@ -26,8 +27,8 @@ class SyntheticPublisher:
 
     def __init__(self, node: Any, samples: Optional[Iterable[Sample]] = None) -> None:
         self.node = node
-        self.pubs = {spec.name: node.create_publisher(spec.msg_class(), spec.name,
-                                                      spec.qos.to_rclpy())
+        self.pubs = {spec.name: node.create_publisher(message_class(spec), spec.name,
+                                                      qos_profile(spec))
                      for spec in tp.TOPICS.values()}
         ticks: dict[float, list[Sample]] = {}
         for s in (synthetic_run() if samples is None else samples):

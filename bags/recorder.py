@@ -38,6 +38,7 @@ from bags.recording import RecordingSession
 from bags.rosnode import StopFlag, make_executor, private_context
 from bags.writer import BagWriter
 from msgs_py import topics as tp
+from msgs_py.ros import message_class, qos_profile
 
 #: Topics of every ROS graph that a run does not need in its bag.
 IGNORED_TOPICS = frozenset({"/rosout", "/parameter_events"})
@@ -95,13 +96,13 @@ class Recorder:
         """Subscribe to ``name`` (``type_name``) as offered with ``qos``; idempotent."""
         if name in self._subs:
             return
-        cls = tp.message_class(type_name)
+        cls = message_class(type_name)
         self.session.add_topic(name, type_name, [qos])
         sub_qos = tp.Qos(depth=max(self.depth, qos.depth), reliable=qos.reliable,
                          transient_local=qos.transient_local)
         self._subs[name] = self.node.create_subscription(
             cls, name, lambda data, n=name: self.session.on_message(n, data),
-            sub_qos.to_rclpy(), raw=True)
+            qos_profile(sub_qos), raw=True)
 
     def discover_topics(self) -> list[str]:
         """Subscribe to newly seen topics (one type, at least one publisher); return them."""

@@ -25,7 +25,8 @@ from bags.errors import BagTopicError
 from bags.reader import BagReader, TopicSummary
 from bags.rosnode import StopFlag, private_context
 from msgs_py import topics as tp
-from msgs_py.convert import time_msg
+from msgs_py.ros import message_class, qos_profile
+from msgs_py.ros.messages import time_msg
 
 
 def recorded_qos(t: TopicSummary, depth: int = 1000) -> tp.Qos:
@@ -83,17 +84,17 @@ class Replayer:
         for t in summary.topics:
             if t.name in wanted:
                 try:
-                    cls = tp.message_class(t.type_name)
+                    cls = message_class(t.type_name)
                 except (ImportError, AttributeError, ValueError):
                     raise BagTopicError(f"{bag}: topic {t.name} has type {t.type_name!r}, "
                                         "which is not installed") from None
                 self.pubs[t.name] = node.create_publisher(cls, t.name,
-                                                          recorded_qos(t).to_rclpy())
+                                                          qos_profile(recorded_qos(t)))
         self._clock_pub = None
         if options.clock and tp.CLOCK_TOPIC.name not in self.pubs:
-            self._clock_pub = node.create_publisher(tp.CLOCK_TOPIC.msg_class(),
+            self._clock_pub = node.create_publisher(message_class(tp.CLOCK_TOPIC),
                                                     tp.CLOCK_TOPIC.name,
-                                                    tp.CLOCK_TOPIC.qos.to_rclpy())
+                                                    qos_profile(tp.CLOCK_TOPIC))
         self.published = 0
 
     def wait_for_subscribers(self, count: int, timeout_s: float, stop: Optional[StopFlag] = None
@@ -136,7 +137,7 @@ class Replayer:
                 if delay > 0 and stop.wait(delay):
                     return
             if self._clock_pub is not None and m.log_time_ns != last_clock:
-                self._clock_pub.publish(tp.CLOCK_TOPIC.msg_class()(
+                self._clock_pub.publish(message_class(tp.CLOCK_TOPIC)(
                     clock=time_msg(m.log_time_ns, ns=True)))
                 last_clock = m.log_time_ns
             self.pubs[m.topic].publish(m.data)

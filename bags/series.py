@@ -1,6 +1,6 @@
 """Decode a bag into time series (numpy arrays) for the thesis figures.  No ROS graph:
 messages are decoded with ``rclpy.serialization.deserialize_message`` and converted with
-:mod:`msgs_py.convert`.
+:mod:`msgs_py.ros.messages`.
 
 Times ``t`` are simulation seconds (the message stamps); arrays have one row per message.
 """
@@ -15,8 +15,9 @@ from typing import Any, Union
 import numpy as np
 
 from bags.reader import BagReader
-from msgs_py import convert as cv
 from msgs_py import topics as tp
+from msgs_py.records import P2PGoalArrays
+from msgs_py.ros import message_class, messages
 
 
 @dataclass
@@ -45,47 +46,47 @@ XYZ = ("x", "y", "z")
 
 
 def _xyz_point(m: Any) -> tuple[float, list[float]]:
-    p = cv.point_to_numpy(m)
+    p = messages.point_to_numpy(m)
     return p.t, p.xyz.tolist()
 
 
 def _xyz_vector(m: Any) -> tuple[float, list[float]]:
-    v = cv.vector3_to_numpy(m)
+    v = messages.vector3_to_numpy(m)
     return v.t, v.xyz.tolist()
 
 
 def _odom_pose(m: Any) -> tuple[float, list[float]]:
-    o = cv.odometry_to_numpy(m)
+    o = messages.odometry_to_numpy(m)
     return o.t, o.position.tolist() + o.rpy.tolist()
 
 
 def _crane_q(m: Any) -> tuple[float, list[float]]:
-    j = cv.joint_state_to_numpy(m, tp.CRANE_JOINTS)
+    j = messages.joint_state_to_numpy(m, tp.CRANE_JOINTS)
     q = j.position.tolist() if j.position.size else [np.nan] * 3
     qd = j.velocity.tolist() if j.velocity.size else [np.nan] * 3
     return j.t, q + qd
 
 
 def _rate_cmd(m: Any) -> tuple[float, list[float]]:
-    j = cv.joint_state_to_numpy(m, tp.CRANE_JOINTS)
+    j = messages.joint_state_to_numpy(m, tp.CRANE_JOINTS)
     return j.t, j.velocity.tolist()
 
 
 def _joint_ref(m: Any) -> tuple[float, list[float]]:
-    r = cv.joint_reference_to_numpy(m)
+    r = messages.joint_reference_to_numpy(m)
     return r.t, r.q.tolist() + r.qd.tolist() + r.qdd.tolist()
 
 
 def _winch(field_names: tuple[str, ...]) -> Callable[[Any], tuple[float, list[float]]]:
     def conv(m: Any) -> tuple[float, list[float]]:
-        j = cv.joint_state_to_numpy(m, [tp.WINCH_JOINT])
+        j = messages.joint_state_to_numpy(m, [tp.WINCH_JOINT])
         vals = [float(getattr(j, f)[0]) if getattr(j, f).size else np.nan for f in field_names]
         return j.t, vals
     return conv
 
 
 def _force(m: Any) -> tuple[float, list[float]]:
-    w = cv.wrench_to_numpy(m)
+    w = messages.wrench_to_numpy(m)
     return w.t, w.force.tolist()
 
 
@@ -124,7 +125,7 @@ class Run:
 
     series: dict[str, Series]
     fsm: list[tuple[float, str]] = field(default_factory=list)
-    p2p_goals: list[cv.P2PGoalArrays] = field(default_factory=list)
+    p2p_goals: list[P2PGoalArrays] = field(default_factory=list)
     end_s: float = 0.0
 
     def get(self, topic: str) -> Series:
@@ -142,13 +143,13 @@ def load_run(bag: Union[str, Path]) -> Run:
     wanted = [n for n in list(DECODERS) + [tp.FSM_STATE.name, tp.P2P_GOAL.name] if n in present]
     rows: dict[str, list[tuple[float, list[float]]]] = {n: [] for n in DECODERS}
     run = Run({})
-    classes = {n: tp.TOPICS[n].msg_class() for n in wanted}
+    classes = {n: message_class(tp.TOPICS[n]) for n in wanted}
     for m in reader.messages(wanted):
         msg = deserialize_message(m.data, classes[m.topic])
         if m.topic == tp.FSM_STATE.name:
-            run.fsm.append((m.log_time_ns * 1e-9, cv.string_to_str(msg)))
+            run.fsm.append((m.log_time_ns * 1e-9, messages.string_to_str(msg)))
         elif m.topic == tp.P2P_GOAL.name:
-            run.p2p_goals.append(cv.p2p_goal_to_numpy(msg))
+            run.p2p_goals.append(messages.p2p_goal_to_numpy(msg))
         else:
             rows[m.topic].append(DECODERS[m.topic][1](msg))
     run.series = {n: _series(r, DECODERS[n][0]) for n, r in rows.items() if r}

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-import msgs_py.convert as cv
 from control_common import linalg
-from msgs_py import topics as T, wire
-from msgs_py.runtime import node_main
-from msgs_py.lockstep_node import LockstepNode
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
+                            encode_joint_reference, encode_point_stamped, encode_vector3_stamped)
+from msgs_py.ros.lockstep_node import LockstepNode
+from msgs_py.ros.messages import p2p_goal
+from msgs_py.ros.runtime import node_main
 
 from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.runs.profile import crane_tick, resolve_profile
@@ -43,10 +45,10 @@ class CraneControlNode(LockstepNode):
         linalg.warm_up()
         self._trajectory = None
         self._subs = [
-            self.input(T.SHIP_ODOM, "ship", wire.odometry),
-            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: wire.joint_state(d, T.CRANE_JOINTS)),
-            self.input(T.SPREADER_ODOM, "spreader", lambda d: wire.odometry(d).position),
-            self.input(T.FSM_STATUS, "fsm", wire.fsm_status_from),
+            self.input(T.SHIP_ODOM, "ship", decode_odometry),
+            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: decode_joint_state(d, T.CRANE_JOINTS)),
+            self.input(T.SPREADER_ODOM, "spreader", lambda d: decode_odometry(d).position),
+            self.input(T.FSM_STATUS, "fsm", decode_fsm_status),
         ]
         pub = self.advertise
         self.pub_cmd = pub(T.JOINT_RATE_CMD)
@@ -59,27 +61,27 @@ class CraneControlNode(LockstepNode):
         nu = np.concatenate([ship.linear, ship.angular])
         out = self.logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
                               q=joints.position, spreader=inp["spreader"], target=self.target)
-        self.pub_cmd.publish(wire.joint_rate_cmd(t, out.joint_rates))
+        self.pub_cmd.publish(encode_joint_rate_cmd(t, out.joint_rates))
         self._publish_debug(t, out)
 
     def _publish_debug(self, t: float, out) -> None:
         d = self.debug
         live = lambda spec: d[spec.name].get_subscription_count() > 0  # noqa: E731
         if out.tip_setpoint is not None and live(T.TIP_SETPOINT):
-            d[T.TIP_SETPOINT.name].publish(wire.point_stamped(t, out.tip_setpoint))
+            d[T.TIP_SETPOINT.name].publish(encode_point_stamped(t, out.tip_setpoint))
         cmd = out.command.tip if out.command is not None else None
         if cmd is not None:
             for spec, value in ((T.TIP_ERROR, cmd.e_station_keeping), (T.STATION_KEEPING_CMD, cmd.u_station_keeping),
                                 (T.SWAY_ERROR, cmd.e_sway), (T.SWAY_CMD, cmd.u_sway)):
                 if live(spec):
-                    d[spec.name].publish(wire.vector3_stamped(t, value))
+                    d[spec.name].publish(encode_vector3_stamped(t, value))
         if out.q_ref is not None and live(T.JOINT_REFERENCE):
-            d[T.JOINT_REFERENCE.name].publish(wire.joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref))
+            d[T.JOINT_REFERENCE.name].publish(encode_joint_reference(t, out.q_ref, out.qd_ref, out.qdd_ref))
         traj = self.logic.controller.trajectory
         if traj is not None and traj is not self._trajectory:
             self._trajectory = traj
             c = traj.constraints
-            d[T.P2P_GOAL.name].publish(cv.p2p_goal(t, c.q_i, c.qd_i, c.qdd_i, c.q_f, c.qd_f, c.qdd_f, traj.duration))
+            d[T.P2P_GOAL.name].publish(p2p_goal(t, c.q_i, c.qd_i, c.qdd_i, c.q_f, c.qd_f, c.qdd_f, traj.duration))
 
 
 def main(args=None) -> int:

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import numpy as np
 
-import msgs_py.convert as cv
-from msgs_py import topics as T, wire
-from msgs_py.runtime import node_main
-from msgs_py.lockstep_node import LockstepNode
+from msgs_py import topics as T
+from msgs_py.codecs import decode_joint_state, decode_odometry, decode_point_stamped, encode_fsm_status
+from msgs_py.ros import messages, service_class
+from msgs_py.ros.lockstep_node import LockstepNode
+from msgs_py.ros.runtime import node_main
 
 from revolt_sim_node.model import load_params, warm_up
 from revolt_sim_node.runs.profile import fsm_tick, resolve_profile
@@ -41,11 +42,11 @@ class FsmNode(LockstepNode):
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
         self._last_state = None
         self._subs = [
-            self.input(T.CRANE_TIP, "tip", lambda d: wire.point(d).xyz),
-            self.input(T.SPREADER_ODOM, "spreader", lambda d: wire.odometry(d).position),
-            self.input(T.WINCH_STATE, "winch", lambda d: wire.joint_state(d, (T.WINCH_JOINT,))),
-            self.input(T.SHIP_ODOM, "ship", wire.odometry),
-            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: wire.joint_state(d, T.CRANE_JOINTS)),
+            self.input(T.CRANE_TIP, "tip", lambda d: decode_point_stamped(d).xyz),
+            self.input(T.SPREADER_ODOM, "spreader", lambda d: decode_odometry(d).position),
+            self.input(T.WINCH_STATE, "winch", lambda d: decode_joint_state(d, (T.WINCH_JOINT,))),
+            self.input(T.SHIP_ODOM, "ship", decode_odometry),
+            self.input(T.CRANE_JOINT_STATES, "joints", lambda d: decode_joint_state(d, T.CRANE_JOINTS)),
             self.subscribe(T.WATCHDOG, self._on_watchdog),
         ]
         pub = self.advertise
@@ -54,26 +55,26 @@ class FsmNode(LockstepNode):
         self.pub_diag = pub(T.DIAGNOSTICS)
         self._t = 0.0
         self._services = [
-            self.create_service(T.FSM_RESUME.srv_class(), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
-            self.create_service(T.FSM_ABORT.srv_class(), T.FSM_ABORT.name, lambda req, res: self._trigger(res, self.logic.abort)),
+            self.create_service(service_class(T.FSM_RESUME), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
+            self.create_service(service_class(T.FSM_ABORT), T.FSM_ABORT.name, lambda req, res: self._trigger(res, self.logic.abort)),
         ]
 
     def _trigger(self, response, action):
         response.success, response.message = action()
         level = "OK" if response.success else "WARN"
         self.get_logger().info(f"{action.__name__}: {'done' if response.success else 'refused'}: {response.message}")
-        self.pub_diag.publish(cv.diagnostic_array(self._t, [(level, "fsm_node", action.__name__, {"message": response.message})]))
+        self.pub_diag.publish(messages.diagnostic_array(self._t, [(level, "fsm_node", action.__name__, {"message": response.message})]))
         return response
 
     def _on_target(self, msg) -> None:
-        xyz = cv.point_to_numpy(msg).xyz
+        xyz = messages.point_to_numpy(msg).xyz
         if not np.all(np.isfinite(xyz)):
-            self.pub_diag.publish(cv.diagnostic_array(self._t, [("WARN", "fsm_node", "target ignored",
-                                                                 {"reason": f"non-finite target {xyz.tolist()}"})]))
+            self.pub_diag.publish(messages.diagnostic_array(self._t, [("WARN", "fsm_node", "target ignored",
+                                                                       {"reason": f"non-finite target {xyz.tolist()}"})]))
         super()._on_target(msg)
 
     def _on_watchdog(self, msg) -> None:
-        for e in cv.command_watchdog_to_numpy(msg):
+        for e in messages.command_watchdog_to_numpy(msg):
             if e.lost:
                 self.watchdog[e.name] = f"{e.name} commands ({e.topic}) stopped at t = {e.since:.2f} s, the simulator holds the actuators"
             else:
@@ -88,13 +89,13 @@ class FsmNode(LockstepNode):
                             eta=np.concatenate([ship.position, ship.rpy]), q=inp["joints"].position,
                             wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
                             faults=list(self.watchdog.values()))
-        self.pub_status.publish(wire.fsm_status(t, d.state, d.reason, d.since, d.enabled))
+        self.pub_status.publish(encode_fsm_status(t, d.state, d.reason, d.since, d.enabled))
         if d.state != self._last_state:
             self._last_state = d.state
-            self.pub_state.publish(cv.fsm_state(d.state))
+            self.pub_state.publish(messages.fsm_state(d.state))
             self.get_logger().info(f"t = {t:.2f} s: {d.state} ({d.reason})")
             level = "ERROR" if d.state in ("HOLD", "ABORTED") else "OK"
-            self.pub_diag.publish(cv.diagnostic_array(t, [(level, "fsm_node", d.state, {"reason": d.reason})]))
+            self.pub_diag.publish(messages.diagnostic_array(t, [(level, "fsm_node", d.state, {"reason": d.reason})]))
 
 
 def main(args=None) -> int:

@@ -12,8 +12,9 @@ The rule (measured with rclpy 7.1 / rosidl_typesupport_fastrtps on this machine)
 :func:`normalize` rewrites serialized bytes into the canonical form — padding zeroed, length
 cut at the end of the last field — which is what rosbags' own serializer produces and what
 rclpy deserializes unchanged.  Anything that leaves the process as bytes to be kept (bag
-files, golden test data) goes through :func:`normalize` or :func:`serialize`; the recorder
-does this for every message it writes.  Publishing ordinary message objects is fine (the
+files, golden test data) goes through :func:`normalize` (or
+:func:`msgs_py.ros.messages.serialize` for a message object); the recorder does this for every
+message it writes.  Publishing ordinary message objects is fine (the
 receiver decodes them correctly, padding is never read).
 
 Layout (XCDR1 / plain CDR as used by ROS 2): offsets are relative to the end of the 4-byte
@@ -243,18 +244,3 @@ def normalize(type_name: str, data: Union[bytes, bytearray, memoryview]) -> byte
         _PLANS.clear()
     _PLANS[key] = _Plan(trace, 4 + end)
     return bytes(buf)
-
-
-def serialize(msg: Any) -> bytes:
-    """Serialize a message object with rclpy and :func:`normalize` the result."""
-    from rclpy.serialization import serialize_message
-    return normalize(type_name_of(msg), serialize_message(msg))
-
-
-def type_name_of(msg_or_class: Any) -> str:
-    """``pkg/msg/Type`` of a generated message object or class."""
-    cls = msg_or_class if isinstance(msg_or_class, type) else type(msg_or_class)
-    module = cls.__module__.split(".")
-    if len(module) < 2 or module[1] != "msg":
-        raise CdrError(f"{cls!r} is not a generated ROS message class")
-    return f"{module[0]}/msg/{cls.__name__}"

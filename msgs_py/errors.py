@@ -15,5 +15,9 @@ class CdrError(MsgsError):
     """Serialized CDR bytes do not match their message definition."""
 
 
+class CodecError(CdrError):
+    """Malformed serialized data handed to a raw decoder (not CDR, or shorter than its content)."""
+
+
 class ConversionError(MsgsError, ValueError):
     """Arrays handed to a conversion have the wrong shape or size."""

@@ -14,13 +14,13 @@ QoS (see :class:`Qos`):
 
 Controller debug topics (so that every thesis figure, ch. 8, can be drawn from a bag) live
 under the owning node's namespace: ``/crane_control/*``, ``/winch/*``, ``/revolt_sim/*``.
-No rclpy import at module level: :meth:`Qos.to_rclpy` and :meth:`TopicSpec.msg_class`
-import lazily, so pure-logic code and bag tools can use the table without a ROS graph.
+Plain data, no rclpy and no generated message classes (DESIGN §8, messages layer): the
+rclpy profile and the message class of a row come from :func:`msgs_py.ros.qos_profile` and
+:func:`msgs_py.ros.message_class`.
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,7 +39,7 @@ FSM_STATES: tuple[str, ...] = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION"
 
 @dataclass(frozen=True)
 class Qos:
-    """A QoS profile as plain data (rclpy-free).
+    """A QoS profile as plain data (rclpy's profile: :func:`msgs_py.ros.qos_profile`).
 
     Attributes
     ----------
@@ -54,17 +54,6 @@ class Qos:
     depth: int = 10
     reliable: bool = True
     transient_local: bool = False
-
-    def to_rclpy(self) -> Any:
-        """Return the equivalent ``rclpy.qos.QoSProfile``."""
-        from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
-                               ReliabilityPolicy)
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=self.depth,
-            reliability=ReliabilityPolicy.RELIABLE if self.reliable
-            else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if self.transient_local
-            else DurabilityPolicy.VOLATILE)
 
     def to_rosbag2(self) -> dict[str, Any]:
         """The profile as rosbag2 writes it in ``offered_qos_profiles`` (metadata v9)."""
@@ -109,18 +98,6 @@ class TopicSpec:
     qos: Qos
     owner: str
     doc: str
-
-    def msg_class(self) -> type:
-        """Import and return the generated message class."""
-        return message_class(self.type_name)
-
-
-def message_class(type_name: str) -> type:
-    """Import the generated Python class of ``pkg/msg/Type``."""
-    parts = type_name.split("/")
-    if len(parts) != 3 or parts[1] != "msg":
-        raise ValueError(f"not a message type name: {type_name!r} (want pkg/msg/Type)")
-    return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
 
 
 # --- DESIGN §5 (do not rename) ----------------------------------------------------------------
@@ -244,13 +221,6 @@ class ServiceSpec:
     type_name: str
     owner: str
     doc: str
-
-    def srv_class(self) -> type:
-        """Import and return the generated service class."""
-        parts = self.type_name.split("/")
-        if len(parts) != 3 or parts[1] != "srv":
-            raise ValueError(f"not a service type name: {self.type_name!r} (want pkg/srv/Type)")
-        return getattr(importlib.import_module(f"{parts[0]}.srv"), parts[2])
 
 
 FSM_RESUME = ServiceSpec(

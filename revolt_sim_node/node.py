@@ -33,9 +33,14 @@ import time
 
 import numpy as np
 
-import msgs_py.convert as cv
-from msgs_py import topics as T, wire
-from msgs_py.runtime import node_main
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_joint_state, decode_stamp_ns, encode_clock, encode_crane_joint_state,
+                            encode_marker_array, encode_odometry, encode_point_stamped, encode_winch_state,
+                            encode_wrench_stamped)
+from msgs_py.records import WatchdogEntry
+from msgs_py.ros import message_class, messages, qos_profile
+from msgs_py.ros.runtime import node_main
+from msgs_py.timing import seconds_to_ns
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -99,7 +104,7 @@ class RevoltSimNode(Node):
         unknown = set(inputs) - set(_COMMAND_TOPICS)
         if unknown:
             raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(_COMMAND_TOPICS)}")
-        self.period_ns = cv.seconds_to_ns(self.sim.control_period)
+        self.period_ns = seconds_to_ns(self.sim.control_period)
         self.command_timeout = float(g("command_timeout"))
         if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
             raise ValueError(f"command_timeout must be a positive number of seconds, got {self.command_timeout!r}")
@@ -116,7 +121,7 @@ class RevoltSimNode(Node):
         self.wall_start = math.nan
         self.wall_end = math.nan
 
-        pub = lambda spec: self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())  # noqa: E731
+        pub = lambda spec: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))  # noqa: E731
         self.pub_clock = pub(T.CLOCK_TOPIC)
         self.pub_odom = pub(T.SHIP_ODOM)
         self.pub_joints = pub(T.CRANE_JOINT_STATES)
@@ -130,19 +135,19 @@ class RevoltSimNode(Node):
         self.pub_target = pub(T.LOADING_TARGET)
         self.pub_watchdog = pub(T.WATCHDOG)
         self.subs = {
-            # raw: decoded by msgs_py.wire (cheaper than rclpy's message objects)
-            "crane": self.create_subscription(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
-                                              self._on_crane_cmd, T.JOINT_RATE_CMD.qos.to_rclpy(), raw=True),
-            "winch": self.create_subscription(T.WINCH_SPEED_CMD.msg_class(), T.WINCH_SPEED_CMD.name,
-                                              self._on_winch_cmd, T.WINCH_SPEED_CMD.qos.to_rclpy(), raw=True),
+            # raw: decoded by msgs_py.codecs (cheaper than rclpy's message objects)
+            "crane": self.create_subscription(message_class(T.JOINT_RATE_CMD), T.JOINT_RATE_CMD.name,
+                                              self._on_crane_cmd, qos_profile(T.JOINT_RATE_CMD), raw=True),
+            "winch": self.create_subscription(message_class(T.WINCH_SPEED_CMD), T.WINCH_SPEED_CMD.name,
+                                              self._on_winch_cmd, qos_profile(T.WINCH_SPEED_CMD), raw=True),
         }
-        self.sub_target = self.create_subscription(T.LOADING_TARGET.msg_class(), T.LOADING_TARGET.name,
-                                                   self._on_target, T.LOADING_TARGET.qos.to_rclpy())
-        self.pub_target.publish(cv.point_stamped(0.0, self.scenario.target))
+        self.sub_target = self.create_subscription(message_class(T.LOADING_TARGET), T.LOADING_TARGET.name,
+                                                   self._on_target, qos_profile(T.LOADING_TARGET))
+        self.pub_target.publish(messages.point_stamped(0.0, self.scenario.target))
         self._started = False
         self._gate_open = not bool(g("wait_for_start"))
-        self.sub_start = self.create_subscription(T.SIM_START.msg_class(), T.SIM_START.name, self._on_start,
-                                                  T.SIM_START.qos.to_rclpy())
+        self.sub_start = self.create_subscription(message_class(T.SIM_START), T.SIM_START.name, self._on_start,
+                                                  qos_profile(T.SIM_START))
         self._wait_since = time.monotonic()
         self._ready_since = math.nan
         self._start_timer = self.create_timer(0.02, self._try_start)
@@ -191,12 +196,12 @@ class RevoltSimNode(Node):
 
     # -- commands ------------------------------------------------------------------
     def _on_crane_cmd(self, data: bytes) -> None:
-        js = wire.joint_state(data, T.CRANE_JOINTS)
-        self._receive("crane", wire.stamp_ns(data), js.velocity)
+        js = decode_joint_state(data, T.CRANE_JOINTS)
+        self._receive("crane", decode_stamp_ns(data), js.velocity)
 
     def _on_winch_cmd(self, data: bytes) -> None:
-        js = wire.joint_state(data, (T.WINCH_JOINT,))
-        self._receive("winch", wire.stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
+        js = decode_joint_state(data, (T.WINCH_JOINT,))
+        self._receive("winch", decode_stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
 
     def _receive(self, name: str, stamp_ns: int, value) -> None:
         if self.finished or not self._started or name not in self.lockstep.slots:
@@ -230,7 +235,7 @@ class RevoltSimNode(Node):
             self._step(count_late=True)
 
     def _on_target(self, msg) -> None:
-        top = cv.point_to_numpy(msg).xyz
+        top = messages.point_to_numpy(msg).xyz
         if np.all(np.isfinite(top)) and not np.allclose(top, self.sim.params.container.top_centre):
             self.sim.move_container(top)
 
@@ -284,8 +289,8 @@ class RevoltSimNode(Node):
         self._publish_watchdog()
 
     def _publish_watchdog(self) -> None:
-        self.pub_watchdog.publish(cv.command_watchdog(self.sim.time, [
-            cv.WatchdogEntry(s.name, _COMMAND_TOPICS[s.name].name, s.lost, s.missed, self._watch_since[s.name])
+        self.pub_watchdog.publish(messages.command_watchdog(self.sim.time, [
+            WatchdogEntry(s.name, _COMMAND_TOPICS[s.name].name, s.lost, s.missed, self._watch_since[s.name])
             for s in self.lockstep.slots.values()]))
 
     def stop(self) -> None:
@@ -303,11 +308,11 @@ class RevoltSimNode(Node):
         # sim-time facts only: wall time would make two runs' bags differ
         values = {"sim_time": f"{self.sim.time:.3f}", **{f"late_{k}": str(v) for k, v in late.items()},
                   **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
-        self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
+        self.pub_diag.publish(messages.diagnostic_array(self.sim.time, [("OK", "revolt_sim_node", "finished", values)]))
 
     def _diagnose(self, level: str, message: str) -> None:
         self.get_logger().warning(message)
-        self.pub_diag.publish(cv.diagnostic_array(self.sim.time, [(level, "revolt_sim_node", message, {})]))
+        self.pub_diag.publish(messages.diagnostic_array(self.sim.time, [(level, "revolt_sim_node", message, {})]))
 
     # -- state -----------------------------------------------------------------------
     def _publish_state(self, repeat: bool = False) -> None:
@@ -320,25 +325,25 @@ class RevoltSimNode(Node):
         nu = sim.ship_twist
         if not repeat:
             self._tick_wall = time.monotonic()
-        # serialized here (msgs_py.wire: canonical CDR, the bytes rclpy would send for the
-        # convert builders' messages), published as bytes: cheaper than message objects
+        # serialized here (msgs_py.codecs: canonical CDR, the bytes rclpy would send for the
+        # msgs_py.ros.messages builders' messages), published as bytes: cheaper than message objects
         if not repeat and sim.tick % self.clock_every == 0:
-            self.pub_clock.publish(wire.clock(t))
-        self.pub_odom.publish(wire.ship_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
-        self.pub_joints.publish(wire.crane_joint_state(t, sim.joint_angles, sim.joint_rates))
-        self.pub_tip.publish(wire.point_stamped(t, sim.crane_tip))
-        self.pub_spreader.publish(wire.spreader_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
-                                                         (0.0, 0.0, 0.0)))
-        self.pub_winch.publish(wire.winch_state(t, [sim.wire_length], [sim.winch_speed], [sim.wire_tension]))
+            self.pub_clock.publish(encode_clock(t))
+        self.pub_odom.publish(encode_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6]))
+        self.pub_joints.publish(encode_crane_joint_state(t, sim.joint_angles, sim.joint_rates))
+        self.pub_tip.publish(encode_point_stamped(t, sim.crane_tip))
+        self.pub_spreader.publish(encode_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
+                                                  (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME))
+        self.pub_winch.publish(encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension))
         if repeat:
             return
         if self.markers_every and sim.tick % self.markers_every == 0 and self.pub_markers.get_subscription_count():
-            self.pub_markers.publish(wire.marker_array(t, scene(sim)))
+            self.pub_markers.publish(encode_marker_array(t, scene(sim)))
         if self.scenario.excitation and self.pub_excitation.get_subscription_count():
             w = self.scenario.ship_wrench(t)
-            self.pub_excitation.publish(wire.wrench_stamped(t, w[0:3], w[3:6]))
+            self.pub_excitation.publish(encode_wrench_stamped(t, w[0:3], w[3:6]))
         if self.pub_spreader_force.get_subscription_count():
-            self.pub_spreader_force.publish(wire.wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
+            self.pub_spreader_force.publish(encode_wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0)))
 
 
 def main(args=None) -> int:

@@ -26,6 +26,7 @@ from bags.schema import (SEPARATOR, full_text, installed_msg_text, msg_dependenc
 from bags.writer import BagWriter
 from msgs_py import topics
 from msgs_py.cdr import normalize
+from msgs_py.ros import message_class
 
 from helpers.bags import SAMPLES, record
 
@@ -46,7 +47,7 @@ def test_round_trip_message_for_message(bag):
     got: dict[str, list] = {}
     with open(bag, "rb") as f:  # the plain mcap reader, not ours
         for schema, channel, msg in make_reader(f).iter_messages(log_time_order=False):
-            cls = topics.message_class(schema.name)
+            cls = message_class(schema.name)
             got.setdefault(channel.topic, []).append(deserialize_message(msg.data, cls))
     assert got == expected_by_topic()
 

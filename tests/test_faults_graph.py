@@ -16,11 +16,11 @@ import pytest
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
-import msgs_py.convert as cv
 from bags.reader import BagReader
 from msgs_py import ros_env
 from msgs_py import topics as T
-from msgs_py.runtime import make_executor
+from msgs_py.ros import message_class, messages, qos_profile, service_class
+from msgs_py.ros.runtime import make_executor
 
 from helpers.ros import spin_until
 
@@ -49,7 +49,7 @@ def finish(proc, timeout: float = 120.0) -> tuple[int, str, str]:
 
 
 def bag_series(path: Path, topic: str):
-    cls = T.topic(topic).msg_class()
+    cls = message_class(T.topic(topic))
     return [deserialize_message(m.data, cls) for m in BagReader(path).messages() if m.topic == topic]
 
 
@@ -61,10 +61,10 @@ class Listener:
         self.ex = make_executor("single", context=ctx)
         self.ex.add_node(self.node)
         self.t, self.state = -1.0, ""
-        sub = lambda spec, cb: self.node.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        self._subs = [sub(T.CLOCK_TOPIC, lambda m: setattr(self, "t", cv.clock_to_seconds(m))),
+        sub = lambda spec, cb: self.node.create_subscription(message_class(spec), spec.name, cb, qos_profile(spec))  # noqa: E731
+        self._subs = [sub(T.CLOCK_TOPIC, lambda m: setattr(self, "t", messages.clock_to_seconds(m))),
                       sub(T.FSM_STATE, lambda m: setattr(self, "state", m.data))]
-        self.resume = self.node.create_client(T.FSM_RESUME.srv_class(), T.FSM_RESUME.name)
+        self.resume = self.node.create_client(service_class(T.FSM_RESUME), T.FSM_RESUME.name)
 
     def until(self, done, timeout: float) -> bool:
         return spin_until(self.ex, done, timeout)
@@ -72,7 +72,7 @@ class Listener:
     def call_resume(self, timeout: float = 10.0):
         if not self.resume.wait_for_service(timeout_sec=timeout):
             return None
-        fut = self.resume.call_async(T.FSM_RESUME.srv_class().Request())
+        fut = self.resume.call_async(service_class(T.FSM_RESUME).Request())
         self.until(fut.done, timeout)
         return fut.result() if fut.done() else None
 
@@ -120,24 +120,24 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
     m = re.search(r"touchdown at [0-9.]+ s; landing error ([0-9.]+) cm", out)
     assert m and float(m.group(1)) < 5.0, out
 
-    cmds = [cv.time_to_seconds(c.header.stamp) for c in bag_series(bag, T.JOINT_RATE_CMD.name)]
+    cmds = [messages.time_to_seconds(c.header.stamp) for c in bag_series(bag, T.JOINT_RATE_CMD.name)]
     gap = int(np.argmax(np.diff(cmds)))
     t_dead, t_back = cmds[gap], cmds[gap + 1]            # last command of the killed node, first of the new one
     assert t_back - t_dead > 1.0 and t_hold_seen > t_dead
-    status = [cv.fsm_status_to_numpy(s) for s in bag_series(bag, T.FSM_STATUS.name)]
+    status = [messages.fsm_status_to_numpy(s) for s in bag_series(bag, T.FSM_STATUS.name)]
     t_hold = min(s.t for s in status if s.state == "HOLD")
     hold = next(s for s in status if s.state == "HOLD")
     assert "crane commands (/crane/joint_rate_cmd) stopped" in hold.reason
     assert 0.0 < t_hold - t_dead <= HOLD_WITHIN
     joints = bag_series(bag, T.CRANE_JOINT_STATES.name)
-    stopped = [cv.time_to_seconds(j.header.stamp) for j in joints
-               if t_dead < cv.time_to_seconds(j.header.stamp) < t_back and not np.any(np.array(j.velocity))]
+    stopped = [messages.time_to_seconds(j.header.stamp) for j in joints
+               if t_dead < messages.time_to_seconds(j.header.stamp) < t_back and not np.any(np.array(j.velocity))]
     assert stopped and stopped[0] - t_dead <= HOLD_WITHIN        # rates exactly 0: the simulator holds
     # still from the stop until the FSM leaves HOLD on RESUME (the restarted node commands
     # nothing in HOLD).  The bag's first command of the new node (t_back) cannot bound this:
     # the launcher's recorder may match the new node's publisher later than the simulator.
     t_resume = min(s.t for s in status if s.t > t_hold and s.state != "HOLD")
-    moving = [j for j in joints if stopped[0] <= cv.time_to_seconds(j.header.stamp) <= t_resume
+    moving = [j for j in joints if stopped[0] <= messages.time_to_seconds(j.header.stamp) <= t_resume
               and np.any(np.array(j.velocity))]
     assert not moving, "a joint moved while the crane controller was dead or the FSM held"
     after = [s.state for s in status if s.t > t_back]
@@ -177,9 +177,9 @@ def test_two_runs_started_at_once_do_not_hear_each_other(tmp_path):
     assert domains[0] != domains[1]
     n_ticks = int(round(3.0 / DT)) + 1
     for (_, bag, _), target in zip(runs, targets):
-        tops = {tuple(cv.point_to_numpy(m).xyz) for m in bag_series(bag, T.LOADING_TARGET.name)}
+        tops = {tuple(messages.point_to_numpy(m).xyz) for m in bag_series(bag, T.LOADING_TARGET.name)}
         assert tops == {tuple(target)}
-        clock = [cv.clock_to_seconds(m) for m in bag_series(bag, T.CLOCK_TOPIC.name)]
+        clock = [messages.clock_to_seconds(m) for m in bag_series(bag, T.CLOCK_TOPIC.name)]
         assert len(clock) == n_ticks and np.all(np.diff(clock) > 0)      # one simulator, no foreign ticks
         status = bag_series(bag, T.FSM_STATUS.name)
         assert len(status) == n_ticks - 1 or len(status) == n_ticks

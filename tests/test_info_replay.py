@@ -13,6 +13,7 @@ from bags import info
 from bags.reader import BagReader
 from msgs_py import cdr, ros_env
 from msgs_py import topics as tp
+from msgs_py.ros import message_class, qos_profile
 
 from helpers.ros import spin_until
 
@@ -58,8 +59,8 @@ def test_replay_reaches_independent_subscriber_in_order(synthetic_bag, ros_conte
     for name, msgs in recorded.items():
         spec = tp.TOPICS[name]
         qos = tp.Qos(depth=10000, reliable=True, transient_local=spec.qos.transient_local)
-        node.create_subscription(spec.msg_class(), name,
-                                 lambda d, n=name: received.append((n, d)), qos.to_rclpy(),
+        node.create_subscription(message_class(spec), name,
+                                 lambda d, n=name: received.append((n, d)), qos_profile(qos),
                                  raw=True)
     total = sum(len(v) for v in recorded.values())
     proc = subprocess.Popen([sys.executable, "-m", "bags.replay", str(synthetic_bag), "--rate", "2",

@@ -11,7 +11,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 
 from msgs_py import cdr, topics
-from msgs_py import convert as cv
+from msgs_py.ros import message_class, messages
 from msgs_py.errors import CdrError
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -24,26 +24,26 @@ names = st.lists(st.text(st.characters(codec="utf-8", exclude_characters="\x00")
 def sample_messages():
     """One realistic message per topic type (what the nodes will publish)."""
     return [
-        cv.clock(1.02),
-        cv.odometry(1.02, [1, 2, 3], [0.01, -0.02, 1.5], [0.5, 0, 0], [0, 0, 0.01]),
-        cv.crane_joint_state(1.02, [np.pi, 0.663, -0.995], [0, 0, 0]),
-        cv.point_stamped(1.02, [10.0, 5.0, 20.0]),
-        cv.winch_state(1.02, 2.5, 0.0, 14715.0),
-        cv.fsm_state("STANDBY"),
-        cv.joint_rate_cmd(1.02, [0.1, 0.0, -0.1]),
-        cv.winch_speed_cmd(1.02, 0.2),
-        cv.vector3_stamped(1.02, [0.1, 0.2, 0.0]),
-        cv.wrench_stamped(1.02, [1e5, 0, 0], [0, 0, 0]),
-        cv.joint_reference(1.02, [1, 2, 3], [0, 0, 0], [0.1, 0.1, 0.1]),
-        cv.p2p_goal(0.0, [0, 0.663, -0.995], [0] * 3, [0.1] * 3, [1.326, 0.702, -1.006],
+        messages.clock(1.02),
+        messages.odometry(1.02, [1, 2, 3], [0.01, -0.02, 1.5], [0.5, 0, 0], [0, 0, 0.01]),
+        messages.crane_joint_state(1.02, [np.pi, 0.663, -0.995], [0, 0, 0]),
+        messages.point_stamped(1.02, [10.0, 5.0, 20.0]),
+        messages.winch_state(1.02, 2.5, 0.0, 14715.0),
+        messages.fsm_state("STANDBY"),
+        messages.joint_rate_cmd(1.02, [0.1, 0.0, -0.1]),
+        messages.winch_speed_cmd(1.02, 0.2),
+        messages.vector3_stamped(1.02, [0.1, 0.2, 0.0]),
+        messages.wrench_stamped(1.02, [1e5, 0, 0], [0, 0, 0]),
+        messages.joint_reference(1.02, [1, 2, 3], [0, 0, 0], [0.1, 0.1, 0.1]),
+        messages.p2p_goal(0.0, [0, 0.663, -0.995], [0] * 3, [0.1] * 3, [1.326, 0.702, -1.006],
                     [0] * 3, [-0.1] * 3, 10.0),
-        cv.diagnostic_array(1.02, [("WARN", "sim", "late", {"n": 1})]),
-    ] + [spec.msg_class()() for spec in topics.TOPICS.values()]  # defaults: empty everything
+        messages.diagnostic_array(1.02, [("WARN", "sim", "late", {"n": 1})]),
+    ] + [message_class(spec)() for spec in topics.TOPICS.values()]  # defaults: empty everything
 
 
 @pytest.mark.parametrize("msg", sample_messages(), ids=lambda m: type(m).__name__)
 def test_normalized_bytes_are_canonical(msg):
-    type_name = cdr.type_name_of(msg)
+    type_name = messages.type_name_of(msg)
     raw = serialize_message(msg)
     canon = cdr.normalize(type_name, raw)
     # rclpy reads the canonical bytes back to the same message ...
@@ -61,9 +61,9 @@ def test_joint_states_any_shape(joint_names, data):
     n = len(joint_names)
     arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n)))
               for _ in range(3)]
-    msg = cv.joint_state(data.draw(st.integers(0, 10**6)) * 0.02, joint_names, *arrays,
+    msg = messages.joint_state(data.draw(st.integers(0, 10**6)) * 0.02, joint_names, *arrays,
                          frame_id=data.draw(st.text(max_size=5).filter(lambda s: "\0" not in s)))
-    canon = cdr.serialize(msg)
+    canon = messages.serialize(msg)
     assert deserialize_message(canon, type(msg)) == msg
     decoded = TYPESTORE.deserialize_cdr(canon, "sensor_msgs/msg/JointState")
     assert list(decoded.name) == joint_names
@@ -74,19 +74,19 @@ def test_joint_states_any_shape(joint_names, data):
 
 def test_measured_rclpy_defect_that_normalize_fixes():
     """rclpy leaves 4 slack bytes after an empty trailing float64[]: rosbags rejects them."""
-    msg = cv.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])  # effort = []
+    msg = messages.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])  # effort = []
     raw = serialize_message(msg)
     with pytest.raises(Exception, match="size mismatch"):
         TYPESTORE.deserialize_cdr(raw, "sensor_msgs/msg/JointState")
-    assert len(raw) - len(cdr.serialize(msg)) == 4
+    assert len(raw) - len(messages.serialize(msg)) == 4
 
 
 _CHILD = """
 import msgs_py, sys
-from msgs_py import convert as cv, cdr
+from msgs_py.ros import messages
 from rclpy.serialization import serialize_message
-m = cv.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])
-sys.stdout.write(serialize_message(m).hex() + " " + cdr.serialize(m).hex())
+m = messages.crane_joint_state(0.0, [1, 2, 3], [0, 0, 0])
+sys.stdout.write(serialize_message(m).hex() + " " + messages.serialize(m).hex())
 """
 
 
@@ -100,7 +100,7 @@ def test_canonical_bytes_identical_across_processes():
 
 
 def test_truncated_and_foreign_data_raise_cdr_error():
-    canon = cdr.serialize(cv.odometry(0.0, [1, 2, 3], [0, 0, 0], [0, 0, 0], [0, 0, 0]))
+    canon = messages.serialize(messages.odometry(0.0, [1, 2, 3], [0, 0, 0], [0, 0, 0], [0, 0, 0]))
     for cut in (0, 3, 5, 20, len(canon) - 1):
         with pytest.raises(CdrError):
             cdr.normalize("nav_msgs/msg/Odometry", canon[:cut])
@@ -129,8 +129,8 @@ def test_replayed_walks_equal_fresh_walks(runs):
     tn = "sensor_msgs/msg/JointState"
     for joint_names, nfields, noise in runs:
         n = len(joint_names)
-        msg = cv.joint_state(0.02, joint_names, *([[0.5] * n] * nfields + [[]] * (3 - nfields)))
-        canon = cdr.serialize(msg)
+        msg = messages.joint_state(0.02, joint_names, *([[0.5] * n] * nfields + [[]] * (3 - nfields)))
+        canon = messages.serialize(msg)
         dirty = bytearray(canon)
         for i, b in enumerate(noise):       # scribble over bytes: padding, lengths, values alike
             dirty[(i * 7) % len(dirty)] = b
@@ -148,8 +148,8 @@ def test_replayed_walks_equal_fresh_walks(runs):
 def test_replay_checks_every_length_field():
     """Same type and length, names 'ab','c' vs 'a','bc': the second must not reuse the first's plan."""
     tn = "sensor_msgs/msg/JointState"
-    a = serialize_message(cv.joint_state(0.0, ["ab", "c"], [1.0, 2.0]))
-    b = bytearray(serialize_message(cv.joint_state(0.0, ["a", "bc"], [1.0, 2.0])))
+    a = serialize_message(messages.joint_state(0.0, ["ab", "c"], [1.0, 2.0]))
+    b = bytearray(serialize_message(messages.joint_state(0.0, ["a", "bc"], [1.0, 2.0])))
     assert len(a) == len(b)
     cdr._PLANS.clear()
     want_b = cdr.normalize(tn, bytes(b))
@@ -160,4 +160,4 @@ def test_replay_checks_every_length_field():
     ca = cdr.normalize(tn, a)                 # a's plan is cached
     cb = cdr.normalize(tn, b)
     assert cb == want_b and ca == _normalize_fresh(tn, a)
-    assert deserialize_message(cb, type(cv.joint_state(0.0, []))).name == ["a", "bc"]
+    assert deserialize_message(cb, type(messages.joint_state(0.0, []))).name == ["a", "bc"]

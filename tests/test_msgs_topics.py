@@ -3,6 +3,7 @@
 import pytest
 
 from msgs_py import msgdef, topics
+from msgs_py.ros import message_class
 
 #: DESIGN §5, copied verbatim: the contract the table must honour.
 DESIGN_TOPICS = {
@@ -28,7 +29,7 @@ def test_design_topics_present_with_their_types():
 
 @pytest.mark.parametrize("spec", list(topics.TOPICS.values()), ids=lambda s: s.name)
 def test_every_type_is_installed_and_parses(spec):
-    cls = spec.msg_class()
+    cls = message_class(spec)
     assert cls.__name__ == spec.type_name.split("/")[-1]
     d = msgdef.load_msgdef(spec.type_name)
     assert d.fields or spec.type_name == "std_msgs/msg/Empty"   # Empty has no fields by definition
@@ -43,9 +44,11 @@ def test_latched_topics_are_transient_local_and_others_volatile():
         assert spec.qos.reliable and not spec.qos.transient_local and spec.qos.depth <= 10
 
 
-def test_qos_to_rclpy():
+def test_qos_profile():
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
-    p = topics.LATCHED.to_rclpy()
+    from msgs_py.ros import qos_profile
+    p = qos_profile(topics.LATCHED)
+    assert qos_profile(topics.FSM_STATE) == p
     assert p.durability == DurabilityPolicy.TRANSIENT_LOCAL
     assert p.reliability == ReliabilityPolicy.RELIABLE and p.depth == 1
 

@@ -8,10 +8,11 @@ import sys
 import numpy as np
 import pytest
 
-import msgs_py.convert as cv
 from msgs_py import ros_env
 from msgs_py import topics as T
-from msgs_py.runtime import make_executor
+from msgs_py.ros import message_class, messages, qos_profile
+from msgs_py.ros.runtime import make_executor
+from msgs_py.timing import seconds_to_ns
 from revolt_sim_node.runs.graph import make_nodes, node_parameters
 from revolt_sim_node.runs.scenario import load_scenario
 
@@ -38,33 +39,33 @@ def run_in_process(domain_id: int, settle_ticks: int = 25, bag=None):
     rec = {"states": [], "spreader": {}, "joints": {}, "complete": None}
 
     def on_status(m):
-        st = cv.fsm_status_to_numpy(m)
+        st = messages.fsm_status_to_numpy(m)
         if not rec["states"] or rec["states"][-1] != st.state:
             rec["states"].append(st.state)
         if st.state == "STANDBY" and "WIRE_CONTROL" in rec["states"] and rec["complete"] is None:
-            rec["complete"] = cv.seconds_to_ns(st.t)
+            rec["complete"] = seconds_to_ns(st.t)
 
-    probe.create_subscription(T.FSM_STATUS.msg_class(), T.FSM_STATUS.name, on_status, T.FSM_STATUS.qos.to_rclpy())
+    probe.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name, on_status, qos_profile(T.FSM_STATUS))
     recorder = None
     rec["raw"] = {}
     if bag is not None:
         from bags.recorder import Recorder
         recorder = Recorder(probe, bag)
         for spec in T.TOPICS.values():
-            probe.create_subscription(spec.msg_class(), spec.name,
+            probe.create_subscription(message_class(spec), spec.name,
                                       lambda data, n=spec.name: rec["raw"].setdefault(n, []).append(bytes(data)),
-                                      T.Qos(depth=1000, reliable=spec.qos.reliable,
-                                            transient_local=spec.qos.transient_local).to_rclpy(), raw=True)
-    probe.create_subscription(T.SPREADER_ODOM.msg_class(), T.SPREADER_ODOM.name,
-                              lambda m: rec["spreader"].__setitem__(cv.time_to_ns(m.header.stamp), cv.odometry_to_numpy(m).position),
-                              T.SPREADER_ODOM.qos.to_rclpy())
-    probe.create_subscription(T.CRANE_JOINT_STATES.msg_class(), T.CRANE_JOINT_STATES.name,
-                              lambda m: rec["joints"].__setitem__(cv.time_to_ns(m.header.stamp), cv.joint_state_to_numpy(m).position),
-                              T.CRANE_JOINT_STATES.qos.to_rclpy())
+                                      qos_profile(T.Qos(depth=1000, reliable=spec.qos.reliable,
+                                                        transient_local=spec.qos.transient_local)), raw=True)
+    probe.create_subscription(message_class(T.SPREADER_ODOM), T.SPREADER_ODOM.name,
+                              lambda m: rec["spreader"].__setitem__(messages.time_to_ns(m.header.stamp), messages.odometry_to_numpy(m).position),
+                              qos_profile(T.SPREADER_ODOM))
+    probe.create_subscription(message_class(T.CRANE_JOINT_STATES), T.CRANE_JOINT_STATES.name,
+                              lambda m: rec["joints"].__setitem__(messages.time_to_ns(m.header.stamp), messages.joint_state_to_numpy(m).position),
+                              qos_profile(T.CRANE_JOINT_STATES))
     executor = make_executor(context=ctx)
     for n in nodes + [probe]:
         executor.add_node(n)
-    period = cv.seconds_to_ns(0.02)
+    period = seconds_to_ns(0.02)
     try:
         import time
         deadline = time.monotonic() + 240.0
@@ -148,7 +149,7 @@ def test_recorded_integrated_run_equals_what_was_published(two_runs):
         # the raw probe and the recorder joined at the same time; the simulator was stopped
         # before both drained, so they saw the same messages
         assert len(recorded) == len(published), f"{topic}: {len(recorded)} recorded, {len(published)} published"
-        cls = T.TOPICS[topic].msg_class()
+        cls = message_class(T.TOPICS[topic])
         spec = T.TOPICS[topic]
         for a, b in zip(published[:n], recorded[:n]):
             assert normalize(spec.type_name, a) == b

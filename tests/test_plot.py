@@ -8,8 +8,9 @@ import pytest
 from bags import plot
 from bags.series import load_run
 from bags.synthetic import synthetic_run
-from msgs_py import convert as cv
 from msgs_py import topics as tp
+from msgs_py.ros import messages
+from msgs_py.timing import seconds_to_ns
 
 from helpers.bags import record
 
@@ -20,9 +21,9 @@ def test_series_equal_what_was_published(synthetic_bag):
     run = load_run(synthetic_bag)
     tips = [s for s in synthetic_run(1.0) if s.spec is tp.CRANE_TIP]
     tip = run.get(tp.CRANE_TIP.name)
-    np.testing.assert_array_equal(tip.v, [cv.point_to_numpy(s.msg).xyz for s in tips])
+    np.testing.assert_array_equal(tip.v, [messages.point_to_numpy(s.msg).xyz for s in tips])
     # times: integer-ns stamps of k * 20 ms, exact in ns
-    assert [cv.seconds_to_ns(t) for t in tip.t] == [k * 20_000_000 for k in range(len(tips))]
+    assert [seconds_to_ns(t) for t in tip.t] == [k * 20_000_000 for k in range(len(tips))]
     assert [s for _, s in run.fsm] == ["STANDBY", "CRANE_TRANSPORT"]
     assert len(run.p2p_goals) == 1 and run.p2p_goals[0].t_f == 10.0
 

@@ -20,6 +20,7 @@ from bags.recorder import Recorder
 from bags.synthetic import synthetic_run
 from msgs_py import ros_env
 from msgs_py import topics as tp
+from msgs_py.ros import message_class, qos_profile
 
 from helpers.ros import spin_until
 
@@ -35,7 +36,7 @@ def bag_by_topic(path: Path):
     out: dict[str, list] = {}
     for m in BagReader(path).messages():
         out.setdefault(m.topic, []).append(deserialize_message(m.data,
-                                                               tp.message_class(m.type_name)))
+                                                               message_class(m.type_name)))
     return out
 
 
@@ -65,15 +66,15 @@ def test_recorder_on_existing_node_and_late_joiner_latched(ros_context, tmp_path
     ex = SingleThreadedExecutor(context=ros_context)
     node = Node("host", context=ros_context, start_parameter_services=False)
     ex.add_node(node)
-    from msgs_py import convert as cv
-    pub = node.create_publisher(tp.FSM_STATE.msg_class(), tp.FSM_STATE.name,
-                                tp.FSM_STATE.qos.to_rclpy())
-    pub.publish(cv.fsm_state("STANDBY"))
+    from msgs_py.ros import messages
+    pub = node.create_publisher(message_class(tp.FSM_STATE), tp.FSM_STATE.name,
+                                qos_profile(tp.FSM_STATE))
+    pub.publish(messages.fsm_state("STANDBY"))
     recorder = Recorder(node, tmp_path / "late.mcap", [tp.FSM_STATE.name])
     assert spin_until(ex, lambda: recorder.received >= 1)
     recorder.close()
     msgs = list(BagReader(tmp_path / "late.mcap").messages())
-    assert [deserialize_message(m.data, tp.FSM_STATE.msg_class()).data for m in msgs] == \
+    assert [deserialize_message(m.data, message_class(tp.FSM_STATE)).data for m in msgs] == \
         ["STANDBY"]
 
 

@@ -9,9 +9,10 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-import msgs_py.convert as cv
 from msgs_py import topics as T
-from msgs_py.runtime import make_executor
+from msgs_py.records import DIAGNOSTIC_LEVELS
+from msgs_py.ros import message_class, messages, qos_profile
+from msgs_py.ros.runtime import make_executor
 from revolt_sim_node.node import RevoltSimNode
 
 from helpers.ros import spin_until
@@ -24,23 +25,23 @@ class FakeControllers:
     def __init__(self, ctx, command):
         self.node = Node("fake_crane", context=ctx)
         self.command = command
-        self.pub = self.node.create_publisher(T.JOINT_RATE_CMD.msg_class(), T.JOINT_RATE_CMD.name,
-                                              T.JOINT_RATE_CMD.qos.to_rclpy())
-        self.winch = self.node.create_publisher(T.WINCH_SPEED_CMD.msg_class(), T.WINCH_SPEED_CMD.name,
-                                                T.WINCH_SPEED_CMD.qos.to_rclpy())
+        self.pub = self.node.create_publisher(message_class(T.JOINT_RATE_CMD), T.JOINT_RATE_CMD.name,
+                                              qos_profile(T.JOINT_RATE_CMD))
+        self.winch = self.node.create_publisher(message_class(T.WINCH_SPEED_CMD), T.WINCH_SPEED_CMD.name,
+                                                qos_profile(T.WINCH_SPEED_CMD))
         self.joints, self.diag, self.watchdog = [], [], []
-        sub = lambda spec, cb: self.node.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
+        sub = lambda spec, cb: self.node.create_subscription(message_class(spec), spec.name, cb, qos_profile(spec))  # noqa: E731
         self._subs = [sub(T.CRANE_JOINT_STATES, self._on_joints),
                       sub(T.DIAGNOSTICS, lambda m: self.diag.extend((s.level, s.message) for s in m.status)),
-                      sub(T.WATCHDOG, lambda m: self.watchdog.append(cv.command_watchdog_to_numpy(m)))]
+                      sub(T.WATCHDOG, lambda m: self.watchdog.append(messages.command_watchdog_to_numpy(m)))]
 
     def _on_joints(self, msg):
-        t = cv.time_to_seconds(msg.header.stamp)
-        self.joints.append((t, cv.joint_state_to_numpy(msg, T.CRANE_JOINTS)))
-        self.winch.publish(cv.winch_speed_cmd(t, 0.0))
+        t = messages.time_to_seconds(msg.header.stamp)
+        self.joints.append((t, messages.joint_state_to_numpy(msg, T.CRANE_JOINTS)))
+        self.winch.publish(messages.winch_speed_cmd(t, 0.0))
         rates = self.command(t)
         if rates is not None:
-            m = T.JOINT_RATE_CMD.msg_class()(name=list(T.CRANE_JOINTS), velocity=[float(v) for v in rates])
+            m = message_class(T.JOINT_RATE_CMD)(name=list(T.CRANE_JOINTS), velocity=[float(v) for v in rates])
             m.header.stamp = msg.header.stamp
             self.pub.publish(m)
 
@@ -64,7 +65,7 @@ def test_bad_commands_are_ignored_reported_and_never_reach_the_state(ros_context
     assert np.all(np.isfinite(sim.sim.state))
     for _, js in crane.joints:
         assert np.all(np.abs(js.velocity) <= 0.35)
-    warns = [m for lvl, m in crane.diag if lvl == cv.DIAGNOSTIC_LEVELS["WARN"]]
+    warns = [m for lvl, m in crane.diag if lvl == bytes((DIAGNOSTIC_LEVELS["WARN"],))]
     assert any("command invalid" in m and "not finite" in m for m in warns)
     assert any("command rate_clamped" in m and "clamped to 0.35 rad/s" in m for m in warns)
     assert sim.issue_counts["invalid"] > 0 and sim.issue_counts["rate_clamped"] > 0

@@ -22,8 +22,10 @@ import sys
 import time
 from pathlib import Path
 
-from msgs_py import topics as T, wire
-from msgs_py.runtime import make_executor
+from msgs_py import topics as T
+from msgs_py.codecs import decode_fsm_status
+from msgs_py.ros import message_class, qos_profile
+from msgs_py.ros.runtime import make_executor
 
 from rclpy.node import Node
 
@@ -51,14 +53,14 @@ class MonitorNode(Node):
         self.reason = ""
         self.on_done = None
         self.say = lambda *a: None
-        sub = lambda spec, cb: self.create_subscription(spec.msg_class(), spec.name, cb, spec.qos.to_rclpy())  # noqa: E731
-        self._subs = [self.create_subscription(T.FSM_STATUS.msg_class(), T.FSM_STATUS.name, self._on_fsm,
-                                               T.FSM_STATUS.qos.to_rclpy(), raw=True),   # every tick: msgs_py.wire
+        sub = lambda spec, cb: self.create_subscription(message_class(spec), spec.name, cb, qos_profile(spec))  # noqa: E731
+        self._subs = [self.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name, self._on_fsm,
+                                               qos_profile(T.FSM_STATUS), raw=True),   # every tick: msgs_py.codecs
                       sub(T.DIAGNOSTICS, self._on_diag)]
-        self.pub_start = self.create_publisher(T.SIM_START.msg_class(), T.SIM_START.name, T.SIM_START.qos.to_rclpy())
+        self.pub_start = self.create_publisher(message_class(T.SIM_START), T.SIM_START.name, qos_profile(T.SIM_START))
 
     def _on_fsm(self, data):
-        st = wire.fsm_status_from(data)
+        st = decode_fsm_status(data)
         self.last_t = max(self.last_t, st.t)
         if st.state != self.state:
             self.say(f"t = {st.t:.2f} s: fsm {st.state} ({st.reason})")
@@ -177,8 +179,8 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
         if recorder is not None:
             publisher_counts = recorder.publisher_counts
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
-            probes = {tp: monitor.create_subscription(T.TOPICS[tp].msg_class(), tp, lambda m: None,
-                                                      T.TOPICS[tp].qos.to_rclpy(), raw=True) for tp in GATE_TOPICS}
+            probes = {tp: monitor.create_subscription(message_class(T.TOPICS[tp]), tp, lambda m: None,
+                                                      qos_profile(T.TOPICS[tp]), raw=True) for tp in GATE_TOPICS}
             publisher_counts = lambda: {tp: sub.get_publisher_count() for tp, sub in probes.items()}  # noqa: E731
         if bag is not None and recorder_process:
             children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(bag)], run_dir, env))
@@ -208,7 +210,7 @@ def run_graph(*, scenario, params, params_file, run_dir, env, in_process, bag, s
                     if not math.isfinite(watch["gate_since"]):
                         watch["gate_since"] = now
                     elif now - watch["gate_since"] > 0.3:     # let the other side of discovery settle
-                        monitor.pub_start.publish(T.SIM_START.msg_class()())
+                        monitor.pub_start.publish(message_class(T.SIM_START)())
                         watch["started"] = True
                         timing["first_tick"] = time.perf_counter()
                         say("all nodes up; recording; first tick")

@@ -102,18 +102,18 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
     state).  ``end_time`` (s) cuts the series (completion + settle)."""
     from rclpy.serialization import deserialize_message
 
-    import msgs_py.convert as cv
     from bags.reader import BagReader
     from msgs_py import topics as T
+    from msgs_py.ros import message_class, messages
 
-    decode = {T.SPREADER_ODOM.name: lambda m: cv.odometry_to_numpy(m).position,
-              T.CRANE_TIP.name: lambda m: cv.point_to_numpy(m).xyz,
-              T.SHIP_ODOM.name: lambda m: cv.odometry_to_numpy(m).rpy}
+    decode = {T.SPREADER_ODOM.name: lambda m: messages.odometry_to_numpy(m).position,
+              T.CRANE_TIP.name: lambda m: messages.point_to_numpy(m).xyz,
+              T.SHIP_ODOM.name: lambda m: messages.odometry_to_numpy(m).rpy}
     rows = {n: ([], []) for n in decode}
-    classes = {n: T.TOPICS[n].msg_class() for n in decode}
+    classes = {n: message_class(T.TOPICS[n]) for n in decode}
     for m in BagReader(bag).messages(list(decode)):
         msg = deserialize_message(m.data, classes[m.topic])
-        rows[m.topic][0].append(cv.time_to_seconds(msg.header.stamp))
+        rows[m.topic][0].append(messages.time_to_seconds(msg.header.stamp))
         rows[m.topic][1].append(decode[m.topic](msg))
     (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
         (np.array(rows[n][0]), np.array(rows[n][1]).reshape(-1, 3))
@@ -124,9 +124,9 @@ def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_tim
     i_s, i_t = i_s[j], i_t[j]
     keep = t <= (end_time if end_time is not None else math.inf) + 1e-9
     fsm_times, fsm_states = [], []
-    cls = T.FSM_STATUS.msg_class()
+    cls = message_class(T.FSM_STATUS)
     for m in BagReader(bag).messages([T.FSM_STATUS.name]):
-        st = cv.fsm_status_to_numpy(deserialize_message(m.data, cls))
+        st = messages.fsm_status_to_numpy(deserialize_message(m.data, cls))
         if (end_time is None or st.t <= end_time + 1e-9) and (not fsm_states or st.state != fsm_states[-1]):
             fsm_times.append(st.since)
             fsm_states.append(st.state)

@@ -1,25 +1,31 @@
-"""numpy/float <-> message conversions for every topic of :mod:`msgs_py.topics`.
+"""Message objects <-> records for every topic of :mod:`msgs_py.topics` (the ROS half of the
+conversions; the raw CDR half is :mod:`msgs_py.codecs`, the records :mod:`msgs_py.records`).
 
+Builders (``odometry(t, ...)``, ``joint_state(t, ...)``, ...) make generated message
+objects; parsers (``*_to_numpy``) turn them into the records of :mod:`msgs_py.records`.
 Conventions (DESIGN §2): SI units, radians; attitude as roll φ, pitch θ, yaw ψ with
 R_world_body = Rz(ψ)·Ry(θ)·Rx(φ) (REP-103, Fossen zyx); quaternions in ROS order
-[x, y, z, w].  Times are simulation seconds (float) or integer nanoseconds; stamps are built
-from integer nanoseconds, so multiples of 20 ms round-trip exactly.
+[x, y, z, w].  Stamps are built from integer nanoseconds (:mod:`msgs_py.timing`), so
+multiples of 20 ms round-trip exactly.
 
-Each ``*_to_numpy`` returns a NamedTuple of float arrays (copies) plus the stamp ``t`` (s).
+:func:`serialize` is a message object's canonical CDR (rclpy's serializer, then
+:func:`msgs_py.cdr.normalize`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-import math
-from typing import Any, NamedTuple, Union
+from typing import Any, Union
 
 import numpy as np
 
 from msgs_py import ros_env  # noqa: F401  (AMENT_PREFIX_PATH before generated messages)
-from msgs_py.errors import ConversionError
+from msgs_py import records as R
+from msgs_py.cdr import normalize
+from msgs_py.errors import CdrError, ConversionError
+from msgs_py.timing import NS_PER_S, sec_nanosec, seconds_to_ns
 from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
-from revolt_sim_node.model.rotations import euler_from_quaternion, quaternion_from_euler
+from revolt_sim_node.model.rotations import quaternion_from_euler
 
 from builtin_interfaces.msg import Duration, Time  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
@@ -32,19 +38,8 @@ from std_msgs.msg import Header, String  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
 ArrayLike = Union[Sequence[float], np.ndarray]
-NS_PER_S = 1_000_000_000
 
 # --- time ------------------------------------------------------------------------------------
-
-
-def seconds_to_ns(t: float) -> int:
-    """Simulation time ``t`` (s) -> integer nanoseconds, rounded to the nearest ns."""
-    return int(round(float(t) * NS_PER_S))
-
-
-def ns_to_seconds(ns: int) -> float:
-    """Integer nanoseconds -> seconds (float)."""
-    return ns / NS_PER_S
 
 
 def time_msg(t: Union[float, int], *, ns: bool = False) -> Time:
@@ -69,7 +64,7 @@ def time_to_seconds(stamp: Union[Time, Duration]) -> float:
 
 def duration_msg(t: float) -> Duration:
     """``builtin_interfaces/Duration`` for ``t`` seconds."""
-    sec, nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    sec, nanosec = sec_nanosec(t)
     return Duration(sec=sec, nanosec=nanosec)
 
 
@@ -80,7 +75,7 @@ def header(t: float, frame_id: str = WORLD_FRAME) -> Header:
 
 def _restamp(h: Header, t: float, frame_id: str) -> None:
     """Set the stamp and frame of an existing header in place (cheaper than a new message)."""
-    sec, nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    sec, nanosec = sec_nanosec(t)
     h.stamp.sec = sec
     h.stamp.nanosec = nanosec
     if h.frame_id != frame_id:
@@ -97,74 +92,6 @@ def _vec(x: ArrayLike, n: int, what: str) -> np.ndarray:
     return arr
 
 
-# --- result records --------------------------------------------------------------------------
-
-
-class Stamped(NamedTuple):
-    """A stamped 3-vector: ``t`` (s), ``xyz`` (3,), ``frame_id``."""
-
-    t: float
-    xyz: np.ndarray
-    frame_id: str
-
-
-class OdometryArrays(NamedTuple):
-    """Odometry as arrays: position (m, parent frame), rpy (rad), quaternion [x,y,z,w],
-    linear (m/s) and angular (rad/s) velocity in the child frame."""
-
-    t: float
-    position: np.ndarray
-    rpy: np.ndarray
-    quaternion: np.ndarray
-    linear: np.ndarray
-    angular: np.ndarray
-    frame_id: str
-    child_frame_id: str
-
-
-class JointStateArrays(NamedTuple):
-    """JointState as arrays; absent fields are empty arrays."""
-
-    t: float
-    names: tuple[str, ...]
-    position: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
-
-
-class JointReferenceArrays(NamedTuple):
-    """Joint reference q_r (rad), q̇_r (rad/s), q̈_r (rad/s²) at time ``t`` (s)."""
-
-    t: float
-    names: tuple[str, ...]
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-
-
-class P2PGoalArrays(NamedTuple):
-    """Point-to-point constraints: initial/final q, q̇, q̈ and duration t_f (s)."""
-
-    t: float
-    names: tuple[str, ...]
-    q_i: np.ndarray
-    qd_i: np.ndarray
-    qdd_i: np.ndarray
-    q_f: np.ndarray
-    qd_f: np.ndarray
-    qdd_f: np.ndarray
-    t_f: float
-
-
-class Wrench(NamedTuple):
-    """Force (N) and torque (N·m) at ``t`` (s) in ``frame_id``."""
-
-    t: float
-    force: np.ndarray
-    torque: np.ndarray
-    frame_id: str
-
-
 # --- clock, points, vectors ------------------------------------------------------------------
 
 
@@ -172,7 +99,7 @@ def clock(t: float, out: Clock | None = None) -> Clock:
     """``/clock`` message for simulation time ``t`` (s); ``out`` is refilled if given."""
     if out is None:
         return Clock(clock=time_msg(t))
-    out.clock.sec, out.clock.nanosec = divmod(seconds_to_ns(t), NS_PER_S)
+    out.clock.sec, out.clock.nanosec = sec_nanosec(t)
     return out
 
 
@@ -194,10 +121,10 @@ def point_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME,
     return msg
 
 
-def point_to_numpy(msg: PointStamped) -> Stamped:
+def point_to_numpy(msg: PointStamped) -> R.Stamped:
     """``PointStamped`` -> :class:`Stamped`."""
     p = msg.point
-    return Stamped(time_to_seconds(msg.header.stamp), np.array([p.x, p.y, p.z]),
+    return R.Stamped(time_to_seconds(msg.header.stamp), np.array([p.x, p.y, p.z]),
                    msg.header.frame_id)
 
 
@@ -214,10 +141,10 @@ def vector3_stamped(t: float, xyz: ArrayLike, frame_id: str = WORLD_FRAME,
     return msg
 
 
-def vector3_to_numpy(msg: Vector3Stamped) -> Stamped:
+def vector3_to_numpy(msg: Vector3Stamped) -> R.Stamped:
     """``Vector3Stamped`` -> :class:`Stamped`."""
     v = msg.vector
-    return Stamped(time_to_seconds(msg.header.stamp), np.array([v.x, v.y, v.z]),
+    return R.Stamped(time_to_seconds(msg.header.stamp), np.array([v.x, v.y, v.z]),
                    msg.header.frame_id)
 
 
@@ -231,10 +158,10 @@ def wrench_stamped(t: float, force: ArrayLike, torque: ArrayLike,
     return msg
 
 
-def wrench_to_numpy(msg: WrenchStamped) -> Wrench:
+def wrench_to_numpy(msg: WrenchStamped) -> R.Wrench:
     """``WrenchStamped`` -> :class:`Wrench`."""
     f, m = msg.wrench.force, msg.wrench.torque
-    return Wrench(time_to_seconds(msg.header.stamp), np.array([f.x, f.y, f.z]),
+    return R.Wrench(time_to_seconds(msg.header.stamp), np.array([f.x, f.y, f.z]),
                   np.array([m.x, m.y, m.z]), msg.header.frame_id)
 
 
@@ -273,21 +200,12 @@ def odometry(t: float, position: ArrayLike, rpy: ArrayLike, linear: ArrayLike,
     return msg
 
 
-def odometry_to_numpy(msg: Odometry) -> OdometryArrays:
+def odometry_to_numpy(msg: Odometry) -> R.OdometryArrays:
     """``Odometry`` -> :class:`OdometryArrays` (rpy from the quaternion)."""
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     v, w = msg.twist.twist.linear, msg.twist.twist.angular
-    return odometry_arrays(time_to_seconds(msg.header.stamp), (p.x, p.y, p.z), (o.x, o.y, o.z, o.w),
+    return R.odometry_arrays(time_to_seconds(msg.header.stamp), (p.x, p.y, p.z), (o.x, o.y, o.z, o.w),
                            (v.x, v.y, v.z), (w.x, w.y, w.z), msg.header.frame_id, msg.child_frame_id)
-
-
-def odometry_arrays(t: float, position, quaternion, linear, angular, frame_id: str,
-                    child_frame_id: str) -> OdometryArrays:
-    """:class:`OdometryArrays` from the fields of an Odometry (also :mod:`msgs_py.wire`)."""
-    quat = np.array(quaternion, dtype=float)
-    return OdometryArrays(t, np.array(position, dtype=float), euler_from_quaternion(quat), quat,
-                          np.array(linear, dtype=float), np.array(angular, dtype=float),
-                          frame_id, child_frame_id)
 
 
 # --- joint states ----------------------------------------------------------------------------
@@ -325,31 +243,13 @@ def joint_state(t: float, names: Iterable[str], position: ArrayLike | None = Non
 
 
 def joint_state_to_numpy(msg: JointState, names: Sequence[str] | None = None
-                         ) -> JointStateArrays:
+                         ) -> R.JointStateArrays:
     """``JointState`` -> :class:`JointStateArrays`, reordered to ``names`` if given.
 
     Raises :class:`ConversionError` if a requested name is missing.
     """
-    return joint_state_arrays(time_to_seconds(msg.header.stamp), list(msg.name), msg.position,
+    return R.joint_state_arrays(time_to_seconds(msg.header.stamp), list(msg.name), msg.position,
                               msg.velocity, msg.effort, names)
-
-
-def joint_state_arrays(t: float, have: list[str], position, velocity, effort,
-                       names: Sequence[str] | None = None) -> JointStateArrays:
-    """:class:`JointStateArrays` from the fields of a JointState, reordered to ``names``
-    (also :mod:`msgs_py.wire`); ConversionError if a requested name is missing."""
-    order = list(range(len(have)))
-    if names is not None:
-        try:
-            order = [have.index(n) for n in names]
-        except ValueError:
-            raise ConversionError(f"joint state has names {have}, wanted {list(names)}") from None
-
-    def pick(values: Any) -> np.ndarray:
-        arr = np.asarray(values, dtype=float)
-        return arr[order] if arr.size else arr
-
-    return JointStateArrays(t, tuple(have[i] for i in order), pick(position), pick(velocity), pick(effort))
 
 
 def crane_joint_state(t: float, q: ArrayLike, qd: ArrayLike, out: JointState | None = None) -> JointState:
@@ -409,12 +309,12 @@ def joint_reference(t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
                            points=[_point(q, qd, qdd, len(names), 0.0)])
 
 
-def joint_reference_to_numpy(msg: JointTrajectory) -> JointReferenceArrays:
+def joint_reference_to_numpy(msg: JointTrajectory) -> R.JointReferenceArrays:
     """``JointTrajectory`` (first point) -> :class:`JointReferenceArrays`."""
     if not msg.points:
         raise ConversionError("joint reference has no points")
     p = msg.points[0]
-    return JointReferenceArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names),
+    return R.JointReferenceArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names),
                                 np.asarray(p.positions, float), np.asarray(p.velocities, float),
                                 np.asarray(p.accelerations, float))
 
@@ -429,14 +329,14 @@ def p2p_goal(t: float, q_i: ArrayLike, qd_i: ArrayLike, qdd_i: ArrayLike, q_f: A
                                    _point(q_f, qd_f, qdd_f, n, t_f)])
 
 
-def p2p_goal_to_numpy(msg: JointTrajectory) -> P2PGoalArrays:
+def p2p_goal_to_numpy(msg: JointTrajectory) -> R.P2PGoalArrays:
     """``JointTrajectory`` with two points -> :class:`P2PGoalArrays`."""
     if len(msg.points) != 2:
         raise ConversionError(f"p2p goal needs 2 points, got {len(msg.points)}")
     a, b = msg.points
     arr = [np.asarray(v, float) for v in (a.positions, a.velocities, a.accelerations,
                                           b.positions, b.velocities, b.accelerations)]
-    return P2PGoalArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names), *arr,
+    return R.P2PGoalArrays(time_to_seconds(msg.header.stamp), tuple(msg.joint_names), *arr,
                          time_to_seconds(b.time_from_start))
 
 
@@ -453,91 +353,44 @@ def string_to_str(msg: String) -> str:
     return str(msg.data)
 
 
-#: DiagnosticStatus levels by name.
-DIAGNOSTIC_LEVELS: dict[str, bytes] = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
-                                       "ERROR": DiagnosticStatus.ERROR,
-                                       "STALE": DiagnosticStatus.STALE}
-
-
-def diagnostic_array(t: float, statuses: Iterable[tuple[str, str, str, Mapping[str, Any]]]
-                     ) -> DiagnosticArray:
-    """``/diagnostics`` from ``(level, name, message, values)`` tuples; level OK/WARN/ERROR/STALE."""
+def diagnostic_array(t: float, statuses: Iterable[R.StatusOut]) -> DiagnosticArray:
+    """``/diagnostics`` from ``(level, name, message, values)`` tuples; level one of
+    :data:`msgs_py.records.DIAGNOSTIC_LEVELS` (OK/WARN/ERROR/STALE)."""
     out = DiagnosticArray(header=header(t, ""))
     for level, name, message, values in statuses:
-        if level not in DIAGNOSTIC_LEVELS:
-            raise ConversionError(f"diagnostic level {level!r} not in {list(DIAGNOSTIC_LEVELS)}")
+        if level not in R.DIAGNOSTIC_LEVELS:
+            raise ConversionError(f"diagnostic level {level!r} not in {list(R.DIAGNOSTIC_LEVELS)}")
         out.status.append(DiagnosticStatus(
-            level=DIAGNOSTIC_LEVELS[level], name=name, message=message,
+            level=bytes((R.DIAGNOSTIC_LEVELS[level],)), name=name, message=message,
             values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()]))
     return out
 
 
-# --- FSM status (lockstep) -------------------------------------------------------------------
-
-
-class FsmStatus(NamedTuple):
-    t: float          # s, the tick this decision answers
-    state: str
-    reason: str
-    since: float      # s, when the state was entered
-    enabled: dict     # controller name -> bool (transport, sway, station_keeping, wire_control)
-
-
-FSM_CONTROLLERS = ("transport", "sway", "station_keeping", "wire_control")
+def _statuses(msg: DiagnosticArray) -> list[R.StatusIn]:
+    return [(st.name, st.message, [(kv.key, kv.value) for kv in st.values]) for st in msg.status]
 
 
 def fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool]) -> DiagnosticArray:
-    """``/fsm/status``: the FSM decision for tick ``t`` and the controllers it enables."""
-    values = {"reason": reason, "since": repr(float(since))}
-    values.update({k: "1" if enabled.get(k, False) else "0" for k in FSM_CONTROLLERS})
-    return diagnostic_array(t, [("OK", "fsm", str(state), values)])
+    """``/fsm/status``: the FSM decision for tick ``t`` and the controllers it enables
+    (:func:`msgs_py.records.fsm_status_diagnostics`)."""
+    return diagnostic_array(t, R.fsm_status_diagnostics(state, reason, since, enabled))
 
 
-def fsm_status_to_numpy(msg: DiagnosticArray) -> FsmStatus:
-    """``/fsm/status`` -> :class:`FsmStatus`; ConversionError if it is not an FSM status."""
-    return fsm_status_record(time_to_seconds(msg.header.stamp),
-                             [(st.name, st.message, [(kv.key, kv.value) for kv in st.values]) for st in msg.status])
+def fsm_status_to_numpy(msg: DiagnosticArray) -> R.FsmStatus:
+    """``/fsm/status`` -> :class:`msgs_py.records.FsmStatus`; ConversionError if it is not an
+    FSM status."""
+    return R.fsm_status_record(time_to_seconds(msg.header.stamp), _statuses(msg))
 
 
-def fsm_status_record(t: float, statuses: Sequence[tuple[str, str, Sequence[tuple[str, str]]]]) -> FsmStatus:
-    """:class:`FsmStatus` from ``(name, message, [(key, value), ...])`` of each status
-    (also :mod:`msgs_py.wire`); ConversionError if it is not an FSM status."""
-    if len(statuses) != 1 or statuses[0][0] != "fsm":
-        raise ConversionError(f"not an FSM status: {len(statuses)} statuses")
-    _, message, pairs = statuses[0]
-    values = dict(pairs)
-    return FsmStatus(t, message, values.get("reason", ""),
-                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
+def command_watchdog(t: float, entries: Iterable[R.WatchdogEntry]) -> DiagnosticArray:
+    """``/revolt_sim/watchdog``: one status per command input, ERROR while it is lost
+    (:func:`msgs_py.records.watchdog_diagnostics`)."""
+    return diagnostic_array(t, R.watchdog_diagnostics(entries))
 
 
-# --- command watchdog (simulator -> FSM) ------------------------------------------------------
-
-
-class WatchdogEntry(NamedTuple):
-    name: str         # command input: "crane" | "winch"
-    topic: str        # the command topic
-    lost: bool        # True: the simulator holds this actuator itself
-    missed: int       # consecutive ticks without a command
-    since: float      # s, sim time of the last change
-
-
-def command_watchdog(t: float, entries: Iterable[WatchdogEntry]) -> DiagnosticArray:
-    """``/revolt_sim/watchdog``: one status per command input, ERROR while it is lost."""
-    return diagnostic_array(t, [("ERROR" if e.lost else "OK", f"watchdog/{e.name}", "lost" if e.lost else "alive",
-                                 {"topic": e.topic, "missed": int(e.missed), "since": repr(float(e.since))})
-                                for e in entries])
-
-
-def command_watchdog_to_numpy(msg: DiagnosticArray) -> list[WatchdogEntry]:
+def command_watchdog_to_numpy(msg: DiagnosticArray) -> list[R.WatchdogEntry]:
     """``/revolt_sim/watchdog`` -> entries; ConversionError if a status is not a watchdog one."""
-    out = []
-    for st in msg.status:
-        if not st.name.startswith("watchdog/"):
-            raise ConversionError(f"not a watchdog status: {st.name!r}")
-        values = {kv.key: kv.value for kv in st.values}
-        out.append(WatchdogEntry(st.name.split("/", 1)[1], values.get("topic", ""), st.message == "lost",
-                                 int(values.get("missed", "0")), float(values.get("since", "nan"))))
-    return out
+    return R.watchdog_records(_statuses(msg))
 
 
 # --- visualization -----------------------------------------------------------------------------
@@ -568,3 +421,21 @@ def marker_array(t: float, primitives: Iterable[Any], frame_id: str = WORLD_FRAM
             m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in prim.points]
         out.markers.append(m)
     return out
+
+
+# --- canonical bytes of message objects -------------------------------------------------------
+
+
+def serialize(msg: Any) -> bytes:
+    """Canonical CDR of a message object: rclpy's serializer, then :func:`msgs_py.cdr.normalize`."""
+    from rclpy.serialization import serialize_message
+    return normalize(type_name_of(msg), serialize_message(msg))
+
+
+def type_name_of(msg_or_class: Any) -> str:
+    """``pkg/msg/Type`` of a generated message object or class."""
+    cls = msg_or_class if isinstance(msg_or_class, type) else type(msg_or_class)
+    module = cls.__module__.split(".")
+    if len(module) < 2 or module[1] != "msg":
+        raise CdrError(f"{cls!r} is not a generated ROS message class")
+    return f"{module[0]}/msg/{cls.__name__}"

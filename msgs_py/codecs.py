@@ -17,7 +17,7 @@ below.  Topic types are unchanged: on the wire it is the same CDR any ROS 2 node
 * Decoders read any CDR of the type (any string lengths) and return the same
   records as the ``*_to_numpy`` functions of :mod:`msgs_py.convert` (shared code, so the
   checks, e.g. missing joint names, are the same); big-endian CDR is read too, malformed
-  data raises :class:`WireError`.
+  data raises :class:`CodecError`.
 
 Pure Python (no rclpy, no generated message classes), so it is usable without a ROS graph.
 """
@@ -29,11 +29,11 @@ import struct
 from collections.abc import Mapping, Sequence
 import numpy as np
 
-from msgs_py.errors import CdrError
-from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, SPREADER_FRAME, WINCH_JOINT, WORLD_FRAME
+from msgs_py import records as R
+from msgs_py.errors import CodecError
+from msgs_py.timing import NS_PER_S, sec_nanosec
+from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
 from revolt_sim_node.model.rotations import quaternion_from_euler
-
-NS_PER_S = 1_000_000_000
 _HEADER = b"\x00\x01\x00\x00"           # CDR little endian, options 0
 _STAMP = struct.Struct("<iI")
 _U32 = struct.Struct("<I")
@@ -43,13 +43,7 @@ _D6 = struct.Struct("<6d")
 _D7 = struct.Struct("<7d")
 
 
-class WireError(CdrError):
-    """Malformed serialized data (not CDR, or shorter than its content)."""
-
-
-def _stamp(t: float) -> tuple[int, int]:
-    """(sec, nanosec) of ``t`` seconds, as :func:`msgs_py.convert.time_msg` makes them."""
-    return divmod(int(round(float(t) * NS_PER_S)), NS_PER_S)
+_stamp = sec_nanosec
 
 
 # --- writing ---------------------------------------------------------------------------------
@@ -120,7 +114,7 @@ def _header(w: _Writer, t: float, frame_id: str) -> int:
     return at
 
 
-def clock(t: float) -> bytes:
+def encode_clock(t: float) -> bytes:
     """``rosgraph_msgs/Clock`` at ``t`` (s)."""
     return _HEADER + _STAMP.pack(*_stamp(t))
 
@@ -140,7 +134,7 @@ class _Template:
         return buf
 
 
-class PointEncoder:
+class _PointEncoder:
     """``geometry_msgs/PointStamped`` or ``Vector3Stamped`` (same layout) in ``frame_id``."""
 
     def __init__(self, frame_id: str = WORLD_FRAME) -> None:
@@ -156,7 +150,7 @@ class PointEncoder:
         return bytes(buf)
 
 
-class WrenchEncoder:
+class _WrenchEncoder:
     """``geometry_msgs/WrenchStamped`` in ``frame_id``: force (N), torque (N·m)."""
 
     def __init__(self, frame_id: str = WORLD_FRAME) -> None:
@@ -171,7 +165,7 @@ class WrenchEncoder:
         return bytes(buf)
 
 
-class OdometryEncoder:
+class _OdometryEncoder:
     """``nav_msgs/Odometry`` of ``child_frame_id`` in ``frame_id`` (zero covariances), as
     :func:`msgs_py.convert.odometry`: orientation from roll/pitch/yaw, twist as given."""
 
@@ -195,7 +189,7 @@ class OdometryEncoder:
         return bytes(buf)
 
 
-class JointStateEncoder:
+class _JointStateEncoder:
     """``sensor_msgs/JointState`` with fixed ``names`` and a fixed set of filled ``fields``
     (each of position / velocity / effort has one value per name, the others are empty),
     frame_id "" as :func:`msgs_py.convert.joint_state`."""
@@ -240,20 +234,66 @@ def _three(v, what: str) -> tuple[float, float, float]:
     return float(x), float(y), float(z)
 
 
-#: The per-tick state messages of the simulator and the commands of the controllers.
-crane_joint_state = JointStateEncoder(CRANE_JOINTS, ("position", "velocity"))
-joint_rate_cmd = JointStateEncoder(CRANE_JOINTS, ("velocity",))
-winch_state = JointStateEncoder((WINCH_JOINT,), ("position", "velocity", "effort"))
-winch_speed_cmd = JointStateEncoder((WINCH_JOINT,), ("velocity",))
-winch_pair = JointStateEncoder((WINCH_JOINT,), ("position", "velocity"))   # length ref / error
-ship_odometry = OdometryEncoder(WORLD_FRAME, SHIP_FRAME)
-spreader_odometry = OdometryEncoder(WORLD_FRAME, SPREADER_FRAME)
-point_stamped = PointEncoder(WORLD_FRAME)
-vector3_stamped = point_stamped        # Vector3Stamped has the PointStamped layout
-wrench_stamped = WrenchEncoder(WORLD_FRAME)
+_crane_joint_state = _JointStateEncoder(CRANE_JOINTS, ("position", "velocity"))
+_joint_rate_cmd = _JointStateEncoder(CRANE_JOINTS, ("velocity",))
+_winch_state = _JointStateEncoder((WINCH_JOINT,), ("position", "velocity", "effort"))
+_winch_speed_cmd = _JointStateEncoder((WINCH_JOINT,), ("velocity",))
+_winch_pair = _JointStateEncoder((WINCH_JOINT,), ("position", "velocity"))
+_odometry: dict = {}
+_point: dict = {}
+_wrench: dict = {}
 
 
-def joint_reference(t: float, q, qd, qdd, names: Sequence[str] = CRANE_JOINTS) -> bytes:
+def encode_crane_joint_state(t: float, q, qd) -> bytes:
+    return _crane_joint_state(t, q, qd)
+
+
+def encode_joint_rate_cmd(t: float, qd_cmd) -> bytes:
+    return _joint_rate_cmd(t, qd_cmd)
+
+
+def encode_winch_state(t: float, length: float, payout: float, tension: float) -> bytes:
+    return _winch_state(t, [length], [payout], [tension])
+
+
+def encode_winch_speed_cmd(t: float, rate: float) -> bytes:
+    return _winch_speed_cmd(t, [rate])
+
+
+def encode_winch_length_ref(t: float, length: float, rate: float) -> bytes:
+    return _winch_pair(t, [length], [rate])
+
+
+def encode_winch_length_error(t: float, error: float, rate_error: float) -> bytes:
+    return _winch_pair(t, [error], [rate_error])
+
+
+def encode_odometry(t: float, position, rpy, linear, angular, frame_id: str = WORLD_FRAME,
+                    child_frame_id: str = SHIP_FRAME) -> bytes:
+    enc = _odometry.get((frame_id, child_frame_id))
+    if enc is None:
+        enc = _odometry[frame_id, child_frame_id] = _OdometryEncoder(frame_id, child_frame_id)
+    return enc(t, position, rpy, linear, angular)
+
+
+def encode_point_stamped(t: float, xyz, frame_id: str = WORLD_FRAME) -> bytes:
+    enc = _point.get(frame_id)
+    if enc is None:
+        enc = _point[frame_id] = _PointEncoder(frame_id)
+    return enc(t, xyz)
+
+
+encode_vector3_stamped = encode_point_stamped
+
+
+def encode_wrench_stamped(t: float, force, torque, frame_id: str = WORLD_FRAME) -> bytes:
+    enc = _wrench.get(frame_id)
+    if enc is None:
+        enc = _wrench[frame_id] = _WrenchEncoder(frame_id)
+    return enc(t, force, torque)
+
+
+def encode_joint_reference(t: float, q, qd, qdd, names: Sequence[str] = CRANE_JOINTS) -> bytes:
     """``trajectory_msgs/JointTrajectory`` with one point (effort empty, time_from_start 0)
     as :func:`msgs_py.convert.joint_reference` builds it."""
     n = len(names)
@@ -276,7 +316,7 @@ _I3 = struct.Struct("<3i")
 _F4 = struct.Struct("<4f")
 
 
-def marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> bytes:
+def encode_marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> bytes:
     """``visualization_msgs/MarkerArray`` of the scene primitives of
     :mod:`revolt_sim_node.visualization` (``Box``: CUBE, ``Lines``: LINE_STRIP), as
     :func:`msgs_py.convert.marker_array` builds it (every other Marker field at its default)."""
@@ -318,37 +358,32 @@ def marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> bytes:
     return w.done()
 
 
-def diagnostic_array(t: float, statuses, frame_id: str = "") -> bytes:
-    """``diagnostic_msgs/DiagnosticArray`` from ``(level byte, name, message, hardware_id,
-    [(key, value), ...])`` tuples."""
+def encode_diagnostic_array(t: float, statuses, frame_id: str = "") -> bytes:
     w = _Writer()
     _header(w, t, frame_id)
+    statuses = list(statuses)
     w.u32(len(statuses))
-    for level, name, message, hardware_id, values in statuses:
-        w.u8(level)
+    for level, name, message, values in statuses:
+        w.u8(R.DIAGNOSTIC_LEVELS[level])
         w.string(name)
         w.string(message)
-        w.string(hardware_id)
+        w.string("")
         w.u32(len(values))
-        for k, v in values:
-            w.string(k)
-            w.string(v)
+        for k, v in values.items():
+            w.string(str(k))
+            w.string(str(v))
     return w.done()
 
 
-def fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool]) -> bytes:
-    """``/fsm/status`` as :func:`msgs_py.convert.fsm_status` builds it."""
-    from msgs_py.convert import FSM_CONTROLLERS
-    values = [("reason", str(reason)), ("since", repr(float(since)))]
-    values += [(k, "1" if enabled.get(k, False) else "0") for k in FSM_CONTROLLERS]
-    return diagnostic_array(t, [(0, "fsm", str(state), "", values)])
+def encode_fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool]) -> bytes:
+    return encode_diagnostic_array(t, R.fsm_status_diagnostics(state, reason, since, enabled))
 
 
 # --- reading ---------------------------------------------------------------------------------
 
 
 def _decoder(fn):
-    """Short or garbled data raises :class:`WireError` (not struct/unicode errors)."""
+    """Short or garbled data raises :class:`CodecError` (not struct/unicode errors)."""
     @functools.wraps(fn)
     def wrapped(data, *args):
         if not isinstance(data, bytes):
@@ -356,7 +391,7 @@ def _decoder(fn):
         try:
             return fn(data, *args)
         except (struct.error, UnicodeDecodeError, IndexError) as exc:
-            raise WireError(f"{fn.__name__}: malformed CDR data ({exc})") from None
+            raise CodecError(f"{fn.__name__}: malformed CDR data ({exc})") from None
     return wrapped
 
 
@@ -369,13 +404,13 @@ def _order(data: bytes, need: int) -> str:
     """Byte order prefix of CDR ``data`` of at least ``need`` bytes."""
     e = _ORDER.get(bytes(data[:2]))
     if e is None or len(data) < need:
-        raise WireError(f"not CDR data of at least {need} bytes (got {len(data)}, "
+        raise CodecError(f"not CDR data of at least {need} bytes (got {len(data)}, "
                         f"encapsulation {bytes(data[:4]).hex()!r})")
     return e
 
 
 @_decoder
-def stamp_ns(data: bytes) -> int:
+def decode_stamp_ns(data: bytes) -> int:
     """Stamp (ns) of a message whose first field is a Header (or a Time)."""
     sec, nanosec = _STAMPS[_order(data, 12)].unpack_from(data, 4)
     return sec * NS_PER_S + nanosec
@@ -392,7 +427,7 @@ def _string(data: bytes, at: int, e: str) -> tuple[str, int]:
     n, at = _u32(data, at, e)
     end = at + n
     if n == 0 or end > len(data):
-        raise WireError(f"string of {n} bytes at {at} beyond the data ({len(data)} bytes)")
+        raise CodecError(f"string of {n} bytes at {at} beyond the data ({len(data)} bytes)")
     return data[at:end - 1].decode(), end
 
 
@@ -407,7 +442,7 @@ def _skip_header(data: bytes) -> tuple[str, int, str, int]:
 def _f64(data: bytes, at: int, n: int, e: str) -> tuple[tuple, int]:
     at += (-(at - 4)) % 8
     if at + 8 * n > len(data):
-        raise WireError(f"{n} doubles at {at} beyond the data ({len(data)} bytes)")
+        raise CodecError(f"{n} doubles at {at} beyond the data ({len(data)} bytes)")
     return struct.unpack_from(f"{e}{n}d", data, at), at + 8 * n
 
 
@@ -421,36 +456,33 @@ def _seq_f64(data: bytes, at: int, e: str) -> tuple[tuple, int]:
 def _count(data: bytes, at: int, e: str, what: str) -> tuple[int, int]:
     n, at = _u32(data, at, e)
     if n > len(data):        # every element takes at least one byte
-        raise WireError(f"{n} {what} in {len(data)} bytes")
+        raise CodecError(f"{n} {what} in {len(data)} bytes")
     return n, at
 
 
 @_decoder
-def point(data: bytes):
+def decode_point_stamped(data: bytes):
     """``PointStamped`` / ``Vector3Stamped`` bytes -> :class:`msgs_py.convert.Stamped`."""
-    from msgs_py.convert import Stamped
     e, ns, frame, at = _skip_header(data)
     xyz, _ = _f64(data, at, 3, e)
-    return Stamped(ns / NS_PER_S, np.array(xyz), frame)
+    return R.Stamped(ns / NS_PER_S, np.array(xyz), frame)
 
 
 @_decoder
-def odometry(data: bytes):
+def decode_odometry(data: bytes):
     """``Odometry`` bytes -> :class:`msgs_py.convert.OdometryArrays`."""
-    from msgs_py.convert import odometry_arrays
     e, ns, frame, at = _skip_header(data)
     child, at = _string(data, at, e)
     pose, at = _f64(data, at, 7, e)
     _, at = _f64(data, at, 36, e)
     twist, _ = _f64(data, at, 6, e)
-    return odometry_arrays(ns / NS_PER_S, pose[0:3], pose[3:7], twist[0:3], twist[3:6], frame, child)
+    return R.odometry_arrays(ns / NS_PER_S, pose[0:3], pose[3:7], twist[0:3], twist[3:6], frame, child)
 
 
 @_decoder
-def joint_state(data: bytes, names: Sequence[str] | None = None):
+def decode_joint_state(data: bytes, names: Sequence[str] | None = None):
     """``JointState`` bytes -> :class:`msgs_py.convert.JointStateArrays`, reordered to
     ``names`` if given (ConversionError if one is missing)."""
-    from msgs_py.convert import joint_state_arrays
     e, ns, _, at = _skip_header(data)
     count, at = _count(data, at, e, "joint names")
     have = []
@@ -460,11 +492,11 @@ def joint_state(data: bytes, names: Sequence[str] | None = None):
     position, at = _seq_f64(data, at, e)
     velocity, at = _seq_f64(data, at, e)
     effort, _ = _seq_f64(data, at, e)
-    return joint_state_arrays(ns / NS_PER_S, have, position, velocity, effort, names)
+    return R.joint_state_arrays(ns / NS_PER_S, have, position, velocity, effort, names)
 
 
 @_decoder
-def diagnostic_statuses(data: bytes) -> tuple[int, list[tuple[int, str, str, str, list[tuple[str, str]]]]]:
+def decode_diagnostic_array(data: bytes) -> tuple[int, list[tuple[int, str, str, str, list[tuple[str, str]]]]]:
     """``DiagnosticArray`` bytes -> (stamp ns, [(level, name, message, hardware_id, [(key, value)])])."""
     e, ns, _, at = _skip_header(data)
     count, at = _count(data, at, e, "statuses")
@@ -485,9 +517,8 @@ def diagnostic_statuses(data: bytes) -> tuple[int, list[tuple[int, str, str, str
 
 
 @_decoder
-def fsm_status_from(data: bytes):
+def decode_fsm_status(data: bytes):
     """``/fsm/status`` bytes -> :class:`msgs_py.convert.FsmStatus` (ConversionError if it is
     not an FSM status)."""
-    from msgs_py.convert import fsm_status_record
-    ns, statuses = diagnostic_statuses(data)
-    return fsm_status_record(ns / NS_PER_S, [(name, message, values) for _, name, message, _, values in statuses])
+    ns, statuses = decode_diagnostic_array(data)
+    return R.fsm_status_record(ns / NS_PER_S, [(name, message, values) for _, name, message, _, values in statuses])

@@ -7,9 +7,9 @@ without it would start the operation late in one run and on time in the next.  A
 that has not answered holds the graph (the simulator waits for its commands), so nothing
 is lost by waiting.
 
-Inputs are raw subscriptions decoded by :mod:`msgs_py.wire` (rclpy's own conversion into
+Inputs are raw subscriptions decoded by :mod:`msgs_py.codecs` (rclpy's own conversion into
 nested Python message objects costs more than the rest of a delivery); publish per-tick
-messages as bytes from the same module.
+messages as bytes from its ``encode_*`` functions.
 """
 from __future__ import annotations
 
@@ -17,10 +17,12 @@ import numpy as np
 
 from rclpy.node import Node
 
-import msgs_py.convert as cv
 from msgs_py import topics as T
-from msgs_py import wire
+from msgs_py.codecs import decode_stamp_ns
+from msgs_py.ros import message_class, qos_profile
+from msgs_py.ros.messages import point_to_numpy
 from msgs_py.sync import StampSync
+from msgs_py.timing import ns_to_seconds
 
 
 class LockstepNode(Node):
@@ -32,21 +34,21 @@ class LockstepNode(Node):
         self._target_sub = self.subscribe(T.LOADING_TARGET, self._on_target)
 
     def subscribe(self, spec, callback):
-        return self.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
+        return self.create_subscription(message_class(spec), spec.name, callback, qos_profile(spec))
 
     def advertise(self, spec):
-        return self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())
+        return self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
 
     def input(self, spec, name: str, decode):
         """Subscribe ``spec`` (raw) as the lockstep input ``name``: ``decode(data)`` of the
         serialized message is stored, its Header stamp decides the tick."""
         put = self._put
-        stamp = wire.stamp_ns
-        return self.create_subscription(spec.msg_class(), spec.name, lambda data: put(name, stamp(data), decode(data)),
-                                        spec.qos.to_rclpy(), raw=True)
+        stamp = decode_stamp_ns
+        return self.create_subscription(message_class(spec), spec.name, lambda data: put(name, stamp(data), decode(data)),
+                                        qos_profile(spec), raw=True)
 
     def _on_target(self, msg) -> None:
-        xyz = cv.point_to_numpy(msg).xyz
+        xyz = point_to_numpy(msg).xyz
         if np.all(np.isfinite(xyz)):
             self.target = xyz
             self._try_tick()
@@ -54,7 +56,7 @@ class LockstepNode(Node):
     def _put(self, name: str, ns: int, value) -> None:
         inputs = self.sync.put(name, ns, value)
         if inputs is not None:
-            self._pending = (cv.ns_to_seconds(ns), inputs)
+            self._pending = (ns_to_seconds(ns), inputs)
             self._try_tick()
 
     def _try_tick(self) -> None:

@@ -1,0 +1,194 @@
+"""Records of the topics' content as plain Python/numpy (no ROS), and the key/value protocols
+carried in ``diagnostic_msgs/DiagnosticArray`` (``/fsm/status``, ``/revolt_sim/watchdog``).
+
+Both readers return these records: the parsers of message objects
+(:mod:`msgs_py.ros.messages`, ``*_to_numpy``) and the raw CDR decoders
+(:mod:`msgs_py.codecs`, ``decode_*``); the constructors below (:func:`odometry_arrays`,
+:func:`joint_state_arrays`, :func:`fsm_status_record`, :func:`watchdog_records`) are the one
+place where fields become records, so both give the same records and the same errors.
+
+Conventions (DESIGN §2): SI units, radians, rpy zyx (R = Rz(ψ)Ry(θ)Rx(φ)), quaternions
+[x, y, z, w]; times ``t`` in seconds.  Arrays are float copies.
+
+Diagnostic statuses are written as ``(level, name, message, values)`` tuples (level one of
+:data:`DIAGNOSTIC_LEVELS`, values a mapping of str) and read as ``(name, message, [(key,
+value), ...])`` tuples.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from msgs_py.errors import ConversionError
+from revolt_sim_node.model.rotations import euler_from_quaternion
+
+
+class Stamped(NamedTuple):
+    """A stamped 3-vector: ``t`` (s), ``xyz`` (3,), ``frame_id``."""
+
+    t: float
+    xyz: np.ndarray
+    frame_id: str
+
+
+class OdometryArrays(NamedTuple):
+    """Odometry as arrays: position (m, parent frame), rpy (rad), quaternion [x,y,z,w],
+    linear (m/s) and angular (rad/s) velocity in the child frame."""
+
+    t: float
+    position: np.ndarray
+    rpy: np.ndarray
+    quaternion: np.ndarray
+    linear: np.ndarray
+    angular: np.ndarray
+    frame_id: str
+    child_frame_id: str
+
+
+class JointStateArrays(NamedTuple):
+    """JointState as arrays; absent fields are empty arrays."""
+
+    t: float
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+class JointReferenceArrays(NamedTuple):
+    """Joint reference q_r (rad), q̇_r (rad/s), q̈_r (rad/s²) at time ``t`` (s)."""
+
+    t: float
+    names: tuple[str, ...]
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+class P2PGoalArrays(NamedTuple):
+    """Point-to-point constraints: initial/final q, q̇, q̈ and duration t_f (s)."""
+
+    t: float
+    names: tuple[str, ...]
+    q_i: np.ndarray
+    qd_i: np.ndarray
+    qdd_i: np.ndarray
+    q_f: np.ndarray
+    qd_f: np.ndarray
+    qdd_f: np.ndarray
+    t_f: float
+
+
+class Wrench(NamedTuple):
+    """Force (N) and torque (N·m) at ``t`` (s) in ``frame_id``."""
+
+    t: float
+    force: np.ndarray
+    torque: np.ndarray
+    frame_id: str
+
+
+def odometry_arrays(t: float, position, quaternion, linear, angular, frame_id: str,
+                    child_frame_id: str) -> OdometryArrays:
+    """:class:`OdometryArrays` from the fields of an Odometry (rpy from the quaternion)."""
+    quat = np.array(quaternion, dtype=float)
+    return OdometryArrays(t, np.array(position, dtype=float), euler_from_quaternion(quat), quat,
+                          np.array(linear, dtype=float), np.array(angular, dtype=float),
+                          frame_id, child_frame_id)
+
+
+def joint_state_arrays(t: float, have: list[str], position, velocity, effort,
+                       names: Sequence[str] | None = None) -> JointStateArrays:
+    """:class:`JointStateArrays` from the fields of a JointState, reordered to ``names``
+    if given; ConversionError if a requested name is missing."""
+    order = list(range(len(have)))
+    if names is not None:
+        try:
+            order = [have.index(n) for n in names]
+        except ValueError:
+            raise ConversionError(f"joint state has names {have}, wanted {list(names)}") from None
+
+    def pick(values: Any) -> np.ndarray:
+        arr = np.asarray(values, dtype=float)
+        return arr[order] if arr.size else arr
+
+    return JointStateArrays(t, tuple(have[i] for i in order), pick(position), pick(velocity), pick(effort))
+
+
+# --- diagnostics -------------------------------------------------------------------------------
+
+#: ``diagnostic_msgs/DiagnosticStatus`` levels by name (the message's ``byte level``).
+DIAGNOSTIC_LEVELS: dict[str, int] = {"OK": 0, "WARN": 1, "ERROR": 2, "STALE": 3}
+
+#: A status to write: (level name, name, message, {key: value}).
+StatusOut = tuple[str, str, str, Mapping[str, Any]]
+#: A status as read: (name, message, [(key, value), ...]).
+StatusIn = tuple[str, str, Sequence[tuple[str, str]]]
+
+
+# --- /fsm/status (lockstep) -------------------------------------------------------------------
+
+class FsmStatus(NamedTuple):
+    t: float          # s, the tick this decision answers
+    state: str
+    reason: str
+    since: float      # s, when the state was entered
+    enabled: dict     # controller name -> bool (transport, sway, station_keeping, wire_control)
+
+
+#: The controllers an FSM status enables or disables, in the order of its values.
+FSM_CONTROLLERS = ("transport", "sway", "station_keeping", "wire_control")
+#: ``DiagnosticStatus.name`` of the one status of ``/fsm/status``.
+FSM_STATUS_NAME = "fsm"
+
+
+def fsm_status_diagnostics(state: str, reason: str, since: float, enabled: Mapping[str, bool]
+                           ) -> list[StatusOut]:
+    """The one status of ``/fsm/status``: level OK, name ``fsm``, message = state; values
+    reason, since (``repr`` of the float, s) and ``'1'``/``'0'`` per :data:`FSM_CONTROLLERS`."""
+    values = {"reason": str(reason), "since": repr(float(since))}
+    values.update({k: "1" if enabled.get(k, False) else "0" for k in FSM_CONTROLLERS})
+    return [("OK", FSM_STATUS_NAME, str(state), values)]
+
+
+def fsm_status_record(t: float, statuses: Sequence[StatusIn]) -> FsmStatus:
+    """:class:`FsmStatus` from the statuses of ``/fsm/status`` stamped ``t``;
+    ConversionError if it is not an FSM status."""
+    if len(statuses) != 1 or statuses[0][0] != FSM_STATUS_NAME:
+        raise ConversionError(f"not an FSM status: {len(statuses)} statuses")
+    _, message, pairs = statuses[0]
+    values = dict(pairs)
+    return FsmStatus(t, message, values.get("reason", ""),
+                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
+
+
+# --- /revolt_sim/watchdog (simulator -> FSM) --------------------------------------------------
+
+class WatchdogEntry(NamedTuple):
+    name: str         # command input: "crane" | "winch"
+    topic: str        # the command topic
+    lost: bool        # True: the simulator holds this actuator itself
+    missed: int       # consecutive ticks without a command
+    since: float      # s, sim time of the last change
+
+
+def watchdog_diagnostics(entries: Iterable[WatchdogEntry]) -> list[StatusOut]:
+    """One status per command input: level ERROR and message ``lost`` while it is lost, else
+    OK ``alive``; name ``watchdog/<input>``; values topic, missed, since."""
+    return [("ERROR" if e.lost else "OK", f"watchdog/{e.name}", "lost" if e.lost else "alive",
+             {"topic": str(e.topic), "missed": str(int(e.missed)), "since": repr(float(e.since))})
+            for e in entries]
+
+
+def watchdog_records(statuses: Sequence[StatusIn]) -> list[WatchdogEntry]:
+    """Entries of ``/revolt_sim/watchdog``; ConversionError if a status is not a watchdog one."""
+    out = []
+    for name, message, pairs in statuses:
+        if not name.startswith("watchdog/"):
+            raise ConversionError(f"not a watchdog status: {name!r}")
+        values = dict(pairs)
+        out.append(WatchdogEntry(name.split("/", 1)[1], values.get("topic", ""), message == "lost",
+                                 int(values.get("missed", "0")), float(values.get("since", "nan"))))
+    return out

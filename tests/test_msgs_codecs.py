@@ -1,0 +1,164 @@
+"""msgs_py.codecs: the bytes the nodes publish are the canonical CDR of the messages the
+msgs_py.ros.messages builders make (so bags do not change), and the raw decoders give the
+same records as the message parsers for any CDR rclpy produces."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rclpy.serialization import deserialize_message, serialize_message
+
+from msgs_py import topics as T
+from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, decode_point_stamped,
+                            decode_stamp_ns, encode_clock, encode_crane_joint_state, encode_fsm_status,
+                            encode_joint_rate_cmd, encode_joint_reference, encode_marker_array, encode_odometry,
+                            encode_point_stamped, encode_vector3_stamped, encode_winch_length_error,
+                            encode_winch_length_ref, encode_winch_speed_cmd, encode_winch_state,
+                            encode_wrench_stamped)
+from msgs_py.errors import CodecError, ConversionError
+from msgs_py.records import FSM_CONTROLLERS
+from msgs_py.ros import message_class, messages
+
+# finite and non-finite doubles (a diverging controller may publish inf / nan)
+doubles = st.floats(width=64)
+vec3 = st.tuples(doubles, doubles, doubles)
+small = st.floats(-4.0, 4.0)
+times = st.integers(0, 10**7).map(lambda k: k * 0.02) | st.floats(0, 1e6)
+text = st.text(st.characters(codec="utf-8", exclude_characters="\x00"), max_size=40)
+
+
+def same(a: bytes, msg) -> None:
+    assert a == messages.serialize(msg)
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, st.tuples(small, small, small), vec3, vec3)
+def test_odometry_bytes_are_the_canonical_message(t, p, rpy, v, w):
+    same(encode_odometry(t, p, rpy, v, w), messages.odometry(t, p, rpy, v, w))
+    same(encode_odometry(t, np.array(p), np.array(rpy), v, w, child_frame_id=T.SPREADER_FRAME),
+         messages.odometry(t, p, rpy, v, w, child_frame_id=T.SPREADER_FRAME))
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, vec3, doubles, doubles, doubles)
+def test_joint_state_point_wrench_clock_bytes(t, a, b, x, y, z):
+    same(encode_crane_joint_state(t, a, b), messages.crane_joint_state(t, a, b))
+    same(encode_joint_rate_cmd(t, np.array(a)), messages.joint_rate_cmd(t, a))
+    same(encode_winch_state(t, x, y, z), messages.winch_state(t, x, y, z))
+    same(encode_winch_speed_cmd(t, x), messages.winch_speed_cmd(t, x))
+    same(encode_winch_length_ref(t, x, y), messages.winch_length_ref(t, x, y))
+    same(encode_winch_length_error(t, x, y), messages.winch_length_error(t, x, y))
+    same(encode_point_stamped(t, a), messages.point_stamped(t, a))
+    same(encode_vector3_stamped(t, np.array(b)), messages.vector3_stamped(t, b))
+    same(encode_wrench_stamped(t, a, b), messages.wrench_stamped(t, a, b))
+    same(encode_clock(t), messages.clock(t))
+    same(encode_joint_reference(t, a, b, np.array(b)), messages.joint_reference(t, a, b, b))
+
+
+@settings(max_examples=150, deadline=None)
+@given(times, st.sampled_from(T.FSM_STATES), text, doubles,
+       st.fixed_dictionaries({k: st.booleans() for k in FSM_CONTROLLERS}))
+def test_fsm_status_bytes_and_decoding(t, state, reason, since, enabled):
+    data = encode_fsm_status(t, state, reason, since, enabled)
+    msg = messages.fsm_status(t, state, reason, since, enabled)
+    same(data, msg)
+    got = decode_fsm_status(serialize_message(msg))     # rclpy's bytes (padding not zeroed)
+    want = messages.fsm_status_to_numpy(msg)
+    assert (got.t, got.state, got.reason, got.enabled) == (want.t, want.state, want.reason, want.enabled)
+    assert got.since == want.since or (math.isnan(got.since) and math.isnan(want.since))
+
+
+@given(times, st.sampled_from(T.FSM_STATES), st.text(st.characters(codec="utf-8"), max_size=20), doubles)
+def test_strings_with_a_nul_end_there_as_in_rclpy(t, state, reason, since):
+    """rclpy serializes a str as a C string: it ends at the first NUL (an exception text in
+    an FSM reason could carry one).  The codecs do the same, so the bytes stay rclpy's."""
+    reason = reason + "\x00tail"
+    enabled = {k: True for k in FSM_CONTROLLERS}
+    same(encode_fsm_status(t, state, reason, since, enabled), messages.fsm_status(t, state, reason, since, enabled))
+
+
+def arrays_equal(a, b) -> None:
+    assert type(a) is type(b)
+    for x, y in zip(a, b):
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+        else:
+            assert x == y
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, st.lists(text, max_size=4), st.data(), st.text(max_size=8))
+def test_joint_state_decoding_matches_the_converter(t, names, data, frame):
+    n = len(names)
+    field = lambda: data.draw(st.one_of(st.just([]), st.lists(doubles, min_size=n, max_size=n)))  # noqa: E731
+    msg = messages.joint_state(t, names, field(), field(), field(), frame_id=frame)
+    raw = serialize_message(msg)
+    arrays_equal(decode_joint_state(raw), messages.joint_state_to_numpy(msg))
+    want = data.draw(st.lists(st.sampled_from(names + ["slew"]), max_size=3))
+    try:
+        expected = messages.joint_state_to_numpy(msg, want)
+    except ConversionError:
+        with pytest.raises(ConversionError):
+            decode_joint_state(raw, want)
+    else:
+        arrays_equal(decode_joint_state(raw, want), expected)
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, vec3, st.tuples(small, small, small), vec3, vec3, text, text)
+def test_odometry_and_point_decoding_match_the_converters(t, p, rpy, v, w, frame, child):
+    msg = messages.odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child)
+    arrays_equal(decode_odometry(serialize_message(msg)), messages.odometry_to_numpy(msg))
+    pt = messages.point_stamped(t, p, frame_id=frame)
+    arrays_equal(decode_point_stamped(serialize_message(pt)), messages.point_to_numpy(pt))
+    assert decode_stamp_ns(serialize_message(pt)) == messages.time_to_ns(pt.header.stamp)
+    back = deserialize_message(encode_odometry(t, p, rpy, v, w), message_class(T.SHIP_ODOM))
+    arrays_equal(messages.odometry_to_numpy(back), messages.odometry_to_numpy(messages.odometry(t, p, rpy, v, w)))
+
+
+def test_bad_data_raises_codec_error():
+    good = serialize_message(messages.crane_joint_state(1.0, [1, 2, 3], [0, 0, 0]))
+    for data in (b"", b"\x00\x01\x00\x00", good[:20], b"\x00\x00\x00\x00" + good[4:], good[:-8]):
+        with pytest.raises(CodecError):
+            decode_joint_state(data, T.CRANE_JOINTS)
+    with pytest.raises(CodecError):
+        decode_odometry(serialize_message(messages.odometry(0.0, [0] * 3, [0] * 3, [0] * 3, [0] * 3))[:100])
+    with pytest.raises(ValueError):
+        encode_joint_rate_cmd(1.0, [1.0, 2.0])
+    with pytest.raises(ValueError):
+        encode_point_stamped(1.0, np.zeros(2))
+
+
+def test_big_endian_cdr_is_read_too():
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for spec, msg, decode in (
+            (T.CRANE_JOINT_STATES, messages.crane_joint_state(2.04, [1.0, -2.0, 3.5], [0.1, 0.2, 0.3]),
+             lambda d: decode_joint_state(d, T.CRANE_JOINTS)),
+            (T.SPREADER_ODOM, messages.odometry(2.04, [1, 2, 3], [0.1, -0.2, 0.3], [4, 5, 6], [7, 8, 9],
+                                          child_frame_id=T.SPREADER_FRAME), decode_odometry),
+            (T.CRANE_TIP, messages.point_stamped(2.04, [1.5, -2.0, 3.25]), decode_point_stamped),
+            (T.FSM_STATUS, messages.fsm_status(2.04, "WIRE_CONTROL", "sway timer", 30.0, {"wire_control": True}),
+             decode_fsm_status)):
+        le = messages.serialize(msg)
+        be = store.serialize_cdr(store.deserialize_cdr(le, spec.type_name), spec.type_name, little_endian=False)
+        assert be[:2] == b"\x00\x00" and be != le
+        arrays_equal(decode(be), decode(le))
+    with pytest.raises(CodecError):
+        decode_stamp_ns(b"\x00\x02\x00\x00" + bytes(12))
+
+
+@settings(max_examples=60, deadline=None)
+@given(times, st.lists(st.floats(-0.3, 0.3), min_size=6, max_size=6), st.floats(5.0, 30.0))
+def test_marker_array_bytes_are_the_canonical_message(t, offsets, wire_length):
+    """The simulator's scene at random states, and a line with no points."""
+    from revolt_sim_node.model import Simulation, load_params
+    from revolt_sim_node.runs.scenario import load_scenario
+    from revolt_sim_node.visualization import Lines, scene
+    sc = load_scenario("integrated")
+    sim = Simulation(load_params(sc.params_file), joints=np.asarray(sc.joints) + offsets[:3],
+                     wire_length=wire_length, ship_pose=[0.0, 0.0, 0.0, *offsets[3:]])
+    prims = scene(sim) + [Lines(9, "empty", (), 0.1, (1.0, 0.5, 0.25, 1.0))]
+    same(encode_marker_array(t, prims), messages.marker_array(t, prims))
