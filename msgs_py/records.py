@@ -22,7 +22,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from msgs_py.errors import ConversionError
-from revolt_sim_node.model.rotations import euler_from_quaternion
+from revolt_sim_node.model.rotations import rpy_from_quaternion
 
 
 class Stamped(NamedTuple):
@@ -94,7 +94,8 @@ def odometry_arrays(t: float, position, quaternion, linear, angular, frame_id: s
                     child_frame_id: str) -> OdometryArrays:
     """:class:`OdometryArrays` from the fields of an Odometry (rpy from the quaternion)."""
     quat = np.array(quaternion, dtype=float)
-    return OdometryArrays(t, np.array(position, dtype=float), euler_from_quaternion(quat), quat,
+    rpy = np.array(rpy_from_quaternion(*quat.tolist()))       # euler_from_quaternion's scalar path
+    return OdometryArrays(t, np.array(position, dtype=float), rpy, quat,
                           np.array(linear, dtype=float), np.array(angular, dtype=float),
                           frame_id, child_frame_id)
 

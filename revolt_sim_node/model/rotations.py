@@ -8,9 +8,10 @@ Conventions: attitude as roll φ, pitch θ, yaw ψ with R_world_body = Rz(ψ)·R
   (``cache=True``, like :mod:`revolt_sim_node.model.kernel`, whose hot path calls them) and
   are as callable from plain Python (they take and return float64 arrays).  :func:`cross`
   computes the same products and differences as ``np.cross``, bit for bit.
-* :func:`quaternion_from_euler`, :func:`euler_from_quaternion` take one angle set (a fast
-  scalar path with ``math``, used per tick by the message codecs) or (N, 3) / (N, 4) arrays;
-  :func:`quaternion_to_matrix` is the matrix of a quaternion.
+* :func:`quaternion_from_euler`, :func:`euler_from_quaternion` take one angle set or
+  (N, 3) / (N, 4) arrays; for one angle set both run :func:`quaternion_from_rpy` /
+  :func:`rpy_from_quaternion` (plain ``math`` on floats, what the per-tick message codecs
+  call directly); :func:`quaternion_to_matrix` is the matrix of a quaternion.
 
 Used by the kernel and by ``msgs_py`` alike; no other module writes a rotation.
 """
@@ -86,6 +87,25 @@ def cross(a, b):
 
 
 # ---------------------------------------------------------------- quaternions
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of one roll/pitch/yaw (rad, floats), R = Rz(ψ)Ry(θ)Rx(φ): the
+    scalar path of :func:`quaternion_from_euler`, plain ``math`` (per-tick message codecs)."""
+    cr, cp, cy = math.cos(0.5 * roll), math.cos(0.5 * pitch), math.cos(0.5 * yaw)
+    sr, sp, sy = math.sin(0.5 * roll), math.sin(0.5 * pitch), math.sin(0.5 * yaw)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+def rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
+    """Roll/pitch/yaw (rad) of one quaternion (floats, normalised first): the scalar path of
+    :func:`euler_from_quaternion`, plain ``math``."""
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+            math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+            math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
 def quaternion_from_euler(rpy: ArrayLike) -> np.ndarray:
     """Quaternion [x, y, z, w] of roll/pitch/yaw ``rpy`` (rad), R = Rz(ψ)Ry(θ)Rx(φ).
 
@@ -93,10 +113,7 @@ def quaternion_from_euler(rpy: ArrayLike) -> np.ndarray:
     """
     if isinstance(rpy, (tuple, list, np.ndarray)) and np.shape(rpy) == (3,):
         r, p, y = (float(v) for v in rpy)
-        cr, cp, cy = math.cos(0.5 * r), math.cos(0.5 * p), math.cos(0.5 * y)
-        sr, sp, sy = math.sin(0.5 * r), math.sin(0.5 * p), math.sin(0.5 * y)
-        return np.array([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-                         cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy])
+        return np.array(quaternion_from_rpy(r, p, y))
     a = np.asarray(rpy, dtype=float)
     if a.shape[-1:] != (3,):
         raise RotationError(f"rpy: expected last dimension 3, got shape {a.shape}")
@@ -115,11 +132,7 @@ def euler_from_quaternion(q: ArrayLike) -> np.ndarray:
     """
     if isinstance(q, (tuple, list, np.ndarray)) and np.shape(q) == (4,):
         x, y, z, w = (float(v) for v in q)
-        n = math.sqrt(x * x + y * y + z * z + w * w)
-        x, y, z, w = x / n, y / n, z / n, w / n
-        return np.array([math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
-                         math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
-                         math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
+        return np.array(rpy_from_quaternion(x, y, z, w))
     a = np.asarray(q, dtype=float)
     if a.shape[-1:] != (4,):
         raise RotationError(f"quaternion: expected last dimension 4, got shape {a.shape}")
