@@ -1,6 +1,17 @@
-"""Canonical CDR bytes: zeroed alignment padding, no trailing slack.
+"""CDR layouts compiled from the installed ``.msg`` files, and what is built on them:
+canonical bytes (:func:`normalize`) and compiled writers/readers (:class:`Writer`,
+:class:`Reader`, the machinery of the raw codecs in :mod:`msgs_py.codecs`).
 
-The rule (measured with rclpy 7.1 / rosidl_typesupport_fastrtps on this machine):
+Layout (XCDR1 / plain CDR as used by ROS 2): offsets are relative to the end of the 4-byte
+encapsulation header; a primitive of size s is aligned to s (max 8); strings and sequence
+lengths are uint32 (aligned to 4); a sequence of primitives is aligned to its element size
+only when it is non-empty; a message with no fields carries one uint8.  :func:`leaves` is a
+type's flattened, named layout (compiled once per type from :mod:`msgs_py.msgdef`);
+:func:`layout` the unnamed op list the canonicalizer walks.  These are the only places that
+know the alignment rules.
+
+The canonical-bytes rule (measured with rclpy 7.1 / rosidl_typesupport_fastrtps on this
+machine):
 
 * rclpy's serializer (and therefore every ``publish``) leaves **alignment padding bytes
   uninitialised** — after strings, before 8-byte fields — so the same message serializes to
@@ -14,22 +25,21 @@ cut at the end of the last field — which is what rosbags' own serializer produ
 rclpy deserializes unchanged.  Anything that leaves the process as bytes to be kept (bag
 files, golden test data) goes through :func:`normalize` (or
 :func:`msgs_py.ros.messages.serialize` for a message object); the recorder does this for every
-message it writes.  Publishing ordinary message objects is fine (the
-receiver decodes them correctly, padding is never read).
+message it writes.  Publishing ordinary message objects is fine (the receiver decodes them
+correctly, padding is never read).  A :class:`Writer` writes canonical bytes directly.
 
-Layout (XCDR1 / plain CDR as used by ROS 2): offsets are relative to the end of the 4-byte
-encapsulation header; a primitive of size s is aligned to s (max 8); strings and sequence
-lengths are uint32 (aligned to 4); a sequence of primitives is aligned to its element size
-only when it is non-empty; a message with no fields carries one uint8.
+No rclpy, no generated message classes.
 """
 
 from __future__ import annotations
 
 import functools
-from typing import Any, Union
+import struct
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple, Union
 
-from msgs_py.errors import CdrError
-from msgs_py.msgdef import PRIMITIVE_SIZES, load_msgdef, normalize_type_name
+from msgs_py.errors import CdrError, CodecError
+from msgs_py.msgdef import PRIMITIVE_FORMATS, PRIMITIVE_SIZES, load_msgdef, normalize_type_name
 
 # Op codes of a compiled layout.
 _PRIM = 0      # (code, size, count): `count` aligned primitives of `size` bytes
@@ -55,43 +65,83 @@ def _merge(ops: list[Op]) -> tuple[Op, ...]:
     return tuple(out)
 
 
+class Leaf(NamedTuple):
+    """One field of a message's flattened layout (nested messages inlined, arrays of messages
+    unrolled): ``path`` from the message root (``"header.stamp.sec"``, ``"pose.covariance"``,
+    ``"markers"``), op ``code``, primitive ``size`` in bytes (0: string), ``count`` (elements of
+    a fixed primitive array, 1 for a scalar; strings of a fixed string array), ``struct``
+    format character ``fmt`` ("" for strings) and, for a sequence of messages, the element's
+    leaves ``inner`` (paths relative to the element)."""
+
+    path: str
+    code: int
+    size: int
+    count: int
+    fmt: str
+    inner: tuple = ()
+
+
+@functools.lru_cache(maxsize=None)
+def leaves(type_name: str) -> tuple[Leaf, ...]:
+    """The flattened, named layout of ``type_name``, in wire order (compiled once per type
+    from the installed ``.msg`` files); :func:`layout` and the :class:`Writer` /
+    :class:`Reader` shapes are derived from it."""
+    return tuple(_compile(normalize_type_name(type_name), "", ()))
+
+
 @functools.lru_cache(maxsize=None)
 def layout(type_name: str) -> tuple[Op, ...]:
     """Compiled CDR layout of ``type_name`` (a flat tuple of ops, nested messages inlined)."""
-    return _merge(_compile(normalize_type_name(type_name), ()))
+    return _ops(leaves(type_name))
 
 
-def _compile(type_name: str, stack: tuple[str, ...]) -> list[Op]:
+def _ops(fields: tuple[Leaf, ...]) -> tuple[Op, ...]:
+    ops: list[Op] = []
+    for f in fields:
+        if f.code == _PRIM:
+            ops.append((_PRIM, f.size, f.count))
+        elif f.code == _SEQ_PRIM:
+            ops.append((_SEQ_PRIM, f.size))
+        elif f.code == _SEQ_MSG:
+            ops.append((_SEQ_MSG, _ops(f.inner)))
+        elif f.code == _ARR_STR:
+            ops.append((_ARR_STR, f.count))
+        else:
+            ops.append((f.code,))
+    return _merge(ops)
+
+
+def _compile(type_name: str, prefix: str, stack: tuple[str, ...]) -> list[Leaf]:
     if type_name in stack:
         raise CdrError(f"recursive message definition: {' -> '.join(stack + (type_name,))}")
     msgdef = load_msgdef(type_name)
-    if not msgdef.fields:
-        return [(_PRIM, 1, 1)]
-    ops: list[Op] = []
+    if not msgdef.fields:     # rosidl gives an empty message one uint8 member
+        return [Leaf(prefix + "structure_needs_at_least_one_member", _PRIM, 1, 1, "B")]
+    out: list[Leaf] = []
     for field in msgdef.fields:
         ft = field.type
+        path = prefix + field.name
         if ft.base == "wstring":
             raise CdrError(f"{type_name}.{field.name}: wstring is not supported")
         if ft.is_primitive:
-            size = PRIMITIVE_SIZES[ft.base]
+            size, fmt = PRIMITIVE_SIZES[ft.base], PRIMITIVE_FORMATS.get(ft.base, "")
             if ft.array == "sequence":
-                ops.append((_SEQ_STR,) if size == 0 else (_SEQ_PRIM, size))
+                out.append(Leaf(path, _SEQ_STR, 0, 0, "") if size == 0 else Leaf(path, _SEQ_PRIM, size, 0, fmt))
             elif ft.array == "fixed":
                 if size == 0:
-                    ops.append((_ARR_STR, ft.size))
+                    out.append(Leaf(path, _ARR_STR, 0, ft.size, ""))
                 elif ft.size:
-                    ops.append((_PRIM, size, ft.size))
+                    out.append(Leaf(path, _PRIM, size, ft.size, fmt))
             else:
-                ops.append((_STR,) if size == 0 else (_PRIM, size, 1))
+                out.append(Leaf(path, _STR, 0, 1, "") if size == 0 else Leaf(path, _PRIM, size, 1, fmt))
+        elif ft.array == "sequence":
+            out.append(Leaf(path, _SEQ_MSG, 0, 0, "", tuple(_compile(ft.base, "", stack + (type_name,)))))
+        elif ft.array == "fixed":
+            for k in range(ft.size):
+                out.extend(_compile(ft.base, f"{path}.{k}.", stack + (type_name,)))
         else:
-            inner = _compile(ft.base, stack + (type_name,))
-            if ft.array == "sequence":
-                ops.append((_SEQ_MSG, _merge(inner)))
-            elif ft.array == "fixed":
-                ops.extend(inner * ft.size)
-            else:
-                ops.extend(inner)
-    return ops
+            out.extend(_compile(ft.base, path + ".", stack + (type_name,)))
+    return out
 
 
 def _walk(ops: tuple[Op, ...], buf: bytearray, off: int, end: int, order: str, trace: _Trace) -> int:
@@ -244,3 +294,372 @@ def normalize(type_name: str, data: Union[bytes, bytearray, memoryview]) -> byte
         _PLANS.clear()
     _PLANS[key] = _Plan(trace, 4 + end)
     return bytes(buf)
+
+
+# --- writers and readers compiled from the layout ----------------------------------------------
+#
+# The raw codecs of :mod:`msgs_py.codecs` are built from :func:`leaves`, not written by hand:
+# a :class:`Writer` is one message *shape* (type, every string and every sequence length
+# fixed) compiled into one ``struct`` format for the whole message; a :class:`Reader`
+# compiles, per data shape it meets (length, byte order, the string/sequence lengths), one
+# ``struct`` format that picks the wanted fields and skips the rest, and replays it while the
+# length fields stay the same.
+
+_HEADER_LE = b"\x00\x01\x00\x00"     # CDR little endian, options 0
+_ORDERS = {b"\x00\x01": "<", b"\x00\x00": ">"}
+_MISSING = object()
+
+
+class Var:
+    """A variable part of a :class:`Writer` shape: its numbers are given to every
+    :meth:`Writer.pack` call.  ``VAR`` marks a number, a fixed array or a whole (nested)
+    message of numbers; ``Var(n)`` a sequence of ``n`` primitives."""
+
+    __slots__ = ("n",)
+
+    def __init__(self, n: Union[int, None] = None) -> None:
+        self.n = n
+
+    def __repr__(self) -> str:
+        return "VAR" if self.n is None else f"Var({self.n})"
+
+
+VAR = Var()
+
+
+def _paths(fields: tuple[Leaf, ...]) -> set[str]:
+    """Every leaf path and every prefix of one (the nested messages) of ``fields``."""
+    out: set[str] = set()
+    for f in fields:
+        parts = f.path.split(".")
+        out.update(".".join(parts[:k]) for k in range(1, len(parts) + 1))
+    return out
+
+
+def _lookup(spec: Any, path: str) -> Any:
+    """The value a Writer spec gives leaf ``path``: its own entry, or VAR from a prefix."""
+    if isinstance(spec, Var):
+        return spec
+    v = spec.get(path, _MISSING)
+    if v is not _MISSING:
+        return v
+    parts = path.split(".")
+    for k in range(len(parts) - 1, 0, -1):
+        v = spec.get(".".join(parts[:k]), _MISSING)
+        if v is not _MISSING:
+            if v is VAR:
+                return VAR
+            raise CdrError(f"{'.'.join(parts[:k])} is a message: give VAR or values of its fields")
+    return _MISSING
+
+
+class _Out:
+    """Canonical CDR being built: template bytes and the variable numbers' places."""
+
+    __slots__ = ("buf", "places")
+
+    def __init__(self) -> None:
+        self.buf = bytearray(_HEADER_LE)
+        self.places: list[tuple[int, str, int]] = []   # (offset, struct char, count)
+
+    def align(self, n: int) -> None:
+        self.buf += bytes((-(len(self.buf) - 4)) % n)
+
+    def u32(self, n: int) -> None:
+        self.align(4)
+        self.buf += struct.pack("<I", n)
+
+    def string(self, s: Any, where: str) -> None:
+        if not isinstance(s, str):
+            raise CdrError(f"{where}: a string field needs a str, got {type(s).__name__}")
+        data = s.split("\x00", 1)[0].encode()     # rclpy (a C string) ends it at the first NUL
+        self.u32(len(data) + 1)
+        self.buf += data + b"\x00"
+
+    def numbers(self, fmt: str, size: int, values: Any, count: int, where: str) -> None:
+        if isinstance(values, Var):
+            self.places.append((len(self.buf), fmt, count))
+            self.buf += bytes(size * count)
+            return
+        if len(values) != count:
+            raise CdrError(f"{where}: expected {count} values, got {len(values)}")
+        self.buf += struct.pack(f"<{count}{fmt}", *values)
+
+
+def _write(fields: tuple[Leaf, ...], spec: Any, out: _Out, where: str) -> None:
+    for f in fields:
+        v = _lookup(spec, f.path)
+        name = where + f.path
+        if f.code == _PRIM:
+            out.align(f.size)
+            if isinstance(v, Var) and v.n is not None:
+                raise CdrError(f"{name}: Var(n) is for a sequence of primitives, this is not one")
+            if v is _MISSING:
+                v = (0,) * f.count
+            elif not isinstance(v, Var) and f.count == 1:
+                v = (v,)
+            out.numbers(f.fmt, f.size, v, f.count, name)
+        elif f.code in (_STR, _ARR_STR):
+            if isinstance(v, Var):
+                raise CdrError(f"{name}: strings are part of the shape, not variable")
+            items = ([""] * f.count if v is _MISSING else list(v)) if f.code == _ARR_STR else ["" if v is _MISSING else v]
+            if len(items) != f.count:
+                raise CdrError(f"{name}: expected {f.count} strings, got {len(items)}")
+            for item in items:
+                out.string(item, name)
+        elif f.code == _SEQ_PRIM:
+            if isinstance(v, Var) and v.n is None:
+                raise CdrError(f"{name}: a variable sequence needs its length, Var(n)")
+            n = v.n if isinstance(v, Var) else (0 if v is _MISSING else len(v))
+            out.u32(n)
+            if n:
+                out.align(f.size)
+                out.numbers(f.fmt, f.size, v, n, name)
+        elif f.code == _SEQ_STR:
+            if isinstance(v, Var):
+                raise CdrError(f"{name}: strings are part of the shape, not variable")
+            items = [] if v is _MISSING else list(v)
+            out.u32(len(items))
+            for item in items:
+                out.string(item, name)
+        else:   # _SEQ_MSG: a list of element specs (mappings of relative paths, or VAR)
+            if isinstance(v, Var):
+                raise CdrError(f"{name}: give one spec per element (the count is part of the shape)")
+            items = [] if v is _MISSING else list(v)
+            out.u32(len(items))
+            for k, item in enumerate(items):
+                if not isinstance(item, (Mapping, Var)):
+                    raise CdrError(f"{name}[{k}]: an element spec is a mapping or VAR")
+                _check_spec(f.inner, item, f"{name}[{k}].")
+                _write(f.inner, item, out, f"{name}[{k}].")
+
+
+def _check_spec(fields: tuple[Leaf, ...], spec: Any, where: str) -> None:
+    if isinstance(spec, Var):
+        if spec.n is not None:
+            raise CdrError(f"{where or 'message'}: Var(n) is for a sequence of primitives")
+        return
+    unknown = set(spec) - _paths(fields)
+    if unknown:
+        raise CdrError(f"{where}: no field(s) {sorted(unknown)}")
+
+
+class Writer:
+    """Canonical CDR (little endian, zero padding, no trailing slack) of one message shape.
+
+    ``spec`` maps field paths (``"header.frame_id"``, ``"pose.pose"``, ``"position"``) to
+    constants (numbers, strings, lists; a list of element specs for a sequence of messages)
+    or to :data:`VAR` / :class:`Var` (n) for the variable numbers; unnamed fields are zero,
+    empty or ``""``.  The shape is compiled once into one ``struct`` format for the whole
+    message: the variable numbers in wire order, zero stretches (padding, zero fields) as
+    pad bytes, every other constant stretch (encapsulation header, strings, lengths) as one
+    bytes argument; :meth:`pack` is a single ``struct.pack`` call.
+    """
+
+    __slots__ = ("type_name", "template", "size", "format", "_pack")
+
+    def __init__(self, type_name: str, spec: Mapping[str, Any]) -> None:
+        self.type_name = normalize_type_name(type_name)
+        fields = leaves(self.type_name)
+        _check_spec(fields, spec, self.type_name)
+        out = _Out()
+        _write(fields, spec, out, "")
+        self.template = bytes(out.buf)
+        fmt = ["<"]
+        args: list[str] = []           # the pack call's arguments: v<k> variables, c<k> constants
+        consts: dict[str, bytes] = {}
+        at = nvar = 0
+        for where, char, count in out.places + [(len(self.template), "", 0)]:
+            gap = self.template[at:where]          # constant bytes before this variable run
+            if gap and not any(gap):
+                fmt.append(f"{len(gap)}x")
+            elif gap:
+                consts[f"c{len(consts)}"] = gap
+                fmt.append(f"{len(gap)}s")
+                args.append(f"c{len(consts) - 1}")
+            if count:
+                fmt.append(f"{count}{char}")
+                args += [f"v{k}" for k in range(nvar, nvar + count)]
+                nvar += count
+                where += count * struct.calcsize("<" + char)
+            at = where
+        self.format = "".join(fmt)
+        self.size = nvar
+        params = ", ".join(f"v{k}" for k in range(nvar))
+        src = f"def pack({params}):\n    return _pack({', '.join(args)})"
+        ns = {"_pack": struct.Struct(self.format).pack, **consts}
+        exec(src, ns)      # source generated above from the layout (no outside text)
+        self._pack = ns["pack"]
+        if self._pack(*([0] * self.size)) != self.template:      # the format is the template
+            raise CdrError(f"{self.type_name}: compiled writer disagrees with its template")
+
+    def pack(self, *values: Any) -> bytes:
+        """The message with these variable numbers (wire order); ``struct.error`` if their
+        number or types do not fit."""
+        if len(values) != self.size:
+            raise struct.error(f"{self.type_name}: {self.size} variable numbers, got {len(values)}")
+        return self._pack(*values)
+
+    @property
+    def packer(self):
+        """The compiled function itself (positional variable numbers, no count check: the
+        per-tick encoders call it directly)."""
+        return self._pack
+
+
+class Reader:
+    """Picks fields of ``type_name`` out of CDR data (either byte order, any string and
+    sequence lengths); :meth:`read` returns one value per ``wanted`` path.
+
+    A leaf's value: a number (scalar primitive), a tuple (fixed array, sequence of
+    primitives), a str (string), a tuple of str, or, for a sequence of messages, a tuple of
+    elements, each the tuple of its leaves' values.  A prefix (a nested message such as
+    ``"header.stamp"`` or ``"pose.pose.position"``) gives the tuple of its leaves' values.
+    Wanted paths must be leaves or prefixes of the message's own layout (not inside a
+    sequence of messages).  Fields after the last wanted one are not read.
+
+    Per data shape (length, byte order, the values of the length fields met on the way) the
+    first read walks the layout and compiles one ``struct`` format and one function that
+    checks the length fields and builds the result; later reads of data of the same length
+    and byte order replay it while the length fields match.  Malformed data raises
+    :class:`~msgs_py.errors.CodecError`.
+    """
+
+    __slots__ = ("type_name", "wanted", "_fields", "_plans")
+
+    _MAX_PLANS = 64
+
+    def __init__(self, type_name: str, wanted: Sequence[str]) -> None:
+        self.type_name = normalize_type_name(type_name)
+        self.wanted = tuple(wanted)
+        fields = leaves(self.type_name)
+        unknown = [w for w in self.wanted if w not in _paths(fields)]
+        if unknown:
+            raise CdrError(f"{self.type_name}: no field(s) {unknown}")
+        picked = [i for i, f in enumerate(fields) if any(_under(f.path, w) for w in self.wanted)]
+        self._fields = fields[:max(picked) + 1] if picked else ()
+        self._plans: dict[tuple[int, bytes], Any] = {}
+
+    def read(self, data: Union[bytes, bytearray, memoryview]) -> tuple:
+        """The wanted values of ``data`` (CDR with its 4-byte encapsulation header)."""
+        if not isinstance(data, bytes):
+            data = bytes(data)
+        key = (len(data), data[:2])
+        plan = self._plans.get(key)
+        try:
+            if plan is not None:
+                out = plan(data)
+                if out is not None:
+                    return out
+            plan = self._compile(data)
+            if len(self._plans) >= self._MAX_PLANS:
+                self._plans.clear()
+            self._plans[key] = plan
+            return plan(data)
+        except UnicodeDecodeError as exc:
+            raise CodecError(f"{self.type_name}: a string is not UTF-8 ({exc})") from None
+
+    def _compile(self, data: bytes):
+        order = _ORDERS.get(data[:2])
+        if order is None or len(data) < 4:
+            raise CodecError(f"{self.type_name}: not CDR data (got {len(data)} bytes, "
+                             f"encapsulation {data[:4].hex()!r})")
+        walk = _ReadWalk(data, order, self.type_name)
+        exprs = walk.fields(self._fields)
+        by_path = dict(zip((f.path for f in self._fields), exprs))
+        result = []
+        for w in self.wanted:
+            if w in by_path:
+                result.append(by_path[w])
+            else:
+                result.append(_tuple([by_path[f.path] for f in self._fields if _under(f.path, w)]))
+        checks = " or ".join(f"v[{i}] != {n}" for i, n in walk.checks)
+        src = ["def plan(data):", "    v = unpack(data)"]
+        if checks:
+            src.append(f"    if {checks}: return None")
+        src.append(f"    return {_tuple(result)}")
+        ns = {"unpack": struct.Struct("".join(walk.fmt)).unpack_from}
+        exec("\n".join(src), ns)     # source generated above from the layout (no outside text)
+        return ns["plan"]
+
+
+def _under(path: str, prefix: str) -> bool:
+    return path == prefix or path.startswith(prefix + ".")
+
+
+def _tuple(items: list[str]) -> str:
+    return "(" + "".join(i + ", " for i in items) + ")" if items else "()"
+
+
+class _ReadWalk:
+    """One walk of a Reader over concrete data: the ``struct`` format (with the byte order),
+    the (index, value) of every length field, and a Python expression per field read."""
+
+    def __init__(self, data: bytes, order: str, type_name: str) -> None:
+        self.data, self.order, self.type_name = data, order, type_name
+        self.end = len(data)
+        self.off = 4                           # absolute offset; the body starts at 4
+        self.fmt = [order, "4x"]
+        self.n = 0                             # values in the unpacked tuple so far
+        self.checks: list[tuple[int, int]] = []
+
+    def _fail(self, what: str) -> None:
+        raise CodecError(f"{self.type_name}: {what} beyond the data ({self.end} bytes)")
+
+    def _skip_to(self, align: int) -> None:
+        pad = (-(self.off - 4)) % align
+        if pad:
+            self.fmt.append(f"{pad}x")
+            self.off += pad
+
+    def _take(self, fmt: str, count: int, size: int) -> int:
+        """Unpack ``count`` primitives here; return the index of the first."""
+        if self.off + size * count > self.end:
+            self._fail(f"{count} x {size} bytes at {self.off}")
+        self.fmt.append(f"{count}{fmt}")
+        self.off += size * count
+        i, self.n = self.n, self.n + count
+        return i
+
+    def _length(self) -> int:
+        """A uint32 length (string or sequence), unpacked and checked on replay."""
+        self._skip_to(4)
+        if self.off + 4 > self.end:
+            self._fail(f"length at {self.off}")
+        n = struct.unpack_from(self.order + "I", self.data, self.off)[0]
+        self.checks.append((self._take("I", 1, 4), n))
+        return n
+
+    def _string(self) -> str:
+        n = self._length()
+        if n == 0 or self.off + n > self.end:
+            self._fail(f"string of {n} bytes at {self.off}")
+        self.fmt.append(f"{n - 1}sx")
+        self.off += n
+        i, self.n = self.n, self.n + 1
+        return f"v[{i}].decode()"
+
+    def fields(self, fields: tuple[Leaf, ...]) -> list[str]:
+        return [self.field(f) for f in fields]
+
+    def field(self, f: Leaf) -> str:
+        if f.code == _PRIM:
+            self._skip_to(f.size)
+            i = self._take(f.fmt, f.count, f.size)
+            return f"v[{i}]" if f.count == 1 else f"v[{i}:{i + f.count}]"
+        if f.code == _STR:
+            return self._string()
+        if f.code == _ARR_STR:
+            return _tuple([self._string() for _ in range(f.count)])
+        n = self._length()
+        if f.code == _SEQ_PRIM:
+            if not n:
+                return "()"
+            self._skip_to(f.size)
+            i = self._take(f.fmt, n, f.size)
+            return f"v[{i}:{i + n}]"
+        if n > self.end:             # every element takes at least one byte
+            self._fail(f"sequence of {n} elements at {self.off}")
+        if f.code == _SEQ_STR:
+            return _tuple([self._string() for _ in range(n)])
+        return _tuple([_tuple(self.fields(f.inner)) for _ in range(n)])

@@ -26,6 +26,14 @@ PRIMITIVE_SIZES: dict[str, int] = {
     "string": 0, "wstring": 0,
 }
 
+#: Primitive type name -> ``struct`` format character of its CDR representation.
+PRIMITIVE_FORMATS: dict[str, str] = {
+    "bool": "?", "byte": "B", "char": "B", "int8": "b", "uint8": "B",
+    "int16": "h", "uint16": "H",
+    "int32": "i", "uint32": "I", "float32": "f",
+    "int64": "q", "uint64": "Q", "float64": "d",
+}
+
 #: One-line key of every parse: ``type name`` or ``type NAME=value`` after comments are cut.
 _ARRAY_RE = re.compile(r"^(?P<base>[^\[\]]+)(\[(?P<bound><=)?(?P<size>\d*)\])?$")
 

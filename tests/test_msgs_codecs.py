@@ -11,14 +11,14 @@ from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
 from msgs_py import topics as T
-from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, decode_point_stamped,
-                            decode_stamp_ns, encode_clock, encode_crane_joint_state, encode_fsm_status,
-                            encode_joint_rate_cmd, encode_joint_reference, encode_marker_array, encode_odometry,
-                            encode_point_stamped, encode_vector3_stamped, encode_winch_length_error,
-                            encode_winch_length_ref, encode_winch_speed_cmd, encode_winch_state,
-                            encode_wrench_stamped)
+from msgs_py.codecs import (decode_diagnostic_array, decode_fsm_status, decode_joint_state, decode_odometry,
+                            decode_point_stamped, decode_stamp_ns, encode_clock, encode_crane_joint_state,
+                            encode_diagnostic_array, encode_fsm_status, encode_joint_rate_cmd, encode_joint_reference,
+                            encode_joint_state, encode_marker_array, encode_odometry, encode_point_stamped,
+                            encode_vector3_stamped, encode_winch_length_error, encode_winch_length_ref,
+                            encode_winch_speed_cmd, encode_winch_state, encode_wrench_stamped)
 from msgs_py.errors import CodecError, ConversionError
-from msgs_py.records import FSM_CONTROLLERS
+from msgs_py.records import DIAGNOSTIC_LEVELS, FSM_CONTROLLERS, WatchdogEntry, watchdog_diagnostics
 from msgs_py.ros import message_class, messages
 
 # finite and non-finite doubles (a diverging controller may publish inf / nan)
@@ -77,6 +77,78 @@ def test_strings_with_a_nul_end_there_as_in_rclpy(t, state, reason, since):
     reason = reason + "\x00tail"
     enabled = {k: True for k in FSM_CONTROLLERS}
     same(encode_fsm_status(t, state, reason, since, enabled), messages.fsm_status(t, state, reason, since, enabled))
+
+
+@settings(max_examples=150, deadline=None)
+@given(times, vec3, st.tuples(small, small, small), vec3, vec3, text, text)
+def test_encoders_in_any_frame(t, p, rpy, v, w, frame, child):
+    """Every frame is its own compiled shape: the bytes are still the builders'."""
+    same(encode_odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child),
+         messages.odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child))
+    same(encode_point_stamped(t, p, frame_id=frame), messages.point_stamped(t, p, frame_id=frame))
+    same(encode_vector3_stamped(t, v, frame_id=child), messages.vector3_stamped(t, v, frame_id=child))
+    same(encode_wrench_stamped(t, v, w, frame_id=frame), messages.wrench_stamped(t, v, w, frame_id=frame))
+
+
+@settings(max_examples=200, deadline=None)
+@given(times, st.lists(text, max_size=4), st.data(), text)
+def test_joint_state_and_reference_bytes_for_any_names(t, names, data, frame):
+    n = len(names)
+    field = lambda: data.draw(st.one_of(st.none(), st.just([]), st.lists(doubles, min_size=n, max_size=n)))  # noqa: E731
+    arrays = [field(), field(), field()]
+    same(encode_joint_state(t, names, *arrays, frame_id=frame), messages.joint_state(t, names, *arrays, frame_id=frame))
+    q, qd, qdd = (data.draw(st.lists(doubles, min_size=n, max_size=n)) for _ in range(3))
+    same(encode_joint_reference(t, q, qd, qdd, names), messages.joint_reference(t, q, qd, qdd, names))
+    if n:
+        with pytest.raises(ConversionError):
+            encode_joint_state(t, names, position=[0.0] * (n + 1))
+
+
+statuses = st.lists(st.tuples(st.sampled_from(list(DIAGNOSTIC_LEVELS)), text, text,
+                              st.dictionaries(text, st.one_of(text, st.integers(), doubles), max_size=3)),
+                    max_size=3)
+
+
+@settings(max_examples=150, deadline=None)
+@given(times, statuses)
+def test_diagnostic_array_bytes_and_decoding(t, sts):
+    msg = messages.diagnostic_array(t, sts)
+    same(encode_diagnostic_array(t, sts), msg)
+    for raw in (serialize_message(msg), messages.serialize(msg)):
+        ns, got = decode_diagnostic_array(raw)
+        assert ns == messages.time_to_ns(msg.header.stamp)
+        assert got == tuple((DIAGNOSTIC_LEVELS[level], name, message, "", tuple((str(k), str(v)) for k, v in values.items()))
+                            for level, name, message, values in sts)
+    with pytest.raises(ConversionError):
+        encode_diagnostic_array(t, [("LOUD", "x", "y", {})])
+
+
+@settings(max_examples=100, deadline=None)
+@given(times, st.lists(st.tuples(st.sampled_from(["crane", "winch"]), text, st.booleans(), st.integers(0, 10**6),
+                                 doubles), max_size=2))
+def test_watchdog_bytes_through_the_one_protocol(t, entries):
+    entries = [WatchdogEntry(*e) for e in entries]
+    same(encode_diagnostic_array(t, watchdog_diagnostics(entries)), messages.command_watchdog(t, entries))
+
+
+def test_replayed_plans_check_every_length_field():
+    """Same type and total length, names 'ab','c' then 'a','bc': the second read must not
+    reuse the first one's compiled plan."""
+    a = serialize_message(messages.joint_state(0.0, ["ab", "c"], [1.0, 2.0]))
+    b = serialize_message(messages.joint_state(0.0, ["a", "bc"], [1.0, 2.0]))
+    assert len(a) == len(b)
+    for _ in range(2):
+        assert decode_joint_state(a).names == ("ab", "c")
+        assert decode_joint_state(b).names == ("a", "bc")
+        assert decode_joint_state(b, ["bc"]).position.tolist() == [2.0]
+
+
+def test_strings_that_are_not_utf8_raise_codec_error():
+    raw = bytearray(messages.serialize(messages.point_stamped(1.0, [1, 2, 3], frame_id="wxyz")))
+    at = raw.index(b"wxyz")
+    raw[at] = 0xFF
+    with pytest.raises(CodecError, match="UTF-8"):
+        decode_point_stamped(bytes(raw))
 
 
 def arrays_equal(a, b) -> None:
