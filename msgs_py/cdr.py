@@ -79,6 +79,7 @@ class Leaf(NamedTuple):
     count: int
     fmt: str
     inner: tuple = ()
+    default: tuple = ()       # a scalar primitive's default value from the .msg file, if any
 
 
 @functools.lru_cache(maxsize=None)
@@ -111,6 +112,20 @@ def _ops(fields: tuple[Leaf, ...]) -> tuple[Op, ...]:
     return _merge(ops)
 
 
+def _default(text: str, fmt: str, path: str) -> tuple:
+    """The default of a scalar number field (``float64 w 1``) as a 1-tuple, or ``()``."""
+    if not text:
+        return ()
+    try:
+        if fmt in "fd":
+            return (float(text),)
+        if fmt == "?":
+            return ({"true": True, "false": False}[text.lower()],)
+        return (int(text, 0),)
+    except (ValueError, KeyError):
+        raise CdrError(f"{path}: cannot read the default value {text!r}") from None
+
+
 def _compile(type_name: str, prefix: str, stack: tuple[str, ...]) -> list[Leaf]:
     if type_name in stack:
         raise CdrError(f"recursive message definition: {' -> '.join(stack + (type_name,))}")
@@ -133,7 +148,8 @@ def _compile(type_name: str, prefix: str, stack: tuple[str, ...]) -> list[Leaf]:
                 elif ft.size:
                     out.append(Leaf(path, _PRIM, size, ft.size, fmt))
             else:
-                out.append(Leaf(path, _STR, 0, 1, "") if size == 0 else Leaf(path, _PRIM, size, 1, fmt))
+                out.append(Leaf(path, _STR, 0, 1, "") if size == 0
+                           else Leaf(path, _PRIM, size, 1, fmt, default=_default(field.default, fmt, path)))
         elif ft.array == "sequence":
             out.append(Leaf(path, _SEQ_MSG, 0, 0, "", tuple(_compile(ft.base, "", stack + (type_name,)))))
         elif ft.array == "fixed":
@@ -395,7 +411,7 @@ def _write(fields: tuple[Leaf, ...], spec: Any, out: _Out, where: str) -> None:
             if isinstance(v, Var) and v.n is not None:
                 raise CdrError(f"{name}: Var(n) is for a sequence of primitives, this is not one")
             if v is _MISSING:
-                v = (0,) * f.count
+                v = f.default or (0,) * f.count
             elif not isinstance(v, Var) and f.count == 1:
                 v = (v,)
             out.numbers(f.fmt, f.size, v, f.count, name)
@@ -449,11 +465,12 @@ class Writer:
 
     ``spec`` maps field paths (``"header.frame_id"``, ``"pose.pose"``, ``"position"``) to
     constants (numbers, strings, lists; a list of element specs for a sequence of messages)
-    or to :data:`VAR` / :class:`Var` (n) for the variable numbers; unnamed fields are zero,
-    empty or ``""``.  The shape is compiled once into one ``struct`` format for the whole
-    message: the variable numbers in wire order, zero stretches (padding, zero fields) as
-    pad bytes, every other constant stretch (encapsulation header, strings, lengths) as one
-    bytes argument; :meth:`pack` is a single ``struct.pack`` call.
+    or to :data:`VAR` / :class:`Var` (n) for the variable numbers; unnamed fields get their
+    ``.msg`` default if it is a number (``Quaternion.w`` 1), else zero, empty or ``""``.
+    The shape is compiled once into one ``struct`` format for the whole message: the
+    variable numbers in wire order, zero stretches (padding, zero fields) as pad bytes,
+    every other constant stretch (encapsulation header, strings, lengths) as one bytes
+    argument; :meth:`pack` is a single ``struct.pack`` call.
     """
 
     __slots__ = ("type_name", "template", "size", "format", "_pack")

@@ -37,7 +37,7 @@ import numpy as np
 
 from msgs_py import records as R
 from msgs_py.cdr import VAR, Reader, Var, Writer
-from msgs_py.errors import ConversionError
+from msgs_py.errors import CodecError, ConversionError
 from msgs_py.timing import NS_PER_S, sec_nanosec
 from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
 from revolt_sim_node.model.rotations import quaternion_from_rpy
@@ -320,8 +320,12 @@ def decode_joint_state(data: bytes, names: Sequence[str] | None = None) -> R.Joi
     """``JointState`` bytes -> :class:`~msgs_py.records.JointStateArrays`, reordered to
     ``names`` if given (ConversionError if one is missing)."""
     (sec, nanosec), have, position, velocity, effort = _joint_state(data)
-    return R.joint_state_arrays((sec * NS_PER_S + nanosec) / NS_PER_S, list(have), position, velocity, effort,
-                                names)
+    try:
+        return R.joint_state_arrays((sec * NS_PER_S + nanosec) / NS_PER_S, list(have), position, velocity, effort,
+                                    names)
+    except IndexError:          # fewer values than names
+        raise CodecError(f"JointState: names {list(have)} but {len(position)} positions, {len(velocity)} "
+                         f"velocities, {len(effort)} efforts") from None
 
 
 _diagnostic_array = Reader("diagnostic_msgs/msg/DiagnosticArray", ("header.stamp", "status")).read

@@ -64,10 +64,12 @@ class FieldType:
 
 @dataclass(frozen=True)
 class Field:
-    """One data field of a message: ``name`` and :class:`FieldType`."""
+    """One data field of a message: ``name``, :class:`FieldType` and the default value's
+    text as written in the ``.msg`` file (``float64 w 1`` -> ``"1"``; ``""``: none)."""
 
     name: str
     type: FieldType
+    default: str = ""
 
 
 @dataclass(frozen=True)
@@ -138,7 +140,7 @@ def parse_msg(type_name: str, text: str) -> MsgDef:
         name = re.split(r"[\s=]", rest, maxsplit=1)[0]
         if "=" in rest and rest.split("=", 1)[0].strip() == name:
             continue  # constant: no data on the wire
-        fields.append(Field(name, _parse_type(type_token, package, where)))
+        fields.append(Field(name, _parse_type(type_token, package, where), rest[len(name):].strip()))
     return MsgDef(full, tuple(fields), text)
 
 

@@ -104,16 +104,21 @@ def joint_state_arrays(t: float, have: list[str], position, velocity, effort,
                        names: Sequence[str] | None = None) -> JointStateArrays:
     """:class:`JointStateArrays` from the fields of a JointState, reordered to ``names``
     if given; ConversionError if a requested name is missing."""
-    order = list(range(len(have)))
+    n = len(have)
+    order = list(range(n))
+    identity = True
     if names is not None:
         try:
             order = [have.index(n) for n in names]
         except ValueError:
             raise ConversionError(f"joint state has names {have}, wanted {list(names)}") from None
+        identity = order == list(range(n))
 
     def pick(values: Any) -> np.ndarray:
         arr = np.asarray(values, dtype=float)
-        return arr[order] if arr.size else arr
+        if not arr.size:
+            return arr
+        return arr.copy() if identity and arr.size == n else arr[order]     # copy: same as arr[order]
 
     return JointStateArrays(t, tuple(have[i] for i in order), pick(position), pick(velocity), pick(effort))
 

@@ -1,5 +1,6 @@
 """msgs_py.cdr: canonical bytes that rosbags decodes and rclpy round-trips."""
 
+import struct
 import subprocess
 import sys
 
@@ -161,3 +162,74 @@ def test_replay_checks_every_length_field():
     cb = cdr.normalize(tn, b)
     assert cb == want_b and ca == _normalize_fresh(tn, a)
     assert deserialize_message(cb, type(messages.joint_state(0.0, []))).name == ["a", "bc"]
+
+
+# --- layouts, writers and readers compiled from the .msg files --------------------------------
+
+def _all_types():
+    from msgs_py import msgdef
+    names = set()
+    for spec in topics.TOPICS.values():
+        names.add(spec.type_name)
+        names.update(msgdef.dependency_closure(spec.type_name))
+    return sorted(names)
+
+
+@pytest.mark.parametrize("type_name", _all_types())
+def test_writer_of_the_default_message_is_rclpys_canonical_bytes(type_name):
+    """Every type the project uses (and every nested one): a Writer with nothing given
+    writes the default message as rclpy serializes it (canonical), and a Reader of every
+    top-level field reads it back without error."""
+    msg = message_class(type_name)()
+    data = cdr.Writer(type_name, {}).pack()
+    assert data == messages.serialize(msg)
+    assert deserialize_message(data, type(msg)) == msg
+    paths = [f.path for f in cdr.leaves(type_name)]
+    assert len(cdr.Reader(type_name, paths).read(serialize_message(msg))) == len(paths)
+
+
+def test_leaves_name_the_fields_in_wire_order():
+    paths = [f.path for f in cdr.leaves("nav_msgs/msg/Odometry")]
+    assert paths[:4] == ["header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "child_frame_id"]
+    assert paths[4:8] == ["pose.pose.position.x", "pose.pose.position.y", "pose.pose.position.z",
+                          "pose.pose.orientation.x"]
+    assert "pose.covariance" in paths and paths[-1] == "twist.covariance"
+    status = {f.path: f for f in cdr.leaves("diagnostic_msgs/msg/DiagnosticArray")}["status"]
+    assert [f.path for f in status.inner] == ["level", "name", "message", "hardware_id", "values"]
+
+
+def test_writer_specs_are_checked():
+    with pytest.raises(CdrError, match="no field"):
+        cdr.Writer("geometry_msgs/msg/PointStamped", {"header.frame": "world"})
+    with pytest.raises(CdrError, match="is a message"):
+        cdr.Writer("geometry_msgs/msg/PointStamped", {"point": 1.0})
+    with pytest.raises(CdrError, match="needs its length"):
+        cdr.Writer("sensor_msgs/msg/JointState", {"position": cdr.VAR})
+    with pytest.raises(CdrError, match="not variable"):
+        cdr.Writer("sensor_msgs/msg/JointState", {"name": cdr.VAR})
+    w = cdr.Writer("geometry_msgs/msg/PointStamped", {"header.stamp": cdr.VAR, "point": cdr.VAR})
+    assert w.size == 5
+    with pytest.raises(struct.error):
+        w.pack(1, 2, 3.0)
+    with pytest.raises(CdrError, match="no field"):
+        cdr.Reader("geometry_msgs/msg/PointStamped", ["point.w"])
+
+
+@settings(max_examples=150, deadline=None)
+@given(names, st.data())
+def test_writer_and_reader_agree_with_rclpy_for_any_joint_state(joint_names, data):
+    n = len(joint_names)
+    arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n))) for _ in range(3)]
+    frame = data.draw(st.text(max_size=5).filter(lambda s: "\0" not in s))
+    msg = messages.joint_state(0.02, joint_names, *arrays, frame_id=frame)
+    spec = {"header.stamp": cdr.VAR, "header.frame_id": frame, "name": joint_names}
+    spec.update({f: cdr.Var(len(a)) for f, a in zip(("position", "velocity", "effort"), arrays)})
+    w = cdr.Writer("sensor_msgs/msg/JointState", spec)
+    data_ = w.pack(0, 20_000_000, *arrays[0], *arrays[1], *arrays[2])
+    assert data_ == messages.serialize(msg)
+    r = cdr.Reader("sensor_msgs/msg/JointState", ["header", "name", "position", "velocity", "effort"])
+    for raw in (data_, serialize_message(msg)):
+        header, got_names, *got = r.read(raw)
+        assert header == (0, 20_000_000, frame) and list(got_names) == joint_names
+        for g, a in zip(got, arrays):
+            np.testing.assert_array_equal(g, a)

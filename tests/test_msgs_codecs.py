@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
-from msgs_py import topics as T
+from msgs_py import cdr, topics as T
 from msgs_py.codecs import (decode_diagnostic_array, decode_fsm_status, decode_joint_state, decode_odometry,
                             decode_point_stamped, decode_stamp_ns, encode_clock, encode_crane_joint_state,
                             encode_diagnostic_array, encode_fsm_status, encode_joint_rate_cmd, encode_joint_reference,
@@ -197,6 +197,9 @@ def test_bad_data_raises_codec_error():
             decode_joint_state(data, T.CRANE_JOINTS)
     with pytest.raises(CodecError):
         decode_odometry(serialize_message(messages.odometry(0.0, [0] * 3, [0] * 3, [0] * 3, [0] * 3))[:100])
+    short = cdr.Writer("sensor_msgs/msg/JointState", {"name": list(T.CRANE_JOINTS), "velocity": [1.0, 2.0]}).pack()
+    with pytest.raises(CodecError, match="2 velocities"):
+        decode_joint_state(short, T.CRANE_JOINTS)
     with pytest.raises(ValueError):
         encode_joint_rate_cmd(1.0, [1.0, 2.0])
     with pytest.raises(ValueError):
