@@ -14,6 +14,13 @@ Conventions: attitude as roll φ, pitch θ, yaw ψ with R_world_body = Rz(ψ)·R
   call directly); :func:`quaternion_to_matrix` is the matrix of a quaternion.
 
 Used by the kernel and by ``msgs_py`` alike; no other module writes a rotation.
+
+numba caches a compiled caller with its callees inside, and invalidates a cache only when
+the caller's own file changes ("Cache invalidation ... changes in symbols defined in another
+file are not detected", numba's caching notes): after editing the jitted functions here,
+delete ``revolt_sim_node/model/__pycache__/*.nb[ic]`` (a stale kernel cache next to fresh
+ones here once failed a Python call of :func:`cross` with "NRT_adapt_ndarray_to_python:
+'descr' is NULL").
 """
 from __future__ import annotations
 
