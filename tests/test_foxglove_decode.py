@@ -28,6 +28,7 @@ from rosbags.interfaces import MessageDefinitionFormat
 
 from bags.reader import BagReader
 from msgs_py import topics as T
+from msgs_py.ros import message_class
 from revolt_sim_node.runs.closed_loop import run
 from revolt_sim_node.runs.scenario import load_scenario
 
@@ -113,7 +114,7 @@ def test_foxglove_decodes_a_recorded_graph_run(foxglove_decoder, tmp_path):
     assert report["topics"][T.CRANE_TIP.name]["count"] >= 100
     # Foxglove's values equal rclpy's reading of the same bytes
     with open(bag, "rb") as f:
-        want = [deserialize_message(m.data, T.CRANE_TIP.msg_class()).point for _, _, m in
+        want = [deserialize_message(m.data, message_class(T.CRANE_TIP)).point for _, _, m in
                 make_reader(f).iter_messages(topics=[T.CRANE_TIP.name])]
     got = [m["message"]["point"] for m in report["values"][T.CRANE_TIP.name]]
     assert got == [{"x": p.x, "y": p.y, "z": p.z} for p in want]
