@@ -14,11 +14,11 @@ import json
 from numba.core.registry import CPUDispatcher
 from control_common import linalg
 from revolt_sim_node.model import ShipCraneModel, load_params, warm_up
-from revolt_sim_node.model import kernel as K
+from revolt_sim_node.model import kernel as K, rotations
 
 def signatures():
     return {f"{mod.__name__}.{name}": sorted(map(str, f.signatures))
-            for mod in (K, linalg) for name, f in vars(mod).items() if isinstance(f, CPUDispatcher)}
+            for mod in (K, rotations, linalg) for name, f in vars(mod).items() if isinstance(f, CPUDispatcher)}
 
 p = load_params()
 ShipCraneModel(p)

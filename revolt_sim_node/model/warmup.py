@@ -13,6 +13,7 @@ import numpy as np
 
 from . import kernel as K
 from .params import ModelParams, load_params
+from .rotations import cross, rot_zyx
 from .ship_crane import pack_parameters
 
 #: A crane pose for the warm-up calls (any finite pose does: only the types matter).
@@ -26,7 +27,7 @@ def warm_up(params: ModelParams | None = None, *, simulation: bool = True) -> No
     (``load_params()`` by default; the values do not matter, they only have to be sane).
 
     ``simulation=False``: only what :class:`.ShipCraneModel` and the controllers call
-    (kinematics, inertia, :func:`.kernel.tip_in_world`, ``rot_zyx``), not the simulation's
+    (kinematics, inertia, :func:`.kernel.tip_in_world`, ``rot_zyx``, ``cross``), not the simulation's
     observation and integrator (~70 ms more to load; a controller process never calls them).
     The first cache load of a process also pays numba's start-up, ~0.5 s here."""
     p = params if params is not None else load_params()
@@ -39,7 +40,8 @@ def warm_up(params: ModelParams | None = None, *, simulation: bool = True) -> No
     # the tip in the world and R_world_body (controllers, Simulation.ship_rotation)
     eta = np.array([0.0, 0.0, p.ship.deck_height, 0.0, 0.0, 0.0])
     tip = K.tip_in_world(eta, q, P)
-    K.rot_zyx(0.0, 0.0, 0.0)
+    rot_zyx(0.0, 0.0, 0.0)
+    cross(q, q)                     # the ship-induced tip velocity of the controllers
     if not simulation:
         return
     # the simulation's observation and integration, the spreader hanging under the tip
