@@ -7,7 +7,7 @@ to the previous main's, topic for topic, except for the changes the issues asked
 (see the file's ``"changes"``).  Rewrite it only for an intended change of behaviour, and
 say which in the commit:
 
-    .venv/bin/python tests/helpers/digests.py --write
+    cd tests && ../.venv/bin/python -m helpers.digests --write
 """
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def headless_bag(run_id: str, path: Path) -> Path:
 
 if __name__ == "__main__":
     if sys.argv[1:] != ["--write"]:
-        raise SystemExit("usage: python tests/helpers/digests.py --write")
+        raise SystemExit("usage (from tests/): python -m helpers.digests --write")
     import tempfile
     old = json.loads(REFERENCE.read_text()) if REFERENCE.exists() else {}
     ref = {"machine": machine(), "changes": old.get("changes", []), "runs": {}}
