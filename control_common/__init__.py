@@ -1,7 +1,10 @@
 """Controller logic that more than one controller uses (DESIGN §8, layer 3).
 
 Owns what the crane controller, the winch controller and the supervisor share, so that
-none of them imports another: PID, the damped 3x3 inverse, the crane's inverse kinematics,
-the point-to-point quintic, the transport planner, and the controller profile (the
-resolved parameter set every tick is built from).  Pure logic: no rclpy.
+none of them imports another: PID (:mod:`.pid`), the damped 3x3 inverse (:mod:`.linalg`),
+the crane's inverse kinematics (:mod:`.inverse_kinematics`), the point-to-point quintic
+(:mod:`.trajectory`) and the transport planner (:mod:`.transport`) that the crane plays and
+the FSM checks reach with.  Pure logic: no rclpy.  (The controller profile, which picks
+every controller's parameters for a run, is resolved in the runs layer:
+:mod:`revolt_sim_node.runs.profile`.)
 """

@@ -173,11 +173,13 @@ WINCH_LENGTH_ERROR = TopicSpec(
     "name winch: position = e_wire = δ_d - δ_m (m), velocity = rate error (m/s); figs 76, 80")
 WINCH_CMD_COMPONENTS = TopicSpec(
     "/winch/cmd_components", "geometry_msgs/msg/Vector3Stamped", DEBUG, "winch_node",
-    "parts of /winch/speed_cmd (m/s): x = reference feed-forward, y = feedback, "
-    "z = heave compensation; their sum is the command; figs 77, 81")
+    "parts of /winch/speed_cmd (m/s): x = the reference filter's rate fed forward, "
+    "y = the winch PID's output (its reference holds the heave offset), z = the heave "
+    "offset's rate fed forward; x + y + z is the command (x = z = 0 in thesis mode); figs 77, 81")
 SPREADER_SETPOINT = TopicSpec(
     "/winch/spreader_setpoint", "geometry_msgs/msg/PointStamped", DEBUG, "winch_node",
-    "desired spreader position in world (m), z used by wire control; figs 74, 78")
+    "where the wire reference puts the spreader CoG (m, world): x, y of the measured tip, "
+    "z = z_tip - L_ref (1 + m g / EA); while wire control runs; figs 74, 78")
 EXCITATION = TopicSpec(
     "/revolt_sim/excitation", "geometry_msgs/msg/WrenchStamped", DEBUG, "revolt_sim_node",
     "scenario excitation on the ship, world axes: force (N), torque (N·m); fig 73 (heave forcing)")
