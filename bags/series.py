@@ -16,6 +16,7 @@ import numpy as np
 
 from bags.reader import BagReader
 from msgs_py import topics as tp
+from msgs_py.codecs import decode_fsm_status
 from msgs_py.records import P2PGoalArrays
 from msgs_py.ros import message_class, messages
 
@@ -140,11 +141,19 @@ def load_run(bag: Union[str, Path]) -> Run:
     reader = BagReader(bag)
     summary = reader.summary()
     present = {t.name for t in summary.topics}
-    wanted = [n for n in list(DECODERS) + [tp.FSM_STATE.name, tp.P2P_GOAL.name] if n in present]
+    # phase times: the `since` of each new state on /fsm/status (the sim time the FSM entered
+    # it, as the run summary reads them); /fsm/state's log time only for a bag without status
+    fsm_topic = tp.FSM_STATUS.name if tp.FSM_STATUS.name in present else tp.FSM_STATE.name
+    wanted = [n for n in list(DECODERS) + [fsm_topic, tp.P2P_GOAL.name] if n in present]
     rows: dict[str, list[tuple[float, list[float]]]] = {n: [] for n in DECODERS}
     run = Run({})
     classes = {n: message_class(tp.TOPICS[n]) for n in wanted}
     for m in reader.messages(wanted):
+        if m.topic == tp.FSM_STATUS.name:
+            st = decode_fsm_status(m.data)
+            if not run.fsm or run.fsm[-1][1] != st.state:
+                run.fsm.append((st.since, st.state))
+            continue
         msg = deserialize_message(m.data, classes[m.topic])
         if m.topic == tp.FSM_STATE.name:
             run.fsm.append((m.log_time_ns * 1e-9, messages.string_to_str(msg)))

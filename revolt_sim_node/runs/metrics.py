@@ -9,7 +9,7 @@ so any bag (``loading_run``, ``loading_reproduce`` or a headless run) can be re-
 Only plant parameters (g, spreader and container size, ship depth and draught) come from
 ``params/model.yaml``.  Definitions (units in the key names' entries of :data:`UNITS`):
 
-* phases: first sim time of each FSM state (``/fsm/state``).
+* phases: first sim time of each FSM state (the ``since`` of each new state on ``/fsm/status``).
 * point-to-point (``/crane_control/p2p_goal`` present): at t_goal + t_f, the largest joint
   error |q − q_f| and the tip offset tip − tip setpoint (world y, z), the roll; the same
   offset and roll at the bag's end (the ship has settled with the joints still).
