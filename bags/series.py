@@ -143,7 +143,8 @@ def load_run(bag: Union[str, Path]) -> Run:
     present = {t.name for t in summary.topics}
     # phase times: the `since` of each new state on /fsm/status (the sim time the FSM entered
     # it, as the run summary reads them); /fsm/state's log time only for a bag without status
-    fsm_topic = tp.FSM_STATUS.name if tp.FSM_STATUS.name in present else tp.FSM_STATE.name
+    with_status = any(t.name == tp.FSM_STATUS.name and t.count for t in summary.topics)
+    fsm_topic = tp.FSM_STATUS.name if with_status else tp.FSM_STATE.name
     wanted = [n for n in list(DECODERS) + [fsm_topic, tp.P2P_GOAL.name] if n in present]
     rows: dict[str, list[tuple[float, list[float]]]] = {n: [] for n in DECODERS}
     run = Run({})
