@@ -12,14 +12,7 @@ import math
 
 import numpy as np
 
-try:  # numba is a declared dependency; the fallback keeps the module importable for docs
-    from numba import njit as _njit
-
-    def jit(fn):
-        return _njit(cache=True, nogil=True)(fn)
-except ImportError:  # pragma: no cover
-    def jit(fn):
-        return fn
+from revolt_sim_node.model.jit import jit
 
 
 @jit

@@ -13,6 +13,7 @@ from msgs_py import topics as T
 from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import make_executor
 from msgs_py.timing import seconds_to_ns
+from revolt_sim_node.runs.completion import Completion
 from revolt_sim_node.runs.graph import make_nodes, node_parameters
 from revolt_sim_node.runs.scenario import load_scenario
 
@@ -37,12 +38,13 @@ def run_in_process(domain_id: int, settle_ticks: int = 25, bag=None):
     nodes = make_nodes(params, context=ctx)
     probe = Node("graph_probe", context=ctx)
     rec = {"states": [], "spreader": {}, "joints": {}, "complete": None}
+    completion = Completion(scenario.duration)
 
     def on_status(m):
         st = messages.fsm_status_to_numpy(m)
         if not rec["states"] or rec["states"][-1] != st.state:
             rec["states"].append(st.state)
-        if st.state == "STANDBY" and "WIRE_CONTROL" in rec["states"] and rec["complete"] is None:
+        if completion.update(st.t, st.state):
             rec["complete"] = seconds_to_ns(st.t)
 
     probe.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name, on_status, qos_profile(T.FSM_STATUS))

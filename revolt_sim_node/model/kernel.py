@@ -36,14 +36,7 @@ import numpy as np
 
 from .rotations import cross, euler_rate_matrix, rot_zyx
 
-try:  # numba is a declared dependency; the fallback keeps the module importable for docs
-    from numba import njit as _njit
-
-    def jit(fn):
-        return _njit(cache=True, nogil=True)(fn)
-except ImportError:  # pragma: no cover
-    def jit(fn):
-        return fn
+from .jit import jit
 
 # ---------------------------------------------------------------- layouts
 NX = 22

@@ -29,14 +29,7 @@ from typing import Sequence, Union
 
 import numpy as np
 
-try:  # numba is a declared dependency; the fallback keeps the module importable for docs
-    from numba import njit as _njit
-
-    def jit(fn):
-        return _njit(cache=True, nogil=True)(fn)
-except ImportError:  # pragma: no cover
-    def jit(fn):
-        return fn
+from .jit import jit
 
 ArrayLike = Union[Sequence[float], np.ndarray]
 
