@@ -34,6 +34,7 @@ for mode in ("improved", "thesis"):
     closed_loop.run(load_scenario("integrated", duration=3.0), mode=mode)
 later = signatures()
 print(json.dumps({"at_construction": at_construction, "warm": warm,
+                  "controllers": sorted(n for n, s in controllers.items() if s),
                   "simulation_only": sorted(n for n, s in warm.items() if s != controllers[n]),
                   "compiled_later": {n: s for n, s in later.items() if s != warm[n]}}))
 """
@@ -51,9 +52,14 @@ def test_constructing_the_model_compiles_nothing(report):
     assert report["at_construction"] == {}
 
 
-def test_the_controllers_warm_up_leaves_out_only_the_integrator(report):
-    assert set(report["simulation_only"]) <= {"revolt_sim_node.model.kernel.observe",
-                                              "revolt_sim_node.model.kernel.advance"}
+def test_the_controllers_warm_up_leaves_out_the_integrator(report):
+    """A controller node's warm-up compiles what controllers call, not the integrator; the
+    simulator's adds it.  (Which other functions the simulator's adds depends on the cache:
+    compiling ``advance`` on a cold cache also fills its callees' dispatchers, loading it from
+    the cache does not, so only the integrator's own entry points are checked.)"""
+    integrator = {"revolt_sim_node.model.kernel.observe", "revolt_sim_node.model.kernel.advance"}
+    assert not integrator & set(report["controllers"])
+    assert integrator <= set(report["simulation_only"])
 
 
 def test_warm_up_covers_every_compiled_call_of_a_run(report):
