@@ -41,6 +41,8 @@ def test_lint_imports_passes_with_the_layer_contracts():
     ("control_common/pid.py", "nav_msgs.msg"),                           # shared controller logic -> message classes
     ("revolt_sim_node/runs/metrics.py", "fsm_node.node"),                # runs -> node
     ("msgs_py/codecs.py", "msgs_py.ros.messages"),                       # messages -> ROS plumbing
+    ("revolt_sim_node/sim_tick.py", "rclpy"),                            # the simulator's tick -> rclpy
+    ("fsm_node/fsm.py", "revolt_sim_node.sim_tick"),                     # a controller -> the simulator's tick
 ])
 def test_a_wrong_import_breaks_a_contract(tmp_path, module_file, imported):
     """The contracts can fail: a copy of the packages with one forbidden import added to
@@ -113,3 +115,76 @@ def test_no_import_cycles_between_modules():
         if m not in index:
             visit(m)
     assert not cycles, f"import cycles: {cycles}"
+
+
+def _layers() -> list[set[str]]:
+    """The layers contract's entries, top layer first."""
+    contract = next(c for c in CONFIG["contracts"] if c["type"] == "layers")
+    out = []
+    for layer in contract["layers"]:
+        for sep in ("|", ":"):
+            layer = layer.replace(sep, " ")
+        out.append(set(layer.split()))
+    return out
+
+
+def test_the_pure_contract_lists_every_module_below_the_ros_plumbing():
+    """Plant, messages, shared logic and controllers (the layers under ``msgs_py.ros : bags``)
+    are exactly the modules the no-rclpy contract checks, so the two cannot drift apart."""
+    layers = _layers()
+    below = set().union(*layers[[i for i, entries in enumerate(layers) if "bags" in entries][0] + 1:])
+    pure = next(c for c in CONFIG["contracts"] if c["name"].startswith("Plant, messages and controllers are pure"))
+    assert set(pure["source_modules"]) == below
+
+
+def _owning_entry(module: str, entries: set[str]) -> str | None:
+    return next((e for e in entries if module == e or module.startswith(e + ".")), None)
+
+
+def test_package_inits_import_only_their_lowest_layer():
+    """A package that spans layers (its ``__init__`` is in none) may import, in its
+    ``__init__``, only its own modules of the lowest layer it has modules in, or modules of
+    the layers below that: importing the package must not load rclpy, a node or another
+    controller for a user of its lowest layer."""
+    layers = _layers()
+    graph = _project_graph()
+    checked = 0
+    for pkg in sorted(m for m in graph.modules if m.split(".")[0] in PACKAGES and graph.find_children(m)):
+        if any(_owning_entry(pkg, entries) for entries in layers):
+            continue                       # the package is itself (inside) a layer entry
+        levels = [i for i, entries in enumerate(layers)
+                  if any(e == pkg or e.startswith(pkg + ".") for e in entries)]
+        if not levels:
+            continue
+        lowest = {e for e in layers[max(levels)] if e.startswith(pkg + ".")}
+        below = set().union(*layers[max(levels) + 1:])
+        for imported in graph.find_modules_directly_imported_by(pkg):
+            if imported.split(".")[0] not in PACKAGES:
+                external = imported.split(".")[0]
+                assert external not in {"rclpy"}, f"{pkg}/__init__ imports {imported}"
+                continue
+            assert _owning_entry(imported, lowest) or _owning_entry(imported, below), \
+                f"{pkg}/__init__ imports {imported}: not its own lowest-layer module, nor below it"
+        checked += 1
+    assert checked >= 5      # revolt_sim_node, crane_control_node, winch_node, fsm_node, msgs_py
+
+
+#: The only places that import by a name held in a string (they would hide an import from
+#: the contracts): the launcher's node classes, named as a launch file names executables,
+#: and the generated message classes of a type name (ROS plumbing; external packages).
+DYNAMIC_IMPORTS_ALLOWED = {"revolt_sim_node/runs/graph.py", "msgs_py/ros/__init__.py"}
+
+
+def test_no_dynamic_imports_hide_a_dependency():
+    import ast
+    found = []
+    for pkg in PACKAGES:
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            tree = ast.parse(path.read_text(), str(path))
+            for node in ast.walk(tree):
+                if isinstance(node, ast.Call):
+                    f = node.func
+                    name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
+                    if name in ("import_module", "__import__"):
+                        found.append(str(path.relative_to(ROOT)))
+    assert set(found) <= DYNAMIC_IMPORTS_ALLOWED, sorted(set(found) - DYNAMIC_IMPORTS_ALLOWED)
