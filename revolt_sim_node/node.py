@@ -38,13 +38,14 @@ from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import node_main
-from msgs_py.timing import seconds_to_ns
+from msgs_py.timing import ns_to_seconds, seconds_to_ns
 
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .lockstep import Lockstep
 from .model import Simulation, SimulationDiverged, load_params, warm_up
+from .runs.completion import tick_at
 from .runs.scenario import load_scenario
 from .sim_tick import COMMAND_TOPICS, SimTick
 
@@ -111,7 +112,7 @@ class RevoltSimNode(Node):
         if self.clock_every < 1:
             raise ValueError(f"clock_every must be >= 1 tick, got {self.clock_every}")
         self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")))
-        self.end_tick = int(round(self.scenario.duration / self.sim.control_period))
+        self.end_tick = tick_at(self.scenario.duration, self.period_ns)
         self.finished = False
         self.exit_code = 0
         self.wall_start = math.nan
@@ -228,9 +229,9 @@ class RevoltSimNode(Node):
 
     def _on_stop(self, data: bytes) -> None:
         """``/revolt_sim/stop``: the run's last tick (the launcher sends it when the operation
-        is complete, ``settle`` s ahead); a tick already past it ends the run at once."""
-        stop_ns = decode_time_ns(data)
-        self.stop_tick = max(0, -(-(stop_ns - self.period_ns // 2) // self.period_ns))   # ceil, half a tick early
+        is complete, ``settle`` s ahead); when the run is already past it, the tick being
+        answered is the last."""
+        self.stop_tick = tick_at(ns_to_seconds(decode_time_ns(data)), self.period_ns)
 
     @property
     def last_tick(self) -> int:

@@ -44,7 +44,7 @@ def run_in_process(domain_id: int, settle_ticks: int = 25, bag=None):
         st = messages.fsm_status_to_numpy(m)
         if not rec["states"] or rec["states"][-1] != st.state:
             rec["states"].append(st.state)
-        if completion.update(st.t, st.state):
+        if completion.update(st.t, st.state, st.since):
             rec["complete"] = seconds_to_ns(st.t)
 
     probe.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name, on_status, qos_profile(T.FSM_STATUS))

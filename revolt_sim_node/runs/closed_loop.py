@@ -26,7 +26,7 @@ from fsm_node import tick as fsm_io
 from msgs_py import topics as T
 from msgs_py.codecs import decode_joint_state, decode_point_stamped, decode_stamp_ns, encode_empty, encode_time
 from msgs_py.records import WatchdogEntry
-from msgs_py.timing import ns_to_seconds
+from msgs_py.timing import ns_to_seconds, seconds_to_ns
 from winch_node import tick as winch_io
 
 from ..model import Simulation, load_params, warm_up
@@ -74,6 +74,7 @@ class ClosedLoop:
         linalg.warm_up()           # the controllers' compiled helpers
         self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
         self.dt = self.sim.control_period
+        self.period_ns = seconds_to_ns(self.dt)
         self.sim_tick = SimTick(self.sim, scenario)
         self.profile = profile or resolve_profile(scenario, mode)
         self.crane, self.winch, self.fsm = make_ticks(scenario, self.profile, p, self.dt)
@@ -126,7 +127,7 @@ class ClosedLoop:
         fsm_msgs = self.fsm_out.messages(t, d)
         self._emit(fsm_msgs)
         data.update({spec.name: b for spec, b in fsm_msgs if spec is T.FSM_STATUS})
-        if self.completion.update(t, d.state):       # the launcher's stop request
+        if self.completion.update(t, d.state, d.since):       # the launcher's stop request
             self._emit([(T.SIM_STOP, encode_time(self.completion.end_time))])
         out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data), self.target)
         crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory, self.wanted)
@@ -134,7 +135,7 @@ class ClosedLoop:
         rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
         winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
         self._emit(crane_msgs + winch_msgs)
-        if self.completion.is_last(t, self.dt):     # the last tick is answered: the simulator finishes
+        if sim.tick >= self.completion.last_tick(self.period_ns):   # the last tick is answered: the simulator finishes
             self._emit([self.sim_tick.finished_message({name: 0 for name in COMMAND_TOPICS})])
             self.finished = True
             self.wall_time += time.perf_counter() - wall0

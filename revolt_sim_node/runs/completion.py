@@ -14,10 +14,18 @@ from __future__ import annotations
 
 import math
 
+from msgs_py.timing import seconds_to_ns
+
 COMPLETE = "operation complete"
 DURATION = "scenario duration reached"
 #: Settling time after completion (s): the ship rights itself when the container takes the load.
 SETTLE = 2.0
+
+
+def tick_at(time_s: float, period_ns: int) -> int:
+    """The tick a time falls on: the first tick k with k·period >= time - half a period, in
+    integer nanoseconds (exact, the same in every engine)."""
+    return max(0, -(-(seconds_to_ns(time_s) - period_ns // 2) // period_ns))
 
 
 class Completion:
@@ -35,12 +43,15 @@ class Completion:
     def complete(self) -> bool:
         return math.isfinite(self.complete_at)
 
-    def update(self, t: float, state: str) -> bool:
-        """The decision of tick ``t`` (s); True on the decision that completes the operation."""
+    def update(self, t: float, state: str, since: float | None = None) -> bool:
+        """The decision of tick ``t`` (s) in ``state``, entered at ``since`` (s; default
+        ``t``); True on the first decision seen that shows the operation complete.  The
+        completion time is the ``since`` of that STANDBY, so an observer that missed the
+        first STANDBY statuses (a lossy or late subscriber) still finds the same time."""
         if state == "WIRE_CONTROL":
             self.visited_wire_control = True
         elif state == "STANDBY" and self.visited_wire_control and not self.complete:
-            self.complete_at = float(t)
+            self.complete_at = float(t if since is None else since)
             return True
         return False
 
@@ -51,9 +62,9 @@ class Completion:
             return min(self.complete_at + self.settle, self.duration)
         return self.duration
 
-    def is_last(self, t: float, dt: float) -> bool:
-        """Whether the tick at ``t`` (s) is the last one (ticks of ``dt`` s, half a tick early)."""
-        return t >= self.end_time - 0.5 * dt
+    def last_tick(self, period_ns: int) -> int:
+        """The run's last tick (:func:`tick_at` of :attr:`end_time`)."""
+        return tick_at(self.end_time, period_ns)
 
     def reason(self) -> str:
         return COMPLETE if self.complete else DURATION

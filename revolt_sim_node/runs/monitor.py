@@ -51,6 +51,7 @@ class MonitorNode(Node):
         self.scenario = scenario
         self.completion = Completion(scenario.duration, settle)
         self.sim_finished = False
+        self.sim_error = ""               # the simulator's ERROR that ended the run, if any
         self.last_t = 0.0
         self.state = ""
         self.reason = ""
@@ -74,7 +75,7 @@ class MonitorNode(Node):
         if st.state != self.state:
             self.say(f"t = {st.t:.2f} s: fsm {st.state} ({st.reason})")
         self.state, self.reason = st.state, st.reason
-        if self.completion.update(st.t, st.state):
+        if self.completion.update(st.t, st.state, st.since):
             self.pub_stop.publish(encode_time(self.completion.end_time))
         if self.on_done is not None and self.done():
             self.on_done()
@@ -83,6 +84,8 @@ class MonitorNode(Node):
         for s in msg.status:
             if s.name == SIM_NODE and s.message == "finished":
                 self.sim_finished = True
+            elif s.name == SIM_NODE and s.message.startswith("simulation diverged"):
+                self.sim_error = s.message
         if self.on_done is not None and self.done():
             self.on_done()
 
@@ -248,9 +251,14 @@ class GraphRun:
         monitor = self.monitor
         if not self.started:
             self._try_open_gate(now)
+        self.reason = self.reason or monitor.done()
         for c in self.children:
             code = c.poll()
             if code is None or c.name in self.dead:
+                continue
+            if c.name == SIM_NODE and code == 0 and monitor.completion.complete:
+                monitor.sim_finished = True     # it finished the run (its 'finished' may still be on its way)
+                self.reason = self.reason or monitor.done()
                 continue
             what = "recorder" if c.name == RECORDER else "node"
             self.dead[c.name] = (f"{what} '{c.name}' exited with code {code} at sim time {monitor.last_t:.2f} s; "
@@ -268,6 +276,8 @@ class GraphRun:
         elif now - self._progress[1] > self.STALL_LIMIT:
             self.failure = (f"no progress for {self.STALL_LIMIT:.0f} s of wall time at sim time {monitor.last_t:.2f} s "
                             f"(graph stalled)")
+        if monitor.sim_error:
+            self.failure = monitor.sim_error
         if time.perf_counter() - self.timing["start"] > self.wall_limit:
             self.failure = f"wall-time limit {self.wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
         self.reason = self.reason or monitor.done()
