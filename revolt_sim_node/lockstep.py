@@ -2,8 +2,10 @@
 
 Lockstep (DESIGN §6): at tick k the simulator publishes the state stamped t_k and
 integrates to t_{k+1} only when every required command stamped t_k has arrived; the
-commands are held over the tick (zero-order hold).  Real-time: tick k is due at wall time
-t0 + k·Δt; a command that has not arrived by then is counted late and the last one is held.
+commands are held over the tick (zero-order hold).  Real-time: tick 0 is waited for as in
+lockstep (every input answers it, or the start timeout passes); from then on tick k is due
+at wall time t0 + k·Δt (:class:`Pacer`); a command that has not arrived by then is counted
+late and the last one is held.
 
 Watchdog (both modes): a tick stepped without an input's command counts as missed for it.
 While an input is missing the simulator stops waiting for it (so the graph keeps ticking
@@ -19,7 +21,18 @@ Stamps are integer nanoseconds (exact for any number of 20 ms ticks).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+
+#: Wall time (s) tick 0 waits for an input that has not answered any tick yet (the
+#: simulator parameter ``start_timeout``; ``loading_run --start-timeout``, which also waits
+#: this long for an external node's topics): a controller's first tick may compile numba
+#: code or load caches for seconds on a fresh machine, and an input the simulator stopped
+#: waiting for would be lost ``watchdog_ticks`` ticks later (HOLD at t = 0.2 s).  A
+#: controller that never answers is declared missing after this one wait and lost the
+#: usual ``watchdog_ticks`` ticks later; 10 s stays well below the launcher's 30 s "graph
+#: stalled" limit.  In real-time mode the clock starts only after this wait.
+START_TIMEOUT = 10.0
 
 
 @dataclass
@@ -126,3 +139,72 @@ class Lockstep:
 
     def late_counts(self) -> dict:
         return {n: s.late for n, s in self.slots.items()}
+
+
+class Pacer:
+    """Wall-clock schedule of a real-time run, and its pace and jitter (times in s, any
+    monotonic clock).
+
+    :meth:`start` at the wall time the first real-time tick is stepped (tick 0, once
+    every input answered it); the next step is due one period later, and so on.
+    :meth:`due` tells a timer callback whether to step now and records the step's
+    lateness (how long after its due time it runs).  A step more than one period late
+    (the simulator itself was held up: a stalled process, a loaded machine) does not
+    catch up by stepping the missed ticks back to back (the controllers could not have
+    answered states that never went out); the schedule *slips* by the whole periods
+    missed instead, so the run stays one tick per period and the pace drops below 1.
+    """
+
+    def __init__(self, period: float):
+        if not (math.isfinite(period) and period > 0.0):
+            raise ValueError(f"period must be a positive number of seconds, got {period!r}")
+        self.period = float(period)
+        self.started = math.nan      # wall time of the first step
+        self.next_due = math.nan     # wall time the next step is due
+        self.steps = 0               # steps since start (the first included)
+        self.slipped = 0             # periods skipped by slips
+        self.lateness: list[float] = []   # s, per step after the first (>= 0)
+        self.last = math.nan         # wall time of the last step
+
+    def start(self, now: float) -> None:
+        self.started = self.last = float(now)
+        self.next_due = self.started + self.period
+        self.steps = 1
+
+    def due(self, now: float) -> bool:
+        """Whether the next step is due at ``now``; if so, count it (lateness, slips).
+        A timer that fires early (more than half a period) is ignored."""
+        if now < self.next_due - 0.5 * self.period:
+            return False
+        late = max(0.0, now - self.next_due)
+        if late >= self.period:
+            missed = int(late // self.period)
+            self.slipped += missed
+            self.next_due += missed * self.period
+            late -= missed * self.period
+        self.lateness.append(late)
+        self.next_due += self.period
+        self.steps += 1
+        self.last = float(now)
+        return True
+
+    def stats(self) -> dict:
+        """Pace (sim time per wall time over the steps so far: the ticks stepped in
+        real time over the wall time from the first step to the last), tick lateness
+        (median, 99th percentile, max, in s) and the periods slipped."""
+        lat = sorted(self.lateness)
+        wall = self.last - self.started
+        return {"pace": (self.steps - 1) * self.period / wall if wall > 0.0 else math.nan,
+                "lateness_median": _quantile(lat, 0.5), "lateness_p99": _quantile(lat, 0.99),
+                "lateness_max": lat[-1] if lat else math.nan, "slipped": self.slipped,
+                "steps": self.steps}
+
+
+def _quantile(sorted_values: list, q: float) -> float:
+    """Linear-interpolated quantile of sorted values (numpy's default method), nan if none."""
+    if not sorted_values:
+        return math.nan
+    x = q * (len(sorted_values) - 1)
+    i = int(math.floor(x))
+    j = min(i + 1, len(sorted_values) - 1)
+    return sorted_values[i] + (x - i) * (sorted_values[j] - sorted_values[i])

@@ -3,14 +3,20 @@
 Lockstep (default, DESIGN §6): publish the state stamped t_k, wait until every command
 stamped t_k has arrived (``/crane/joint_rate_cmd``, ``/winch/speed_cmd``), integrate one
 tick with them held, repeat.  The same scenario gives the same run twice.  Real-time
-(``realtime:=true``): a wall-clock timer steps every control period with the latest
-commands; commands that miss their tick are counted and reported on ``/diagnostics``.
+(``realtime:=true``): tick 0 is waited for exactly as in lockstep (every command input
+answers it, or ``start_timeout`` passes and the node that did not answer is named on
+``/diagnostics``); then the real-time clock starts and a wall-clock timer steps every
+control period with the latest commands (:class:`~revolt_sim_node.lockstep.Pacer`);
+commands that miss their tick are counted, and the pace and the ticks' lateness go into
+the ``finished`` diagnostic.
 
 Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the plant),
 ``realtime``, ``duration`` (s, 0 = the scenario's), ``target`` ([x, y, z], empty = the
 scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
 ``lockstep_inputs`` (which commands a tick waits for), ``command_timeout`` (s of wall
-time a lockstep tick waits for a command before it counts as missed), ``start_timeout``
+time a lockstep tick waits for a command before it counts as missed; with the start gate,
+also how long a command topic nobody publishes is waited for once the gate is open:
+the run then starts without it), ``start_timeout``
 (the same for an input that has not answered any tick yet: start-up grace), ``watchdog_ticks``
 (consecutive missed ticks after which the simulator holds that actuator itself),
 ``clock_every`` (ticks between ``/clock`` messages, default 1 = every tick; the lockstep
@@ -35,6 +41,7 @@ import numpy as np
 
 from msgs_py import topics as T
 from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns
+from msgs_py.errors import MsgsError
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import node_main
@@ -43,7 +50,7 @@ from msgs_py.timing import seconds_to_ns
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .lockstep import Lockstep
+from .lockstep import START_TIMEOUT, Lockstep, Pacer
 from .model import Simulation, SimulationDiverged, load_params, warm_up
 from .runs.scenario import load_scenario
 from .sim_tick import COMMAND_TOPICS, SimTick
@@ -52,13 +59,6 @@ from .sim_tick import COMMAND_TOPICS, SimTick
 #: A healthy graph answers in ~1 ms; the first ticks of a child process (imports, numba
 #: caches) stay below 0.5 s on the project's 2-core machine; 2 s leaves room for a loaded one.
 COMMAND_TIMEOUT = 2.0
-#: Wall time a lockstep tick waits for an input that has not answered any tick yet (s): a
-#: controller's first tick may compile numba code or load caches for seconds on a fresh
-#: machine, and an input the simulator stopped waiting for would be lost ``WATCHDOG_TICKS``
-#: ticks later (HOLD at t = 0.2 s).  A controller that never answers is declared missing
-#: after this one wait and lost the usual ``WATCHDOG_TICKS`` ticks later; 10 s stays well
-#: below the launcher's 30 s "graph stalled" limit.
-START_TIMEOUT = 10.0
 #: While an input has not answered its first tick, the tick's state is sent again this
 #: often (s): a subscriber matched after tick 0 went out would otherwise never see it.
 START_REPUBLISH = 0.5
@@ -134,7 +134,8 @@ class RevoltSimNode(Node):
         self.stop_tick = None               # the last tick, once the launcher has asked for one
         self._publish([self.tick.target_message()])
         self._started = False
-        self._gate_open = not bool(g("wait_for_start"))
+        self._gated = bool(g("wait_for_start"))
+        self._gate_open = not self._gated
         self.sub_start = self.create_subscription(message_class(T.SIM_START), T.SIM_START.name, self._on_start,
                                                   qos_profile(T.SIM_START))
         self._wait_since = time.monotonic()
@@ -145,10 +146,20 @@ class RevoltSimNode(Node):
         self._tick_wall = math.nan          # monotonic time the current tick's state went out
         self._republished = -math.inf       # monotonic time of the last start-up repeat
         self._watch_since = {n: 0.0 for n in inputs}
+        self._gate_since = time.monotonic()
+        self._malformed_seen: set[str] = set()
+        self._absent: set[str] = set()      # inputs nobody published when the run started
+        self.pacer: Pacer | None = None     # real-time mode, from the step of tick 0 on
+        # start-up only: has the FSM answered tick 0 (to name the node that did not answer)
+        self._fsm_t0 = False
+        self._fsm_probe = self.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name,
+                                                   self._on_fsm_probe, qos_profile(T.FSM_STATUS), raw=True)
 
     # -- start-up ------------------------------------------------------------------
     def _on_start(self, msg) -> None:
-        self._gate_open = True
+        if not self._gate_open:
+            self._gate_open = True
+            self._gate_since = time.monotonic()
 
     def _try_start(self) -> None:
         """Begin ticking once every required command publisher is matched (and, with
@@ -157,11 +168,19 @@ class RevoltSimNode(Node):
         publishers and received the latched target before tick 0, or a deterministic
         lockstep run starts a few ticks late (or waits on the watchdog)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
+        if missing and self._gate_open and self._gated and time.monotonic() - self._gate_since > self.command_timeout:
+            # the launcher opened the gate without them (it waited start_timeout for an external
+            # node that never came): start without; no tick-0 grace, the watchdog holds them
+            self._absent = set(missing)
+            for n in missing:
+                self._diagnose("WARN", f"nothing publishes {COMMAND_TOPICS[n].name} {self.command_timeout:g} s after "
+                                       f"the start gate opened: starting without {_OWNERS[n]}")
+            missing = []
         if not self._gate_open:
             missing.append("start gate")
         if not missing and not math.isfinite(self._ready_since):
             self._ready_since = time.monotonic()
-        if not missing and time.monotonic() - self._ready_since < START_SETTLE:
+        if not missing and time.monotonic() - self._ready_since < START_SETTLE and not self._absent:
             return
         if missing:
             if time.monotonic() - self._wait_since > 5.0:
@@ -176,19 +195,41 @@ class RevoltSimNode(Node):
                                f"{'real-time' if self.realtime else 'lockstep'}")
         self._publish_watchdog()
         self._publish_state()
-        if self.realtime:
-            self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
-        else:
-            self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
+        # tick 0 is the lockstep's in both modes: real time starts once it is answered (_step)
+        self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
+
+    def _on_fsm_probe(self, data: bytes) -> None:
+        if decode_stamp_ns(data) == 0:
+            self._fsm_t0 = True
+
+    def _start_clock(self) -> None:
+        """Real-time mode, tick 0 stepped: from now on one tick per control period."""
+        self._watch_timer.cancel()
+        self.pacer = Pacer(self.sim.control_period)
+        self.pacer.start(time.monotonic())
+        self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
 
     # -- commands ------------------------------------------------------------------
     def _on_crane_cmd(self, data: bytes) -> None:
-        js = decode_joint_state(data, T.CRANE_JOINTS)
+        try:
+            js = decode_joint_state(data, T.CRANE_JOINTS)
+        except MsgsError as exc:
+            return self._malformed("crane", exc)
         self._receive("crane", decode_stamp_ns(data), js.velocity)
 
     def _on_winch_cmd(self, data: bytes) -> None:
-        js = decode_joint_state(data, (T.WINCH_JOINT,))
+        try:
+            js = decode_joint_state(data, (T.WINCH_JOINT,))
+        except MsgsError as exc:
+            return self._malformed("winch", exc)
         self._receive("winch", decode_stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
+
+    def _malformed(self, name: str, exc: Exception) -> None:
+        """A command that cannot be read (a foreign controller's wrong joint names, say) is
+        no answer: reported once per input, the watchdog does the rest."""
+        if name not in self._malformed_seen:
+            self._malformed_seen.add(name)
+            self._diagnose("WARN", f"command on {COMMAND_TOPICS[name].name} ignored: {exc}")
 
     def _receive(self, name: str, stamp_ns: int, value) -> None:
         if self.finished or not self._started or name not in self.lockstep.slots:
@@ -198,7 +239,7 @@ class RevoltSimNode(Node):
         except ValueError as exc:
             self._diagnose("WARN", str(exc))
             return
-        if not self.realtime and self.lockstep.ready():
+        if self.pacer is None and self.lockstep.ready():     # lockstep, or real time's tick 0
             self._step()
 
     def _on_watch(self) -> None:
@@ -206,7 +247,7 @@ class RevoltSimNode(Node):
         every input has answered once the wait is ``start_timeout`` (start-up grace)."""
         timeout = self.command_timeout
         now = time.monotonic()
-        if any(s.stamp_ns < 0 and s.missed == 0 for s in self.lockstep.slots.values()):
+        if any(s.stamp_ns < 0 and s.missed == 0 and s.name not in self._absent for s in self.lockstep.slots.values()):
             timeout = max(timeout, self.start_timeout)    # only the first wait of a silent input
             # a node whose subscriptions matched only after the state went out (discovery is
             # not symmetric) never saw it: send this tick's state again; nodes that already
@@ -215,10 +256,22 @@ class RevoltSimNode(Node):
                 self._republished = now
                 self._publish_state(repeat=True)
         if not self.finished and now - self._tick_wall > timeout:
+            if self.sim.tick == 0:
+                self._report_silent_start(timeout)
             self._step(count_late=True)
 
+    def _report_silent_start(self, waited: float) -> None:
+        """Tick 0 closes without an input's answer: name the node that did not answer."""
+        silent = [s.name for s in self.lockstep.slots.values() if s.stamp_ns < 0 and s.missed == 0]
+        if not silent:
+            return
+        who = ", ".join(f"{_OWNERS[n]} ({COMMAND_TOPICS[n].name})" for n in silent)
+        why = "" if self._fsm_t0 else f"; fsm_node did not answer it either ({T.FSM_STATUS.name}), the controllers wait for it"
+        self._diagnose("WARN", f"no answer to tick 0 after {waited:g} s from {who}{why}; starting without: the "
+                               f"watchdog holds an input's actuators after {self.lockstep.watchdog_ticks} missed ticks")
+
     def _on_realtime_tick(self) -> None:
-        if not self.finished:
+        if not self.finished and self.pacer.due(time.monotonic()):
             self._step(count_late=True)
 
     def _on_target(self, msg) -> None:
@@ -258,6 +311,11 @@ class RevoltSimNode(Node):
         for text in issues:
             self._diagnose("WARN", text)
         self._publish_state()
+        if self.sim.tick == 1 and self._fsm_probe is not None:
+            self.destroy_subscription(self._fsm_probe)
+            self._fsm_probe = None
+            if self.realtime:
+                self._start_clock()
 
     def _report_watchdog(self) -> None:
         events, self.lockstep.events[:] = list(self.lockstep.events), []
@@ -291,7 +349,12 @@ class RevoltSimNode(Node):
         for timer in (self._tick_timer, self._watch_timer):
             if timer is not None:
                 timer.cancel()
-        self._publish([self.tick.finished_message(self.lockstep.late_counts())])
+        extra = {}
+        if self.pacer is not None:      # wall-clock facts: real-time runs only (lockstep bags stay reproducible)
+            st = self.pacer.stats()
+            extra = {"realtime_pace": f"{st['pace']:.4f}", "slipped_ticks": str(st["slipped"]),
+                     **{f"tick_lateness_{q}_ms": f"{st['lateness_' + q] * 1e3:.2f}" for q in ("median", "p99", "max")}}
+        self._publish([self.tick.finished_message(self.lockstep.late_counts(), extra)])
 
     def _diagnose(self, level: str, message: str) -> None:
         self.get_logger().warning(message)

@@ -107,11 +107,13 @@ class SimTick:
         """A ``/diagnostics`` status of the simulator, stamped now."""
         return T.DIAGNOSTICS, encode_diagnostic_array(self.sim.time, [(level, NODE_NAME, message, values or {})])
 
-    def finished_message(self, late: dict[str, int]) -> Message:
+    def finished_message(self, late: dict[str, int], extra: dict[str, str] | None = None) -> Message:
         """The end-of-run diagnostic: sim-time facts only (wall time would make two runs'
-        bags differ): sim time, late commands per input, command issues per kind."""
+        bags differ): sim time, late commands per input, command issues per kind; then
+        ``extra`` (a real-time run's pace and tick lateness: wall-clock facts, which only a
+        real-time run, not reproducible anyway, adds)."""
         values = {"sim_time": f"{self.sim.time:.3f}", **{f"late_{k}": str(v) for k, v in late.items()},
-                  **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}}
+                  **{f"command_{k}": str(v) for k, v in sorted(self.issue_counts.items())}, **(extra or {})}
         return self.diagnostic("OK", "finished", values)
 
     # -- stepping --------------------------------------------------------------------

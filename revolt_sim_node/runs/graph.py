@@ -27,6 +27,8 @@ def node_parameters(args, scenario) -> dict:
         sim["command_timeout"] = float(args.command_timeout)
     if getattr(args, "watchdog_ticks", None) is not None:
         sim["watchdog_ticks"] = int(args.watchdog_ticks)
+    if getattr(args, "start_timeout", None) is not None:
+        sim["start_timeout"] = float(args.start_timeout)
     if getattr(args, "clock_every", None) is not None:
         sim["clock_every"] = int(args.clock_every)
     ctrl = dict(common, use_sim_time=True)
@@ -54,8 +56,9 @@ def node_class(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
-def make_nodes(params: dict, context=None) -> list:
-    """Construct the four nodes in this process (for ``--in-process`` and tests)."""
-    return [node_class(n)(context=context, parameter_overrides=_overrides(params[n])) for n in NODES]
+def make_nodes(params: dict, context=None, names=NODES) -> list:
+    """Construct the four nodes (or those of ``names``) in this process (for ``--in-process``
+    and tests)."""
+    return [node_class(n)(context=context, parameter_overrides=_overrides(params[n])) for n in names]
 
 

@@ -16,7 +16,13 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   ``ROS_DOMAIN_ID``; every child's pid is in ``RUN_DIR/<node>.pid``) and the operation
   resumed with ``/fsm/resume``;
 * ``--recorder process`` records in a ``bag_record`` child: if it dies the simulation goes
-  on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``).
+  on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``);
+* ``--without NODE`` (repeatable) does not start NODE: the run waits up to
+  ``--start-timeout`` s for an external node publishing its topics (docs/interfaces.md),
+  then starts; an external controller that never answers is held by the simulator's
+  watchdog and the FSM goes to HOLD, naming its topic;
+* ``--realtime``: tick 0 is answered by every node first, then the simulation runs at wall
+  speed; the summary reports the pace, the ticks' lateness and the late commands.
 
 Exit codes: 0 done (landed, for a scenario that lands; ran to its end otherwise), 1 no
 touchdown / run failed / a child died, 2 bad arguments or scenario.
@@ -32,7 +38,8 @@ from pathlib import Path
 import yaml
 
 from msgs_py import ros_env
-from .graph import node_parameters
+from ..lockstep import START_TIMEOUT
+from .graph import NODES, node_parameters
 from .scenario import ScenarioError, scenario_from_args
 
 def build_parser() -> argparse.ArgumentParser:
@@ -59,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulator: wall seconds a lockstep tick waits for a command before it counts as missed")
     ap.add_argument("--watchdog-ticks", type=int, default=None,
                     help="simulator: missed ticks after which it holds a controller's actuators itself")
+    ap.add_argument("--start-timeout", type=float, default=None,
+                    help=f"wall seconds to wait for a node's first answer (tick 0) and for an external node's "
+                         f"topics (default {START_TIMEOUT:g})")
+    ap.add_argument("--without", action="append", default=[], choices=NODES, metavar="NODE",
+                    help="do not start NODE (repeatable): an external node answers on its topics instead "
+                         "(docs/interfaces.md); one of " + ", ".join(NODES))
     ap.add_argument("--clock-every", type=int, default=None,
                     help="simulator: ticks between /clock messages (default 1; lockstep uses message stamps)")
     ap.add_argument("--fsm-params", default=None, help="override file of fsm_node/params/fsm.yaml (limits, timer)")
@@ -73,6 +86,10 @@ def main(argv=None) -> int:
         scenario = scenario_from_args(args)
     except ScenarioError as exc:
         print(f"loading_run: {exc}", file=sys.stderr)
+        return 2
+    if args.start_timeout is not None and not (args.start_timeout > 0.0 and args.start_timeout < float("inf")):
+        print(f"loading_run: --start-timeout must be a positive number of seconds, got {args.start_timeout}",
+              file=sys.stderr)
         return 2
     if args.clock_every is not None and args.clock_every < 1:
         print(f"loading_run: --clock-every must be >= 1 tick, got {args.clock_every}", file=sys.stderr)
@@ -90,7 +107,8 @@ def main(argv=None) -> int:
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f"loading_run: scenario '{scenario.name}' ({scenario.thesis}), target {list(scenario.target)}, "
         f"domain {env['ROS_DOMAIN_ID']}, {'in-process' if args.in_process else 'one process per node'}, "
-        f"logs in {run_dir}")
+        f"{'real-time' if args.realtime else 'lockstep'}, "
+        + (f"external: {', '.join(dict.fromkeys(args.without))}, " if args.without else "") + f"logs in {run_dir}")
 
     bag = Path(args.bag) if args.bag else Path.cwd() / "bags" / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     if bag.suffix != ".mcap":
@@ -100,7 +118,9 @@ def main(argv=None) -> int:
     try:
         return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
                          in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say,
-                         keep_going=args.keep_going, recorder_process=args.recorder == "process")
+                         keep_going=args.keep_going, recorder_process=args.recorder == "process",
+                         external=tuple(dict.fromkeys(args.without)),
+                         start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout)
     finally:
         if lock is not None:
             lock.close()

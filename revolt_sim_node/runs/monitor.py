@@ -32,11 +32,16 @@ from rclpy.node import Node
 from ..model import load_params
 from ..sim_tick import NODE_NAME as SIM_NODE
 from .completion import SETTLE, Completion
-from .summary import SummaryTap, summary_from_bag
+from .summary import SummaryTap, realtime_line, summary_from_bag
 
 #: Topics whose publishers must be matched before the first tick (one per node at least).
 GATE_TOPICS = (T.CLOCK_TOPIC.name, T.SHIP_ODOM.name, T.CRANE_TIP.name, T.SPREADER_ODOM.name, T.WINCH_STATE.name,
                T.JOINT_RATE_CMD.name, T.WINCH_SPEED_CMD.name, T.FSM_STATUS.name)
+
+
+def gate_topics_of(node: str) -> list[str]:
+    """The gate topics ``node`` publishes (an external node's, ``loading_run --without``)."""
+    return [tp for tp in GATE_TOPICS if T.TOPICS[tp].owner == node]
 
 
 class MonitorNode(Node):
@@ -51,6 +56,7 @@ class MonitorNode(Node):
         self.scenario = scenario
         self.completion = Completion(scenario.duration, settle)
         self.sim_finished = False
+        self.finished_values: dict[str, str] = {}    # the simulator's 'finished' diagnostic
         self.last_t = 0.0
         self.state = ""
         self.reason = ""
@@ -83,6 +89,7 @@ class MonitorNode(Node):
         for s in msg.status:
             if s.name == SIM_NODE and s.message == "finished":
                 self.sim_finished = True
+                self.finished_values = {kv.key: kv.value for kv in s.values}
         if self.on_done is not None and self.done():
             self.on_done()
 
@@ -156,6 +163,9 @@ class GraphRun:
 
     ``keep_going``: a dead node is reported but does not end the run.  ``recorder_process``:
     record in a ``bag_record`` child (its death does not end the run; the bag is recovered).
+    ``external``: nodes the run does not start (``loading_run --without``): the gate waits
+    up to ``start_timeout`` s for their topics' publishers, then opens without them (the
+    simulator's start wait and watchdog take it from there: docs/interfaces.md).
     """
 
     #: Wall time between "every gate topic matched" and opening the start gate (s): let
@@ -165,12 +175,15 @@ class GraphRun:
     STALL_LIMIT = 30.0
 
     def __init__(self, *, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
-                 keep_going: bool = False, recorder_process: bool = False):
+                 keep_going: bool = False, recorder_process: bool = False, external=(), start_timeout: float = 10.0):
         self.scenario, self.params, self.params_file = scenario, params, params_file
         self.run_dir, self.env, self.in_process = Path(run_dir), env, bool(in_process)
         self.bag = None if bag is None else Path(bag)
         self.settle, self.say = settle, say
         self.keep_going, self.recorder_process = bool(keep_going), bool(recorder_process)
+        self.external = tuple(external)
+        self.start_timeout = float(start_timeout)
+        self._external_late = False       # the gate opened without an external node's topics
         self.children: list[Child] = []
         self.nodes: list = []
         self.recorder = None
@@ -182,6 +195,7 @@ class GraphRun:
         self.started = False              # the start gate is open
         self.timing = {"start": time.perf_counter(), "first_tick": math.nan, "end": math.nan}
         self._gate_since = math.nan
+        self._external_since = math.nan
         self._progress = (-1.0, time.monotonic())   # (sim time, wall time it was last seen to change)
         self._probes: dict = {}
         self._done = None
@@ -207,10 +221,11 @@ class GraphRun:
         if self.bag is not None and self.recorder_process:
             self.children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(self.bag)],
                                        self.run_dir, self.env))
+        ours = [n for n in NODES if n not in self.external]
         if self.in_process:
-            self.nodes = make_nodes(self.params, context=context)
+            self.nodes = make_nodes(self.params, context=context, names=ours)
         else:
-            self.children += [Child.node(n, MODULES[n], self.params_file, self.run_dir, self.env) for n in NODES]
+            self.children += [Child.node(n, MODULES[n], self.params_file, self.run_dir, self.env) for n in ours]
 
     def _publisher_counts(self) -> dict:
         if self.recorder is not None:
@@ -226,7 +241,10 @@ class GraphRun:
 
     def _try_open_gate(self, now: float) -> None:
         counts = self._publisher_counts()
-        if not (all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS) and self._recorder_ready()):
+        external = {tp for n in self.external for tp in gate_topics_of(n)}
+        if not (all(counts.get(tp, 0) > 0 for tp in GATE_TOPICS if tp not in external) and self._recorder_ready()):
+            return
+        if not self._external_wait(now, [tp for tp in sorted(external) if counts.get(tp, 0) == 0]):
             return
         if not math.isfinite(self._gate_since):
             self._gate_since = now
@@ -238,6 +256,26 @@ class GraphRun:
             for probe in self._probes.values():   # a probe would take every message of the run
                 self.monitor.destroy_subscription(probe)
             self._probes.clear()
+
+    def _external_wait(self, now: float, unmatched: list[str]) -> bool:
+        """Whether the gate may open as far as external nodes go: all their gate topics have
+        publishers, or ``start_timeout`` has passed since the run's own nodes were up."""
+        if not self.external:
+            return True
+        if not math.isfinite(self._external_since):
+            self._external_since = now
+            self.say(f"waiting up to {self.start_timeout:g} s (start_timeout) for the external " + ", ".join(
+                f"{n} (publishing {', '.join(gate_topics_of(n))})" for n in self.external) +
+                f" in domain {self.env['ROS_DOMAIN_ID']} (docs/interfaces.md)")
+        if not unmatched:
+            return True
+        if now - self._external_since < self.start_timeout:
+            return False
+        if not self._external_late:
+            self._external_late = True
+            print(f"loading_run: nothing publishes {', '.join(unmatched)} after start_timeout = {self.start_timeout:g} s: "
+                  f"starting without it (the simulator holds the actuators nobody commands)", file=sys.stderr, flush=True)
+        return True
 
     # -- watch -----------------------------------------------------------------------
     def _check(self) -> None:
@@ -361,9 +399,12 @@ class GraphRun:
         if self.failure:
             print(f"loading_run: FAILED: {self.failure}", file=sys.stderr)
         self.say(f"run ended: {self.reason or 'failure'}")
+        realtime = self.params["revolt_sim_node"]["ros__parameters"].get("realtime")
         if bag is None:
             print(f"not recorded (--no-bag): sim time {monitor.last_t:.2f} s, wall time {wall:.2f} s "
                   f"({monitor.last_t / wall:.1f}x real time), final state {monitor.state}")
+            if realtime:
+                print(realtime_line(monitor.finished_values))
             return 1 if self.failure else 0
         model = load_params(self.scenario.params_file).replace(container__top_centre=tuple(self.scenario.target))
         if self.recorder is not None:      # the series were taken live from the recorder
@@ -377,6 +418,8 @@ class GraphRun:
             summary = summary_from_bag(bag, self.scenario, model, wall_time=wall, end_time=monitor.end_time)
         for line in summary.lines():
             print(line)
+        if realtime:
+            print(realtime_line(monitor.finished_values))
         print(f"bag: {bag}")
         if self.failure:
             return 1

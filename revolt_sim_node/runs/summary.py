@@ -59,6 +59,21 @@ class RunSummary:
         return out
 
 
+def realtime_line(finished: dict) -> str:
+    """The summary's line of a real-time run, from the simulator's ``finished`` diagnostic
+    values: pace (sim time per wall time since tick 0), lateness of the ticks against the
+    wall-clock schedule (median, 99th percentile, max), periods slipped (the simulator was
+    held up by more than a period and did not catch up) and late commands per input (ticks
+    stepped without that tick's command: the last one held)."""
+    if "realtime_pace" not in finished:
+        return "real time: no pacing report (the simulator did not finish)"
+    late = ", ".join(f"{k[5:]} {v}" for k, v in finished.items() if k.startswith("late_"))
+    return (f"real time: pace {float(finished['realtime_pace']):.3f}x wall clock; tick lateness median "
+            f"{finished['tick_lateness_median_ms']} ms, p99 {finished['tick_lateness_p99_ms']} ms, max "
+            f"{finished['tick_lateness_max_ms']} ms; {finished['slipped_ticks']} ticks slipped; late commands: "
+            f"{late or 'none'}")
+
+
 def summarize(*, t, spreader, tip, roll, fsm_times, fsm_states, container_top, spreader_height,
               container_size, pendulum_length=None, wall_time=math.nan, gravity=9.81,
               touch_tol=0.001) -> RunSummary:
