@@ -163,7 +163,7 @@ class Pacer:
         self.next_due = math.nan     # wall time the next step is due
         self.steps = 0               # steps since start (the first included)
         self.slipped = 0             # periods skipped by slips
-        self.lateness: list[float] = []   # s, per step after the first (>= 0)
+        self.lateness: list[float] = []   # s, per step after the first (>= 0; before any slip)
         self.last = math.nan         # wall time of the last step
 
     def start(self, now: float) -> None:
@@ -173,16 +173,15 @@ class Pacer:
 
     def due(self, now: float) -> bool:
         """Whether the next step is due at ``now``; if so, count it (lateness, slips).
-        A timer that fires early (more than half a period) is ignored."""
-        if now < self.next_due - 0.5 * self.period:
+        A timer that fires early (by more than a quarter period: a duplicate) is ignored."""
+        if now < self.next_due - 0.25 * self.period:
             return False
         late = max(0.0, now - self.next_due)
+        self.lateness.append(late)
         if late >= self.period:
             missed = int(late // self.period)
             self.slipped += missed
             self.next_due += missed * self.period
-            late -= missed * self.period
-        self.lateness.append(late)
         self.next_due += self.period
         self.steps += 1
         self.last = float(now)

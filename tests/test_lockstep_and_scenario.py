@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from revolt_sim_node.lockstep import Lockstep
+from revolt_sim_node.lockstep import Lockstep, Pacer
 from revolt_sim_node.runs.scenario import ScenarioError, load_scenario, scenario_names
 from revolt_sim_node.visualization import quaternion_from_matrix, scene
 from revolt_sim_node.model import Simulation
@@ -47,6 +47,36 @@ def test_realtime_holds_last_command_and_counts_late():
     held = ls.advance(count_late=True)            # winch command for tick 1 never came
     assert held == {"crane": "c1", "winch": "w0"}
     assert ls.late_counts() == {"crane": 0, "winch": 1}
+
+
+def test_pacer_steps_once_per_period_and_measures_lateness():
+    p = Pacer(0.02)
+    p.start(100.0)                                  # tick 0 stepped: the clock starts
+    assert not p.due(100.005)                       # a timer firing early is ignored
+    assert p.due(100.021)                           # 1 ms late
+    assert p.due(100.0405)                          # 0.5 ms late
+    assert p.due(100.060)
+    st = p.stats()
+    assert st["steps"] == 4 and st["slipped"] == 0
+    assert st["lateness_median"] == pytest.approx(0.0005) and st["lateness_max"] == pytest.approx(0.001)
+    assert st["lateness_p99"] == pytest.approx(0.00099)
+    assert st["pace"] == pytest.approx(3 * 0.02 / 0.060)
+
+
+def test_pacer_slips_instead_of_catching_up():
+    """A step 2.5 periods late (the simulator was held up): one step, not three back to back;
+    the schedule slips by the two missed periods and the pace drops below 1."""
+    p = Pacer(0.02)
+    p.start(0.0)
+    assert p.due(0.070)                             # due at 0.02: 50 ms late
+    assert p.slipped == 2 and p.lateness == [pytest.approx(0.05)]
+    assert not p.due(0.071)                         # no catch-up step
+    assert p.due(0.080)                             # next due at 0.02 + 3 periods = 0.08
+    assert p.lateness[-1] == pytest.approx(0.0, abs=1e-12)
+    st = p.stats()
+    assert st["steps"] == 3 and st["pace"] == pytest.approx(2 * 0.02 / 0.080)
+    with pytest.raises(ValueError, match="period"):
+        Pacer(0.0)
 
 
 def test_integrated_scenario_loads():

@@ -149,3 +149,34 @@ def test_a_controller_that_missed_tick_0_gets_it_again(ros_context):
     assert not any(e.lost for entries in crane.watchdog for e in entries)
     rates = [js.velocity[0] for t, js in crane.joints if t > 0.0]
     assert rates and all(v == 0.05 for v in rates)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("realtime", [False, True], ids=["lockstep", "realtime"])
+def test_a_controller_that_joins_3_s_late_is_waited_for(ros_context, realtime):
+    """The fake crane ignores every state for 3 s of wall time (a node whose subscriptions
+    matched late, or that starts slowly), then answers.  Tick 0 waits for it (start_timeout
+    5 s; its state is repeated every 0.5 s) and, in real-time mode, the wall clock starts only
+    then: nothing is missed, late or lost, and every tick carries the crane's command.
+    (Before the real-time start wait, the real-time timer ran from the start and the crane
+    was lost at t = 0.18 s.)"""
+    import time as _time
+    since = []
+
+    def joins_late(t):
+        since.append(_time.monotonic()) if not since else None
+        return None if _time.monotonic() - since[0] < 3.0 else (0.05, 0.0, 0.0)
+    t0 = _time.monotonic()
+    sim, crane = run(ros_context, joins_late, 1.0, command_timeout=0.2, watchdog_ticks=2, start_timeout=5.0,
+                     realtime=realtime)
+    assert _time.monotonic() - t0 > 3.0
+    assert not any(e.lost for entries in crane.watchdog for e in entries)
+    assert sim.lockstep.slots["crane"].missed == 0
+    rates = [js.velocity[0] for t, js in crane.joints if t > 0.0]
+    assert len(rates) == 50 and all(v == 0.05 for v in rates)
+    if realtime:
+        st = sim.pacer.stats()
+        assert st["steps"] == 51 and 0.9 < st["pace"] <= 1.01, st     # ticks 0 .. 50 closed
+        assert sim.lockstep.late_counts()["crane"] <= 2, sim.lockstep.late_counts()
+    else:
+        assert sim.pacer is None and sim.lockstep.late_counts() == {"crane": 0, "winch": 0}
