@@ -250,16 +250,19 @@ def topic(name: str) -> TopicSpec:
         raise KeyError(f"unknown topic {name!r}; known: {', '.join(TOPICS)}") from None
 
 
+def qos_text(q: Qos) -> str:
+    """A profile in words, e.g. ``reliable, depth 10, transient local`` (volatile unless said)."""
+    return ("reliable" if q.reliable else "best effort") + f", depth {q.depth}" \
+        + (", transient local" if q.transient_local else "")
+
+
 def table() -> str:
     """Every topic and service of the project as a Markdown table (name, type, publisher,
     QoS, content): ``python -m msgs_py.topics``.  DESIGN §5 lists the contract's topics;
     this prints those and every one the project added, from the one table above."""
     rows = ["| topic | type | from | QoS | content |", "|---|---|---|---|---|"]
     for t in TOPICS.values():
-        q = t.qos
-        qos = ("reliable" if q.reliable else "best effort") + f", depth {q.depth}" \
-            + (", transient local" if q.transient_local else "")
-        rows.append(f"| `{t.name}` | {t.type_name} | {t.owner} | {qos} | {t.doc} |")
+        rows.append(f"| `{t.name}` | {t.type_name} | {t.owner} | {qos_text(t.qos)} | {t.doc} |")
     rows += ["", "| service | type | server | meaning |", "|---|---|---|---|"]
     rows += [f"| `{s.name}` | {s.type_name} | {s.owner} | {s.doc} |" for s in SERVICES.values()]
     return "\n".join(rows)
