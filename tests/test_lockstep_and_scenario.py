@@ -79,6 +79,17 @@ def test_pacer_slips_instead_of_catching_up():
         Pacer(0.0)
 
 
+def test_the_summary_line_of_a_real_time_run_comes_from_the_finished_diagnostic():
+    from revolt_sim_node.runs.summary import realtime_line
+
+    values = {"sim_time": "41.500", "late_crane": "2", "late_winch": "0", "command_rate_clamped": "1",
+              "realtime_pace": "0.9981", "slipped_ticks": "1", "tick_lateness_median_ms": "0.25",
+              "tick_lateness_p99_ms": "2.10", "tick_lateness_max_ms": "31.00"}
+    assert realtime_line(values) == ("real time: pace 0.998x wall clock; tick lateness median 0.25 ms, p99 2.10 ms, "
+                                     "max 31.00 ms; 1 tick slipped; late commands: crane 2, winch 0")
+    assert "no pacing report" in realtime_line({"sim_time": "1.000"})
+
+
 def test_integrated_scenario_loads():
     s = load_scenario("integrated")
     assert s.target == (0.0, 20.0, 7.69) and s.joints[0] == pytest.approx(math.pi)

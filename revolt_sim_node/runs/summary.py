@@ -68,9 +68,10 @@ def realtime_line(finished: dict) -> str:
     if "realtime_pace" not in finished:
         return "real time: no pacing report (the simulator did not finish)"
     late = ", ".join(f"{k[5:]} {v}" for k, v in finished.items() if k.startswith("late_"))
+    slipped = finished["slipped_ticks"]
     return (f"real time: pace {float(finished['realtime_pace']):.3f}x wall clock; tick lateness median "
             f"{finished['tick_lateness_median_ms']} ms, p99 {finished['tick_lateness_p99_ms']} ms, max "
-            f"{finished['tick_lateness_max_ms']} ms; {finished['slipped_ticks']} ticks slipped; late commands: "
+            f"{finished['tick_lateness_max_ms']} ms; {slipped} tick{'' if slipped == '1' else 's'} slipped; late commands: "
             f"{late or 'none'}")
 
 
