@@ -18,6 +18,10 @@ from control_common.transport import TransportParams
 DEFAULT_CRANE_CONTROL_FILE = Path(__file__).resolve().parent / "params" / "crane_control.yaml"
 
 SWAY_MODES = ("thesis", "improved")
+#: ``sway_control.ship_feedforward``: off (thesis); on: the joints cancel the ship-induced tip
+#: velocity on every axis; horizontal: on x and y only, so the tip rides the ship vertically
+#: (the crane's part of heave compensation off: ``--no-heave-comp`` / ``--heave-comp winch``).
+SHIP_FEEDFORWARD = ("off", "on", "horizontal")
 
 
 @dataclass(frozen=True)
@@ -27,11 +31,12 @@ class SwayControlParams:
     damping_ratio: float        # -, ζ_s of the pendulum mode under the improved sway law
     engage_time: float          # s, improved sway term's gain ramps in over this after it switches on
     min_pendulum_length: float  # m, lower bound on ℓ in ω0 = sqrt(g / ℓ) (bounds the gain)
-    ship_feedforward: str       # "off" (thesis) or "on": joints cancel the ship-induced tip velocity
+    ship_feedforward: str       # one of SHIP_FEEDFORWARD: joints cancel the ship-induced tip velocity
 
     def __post_init__(self):
-        if self.ship_feedforward not in ("off", "on"):
-            raise ValueError(f"sway_control.ship_feedforward must be 'off' or 'on', got {self.ship_feedforward!r}")
+        if self.ship_feedforward not in SHIP_FEEDFORWARD:
+            raise ValueError(f"sway_control.ship_feedforward must be one of {', '.join(SHIP_FEEDFORWARD)}, "
+                             f"got {self.ship_feedforward!r}")
         if self.mode not in SWAY_MODES:
             raise ValueError(f"sway_control.mode must be one of {', '.join(SWAY_MODES)}, got {self.mode!r}")
         if not (math.isfinite(self.engage_time) and self.engage_time >= 0.0):

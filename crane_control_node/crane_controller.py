@@ -7,7 +7,9 @@ Ties together the pure pieces so that the ROS node only maps topics onto :meth:`
   pose of that moment, or at the predicted static heel of the final pose);
 * feedback (SWAY_COMPENSATION / WIRE_CONTROL): :class:`SwayStationKeeping`'s tip velocity,
   mapped to joint rates through R·J(q) by damped least squares;
-* optional ship feed-forward: the joints cancel the tip velocity the ship's motion causes.
+* optional ship feed-forward: the joints cancel the tip velocity the ship's motion causes
+  (``sway_control.ship_feedforward``: ``on`` on every axis, ``horizontal`` on x and y only,
+  so that the tip rides the ship vertically: the crane's part of heave compensation off).
 
 Thesis mode (``crane_control.yaml``, ``transport.path: joint``): the joints play the
 quintic's rates open loop (ideal velocity sources, body frame), and when the transport ends
@@ -118,11 +120,14 @@ class CraneController:
         return self.trajectory
 
     def update(self, t: float, *, q_c, R, tip, spreader, tip_setpoint, transport: bool, sway: bool,
-               station_keeping: bool, ship_twist=None) -> CraneCommand:
+               station_keeping: bool, ship_twist=None, sway_damping: bool = True) -> CraneCommand:
         """Joint-rate command for sim time ``t`` (s) from the FSM's enable flags and the
         measurements: joints q_c (rad), R = R_world_body, and in the world frame the tip,
         the spreader CoG and the tip setpoint (m).  ``ship_twist`` ν (body frame, m/s and
-        rad/s) is used by the ship feed-forward when ``sway_control.ship_feedforward`` is on.
+        rad/s) is used by the ship feed-forward when ``sway_control.ship_feedforward`` is
+        ``on`` or ``horizontal``.  ``sway_damping`` false (``--no-sway-comp``) keeps the sway
+        term at zero while the FSM's ``sway`` flag still runs the rest of that phase's
+        feedback (station keeping, the ship feed-forward): the switch removes the damping only.
 
         Path ``joint`` (thesis): q̇_ref while transporting, then (RJ)⁺(u_sway + u_sk − v_ship).
         Path ``world`` (improved): while the move runs (and after it, should the transport
@@ -151,13 +156,17 @@ class CraneController:
                       self.params.sway_control.min_pendulum_length)
             d_ref = -(ell / self.tip_controller.gravity) * a_path
         v_ship = None
-        if feedback_on and self.params.sway_control.ship_feedforward == "on":
+        ship_ff = self.params.sway_control.ship_feedforward
+        if feedback_on and ship_ff != "off":
             if ship_twist is None:
-                raise ValueError("ship_feedforward is on: CraneController.update needs ship_twist ν")
+                raise ValueError(f"ship_feedforward is {ship_ff}: CraneController.update needs ship_twist ν")
             v_ship = ship_induced_tip_velocity(ship_twist, R, self.model.crane_tip(q_c))
+            if ship_ff == "horizontal":      # the tip rides the ship's vertical motion
+                v_ship = np.array([v_ship[0], v_ship[1], 0.0])
         # the sway term runs only where its output is used (not during a joint-path transport),
         # so its engage ramp and the thesis PIDs start when it really acts
-        tip_cmd = self.tip_controller.update(p_sp, tip, spreader, sway=bool(sway) and (not transport or on_path),
+        tip_cmd = self.tip_controller.update(p_sp, tip, spreader,
+                                             sway=bool(sway and sway_damping) and (not transport or on_path),
                                              station_keeping=sk_on, sway_reference=d_ref)
         qd_fb = zero
         if feedback_on:

@@ -40,9 +40,13 @@ class CraneTick:
                  sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None):
         """``params``: the crane controller's parameters (the run's profile,
         :mod:`revolt_sim_node.runs.profile`); ``planner``: the transport planner (the FSM
-        checks reach with the same one).  ``sway_compensation`` / ``station_keeping`` false
-        switch that loop off in every state (the thesis' runs without sway compensation,
-        §8.3; the crane standing still while the wire is controlled, §8.4)."""
+        checks reach with the same one).  ``sway_compensation`` false removes the sway term
+        in every state (during the transport and the lowering too, where the improved FSM
+        runs it; the thesis' runs without sway compensation, §8.3); the other loops the FSM
+        enables keep running.  ``station_keeping`` false switches crane-tip station keeping
+        off in every state (the crane standing still while the wire is controlled, §8.4).
+        Whether the crane takes part in heave compensation is in ``params``
+        (``sway_control.ship_feedforward``, set by the run profile)."""
         self.params = params
         self.model = planner.model
         self.controller = CraneController(params, planner, dt)
@@ -75,7 +79,7 @@ class CraneTick:
                 self.plan_error = str(exc)
         cmd = self.controller.update(t, q_c=q, R=R, tip=tip, spreader=np.asarray(spreader, float), tip_setpoint=tip_sp,
                                      transport=bool(enabled.get("transport")),
-                                     sway=bool(enabled.get("sway")) and self.sway_compensation,
+                                     sway=bool(enabled.get("sway")), sway_damping=self.sway_compensation,
                                      station_keeping=bool(enabled.get("station_keeping")) and self.station_keeping,
                                      ship_twist=np.asarray(nu, float))
         q_ref = qd_ref = qdd_ref = None

@@ -179,3 +179,50 @@ def test_ik_at_static_heel_reuses_the_model(monkeypatch):
         assert a.tobytes() == b.tobytes()
     ik_at_static_heel(PLANT, target, ETA, 5.0, iterations=10)
     assert packs == [1]          # from ModelParams: one model for all ten iterations
+
+
+def _holding(params, **update):
+    """3 s of sway phase (sway on, station keeping off, as in wire_lowering; past the sway
+    term's engage ramp) with the ship heaving, rolling and pitching under the crane; returns
+    (the last command, the ship's velocity at the tip)."""
+    from crane_control_node.sway_control import ship_induced_tip_velocity
+    c = CraneController(params, TransportPlanner(MODEL, params.transport, TABLE8), DT)
+    tip = body_to_world(MODEL.crane_tip(Q0), ETA)
+    nu = np.array([0.0, 0.0, 0.3, 0.02, 0.01, 0.0])         # heave 0.3 m/s, roll and pitch rates
+    kw = dict(q_c=Q0, R=np.eye(3), tip=tip, spreader=tip + [0.2, -0.1, -5.0], tip_setpoint=tip, ship_twist=nu,
+              transport=False, sway=True, station_keeping=False)
+    kw.update(update)
+    out = [c.update(k * DT, **kw) for k in range(150)]
+    return out[-1], ship_induced_tip_velocity(nu, np.eye(3), MODEL.crane_tip(Q0))
+
+
+def test_horizontal_feedforward_lets_the_tip_ride_the_ship_vertically():
+    """ship_feedforward horizontal (the crane's heave compensation off, --no-heave-comp):
+    the joints still cancel the ship's motion at the tip in x and y, no longer in z."""
+    import dataclasses
+    off = dataclasses.replace(IMPROVED, sway_control=dataclasses.replace(IMPROVED.sway_control,
+                                                                         ship_feedforward="horizontal"))
+    J = MODEL.tip_jacobian(Q0)
+    no_sway = dict(spreader=body_to_world(MODEL.crane_tip(Q0), ETA) - [0, 0, 5.0])
+    for params, rides in ((IMPROVED, False), (off, True)):
+        out, v_ship = _holding(params, **no_sway)
+        tip_velocity = J @ out.joint_rates + v_ship          # R = I: joints' part + the ship's
+        np.testing.assert_allclose(tip_velocity[0:2], 0.0, atol=1e-9)
+        assert tip_velocity[2] == pytest.approx(v_ship[2] if rides else 0.0, abs=1e-9)
+    assert abs(v_ship[2]) > 0.2
+
+
+def test_bad_ship_feedforward_value_is_refused():
+    import dataclasses
+    with pytest.raises(ValueError, match="ship_feedforward must be one of off, on, horizontal"):
+        dataclasses.replace(IMPROVED.sway_control, ship_feedforward="vertical")
+
+
+def test_no_sway_damping_keeps_the_rest_of_the_sway_phase():
+    """sway_damping false (--no-sway-comp): the sway term is zero, while what else the sway
+    phase runs (here the ship feed-forward, the crane's heave compensation) goes on."""
+    damped, v_ship = _holding(IMPROVED)
+    undamped, _ = _holding(IMPROVED, sway_damping=False)
+    assert np.abs(damped.tip.u_sway).max() > 0.1
+    np.testing.assert_array_equal(undamped.tip.u_sway, 0.0)
+    np.testing.assert_allclose(MODEL.tip_jacobian(Q0) @ undamped.joint_rates, -v_ship, atol=1e-9)
