@@ -7,9 +7,15 @@ its setpoints and errors (``/crane_control/*``, only when someone listens).
 
 Parameters: ``scenario`` (name or path: controller mode, point-to-point table, start wire
 length), ``model_params`` (plant override), ``mode`` (``thesis``/``improved``, empty = the
-scenario's), ``sway_compensation`` (false = the thesis' runs without it).
+scenario's) and the run's switches, which both controller nodes get and resolve into the
+same profile (:func:`revolt_sim_node.runs.profile.resolve_profile`): ``sway_compensation``
+(false: no sway damping) and ``heave_compensation`` (``all`` | ``crane`` | ``winch`` |
+``none``, or true / false: which side compensates heave; this node's part is the vertical
+ship feed-forward).
 """
 from __future__ import annotations
+
+from rcl_interfaces.msg import ParameterDescriptor
 
 from control_common import linalg
 from msgs_py.ros.lockstep_node import LockstepNode
@@ -30,10 +36,12 @@ class CraneControlNode(LockstepNode):
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
         self.declare_parameter("sway_compensation", True)
+        self.declare_parameter("heave_compensation", "all", ParameterDescriptor(dynamic_typing=True))
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
-        profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")))
+        profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")),
+                                  heave_compensation=g("heave_compensation"))
         self.logic = crane_tick(scenario, profile, model, model.simulation.control_period)
         # compile / load numba's cache now, not in tick 0: on a cold cache the kernel and the
         # DLS inverse compile for seconds, and the simulator waits only so long for a first answer

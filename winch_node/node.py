@@ -3,10 +3,15 @@
 
 Each tick it waits for ``/winch/state``, ``/crane/tip`` and ``/fsm/status`` stamped t_k,
 then publishes ``/winch/speed_cmd`` stamped t_k (and ``/winch/*`` references and errors
-when someone listens).  Parameters: ``scenario``, ``model_params``,
-``heave_compensation`` (false = the thesis' runs without it).
+when someone listens).  Parameters: ``scenario``, ``model_params``, ``mode`` and the run's
+switches ``sway_compensation`` and ``heave_compensation`` (``all`` | ``crane`` | ``winch`` |
+``none``, or true / false), resolved into the same profile as the crane node's
+(:func:`revolt_sim_node.runs.profile.resolve_profile`); this node's part of heave
+compensation is the tip's rise in the length reference and its rate fed forward.
 """
 from __future__ import annotations
+
+from rcl_interfaces.msg import ParameterDescriptor
 
 from msgs_py.ros.lockstep_node import LockstepNode
 from msgs_py.ros.runtime import node_main
@@ -23,12 +28,14 @@ class WinchNode(LockstepNode):
         super().__init__("winch_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
         self.declare_parameter("model_params", "")
-        self.declare_parameter("heave_compensation", True)
+        self.declare_parameter("sway_compensation", True)
+        self.declare_parameter("heave_compensation", "all", ParameterDescriptor(dynamic_typing=True))
         self.declare_parameter("mode", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
         scenario = load_scenario(g("scenario"))
         self.model = load_params(g("model_params") or scenario.params_file)
-        profile = resolve_profile(scenario, g("mode") or None, heave_compensation=bool(g("heave_compensation")))
+        profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")),
+                                  heave_compensation=g("heave_compensation"))
         self.logic = winch_tick(scenario, profile, self.model, self.model.simulation.control_period)
         self.outputs = WinchOutputs()
         self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]

@@ -33,7 +33,7 @@ from ..model import Simulation, load_params, warm_up
 from ..sim_tick import COMMAND_TOPICS, SimTick
 from .completion import SETTLE, Completion
 from .profile import ControllerProfile, make_ticks, resolve_profile
-from .scenario import Scenario, ScenarioError, scenario_from_args
+from .scenario import Scenario, ScenarioError, add_switch_arguments, scenario_from_args
 from .summary import RunSummary, SummaryTap
 
 
@@ -184,8 +184,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Run a scenario headless (no ROS) and print the summary.")
     ap.add_argument("--scenario", default="integrated")
     ap.add_argument("--controller", choices=("thesis", "improved"), default=None)
-    ap.add_argument("--no-sway-comp", action="store_true")
-    ap.add_argument("--no-heave-comp", action="store_true")
+    add_switch_arguments(ap)
     ap.add_argument("--target", nargs=3, type=float)
     ap.add_argument("--duration", type=float)
     ap.add_argument("--settle", type=float, default=SETTLE, help="seconds to keep running after touchdown")

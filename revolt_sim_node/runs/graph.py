@@ -34,10 +34,13 @@ def node_parameters(args, scenario) -> dict:
     fsm = dict(ctrl, **mode)
     if getattr(args, "fsm_params", None):
         fsm["fsm_params"] = str(Path(args.fsm_params).resolve())
+    # both controllers get both switches: each resolves the same profile (runs.profile)
+    switches = dict(sway_compensation=bool(scenario.sway_compensation),
+                    heave_compensation=str(scenario.heave_compensation))
     return {
         "revolt_sim_node": {"ros__parameters": sim},
-        "crane_control_node": {"ros__parameters": dict(ctrl, sway_compensation=scenario.sway_compensation, **mode)},
-        "winch_node": {"ros__parameters": dict(ctrl, heave_compensation=scenario.heave_compensation, **mode)},
+        "crane_control_node": {"ros__parameters": dict(ctrl, **switches, **mode)},
+        "winch_node": {"ros__parameters": dict(ctrl, **switches, **mode)},
         "fsm_node": {"ros__parameters": fsm},
     }
 

@@ -33,7 +33,7 @@ import yaml
 
 from msgs_py import ros_env
 from .graph import node_parameters
-from .scenario import ScenarioError, scenario_from_args
+from .scenario import ScenarioError, add_switch_arguments, scenario_from_args
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
@@ -44,8 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--realtime", action="store_true", help="pace the simulation to the wall clock")
     ap.add_argument("--target", nargs=3, type=float, metavar=("X", "Y", "Z"), help="container top centre (world, m)")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
-    ap.add_argument("--no-sway-comp", action="store_true", help="thesis 'without sway compensation' run")
-    ap.add_argument("--no-heave-comp", action="store_true", help="thesis 'without heave compensation' run")
+    add_switch_arguments(ap)
     ap.add_argument("--controller", choices=("thesis", "improved"), default=None,
                     help="controller mode (default: the scenario's controller.mode, else improved)")
     ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")

@@ -21,7 +21,14 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
         wire control; ``.inf`` keeps sway compensation on for the whole run (§8.3).
     wire_target_length: m, optional.  Wire control lowers to this unstretched length instead
         of the landing length computed from the target (§8.4: 2.5 m -> 10 m).
-    sway_compensation, heave_compensation: bool (the thesis' "without compensation" runs)
+    sway_compensation: bool (default true).  false: no sway damping in any state (the thesis'
+        "without sway compensation" runs; ``--no-sway-comp``).
+    heave_compensation: true | false | crane | winch (default true).  Which side cancels the
+        vertical motion the ship gives the crane tip: true (= ``all``) both, the winch (the
+        tip's rise in the length reference and its rate fed forward) and the crane (the
+        vertical part of the ship feed-forward, improved mode); ``crane`` / ``winch`` only
+        that one; false (= ``none``) neither, the spreader rides the heave (the thesis'
+        "without heave compensation" runs; ``--no-heave-comp``, ``--heave-comp``).
     station_keeping: bool (default true).  false: crane-tip station keeping is off in every
         state, so the joints stand still while the wire is controlled (§8.4 verifies the wire
         controller on its own).
@@ -52,6 +59,8 @@ CONTROLLER_KEYS = {"mode": ("thesis", "improved"), "p2p_table": ("table7", "tabl
 #: ``initial.joints`` value that starts the crane at the tip setpoint above the target.
 AT_TIP_SETPOINT = "at_tip_setpoint"
 _AXES = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
+#: ``heave_compensation`` values (``Scenario.heave_compensation``): which side compensates.
+HEAVE_COMPENSATION = ("all", "crane", "winch", "none")
 
 
 class ScenarioError(ValueError):
@@ -85,7 +94,7 @@ class Scenario:
     sway_time_max: float | None = None      # s (inf: never), None = fsm.yaml's
     wire_target_length: float | None = None  # m, None = land on the target
     sway_compensation: bool = True
-    heave_compensation: bool = True
+    heave_compensation: str = "all"          # one of HEAVE_COMPENSATION
     station_keeping: bool = True
     excitation: tuple = ()
     params_file: str | None = None
@@ -166,6 +175,16 @@ def _bool(d, key, path, default):
     if not isinstance(v, bool):
         raise ScenarioError(f"{path}: '{key}' must be true or false, got {v!r}")
     return v
+
+
+def heave_compensation_value(v, where: str = "heave_compensation") -> str:
+    """The :data:`HEAVE_COMPENSATION` value of ``v``: true -> ``all``, false -> ``none``, or
+    one of the names.  :class:`ScenarioError` naming ``where`` otherwise."""
+    if v is True or v is False:
+        return "all" if v else "none"
+    if isinstance(v, str) and v in HEAVE_COMPENSATION:
+        return v
+    raise ScenarioError(f"{where} must be true, false or one of {', '.join(HEAVE_COMPENSATION)}, got {v!r}")
 
 
 def _choice(d, key, path, choices, default):
@@ -281,7 +300,10 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         sway_time_max=sway_time_max,
         wire_target_length=wire_target,
         sway_compensation=_bool(d, "sway_compensation", path, True) if sway_compensation is None else sway_compensation,
-        heave_compensation=_bool(d, "heave_compensation", path, True) if heave_compensation is None else heave_compensation,
+        heave_compensation=heave_compensation_value(d.get("heave_compensation", True) if heave_compensation is None
+                                                    else heave_compensation,
+                                                    f"{path}: 'heave_compensation'" if heave_compensation is None
+                                                    else "heave_compensation"),
         station_keeping=_bool(d, "station_keeping", path, True),
         excitation=tuple(excitations),
         params_file=params_file,
@@ -315,7 +337,23 @@ def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None =
 
 def scenario_from_args(args) -> Scenario:
     """The scenario of a command line with ``--scenario``, ``--target``, ``--duration``,
-    ``--no-sway-comp`` and ``--no-heave-comp`` (``loading_run``, ``closed_loop``)."""
+    ``--no-sway-comp``, ``--no-heave-comp`` and ``--heave-comp`` (``loading_run``,
+    ``closed_loop``; :func:`add_switch_arguments`)."""
+    heave = "none" if args.no_heave_comp else getattr(args, "heave_comp", None)
     return load_scenario(args.scenario, target=args.target, duration=args.duration,
-                         sway_compensation=False if args.no_sway_comp else None,
-                         heave_compensation=False if args.no_heave_comp else None)
+                         sway_compensation=False if args.no_sway_comp else None, heave_compensation=heave)
+
+
+def add_switch_arguments(ap) -> None:
+    """The compensation switches of ``loading_run`` and ``closed_loop`` (one description)."""
+    ap.add_argument("--no-sway-comp", action="store_true",
+                    help="no sway damping in any state: the crane's sway term is zero during the transport, "
+                         "sway compensation and the lowering (station keeping and the ship feed-forward stay)")
+    heave = ap.add_mutually_exclusive_group()
+    heave.add_argument("--no-heave-comp", action="store_true",
+                       help="no heave compensation at all (= --heave-comp none): the winch ignores the tip's rise "
+                            "and the crane does not cancel the ship's vertical motion at the tip")
+    heave.add_argument("--heave-comp", choices=HEAVE_COMPENSATION, default=None,
+                       help="which side compensates heave: all (default), crane (the crane's vertical ship "
+                            "feed-forward only), winch (the winch's tip-rise reference and its rate feed-forward "
+                            "only), none")
