@@ -62,6 +62,11 @@ def test_bands_separate_with_and_without_compensation(reproduction):
         assert not R.in_band(metrics[f"sway_{axis}-thesis-nocomp"]["sway_decay_ratio"], rows[f"sway_{axis}_comp_decay"].band)
         assert not R.in_band(metrics[f"sway_{axis}-thesis"]["sway_decay_ratio"], rows[f"sway_{axis}_nocomp_decay"].band)
     assert not R.in_band(metrics["wire_lowering-noheave"]["spreader_heave_amplitude"], rows["spreader_heave_comp"].band)
+    # the improved mode's heave compensation taken apart: none, either side alone and both are told apart
+    heave = {k: metrics[f"wire_lowering-improved{s}"]["spreader_heave_amplitude"]
+             for k, s in (("none", "-noheave"), ("crane", "-crane"), ("winch", "-winch"), ("both", ""))}
+    for run, row in (("none", "crane"), ("none", "winch"), ("crane", "both"), ("winch", "both"), ("both", "crane")):
+        assert not R.in_band(heave[run], rows[f"spreader_heave_improved_{row}"].band), (run, row)
     assert not R.in_band(metrics["integrated-thesis"]["landing_error_xy"], rows["integrated_landing_error_improved"].band)
 
 
@@ -78,10 +83,12 @@ def test_report_has_every_row_and_the_why(reproduction):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave"])
+@pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave", "wire_lowering-improved-noheave"])
 def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path, run_id):
     """The real recorded path (node graph + recorder) and the headless bag agree — also for
-    a thesis-mode winch run, which checks that every node gets the run's controller mode."""
+    a thesis-mode winch run, which checks that every node gets the run's controller mode,
+    and for --no-heave-comp in improved mode, which both controller nodes must obey (either
+    one ignoring it leaves millimetres of heave instead of 0.5 m)."""
     out, metrics, _, _ = reproduction
     spec = RUNS[run_id]
     bag = tmp_path / "graph.mcap"

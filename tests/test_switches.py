@@ -10,6 +10,7 @@ import pytest
 
 from msgs_py import topics as T
 from msgs_py.codecs import decode_point_stamped
+from revolt_sim_node.runs import reproduce as R
 from revolt_sim_node.runs.closed_loop import ClosedLoop
 from revolt_sim_node.runs.graph import node_parameters
 from revolt_sim_node.runs.launcher import build_parser
@@ -75,6 +76,22 @@ def test_no_heave_comp_and_heave_comp_exclude_each_other(capsys):
     with pytest.raises(SystemExit):
         build_parser().parse_args(["--no-heave-comp", "--heave-comp", "winch"])
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_reproduction_runs_pass_their_switches():
+    runs, _ = R.load_reproduction()
+    assert runs["wire_lowering-improved-noheave"].switches() == ["--no-heave-comp"]
+    assert runs["wire_lowering-improved-crane"].switches() == ["--heave-comp", "crane"]
+    assert runs["wire_lowering-improved-winch"].switches() == ["--heave-comp", "winch"]
+    assert runs["wire_lowering-improved"].switches() == []
+    assert runs["sway_x-thesis-nocomp"].switches() == ["--no-sway-comp"]
+
+
+def test_a_bad_heave_switch_in_the_reproduction_file(tmp_path):
+    f = tmp_path / "r.yaml"
+    f.write_text("runs: {a: {scenario: p2p, controller: thesis, heave_compensation: sometimes}}\nrows: []\n")
+    with pytest.raises(R.ReproductionError, match="runs.a: heave_compensation must be"):
+        R.load_reproduction(f)
 
 
 @pytest.mark.parametrize("value, winch_mode", [(False, "none"), ("winch", "tip"), ("crane", "none")])

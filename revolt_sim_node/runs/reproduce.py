@@ -25,7 +25,7 @@ from pathlib import Path
 
 import yaml
 
-from .scenario import ScenarioError, load_scenario
+from .scenario import ScenarioError, heave_compensation_value, load_scenario
 
 REPRODUCTION_FILE = Path(__file__).resolve().parent / "reproduction.yaml"
 ENGINES = ("graph", "headless")
@@ -41,12 +41,14 @@ class RunSpec:
     scenario: str
     controller: str               # thesis | improved
     sway_compensation: bool = True
-    heave_compensation: bool = True
+    heave_compensation: str = "all"   # all | crane | winch | none (scenario.HEAVE_COMPENSATION)
     label: str = ""
 
     def switches(self) -> list[str]:
-        return (["--no-sway-comp"] if not self.sway_compensation else []) + \
-               (["--no-heave-comp"] if not self.heave_compensation else [])
+        """The run's ``loading_run`` / ``closed_loop`` switches."""
+        heave = {"all": [], "none": ["--no-heave-comp"]}.get(self.heave_compensation,
+                                                              ["--heave-comp", self.heave_compensation])
+        return (["--no-sway-comp"] if not self.sway_compensation else []) + heave
 
 
 @dataclass(frozen=True)
@@ -78,9 +80,13 @@ def load_reproduction(path: str | Path = REPRODUCTION_FILE) -> tuple[dict[str, R
         try:
             runs[rid] = RunSpec(id=rid, scenario=r["scenario"], controller=r["controller"],
                                 sway_compensation=bool(r.get("sway_compensation", True)),
-                                heave_compensation=bool(r.get("heave_compensation", True)), label=r.get("label", ""))
+                                heave_compensation=heave_compensation_value(r.get("heave_compensation", True),
+                                                                            "heave_compensation"),
+                                label=r.get("label", ""))
         except (KeyError, TypeError) as exc:
             raise ReproductionError(f"{path}: runs.{rid}: missing {exc}") from None
+        except ScenarioError as exc:
+            raise ReproductionError(f"{path}: runs.{rid}: {exc}") from None
         if runs[rid].controller not in ("thesis", "improved"):
             raise ReproductionError(f"{path}: runs.{rid}: controller must be thesis or improved")
     rows = []
@@ -115,6 +121,24 @@ def _heave_removed_improved(m: dict) -> float:
     return 1.0 - m["wire_lowering-improved"]["spreader_heave_amplitude"] / m["wire_lowering-noheave"]["spreader_heave_amplitude"]
 
 
+def _heave_removed_by(run_id: str):
+    def f(m: dict) -> float:
+        """Fraction of the improved mode's uncompensated spreader heave (its --no-heave-comp
+        run) that run ``run_id``'s heave compensation removes (-): 1 − A_run / A_none."""
+        return 1.0 - m[run_id]["spreader_heave_amplitude"] / m["wire_lowering-improved-noheave"]["spreader_heave_amplitude"]
+    return f
+
+
+def _heave_crane_share(m: dict) -> float:
+    """The crane's share of the heave the improved mode removes (-): (A_none − A_crane) /
+    (A_none − A_both), spreader heave amplitudes of the runs with no heave compensation, the
+    crane's alone and both.  The crane acts first (it moves the tip the wire hangs from), so
+    its share is what it removes alone; the winch's is the rest."""
+    a = {k: m[f"wire_lowering-improved{s}"]["spreader_heave_amplitude"]
+         for k, s in (("none", "-noheave"), ("crane", "-crane"), ("both", ""))}
+    return (a["none"] - a["crane"]) / (a["none"] - a["both"])
+
+
 def _sway_settle_periods(run_id: str, key: str, period_key: str):
     def f(m: dict) -> float:
         """Sway settling time to ±5 cm in pendulum periods (-)."""
@@ -126,6 +150,10 @@ def _sway_settle_periods(run_id: str, key: str, period_key: str):
 DERIVED = {
     "heave_removed": _heave_removed,
     "heave_removed_improved": _heave_removed_improved,
+    "heave_removed_improved_crane": _heave_removed_by("wire_lowering-improved-crane"),
+    "heave_removed_improved_winch": _heave_removed_by("wire_lowering-improved-winch"),
+    "heave_removed_improved_both": _heave_removed_by("wire_lowering-improved"),
+    "heave_crane_share": _heave_crane_share,
     "sway_x_settle_periods_improved": _sway_settle_periods("sway_x-improved", "sway_settling_time", "pendulum_period"),
     "sway_y_settle_periods_improved": _sway_settle_periods("sway_y-improved", "sway_settling_time", "pendulum_period"),
     "integrated_settle_periods_improved": _sway_settle_periods("integrated-improved", "sway_settling_after_transport",
@@ -165,7 +193,7 @@ def run_headless(spec: RunSpec, bag: Path, log: Path) -> int:
     """One run of the headless closed loop with the graph's topics recorded to ``bag``."""
     from .closed_loop import run
     sc = load_scenario(spec.scenario, sway_compensation=None if spec.sway_compensation else False,
-                       heave_compensation=None if spec.heave_compensation else False)
+                       heave_compensation=None if spec.heave_compensation == "all" else spec.heave_compensation)
     summary, _, _ = run(sc, mode=spec.controller, bag=bag)
     log.write_text("\n".join(summary.lines()) + "\n", encoding="utf-8")
     return 0 if summary.landed or not sc.expects_landing else 1

@@ -2,7 +2,9 @@
 # loading_reproduce (revolt_sim_node/reproduce.py) and tests/test_reproduction.py.
 #
 # runs: id -> scenario (revolt_sim_node/runs/scenarios/*.yaml), controller mode, and the
-# "without compensation" switches (loading_run --no-sway-comp / --no-heave-comp).
+# "without compensation" switches: sway_compensation: false (loading_run --no-sway-comp),
+# heave_compensation: false (--no-heave-comp) or crane | winch (--heave-comp crane|winch: only
+# that side compensates heave).
 runs:
   p2p-thesis: {scenario: p2p, controller: thesis}
   p2p-improved: {scenario: p2p, controller: improved}
@@ -15,6 +17,11 @@ runs:
   wire_lowering-heave: {scenario: wire_lowering, controller: thesis}
   wire_lowering-noheave: {scenario: wire_lowering, controller: thesis, heave_compensation: false}
   wire_lowering-improved: {scenario: wire_lowering, controller: improved}
+  # the improved mode's heave compensation taken apart: the crane's vertical ship feed-forward
+  # alone, the winch's tip-rise reference with its rate feed-forward alone, neither
+  wire_lowering-improved-crane: {scenario: wire_lowering, controller: improved, heave_compensation: crane}
+  wire_lowering-improved-winch: {scenario: wire_lowering, controller: improved, heave_compensation: winch}
+  wire_lowering-improved-noheave: {scenario: wire_lowering, controller: improved, heave_compensation: false}
   integrated-thesis: {scenario: integrated, controller: thesis}
   integrated-improved: {scenario: integrated, controller: improved}
 # Rows of REPORT.md: a metric (revolt_sim_node/metrics.py key) of one run, the thesis' value
@@ -183,6 +190,89 @@ rows:
     band: [0.80, 0.92]
     band_why: "follows from the two rows above"
     why: ""
+  # improved mode: two heave compensations in series, the crane's and the winch's.  The
+  # crane's ship feed-forward (crane_control_improved.yaml) holds the tip still; the winch
+  # (winch_improved.yaml: tip rise in the reference, its rate fed forward) pays out what the
+  # tip still moves.  --heave-comp crane / winch keeps one of them, --no-heave-comp neither.
+  - id: spreader_heave_improved_none
+    metric: "improved mode, --no-heave-comp: spreader heave amplitude"
+    run: wire_lowering-improved-noheave
+    key: spreader_heave_amplitude
+    unit: m
+    thesis: "≈ 0.5 m without heave compensation (§8.4.1, Fig. 74)"
+    band: [0.45, 0.56]
+    band_why: "every heave compensation off, the crane's too: the uncompensated plant, as in the thesis-mode run above (0.5049 m both); ±10 %"
+    why: "before the switch also took the crane's vertical feed-forward off, this run left 3.4 mm (the crane held the tip)"
+  - id: spreader_heave_improved_crane
+    metric: "improved mode, the crane's compensation alone (--heave-comp crane): spreader heave amplitude"
+    run: wire_lowering-improved-crane
+    key: spreader_heave_amplitude
+    unit: mm
+    scale: 1000
+    thesis: "— (the thesis has no crane feed-forward)"
+    band: [0.0025, 0.0045]
+    band_why: "measured 3.40 mm, the tip's 3.37 mm: the joints cancel the ship-induced tip velocity sampled at each 20 ms tick and held, a lag of about half a tick, A ω Δt / 2 = 3.1 mm for 0.5 m at 10 s"
+    why: ""
+  - id: spreader_heave_improved_winch
+    metric: "improved mode, the winch's compensation alone (--heave-comp winch): spreader heave amplitude"
+    run: wire_lowering-improved-winch
+    key: spreader_heave_amplitude
+    unit: mm
+    scale: 1000
+    thesis: "— (the thesis' winch has no rate feed-forward: row 'with heave compensation' above)"
+    band: [0.001, 0.003]
+    band_why: "measured 1.69 mm: the tip's 0.5 m rise fed into the reference and its rate (backward difference, one tick behind) into the command; the PID takes up the rest"
+    why: ""
+  - id: spreader_heave_improved_both
+    metric: "improved mode, both (default): spreader heave amplitude"
+    run: wire_lowering-improved
+    key: spreader_heave_amplitude
+    unit: mm
+    scale: 1000
+    thesis: "—"
+    band: [0.0, 5.0e-5]
+    band_why: "measured 0.0064 mm: the winch pays out the 3.4 mm the crane leaves at the tip, with the lag it has alone (1.69 mm / 505 mm ≈ 0.3 %)"
+    why: ""
+  - id: heave_removed_improved_crane
+    metric: "improved mode: heave compensation ratio of the crane's compensation alone, 1 − A_crane / A_none"
+    run: derived
+    key: heave_removed_improved_crane
+    unit: "%"
+    scale: 100
+    thesis: "—"
+    band: [0.99, 0.996]
+    band_why: "follows from the rows above (A_none: the --no-heave-comp run of this mode)"
+    why: ""
+  - id: heave_removed_improved_winch
+    metric: "improved mode: heave compensation ratio of the winch's compensation alone, 1 − A_winch / A_none"
+    run: derived
+    key: heave_removed_improved_winch
+    unit: "%"
+    scale: 100
+    thesis: "—"
+    band: [0.994, 0.998]
+    band_why: "follows from the rows above"
+    why: ""
+  - id: heave_removed_improved_both
+    metric: "improved mode: heave compensation ratio of both, 1 − A_both / A_none"
+    run: derived
+    key: heave_removed_improved_both
+    unit: "%"
+    scale: 100
+    thesis: "—"
+    band: [0.9999, 1.0]
+    band_why: "follows from the rows above"
+    why: ""
+  - id: heave_crane_share
+    metric: "improved mode (default): the crane's share of the removed heave, (A_none − A_crane) / (A_none − A_both)"
+    run: derived
+    key: heave_crane_share
+    unit: "%"
+    scale: 100
+    thesis: "—"
+    band: [0.99, 0.996]
+    band_why: "the crane acts first (it moves the tip the wire hangs from) and removes all but its 3.4 mm; the winch's share is the rest, 1 − this (each alone would remove > 99 %, so a share depends on that order)"
+    why: ""
   - id: wire_error_max
     metric: "max wire-tracking error |δ_d − δ_m|"
     run: integrated-thesis
@@ -289,7 +379,7 @@ rows:
     target: [0.95, 1.0]
     target_text: "≥ 95 % (industrial AHC claims > 90 %)"
     band: [0.97, 1.0]
-    band_why: "measured 99.8 %: the winch's rate feed-forward (winch_improved.yaml) and the crane's ship feed-forward leave ~1 mm of a 0.5 m heave; a change that loses either falls below 97 %"
+    band_why: "measured 99.999 % (6.4 µm of a 0.5 m heave): the crane's ship feed-forward (crane_control_improved.yaml) holds the tip to 3.4 mm (99.3 % alone) and the winch's rate feed-forward (winch_improved.yaml) pays that out (99.7 % alone); see the improved-mode rows of §8.4. A change that loses both falls below 97 %, one that loses either stays above 99 %: the rows above catch that"
     why: "met in improved mode; the thesis law (app. N.4 PID alone, row above) lags a 10 s heave and removes ~86 %"
   - id: target_sway_integrated
     metric: "sway settles to ±5 cm within one pendulum period after transport stops"
