@@ -153,8 +153,8 @@ SWAY_ERROR = TopicSpec(
     "z = 0 (m); figs 54, 56, 58, 61")
 SWAY_CMD = TopicSpec(
     "/crane_control/sway_cmd", "geometry_msgs/msg/Vector3Stamped", DEBUG,
-    "crane_control_node", "sway-compensation tip velocity command u_sway in world (m/s); "
-    "figs 59, 62")
+    "crane_control_node", "sway-compensation tip velocity command u_sway in world (m/s), zero in "
+    "every state with --no-sway-comp; figs 59, 62")
 JOINT_REFERENCE = TopicSpec(
     "/crane_control/joint_reference", "trajectory_msgs/msg/JointTrajectory", DEBUG,
     "crane_control_node", "point-to-point reference: joint_names slew, luff, knuckle; one point "
@@ -174,7 +174,8 @@ WINCH_LENGTH_ERROR = TopicSpec(
 WINCH_CMD_COMPONENTS = TopicSpec(
     "/winch/cmd_components", "geometry_msgs/msg/Vector3Stamped", DEBUG, "winch_node",
     "parts of /winch/speed_cmd (m/s): x = reference feed-forward, y = feedback, "
-    "z = heave compensation; their sum is the command; figs 77, 81")
+    "z = heave compensation (the tip rise's rate fed forward; 0 without the winch's heave "
+    "compensation, --no-heave-comp / --heave-comp crane); their sum is the command; figs 77, 81")
 SPREADER_SETPOINT = TopicSpec(
     "/winch/spreader_setpoint", "geometry_msgs/msg/PointStamped", DEBUG, "winch_node",
     "desired spreader position in world (m), z used by wire control; figs 74, 78")
@@ -190,7 +191,8 @@ FSM_STATUS = TopicSpec(
     "FSM decision for the tick it answers, every tick (lockstep: the controllers wait for the "
     "status stamped t_k before they command tick k): status[0].name 'fsm', message = state, "
     "values reason, since (s, sim time the state was entered) and the controllers it enables, "
-    "transport, sway, station_keeping, wire_control = '1' / '0'")
+    "transport, sway, station_keeping, wire_control = '1' / '0' (sway = the sway phase's "
+    "feedback; with --no-sway-comp the crane keeps its sway term at zero under it)")
 
 SIM_START = TopicSpec(
     "/revolt_sim/start", "std_msgs/msg/Empty", LATCHED, "loading_run",
