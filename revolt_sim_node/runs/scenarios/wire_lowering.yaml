@@ -2,11 +2,14 @@
 name: wire_lowering
 thesis: "§8.4.1-8.4.2, Figs 72-81"
 description: >
-  Wire control alone: the crane stands still over the stern, the winch lowers the spreader
-  from 2.5 m to 10 m of wire (reference filter + winch PID) while a sinusoidal vertical force
-  heaves the ship about 0.5 m.  With heave compensation (default) the winch adds the crane
-  tip's rise to its length reference; without it (loading_run --no-heave-comp) the spreader
-  rides the heave.
+  Wire control alone: the crane stays over the stern without station keeping (thesis mode:
+  the joints stand still; improved mode: they only damp sway and cancel the ship's motion at
+  the tip), the winch lowers the spreader from 2.5 m to 10 m of wire (reference filter +
+  winch PID) while a sinusoidal vertical force heaves the ship about 0.5 m.  With heave
+  compensation (default) the winch adds the crane tip's rise to its length reference, and in
+  improved mode the crane's ship feed-forward also holds the tip still; without it
+  (loading_run --no-heave-comp: both off) the spreader rides the heave; --heave-comp crane /
+  winch keeps one side.
 duration: 60.0             # s; the lowering takes ~25 s, then 3 heave periods of steady state
 initial:
   joints: [3.141592653589793, 0.663, -0.995]   # rad; Table 7 q_i (over the stern)
