@@ -86,8 +86,10 @@ class Recorder:
         self.session = RecordingSession(BagWriter(self.path), reorder_window_s=reorder_window_s,
                                         chunk_period_s=chunk_period_s)
         self._subs: dict[str, Any] = {}
-        #: topic -> callable(data): also hands each recorded message's bytes to it (the
-        #: launcher's live summary), in the recorder's callback, without a second subscription
+        #: topic -> callable(data): also hands each recorded message's bytes (the canonical
+        #: CDR the bag gets; a malformed message, which the bag drops, is not handed on) to it
+        #: (the launcher's live summary, the live view), in the recorder's callback, without a
+        #: second subscription
         self.taps: dict[str, Any] = {}
         specs = list(tp.TOPICS.values()) if topics is None else [
             t if isinstance(t, tp.TopicSpec) else tp.topic(t) for t in topics]
@@ -107,10 +109,10 @@ class Recorder:
             cls, name, lambda data, n=name: self._on_message(n, data), qos_profile(sub_qos), raw=True)
 
     def _on_message(self, name: str, data: bytes) -> None:
-        self.session.on_message(name, data)
+        canon = self.session.on_message(name, data)
         tap = self.taps.get(name)
-        if tap is not None:
-            tap(data)
+        if tap is not None and canon is not None:
+            tap(canon)
 
     def discover_topics(self) -> list[str]:
         """Subscribe to newly seen topics (one type, at least one publisher); return them."""

@@ -135,15 +135,16 @@ class RecordingSession:
         self.routes[topic] = _Route(cid, type_name, stamp_offset(type_name),
                                     type_name == CLOCK_TYPE)
 
-    def on_message(self, topic: str, data: bytes) -> None:
-        """Take one serialized message of a registered ``topic``."""
+    def on_message(self, topic: str, data: bytes) -> Optional[bytes]:
+        """Take one serialized message of a registered ``topic``; return the canonical bytes
+        the bag gets (None: malformed, dropped)."""
         route = self.routes[topic]
         route.counters.received += 1
         try:
             canon = normalize(route.type_name, data)
         except CdrError:
             route.counters.malformed += 1
-            return
+            return None
         stamp = read_stamp_ns(canon, route.stamp_offset) if route.stamp_offset else 0
         if route.is_clock:
             self._clock_ns = max(self._clock_ns, stamp)
@@ -151,11 +152,12 @@ class RecordingSession:
         if self._released_ns is not None and log_ns < self._released_ns:
             route.counters.late += 1
             self._emit(self._released_ns, route.channel_id, canon, publish_ns=log_ns)
-            return
+            return canon
         self._arrivals += 1
         heapq.heappush(self._heap, (log_ns, route.channel_id, self._arrivals, canon))
         self._watermark_ns = max(self._watermark_ns, log_ns)
         self._release(self._watermark_ns - self.window_ns)
+        return canon
 
     def flush(self) -> None:
         """Release every held message (end of run)."""
