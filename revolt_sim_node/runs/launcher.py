@@ -17,6 +17,11 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   resumed with ``/fsm/resume``;
 * ``--recorder process`` records in a ``bag_record`` child: if it dies the simulation goes
   on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``).
+* ``--foxglove [PORT]`` serves the run live to Foxglove (:class:`bags.live.LiveServer`: a
+  WebSocket server of the Foxglove SDK on ``127.0.0.1:8765`` unless ``--foxglove-host`` /
+  PORT say otherwise; PORT 0 picks a free one): every topic with the bag's ``ros2msg`` schema
+  and ``cdr`` bytes, taken from the recorder (or, with ``--no-bag`` / ``--recorder process``,
+  from subscriptions of its own; no bag is written for it).
 
 Exit codes: 0 done (landed, for a scenario that lands; ran to its end otherwise), 1 no
 touchdown / run failed / a child died, 2 bad arguments or scenario.
@@ -31,6 +36,7 @@ from pathlib import Path
 
 import yaml
 
+from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEFAULT_FOXGLOVE_PORT
 from msgs_py import ros_env
 from .graph import node_parameters
 from .scenario import ScenarioError, scenario_from_args
@@ -62,6 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--clock-every", type=int, default=None,
                     help="simulator: ticks between /clock messages (default 1; lockstep uses message stamps)")
     ap.add_argument("--fsm-params", default=None, help="override file of fsm_node/params/fsm.yaml (limits, timer)")
+    ap.add_argument("--foxglove", nargs="?", type=int, const=DEFAULT_FOXGLOVE_PORT, default=None, metavar="PORT",
+                    help=f"serve the run live to Foxglove (WebSocket, default port {DEFAULT_FOXGLOVE_PORT}; 0: any free "
+                         f"port); layout docs/foxglove-layout.json")
+    ap.add_argument("--foxglove-host", default=None,
+                    help="address the --foxglove server listens on (default 127.0.0.1: this machine only)")
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
     return ap
@@ -96,12 +107,27 @@ def main(argv=None) -> int:
     if bag.suffix != ".mcap":
         print(f"loading_run: --bag must name an .mcap file, got {bag}", file=sys.stderr)
         return 2
+    if args.foxglove_host is not None and args.foxglove is None:
+        print("loading_run: --foxglove-host needs --foxglove", file=sys.stderr)
+        return 2
     from .monitor import run_graph
+    live = None
     try:
+        if args.foxglove is not None:
+            from bags.live import LiveServer, LiveServerError
+            try:
+                live = LiveServer(host=args.foxglove_host or DEFAULT_FOXGLOVE_HOST, port=args.foxglove)
+            except (LiveServerError, OverflowError, ValueError) as exc:
+                print(f"loading_run: --foxglove: {exc}", file=sys.stderr)
+                return 2
+            say(f"foxglove: live at {live.url} (Foxglove: Open connection > Foxglove WebSocket; "
+                f"layout docs/foxglove-layout.json; web app {live.app_url()})")
         return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
                          in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say,
-                         keep_going=args.keep_going, recorder_process=args.recorder == "process")
+                         keep_going=args.keep_going, recorder_process=args.recorder == "process", live=live)
     finally:
+        if live is not None:
+            live.close()
         if lock is not None:
             lock.close()
 

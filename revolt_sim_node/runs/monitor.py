@@ -159,6 +159,8 @@ class GraphRun:
 
     ``keep_going``: a dead node is reported but does not end the run.  ``recorder_process``:
     record in a ``bag_record`` child (its death does not end the run; the bag is recovered).
+    ``live``: a :class:`bags.live.LiveServer` (``--foxglove``) that serves every topic as the
+    recorder receives it (its taps), or from its own subscriptions when no recorder is here.
     """
 
     #: Wall time between "every gate topic matched" and opening the start gate (s): let
@@ -168,12 +170,13 @@ class GraphRun:
     STALL_LIMIT = 30.0
 
     def __init__(self, *, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
-                 keep_going: bool = False, recorder_process: bool = False):
+                 keep_going: bool = False, recorder_process: bool = False, live=None):
         self.scenario, self.params, self.params_file = scenario, params, params_file
         self.run_dir, self.env, self.in_process = Path(run_dir), env, bool(in_process)
         self.bag = None if bag is None else Path(bag)
         self.settle, self.say = settle, say
         self.keep_going, self.recorder_process = bool(keep_going), bool(recorder_process)
+        self.live = live                  # a bags.live.LiveServer to feed (--foxglove), or None
         self.children: list[Child] = []
         self.nodes: list = []
         self.recorder = None
@@ -210,6 +213,11 @@ class GraphRun:
         if self.bag is not None and self.recorder_process:
             self.children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(self.bag)],
                                        self.run_dir, self.env))
+        if self.live is not None:     # --foxglove: the recorder's bytes (its taps), else its own subscriptions
+            if self.recorder is not None:
+                self.live.attach(self.recorder)
+            else:
+                self.live.subscribe(monitor)
         if self.in_process:
             self.nodes = make_nodes(self.params, context=context)
         else:
