@@ -34,6 +34,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import websockets
+from mcap.reader import make_reader
 
 from bags.compare import compare_bags, topic_messages
 from bags.live import DEFAULT_HOST, SUBPROTOCOL, LiveServer, LiveServerError
@@ -298,6 +299,12 @@ def live_run(tmp_path_factory):
 def test_a_client_gets_every_message_the_bag_holds_byte_for_byte(live_run):
     assert live_run.closed                      # the stream ended with the run
     assert set(live_run.a.channels) == set(T.TOPICS)
+    with open(live_run.bag, "rb") as f:         # the advertised schemas are the bag's schema records
+        summary = make_reader(f).get_summary()
+    for ch in summary.channels.values():
+        schema, ad = summary.schemas[ch.schema_id], live_run.a.channels[ch.topic]
+        assert (ad["schemaName"], ad["schemaEncoding"], ad["schema"], ad["encoding"]) == \
+            (schema.name, schema.encoding, schema.data.decode(), ch.message_encoding), ch.topic
     in_bag = topic_messages(live_run.bag)
     decode = {T.CRANE_TIP.name: decode_point_stamped, T.SHIP_ODOM.name: decode_odometry}
     for topic, dec in decode.items():
