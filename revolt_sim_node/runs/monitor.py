@@ -169,6 +169,8 @@ class GraphRun:
     ``external``: nodes the run does not start (``loading_run --without``): the gate waits
     up to ``start_timeout`` s for their topics' publishers, then opens without them (the
     simulator's start wait and watchdog take it from there: docs/interfaces.md).
+    ``live``: a :class:`bags.live.LiveServer` (``--foxglove``) that serves every topic as the
+    recorder receives it (its taps), or from its own subscriptions when no recorder is here.
     """
 
     #: Wall time between "every gate topic matched" and opening the start gate (s): let
@@ -178,7 +180,8 @@ class GraphRun:
     STALL_LIMIT = 30.0
 
     def __init__(self, *, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
-                 keep_going: bool = False, recorder_process: bool = False, external=(), start_timeout: float = 10.0):
+                 keep_going: bool = False, recorder_process: bool = False, external=(), start_timeout: float = 10.0,
+                 live=None):
         self.scenario, self.params, self.params_file = scenario, params, params_file
         self.run_dir, self.env, self.in_process = Path(run_dir), env, bool(in_process)
         self.bag = None if bag is None else Path(bag)
@@ -187,6 +190,7 @@ class GraphRun:
         self.external = tuple(external)
         self.start_timeout = float(start_timeout)
         self._external_late = False       # the gate opened without an external node's topics
+        self.live = live                  # a bags.live.LiveServer to feed (--foxglove), or None
         self.children: list[Child] = []
         self.nodes: list = []
         self.recorder = None
@@ -224,6 +228,11 @@ class GraphRun:
         if self.bag is not None and self.recorder_process:
             self.children.append(Child(RECORDER, [sys.executable, "-m", "bags.recorder", "-o", str(self.bag)],
                                        self.run_dir, self.env))
+        if self.live is not None:     # --foxglove: the recorder's bytes (its taps), else its own subscriptions
+            if self.recorder is not None:
+                self.live.attach(self.recorder)
+            else:
+                self.live.subscribe(monitor)
         ours = [n for n in NODES if n not in self.external]
         if self.in_process:
             self.nodes = make_nodes(self.params, context=context, names=ours)
