@@ -29,6 +29,13 @@ def main():
         rows.append((f"node graph {mode}: recorded messages per tick", f"{r['messages_per_tick']:.1f}"))
         rows.append((f"node graph {mode}: recording overhead", f"{g[f'{mode} recording overhead'] * 100:+.0f} %"))
         rows.append((f"node graph {mode}: peak RSS", f"{r['peak_rss_mib']:.0f} MiB"))
+        target = graph.TARGETS[mode]
+        rows.append((f"node graph {mode}, recorded: whole process / stepping",
+                     f"{r['whole']:.2f} s / {r['wall']:.2f} s = {r['ratio']:.2f}x "
+                     f"(target <= {target}x {'met' if r['ratio'] <= target else 'NOT met'})"))
+        rows.append((f"node graph {mode}, recorded: phases",
+                     ", ".join(f"{p} {v:.2f} s" for p, v in r["phases"].items())))
+    rows.append(("load average (1/5/15 min) during the graph runs", " | ".join(g["load"])))
     print()
     width = max(len(r[0]) for r in rows)
     for name, value in rows:

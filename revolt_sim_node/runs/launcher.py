@@ -35,6 +35,7 @@ touchdown / run failed / a child died, 2 bad arguments or scenario.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import time
@@ -87,10 +88,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="address the --foxglove server listens on (default 127.0.0.1: this machine only)")
     ap.add_argument("--run-dir", default=None, help="where node logs and the params file go (default: a temp dir)")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
+    ap.add_argument("--timing-json", default=None, metavar="FILE",
+                    help="write the run's phase times to FILE (JSON; time.monotonic() marks, see GraphRun.timing)")
     return ap
 
 
 def main(argv=None) -> int:
+    entered = time.monotonic()
     args = build_parser().parse_args(argv)
     try:
         scenario = scenario_from_args(args)
@@ -127,8 +131,8 @@ def main(argv=None) -> int:
     if args.foxglove_host is not None and args.foxglove is None:
         print("loading_run: --foxglove-host needs --foxglove", file=sys.stderr)
         return 2
-    from .monitor import run_graph
-    live = None
+    from .monitor import GraphRun
+    live = run = None
     try:
         if args.foxglove is not None:
             from bags.live import LiveServer, LiveServerError
@@ -139,17 +143,21 @@ def main(argv=None) -> int:
                 return 2
             say(f"foxglove: live at {live.url} (Foxglove: Open connection > Foxglove WebSocket; "
                 f"layout docs/foxglove-layout.json; web app {live.app_url()})")
-        return run_graph(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
-                         in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say,
-                         keep_going=args.keep_going, recorder_process=args.recorder == "process",
-                         external=tuple(dict.fromkeys(args.without)),
-                         start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout,
-                         live=live)
+        run = GraphRun(scenario=scenario, params=params, params_file=params_file, run_dir=run_dir, env=env,
+                       in_process=args.in_process, bag=None if args.no_bag else bag, settle=args.settle, say=say,
+                       keep_going=args.keep_going, recorder_process=args.recorder == "process",
+                       external=tuple(dict.fromkeys(args.without)),
+                       start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout,
+                       live=live)
+        run.timing["main"] = entered
+        return run.run()
     finally:
         if live is not None:
             live.close()
         if lock is not None:
             lock.close()
+        if args.timing_json and run is not None:
+            Path(args.timing_json).write_text(json.dumps(run.timing_report(), indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,7 @@ class MonitorNode(Node):
         self.last_t = 0.0
         self.state = ""
         self.reason = ""
+        self.first_status = math.nan      # time.monotonic() of the first /fsm/status (tick 0 answered)
         self.on_done = None
         self.say = lambda *a: None
         sub = lambda spec, cb: self.create_subscription(message_class(spec), spec.name, cb, qos_profile(spec))  # noqa: E731
@@ -76,6 +77,8 @@ class MonitorNode(Node):
         self.pub_start.publish(encode_empty())
 
     def _on_fsm(self, data):
+        if not self.state:
+            self.first_status = time.monotonic()
         st = decode_fsm_status(data)
         self.last_t = max(self.last_t, st.t)
         if st.state != self.state:
@@ -200,7 +203,13 @@ class GraphRun:
         self.reason = ""                  # why it ended
         self.dead: dict[str, str] = {}    # child name -> report
         self.started = False              # the start gate is open
-        self.timing = {"start": time.perf_counter(), "first_tick": math.nan, "end": math.nan}
+        #: time.monotonic() marks of the run's phases (one clock for every process on the
+        #: machine: a caller that timed the exec can subtract): ``main`` (set by the launcher),
+        #: ``start`` (this object), ``imported`` (the nodes' code loaded, in-process), ``nodes``
+        #: (nodes built / children started), ``gate`` (start gate opened), ``first_tick`` (the
+        #: FSM's answer to tick 0 seen), ``end`` (the simulator's ``finished`` seen: the last
+        #: tick), ``stopped`` (children stopped, bag finalised), ``summary`` (printed)
+        self.timing = {"start": time.monotonic(), "first_tick": math.nan, "end": math.nan}
         self._gate_since = math.nan
         self._external_since = math.nan
         self._progress = (-1.0, time.monotonic())   # (sim time, wall time it was last seen to change)
@@ -212,7 +221,12 @@ class GraphRun:
     def _start(self, context) -> None:
         from bags.recorder import Recorder
 
-        from .graph import MODULES, NODES, make_nodes
+        from .graph import MODULES, NODES, make_nodes, node_class
+
+        if self.in_process:
+            for n in NODES:       # the nodes' code (the phase "imports" of --timing-json)
+                node_class(n)
+        self.timing["imported"] = time.monotonic()
 
         if self.bag is not None:
             self.bag.parent.mkdir(parents=True, exist_ok=True)
@@ -263,7 +277,7 @@ class GraphRun:
         elif now - self._gate_since > self.GATE_SETTLE:
             self.monitor.open_gate()
             self.started = True
-            self.timing["first_tick"] = time.perf_counter()
+            self.timing["gate"] = time.monotonic()
             self.say("all nodes up; recording; first tick")
             for probe in self._probes.values():   # a probe would take every message of the run
                 self.monitor.destroy_subscription(probe)
@@ -325,7 +339,7 @@ class GraphRun:
                             f"(graph stalled)")
         if monitor.sim_error:
             self.failure = monitor.sim_error
-        if time.perf_counter() - self.timing["start"] > self.wall_limit:
+        if time.monotonic() - self.timing["start"] > self.wall_limit:
             self.failure = f"wall-time limit {self.wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
         self.reason = self.reason or monitor.done()
         if (self.failure or self.reason) and not self._done.done():
@@ -357,7 +371,8 @@ class GraphRun:
                 self._done.set_result(True)
         finally:
             signal.signal(signal.SIGTERM, previous)
-        self.timing["end"] = time.perf_counter()
+        self.timing["end"] = time.monotonic()
+        self.timing["first_tick"] = self.monitor.first_status
         self.monitor.on_done = None
         self.monitor.destroy_timer(timer)
 
@@ -389,6 +404,7 @@ class GraphRun:
         context.init(domain_id=int(self.env["ROS_DOMAIN_ID"]))
         try:
             self._start(context)
+            self.timing["nodes"] = time.monotonic()
             self._spin(context)
             self._stop()
         finally:
@@ -401,13 +417,24 @@ class GraphRun:
             for n in self.nodes:
                 n.destroy_node()
             context.try_shutdown()
-        return self._report()
+            self.timing["stopped"] = time.monotonic()
+        code = self._report()
+        self.timing["summary"] = time.monotonic()
+        return code
 
     # -- report ----------------------------------------------------------------------
     @property
     def wall_time(self) -> float:
-        """s of wall time from the first tick to the end of the run."""
+        """s of wall time from the first tick (the FSM's answer to it) to the last (the
+        simulator's ``finished``): the stepping."""
         return self.timing["end"] - self.timing["first_tick"] if math.isfinite(self.timing["end"]) else math.nan
+
+    def timing_report(self) -> dict:
+        """The ``--timing-json`` content: the marks (:attr:`timing`) and the stepping wall time."""
+        marks = {k: v for k, v in self.timing.items() if math.isfinite(v)}
+        return {"clock": "time.monotonic", "in_process": self.in_process, "recorded": self.bag is not None,
+                "marks": marks, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
+                "sim_time_s": self.monitor.last_t if self.monitor is not None else None}
 
     def _report(self) -> int:
         from bags.reader import BagReader, recover
