@@ -20,22 +20,23 @@ from msgs_py import ros_env  # noqa: F401  (AMENT_PREFIX_PATH before any ROS imp
 from msgs_py.topics import Qos, ServiceSpec, TopicSpec
 
 
+def _generated_class(type_name: str, kind: str) -> type:
+    """The generated class of ``pkg/<kind>/Type`` (kind ``msg`` or ``srv``)."""
+    parts = type_name.split("/")
+    if len(parts) != 3 or parts[1] != kind:
+        what = "message" if kind == "msg" else "service"
+        raise ValueError(f"not a {what} type name: {type_name!r} (want pkg/{kind}/Type)")
+    return getattr(importlib.import_module(f"{parts[0]}.{kind}"), parts[2])
+
+
 def message_class(spec: Union[TopicSpec, str]) -> type:
     """The generated Python class of a topic's type (or of a ``pkg/msg/Type`` name)."""
-    type_name = spec.type_name if isinstance(spec, TopicSpec) else spec
-    parts = type_name.split("/")
-    if len(parts) != 3 or parts[1] != "msg":
-        raise ValueError(f"not a message type name: {type_name!r} (want pkg/msg/Type)")
-    return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
+    return _generated_class(spec.type_name if isinstance(spec, TopicSpec) else spec, "msg")
 
 
 def service_class(spec: Union[ServiceSpec, str]) -> type:
     """The generated Python class of a service's type (or of a ``pkg/srv/Type`` name)."""
-    type_name = spec.type_name if isinstance(spec, ServiceSpec) else spec
-    parts = type_name.split("/")
-    if len(parts) != 3 or parts[1] != "srv":
-        raise ValueError(f"not a service type name: {type_name!r} (want pkg/srv/Type)")
-    return getattr(importlib.import_module(f"{parts[0]}.srv"), parts[2])
+    return _generated_class(spec.type_name if isinstance(spec, ServiceSpec) else spec, "srv")
 
 
 def qos_profile(spec: Union[TopicSpec, Qos]) -> Any:
