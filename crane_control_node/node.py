@@ -49,15 +49,11 @@ class CraneControlNode(LockstepNode):
         linalg.warm_up()
         self.outputs = CraneOutputs()
         self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
-        self.pubs = {spec.name: self.advertise(spec) for spec in (CraneOutputs.COMMAND,) + CraneOutputs.DEBUG}
-
-    def _live(self, spec) -> bool:
-        return self.pubs[spec.name].get_subscription_count() > 0
+        self.advertise_all((CraneOutputs.COMMAND,) + CraneOutputs.DEBUG)
 
     def on_tick(self, t: float, inp: dict) -> None:
         out = tick_inputs(self.logic, t, inp, self.target)
-        for spec, data in self.outputs.messages(t, out, self.logic.controller.trajectory, self._live):
-            self.pubs[spec.name].publish(data)
+        self.publish_all(self.outputs.messages(t, out, self.logic.controller.trajectory, self.live))
 
 
 def main(args=None) -> int:

@@ -44,7 +44,7 @@ class FsmNode(LockstepNode):
         self.outputs = FsmOutputs()
         self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
         self._subs.append(self.subscribe(T.WATCHDOG, self._on_watchdog))
-        self.pubs = {spec.name: self.advertise(spec) for spec in FsmOutputs.TOPICS}
+        self.advertise_all(FsmOutputs.TOPICS)
         self._t = 0.0
         self._services = [
             self.create_service(service_class(T.FSM_RESUME), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
@@ -55,13 +55,13 @@ class FsmNode(LockstepNode):
         response.success, response.message = action()
         level = "OK" if response.success else "WARN"
         self.get_logger().info(f"{action.__name__}: {'done' if response.success else 'refused'}: {response.message}")
-        self._publish([FsmOutputs.diagnostic(self._t, level, action.__name__, {"message": response.message})])
+        self.publish_all([FsmOutputs.diagnostic(self._t, level, action.__name__, {"message": response.message})])
         return response
 
     def _on_target(self, msg) -> None:
         xyz = messages.point_to_numpy(msg).xyz
         if not np.all(np.isfinite(xyz)):
-            self._publish([FsmOutputs.diagnostic(self._t, "WARN", "target ignored",
+            self.publish_all([FsmOutputs.diagnostic(self._t, "WARN", "target ignored",
                                                  {"reason": f"non-finite target {xyz.tolist()}"})])
         super()._on_target(msg)
 
@@ -72,15 +72,11 @@ class FsmNode(LockstepNode):
             else:
                 self.watchdog.pop(e.name, None)
 
-    def _publish(self, msgs) -> None:
-        for spec, data in msgs:
-            self.pubs[spec.name].publish(data)
-
     def on_tick(self, t: float, inp: dict) -> None:
         self._t = t
         before = self.outputs.state
         d = tick_inputs(self.logic, t, inp, self.target, self.watchdog.values())
-        self._publish(self.outputs.messages(t, d))
+        self.publish_all(self.outputs.messages(t, d))
         if d.state != before:
             self.get_logger().info(f"t = {t:.2f} s: {d.state} ({d.reason})")
 

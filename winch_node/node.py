@@ -39,15 +39,11 @@ class WinchNode(LockstepNode):
         self.logic = winch_tick(scenario, profile, self.model, self.model.simulation.control_period)
         self.outputs = WinchOutputs()
         self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
-        self.pubs = {spec.name: self.advertise(spec) for spec in (WinchOutputs.COMMAND,) + WinchOutputs.DEBUG}
-
-    def _live(self, spec) -> bool:
-        return self.pubs[spec.name].get_subscription_count() > 0
+        self.advertise_all((WinchOutputs.COMMAND,) + WinchOutputs.DEBUG)
 
     def on_tick(self, t: float, inp: dict) -> None:
         rate, cmd = tick_inputs(self.logic, t, inp, self.target)
-        for spec, data in self.outputs.messages(t, rate, cmd, self.logic, inp["tip"], self._live):
-            self.pubs[spec.name].publish(data)
+        self.publish_all(self.outputs.messages(t, rate, cmd, self.logic, inp["tip"], self.live))
 
 
 def main(args=None) -> int:

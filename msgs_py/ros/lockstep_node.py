@@ -39,6 +39,19 @@ class LockstepNode(Node):
     def advertise(self, spec):
         return self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
 
+    def advertise_all(self, specs) -> None:
+        """Publishers of every topic in ``specs`` (``self.pubs``, by name)."""
+        self.pubs = {spec.name: self.advertise(spec) for spec in specs}
+
+    def live(self, spec) -> bool:
+        """Someone subscribes to ``spec`` (a tick's optional topics are built only then)."""
+        return self.pubs[spec.name].get_subscription_count() > 0
+
+    def publish_all(self, msgs) -> None:
+        """Publish a tick's ``(topic, CDR bytes)`` pairs."""
+        for spec, data in msgs:
+            self.pubs[spec.name].publish(data)
+
     def input(self, spec, name: str, decode):
         """Subscribe ``spec`` (raw) as the lockstep input ``name``: ``decode(data)`` of the
         serialized message is stored, its Header stamp decides the tick."""

@@ -61,8 +61,7 @@ class ClosedLoop:
     """One headless run of ``scenario``; :meth:`step` advances one tick, :meth:`run` to the end.
 
     ``record(spec, data)``: called with every message the graph would publish (a bag, a tap).
-    ``faults()``: external fault reasons handed to the FSM each tick (the graph's command
-    watchdog; none in a healthy headless run).  ``summary`` / ``trace``: keep the series of
+    ``summary`` / ``trace``: keep the series of
     :meth:`summary` / :attr:`trace` (both grow with the run; a soak turns them off)."""
 
     def __init__(self, scenario: Scenario, *, mode: str | None = None, profile: ControllerProfile | None = None,
@@ -84,7 +83,6 @@ class ClosedLoop:
         # the optional topics (markers, setpoints, errors) only when someone records them,
         # as the nodes build them only when someone subscribes
         self.wanted = (lambda spec: True) if record is not None else (lambda spec: False)
-        self.faults: Callable[[], list] = lambda: []
         self.trace = Trace() if trace else None
         self.tap = SummaryTap() if summary else None
         self.finished = False
@@ -119,7 +117,7 @@ class ClosedLoop:
         self._emit(state)
         data = {spec.name: d for spec, d in state}
         t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
-        d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target, self.faults())
+        d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target)
         self.last_decision = d
         if tr is not None and (not tr.fsm_states or d.state != tr.fsm_states[-1]):
             tr.fsm_times.append(d.since)
