@@ -35,13 +35,20 @@ from typing import Any, Optional, Union
 
 from bags.errors import BagError
 from bags.recording import RecordingSession
+from bags.recording_process import SessionProcess
 from bags.rosnode import StopFlag, make_executor, private_context
 from bags.writer import BagWriter
 from msgs_py import topics as tp
+from msgs_py.cdr import normalize
+from msgs_py.errors import CdrError
 from msgs_py.ros import message_class, qos_profile
 
 #: Topics of every ROS graph that a run does not need in its bag.
 IGNORED_TOPICS = frozenset({"/rosout", "/parameter_events"})
+
+
+def _inline_session(path: Path, *, reorder_window_s: float, chunk_period_s: float) -> RecordingSession:
+    return RecordingSession(BagWriter(path), reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
 
 
 def default_bag_path(now: Optional[_dt.datetime] = None) -> Path:
@@ -68,12 +75,16 @@ class Recorder:
         See :class:`~bags.recording.RecordingSession` (simulation seconds).
     depth : int
         History depth of the recorder's subscriptions (messages).
+    writer : str
+        ``"inline"`` (the session in this process) or ``"process"`` (in a child process, see
+        :mod:`bags.recording_process`; the taps get the bytes as received, made canonical here
+        only for a topic that has a tap and came through DDS).
     """
 
     def __init__(self, node_or_context: Any, path: Union[str, Path],
                  topics: Optional[Iterable[Union[str, tp.TopicSpec]]] = None, *,
                  discover: bool = False, reorder_window_s: float = 0.2,
-                 chunk_period_s: float = 1.0, depth: int = 1000) -> None:
+                 chunk_period_s: float = 1.0, depth: int = 1000, writer: str = "inline") -> None:
         from rclpy.node import Node
         if isinstance(node_or_context, Node):
             self.node, self._own_node = node_or_context, False
@@ -83,9 +94,16 @@ class Recorder:
             self._own_node = True
         self.path = Path(path)
         self.depth = depth
-        self.session = RecordingSession(BagWriter(self.path), reorder_window_s=reorder_window_s,
-                                        chunk_period_s=chunk_period_s)
+        if writer not in ("inline", "process"):
+            raise ValueError(f"writer must be 'inline' or 'process', got {writer!r}")
+        #: the session writes the bag here ("inline") or in a child process ("process":
+        #: :class:`bags.recording_process.SessionProcess`, the run's thread keeps a list append)
+        self._remote = writer == "process"
+        self.session = (SessionProcess if self._remote else _inline_session)(
+            self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
         self._subs: dict[str, Any] = {}
+        self._local: set[str] = set()     # topics taken from an in-process node's outlets
+        self._closed = False
         #: topic -> callable(data): also hands each recorded message's bytes (the canonical
         #: CDR the bag gets; a malformed message, which the bag drops, is not handed on) to it
         #: (the launcher's live summary, the live view), in the recorder's callback, without a
@@ -108,11 +126,40 @@ class Recorder:
         self._subs[name] = self.node.create_subscription(
             cls, name, lambda data, n=name: self._on_message(n, data), qos_profile(sub_qos), raw=True)
 
-    def _on_message(self, name: str, data: bytes) -> None:
+    def connect_local(self, outlets: Any) -> list[str]:
+        """Take the volatile topics that ``outlets`` (a :class:`msgs_py.ros.outlets.Outlets`
+        of a node in this process) publishes from its publish calls instead of DDS: the
+        subscription goes, a sink takes the very bytes published (the one outbound path).
+        Only topics the topic table gives to that node alone (``owner``) are taken: a topic any
+        node may publish (``/diagnostics``) stays subscribed, so another process's messages on
+        it are not lost; latched topics stay subscribed too (published before this call, a late
+        joiner gets them from DDS).  Returns the topics taken."""
+        taken = []
+        for name, spec in outlets.specs.items():
+            if name not in self._subs or spec.qos.transient_local or spec.owner != outlets.owner:
+                continue
+            self.node.destroy_subscription(self._subs.pop(name))
+            self._local.add(name)
+            outlets.connect(name, lambda data, n=name: self._on_message(n, data, local=True))
+            taken.append(name)
+        return taken
+
+    def _on_message(self, name: str, data: bytes, local: bool = False) -> None:
+        if self._closed:          # a local sink after close (an in-process node's last words)
+            return
         canon = self.session.on_message(name, data)
         tap = self.taps.get(name)
         if tap is not None and canon is not None:
+            if self._remote and not local:   # DDS may pad a payload: the bag's bytes are canonical
+                try:
+                    canon = normalize(self.session.routes[name].type_name, data)
+                except CdrError:
+                    return
             tap(canon)
+
+    def ready(self) -> bool:
+        """The bag is open for writing (a ``"process"`` writer: its child has opened it)."""
+        return not self._remote or self.session.ready()
 
     def discover_topics(self) -> list[str]:
         """Subscribe to newly seen topics (one type, at least one publisher); return them."""
@@ -137,8 +184,10 @@ class Recorder:
         return added
 
     def publisher_counts(self) -> dict[str, int]:
-        """Matched publishers per recorded topic."""
-        return {n: s.get_publisher_count() for n, s in self._subs.items()}
+        """Matched publishers per recorded topic (1 for a topic taken from local outlets)."""
+        counts = {n: s.get_publisher_count() for n, s in self._subs.items()}
+        counts.update((n, 1) for n in self._local)
+        return counts
 
     @property
     def received(self) -> int:
@@ -153,6 +202,7 @@ class Recorder:
         for sub in self._subs.values():
             self.node.destroy_subscription(sub)
         self._subs.clear()
+        self._closed = True
         self.session.close()
         if self._own_node:
             self.node.destroy_node()

@@ -45,6 +45,7 @@ from msgs_py.errors import MsgsError
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import node_main
+from msgs_py.ros.outlets import Outlets
 from msgs_py.timing import ns_to_seconds, seconds_to_ns
 
 from rclpy.node import Node
@@ -119,8 +120,7 @@ class RevoltSimNode(Node):
         self.wall_end = math.nan
 
         self.tick = SimTick(self.sim, self.scenario, markers_every=int(g("markers_every")), clock_every=self.clock_every)
-        self.pubs = {spec.name: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
-                     for spec in SimTick.PUBLISHES}
+        self.outlets = Outlets(self, SimTick.PUBLISHES)   # the one outbound path (msgs_py.ros.outlets)
         self.subs = {
             # raw: decoded by msgs_py.codecs (cheaper than rclpy's message objects)
             "crane": self.create_subscription(message_class(T.JOINT_RATE_CMD), T.JOINT_RATE_CMD.name,
@@ -363,11 +363,10 @@ class RevoltSimNode(Node):
 
     # -- state -----------------------------------------------------------------------
     def _publish(self, msgs) -> None:
-        for spec, data in msgs:
-            self.pubs[spec.name].publish(data)
+        self.outlets.publish(msgs)
 
     def _live(self, spec) -> bool:
-        return self.pubs[spec.name].get_subscription_count() > 0
+        return self.outlets.live(spec)
 
     def _publish_state(self, repeat: bool = False) -> None:
         """The tick's messages (:meth:`SimTick.state_messages`: canonical CDR, published as

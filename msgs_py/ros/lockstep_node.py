@@ -21,6 +21,7 @@ from msgs_py import topics as T
 from msgs_py.codecs import decode_stamp_ns
 from msgs_py.ros import message_class, qos_profile
 from msgs_py.ros.messages import point_to_numpy
+from msgs_py.ros.outlets import Outlets
 from msgs_py.sync import StampSync
 from msgs_py.timing import ns_to_seconds
 
@@ -40,17 +41,17 @@ class LockstepNode(Node):
         return self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
 
     def advertise_all(self, specs) -> None:
-        """Publishers of every topic in ``specs`` (``self.pubs``, by name)."""
-        self.pubs = {spec.name: self.advertise(spec) for spec in specs}
+        """The node's outbound path (:class:`~msgs_py.ros.outlets.Outlets`) for every topic in
+        ``specs``: what :meth:`publish_all` publishes, where an in-process recorder connects."""
+        self.outlets = Outlets(self, specs)
 
     def live(self, spec) -> bool:
-        """Someone subscribes to ``spec`` (a tick's optional topics are built only then)."""
-        return self.pubs[spec.name].get_subscription_count() > 0
+        """Someone takes ``spec`` (a tick's optional topics are built only then)."""
+        return self.outlets.live(spec)
 
     def publish_all(self, msgs) -> None:
         """Publish a tick's ``(topic, CDR bytes)`` pairs."""
-        for spec, data in msgs:
-            self.pubs[spec.name].publish(data)
+        self.outlets.publish(msgs)
 
     def input(self, spec, name: str, decode):
         """Subscribe ``spec`` (raw) as the lockstep input ``name``: ``decode(data)`` of the

@@ -233,7 +233,8 @@ class GraphRun:
         self.monitor = monitor = MonitorNode(self.scenario, settle=self.settle, context=context)
         monitor.say = self.say
         if self.bag is not None and not self.recorder_process:
-            self.recorder = Recorder(monitor, self.bag)
+            # the bag's writing in a child process: the run's thread keeps a list append
+            self.recorder = Recorder(monitor, self.bag, writer="process")
             for topic in SummaryTap.TOPICS:
                 self.recorder.taps[topic] = lambda data, topic=topic: self.tap.put(topic, data)
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
@@ -250,6 +251,9 @@ class GraphRun:
         ours = [n for n in NODES if n not in self.external]
         if self.in_process:
             self.nodes = make_nodes(self.params, context=context, names=ours)
+            for node in self.nodes:     # one outbound path: the bytes the nodes publish, no DDS copy
+                if self.recorder is not None:
+                    self.recorder.connect_local(node.outlets)
         else:
             self.children += [Child.node(n, MODULES[n], self.params_file, self.run_dir, self.env) for n in ours]
 
@@ -259,7 +263,10 @@ class GraphRun:
         return {tp: sub.get_publisher_count() for tp, sub in self._probes.items()}
 
     def _recorder_ready(self) -> bool:
-        """The bag_record child subscribes to every gate topic (seen from the monitor)."""
+        """The bag is open (the in-process recorder's writer) or the bag_record child subscribes to
+        every gate topic (seen from the monitor)."""
+        if self.recorder is not None:
+            return self.recorder.ready()
         if not (self.bag is not None and self.recorder_process):
             return True
         return all(any(i.node_name == "bag_recorder" for i in self.monitor.get_subscriptions_info_by_topic(tp))

@@ -1,0 +1,66 @@
+"""A node's outbound path: its publishers, and the in-process sinks that take the same bytes.
+
+Every node publishes a tick's ``(topic, CDR bytes)`` pairs through :class:`Outlets`.  When the
+recorder (or the live view) runs in the publisher's process (``loading_run --in-process``),
+it connects a *sink* to a topic (:meth:`Outlets.connect`) and takes the very bytes the node
+publishes, in the publish call, instead of a DDS subscription of its own: no second copy
+through the middleware, no extra reader for every publish to serve.  A topic with a sink
+and no DDS subscriber is not handed to DDS at all (a volatile topic nobody subscribes to
+would be dropped there anyway); latched (transient-local) topics always are, so a late
+joiner gets them.  Other subscribers (the other nodes, an external tool) see no difference.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+
+from msgs_py.ros import message_class, qos_profile
+from msgs_py.topics import TopicSpec
+
+Sink = Callable[[bytes], None]
+
+
+class Outlets:
+    """Publishers of ``specs`` on ``node`` (``pubs``, by topic name) and their local sinks."""
+
+    def __init__(self, node, specs: Iterable[TopicSpec]):
+        specs = tuple(specs)
+        self.owner = node.get_name()      # the node name the topic table says owns a topic
+        self.specs = {spec.name: spec for spec in specs}
+        self.pubs = {spec.name: node.create_publisher(message_class(spec), spec.name, qos_profile(spec))
+                     for spec in specs}
+        self.sinks: dict[str, Sink] = {}
+        self._latched = frozenset(spec.name for spec in specs if spec.qos.transient_local)
+
+    def connect(self, topic: str, sink: Sink) -> None:
+        """Hand every message of ``topic`` (one of :attr:`pubs`) to ``sink`` as it is published;
+        a second sink on the same topic is called after the first."""
+        if topic not in self.pubs:
+            raise KeyError(f"{topic} is not published here (outlets: {sorted(self.pubs)})")
+        first = self.sinks.get(topic)
+        if first is None:
+            self.sinks[topic] = sink
+        else:
+            def both(data: bytes, first=first, second=sink) -> None:
+                first(data)
+                second(data)
+            self.sinks[topic] = both
+
+    def live(self, spec: TopicSpec) -> bool:
+        """Someone takes ``spec``: a local sink or a DDS subscriber (a tick's optional topics are
+        built only then)."""
+        return spec.name in self.sinks or self.pubs[spec.name].get_subscription_count() > 0
+
+    def publish(self, msgs: Iterable[tuple[TopicSpec, bytes]]) -> None:
+        """Publish a tick's ``(topic, CDR bytes)`` pairs: to the local sinks, and to DDS unless a
+        sink is all that takes a volatile topic."""
+        sinks, pubs, latched = self.sinks, self.pubs, self._latched
+        for spec, data in msgs:
+            name = spec.name
+            sink = sinks.get(name)
+            if sink is None:
+                pubs[name].publish(data)
+                continue
+            sink(data)
+            pub = pubs[name]
+            if name in latched or pub.get_subscription_count() > 0:
+                pub.publish(data)
