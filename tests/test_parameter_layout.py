@@ -89,12 +89,21 @@ def test_the_table_tiles_the_vector():
     assert (count == 1).all(), "every slot belongs to exactly one entry"
 
 
+#: The entries ``hydrodynamics: cummins`` appended after the legacy table (issue 14).
+CUMMINS_ENTRIES = ("cummins_on", "buoyancy_stiffness", "design_buoyancy", "memory_states")
+
+
 def test_offsets_are_module_level_ints_and_the_legacy_layout():
-    """numba freezes module-level ints into the compiled code; the layout did not move."""
+    """numba freezes module-level ints into the compiled code; the layout did not move: the
+    legacy entries keep their offsets, the cummins entries only follow them."""
     for name, offset in LEGACY_OFFSETS.items():
+        if name == "NP":
+            continue
         value = getattr(K, name)
         assert type(value) is int, name
         assert value == offset, name
+    assert [n for n, _ in K.PARAMETERS[-len(CUMMINS_ENTRIES):]] == list(CUMMINS_ENTRIES)
+    assert K.PARAMETER_OFFSET[CUMMINS_ENTRIES[0]] == LEGACY_OFFSETS["NP"]
 
 
 def test_every_slot_is_filled_exactly_once_by_name():
@@ -117,8 +126,10 @@ def test_every_slot_is_filled_exactly_once_by_name():
 def test_packed_vector_equals_the_legacy_packing(make, flags):
     p = make()
     got, want = pack_parameters(p, **flags), legacy_pack(p, **flags)
-    assert got.dtype == want.dtype and got.shape == want.shape
-    assert got.tobytes() == want.tobytes()
+    legacy = LEGACY_OFFSETS["NP"]
+    assert got.dtype == want.dtype and got.shape == (K.NP,)
+    assert got[:legacy].tobytes() == want.tobytes()
+    assert not got[legacy:].any()          # thesis hydrodynamics: every cummins entry is 0
 
 
 def test_a_table_entry_without_a_value_is_refused(monkeypatch):

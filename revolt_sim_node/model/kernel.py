@@ -22,11 +22,22 @@ State vector x (world frame unless said):
     15    L, unstretched wire length (m)
     16:19 spreader CoG position (m)
     19:22 spreader CoG velocity (m/s)
+    22:   ξ, the fluid-memory states (``hydrodynamics: cummins``; none otherwise)
 Input vector u (held constant over a control tick):
     0:3   q̇_c command (rad/s)      3   L̇ winch payout (m/s)
     4:7   external force on the ship at the body origin, world frame (N)
     7:10  external moment on the ship, world frame (N m)
     10:13 external force on the spreader, world frame (N)
+    13:   optional: the first-order wave load on the ship (body frame, about the body
+          origin; N, N m) sampled at every RK4 stage time of the tick, t0 + j h/2 for
+          j = 0 … 2n (n sub-steps of h): 6 (2n + 1) values (:func:`wave_load_samples`)
+
+Hydrodynamics (``P[P_CUMMINS]``): 0 = the thesis' Table 4 constants (linear C33/C44/C55 about
+the design floating position, the ship's weight balanced by the design buoyancy); 1 = the
+Cummins equation, (M + A(∞)) ν̇ + μ + D ν + τ_hs = τ_wave + …, with A(∞) in ``added_mass``,
+the fluid memory μ = Cr ξ, ξ̇ = Ar ξ + Br ν (matrices in the tail of P after :data:`NP`),
+the hull's own buoyancy τ_hs = τ0 − C_b (η − η_design) (buoyancy only: every weight, the
+ship's at its CoG included, acts at its own height) and a linear viscous D.
 """
 from __future__ import annotations
 
@@ -68,6 +79,11 @@ PARAMETERS = (
     ("contact_stiffness", 1), ("contact_damping_ratio", 1),
     ("contact_friction", 1), ("contact_friction_velocity", 1),
     ("gravity_on", 1), ("hydrostatics_on", 1), ("fixed_ship", 1), ("contact_on", 1),   # switches, 0/1
+    # hydrodynamics: cummins (0 = thesis)
+    ("cummins_on", 1),             # switch, 0/1
+    ("buoyancy_stiffness", 36),    # C_b (6x6, row-major): the hull's buoyancy only, about the body origin
+    ("design_buoyancy", 6),        # τ0: world force (N) and moments about the body origin (N m) at the design pose
+    ("memory_states", 1),          # n_ξ, the fluid memory's order; Ar, Br, Cr follow NP in P
 )
 
 
@@ -125,6 +141,10 @@ P_GRAV_ON = PARAMETER_OFFSET["gravity_on"]
 P_HYDRO_ON = PARAMETER_OFFSET["hydrostatics_on"]
 P_FIXED_SHIP = PARAMETER_OFFSET["fixed_ship"]
 P_CONTACT_ON = PARAMETER_OFFSET["contact_on"]
+P_CUMMINS = PARAMETER_OFFSET["cummins_on"]
+P_CB = PARAMETER_OFFSET["buoyancy_stiffness"]
+P_TAU0 = PARAMETER_OFFSET["design_buoyancy"]
+P_NMEM = PARAMETER_OFFSET["memory_states"]
 
 # observation vector (see observe())
 O_TIP = 0          # 3 tip position, world
@@ -422,8 +442,9 @@ def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P):
 
 
 @jit
-def _evaluate(x, u, P, dx, obs):
-    """Core of the model: fills dx = ẋ(x, u) and the observation vector obs."""
+def _evaluate(x, u, P, dx, obs, stage):
+    """Core of the model: fills dx = ẋ(x, u) and the observation vector obs; ``stage``: which
+    of the tick's wave-load samples in ``u`` applies (ignored when ``u`` has none)."""
     g = P[P_G] * P[P_GRAV_ON]
     eta = x[X_ETA:X_ETA + 6]
     q = x[X_Q:X_Q + 3]
@@ -474,6 +495,8 @@ def _evaluate(x, u, P, dx, obs):
     if fixed:
         for k in range(12):
             dx[k] = 0.0
+        for k in range(NX, x.size):
+            dx[k] = 0.0
     else:
         # gravity vector in body frame: R^T (0, 0, -g) = -g * third row of R
         gb = np.empty(3)
@@ -498,8 +521,27 @@ def _evaluate(x, u, P, dx, obs):
             Mext[k] = u[U_MSHIP + k]
         Fb += mtv(R, Fext)
         Mb += mtv(R, Mext)
-        # hydrostatics: ship weight balanced by design buoyancy; linear restoring
-        if P[P_HYDRO_ON] != 0.0:
+        cummins = P[P_CUMMINS] != 0.0
+        if cummins:
+            # the ship's own weight at its CoG (the hull's buoyancy below carries it)
+            rcg = P[P_RCG:P_RCG + 3]
+            f = P[P_MSHIP] * gb
+            Fb += f
+            Mb += cross(rcg, f)
+        if P[P_HYDRO_ON] != 0.0 and cummins:
+            # buoyancy: τ = τ0 − C_b (η − η_design), force in world, moments conjugate to the
+            # Euler angles (mapped to the body as Tᵀ τ, as the thesis' restoring below)
+            d3 = eta[2] - P[P_Z0]
+            tau = np.empty(6)
+            for r in range(6):
+                tau[r] = P[P_TAU0 + r] - (P[P_CB + 6 * r + 2] * d3 + P[P_CB + 6 * r + 3] * eta[3]
+                                          + P[P_CB + 6 * r + 4] * eta[4])
+            T = euler_rate_matrix(eta[3], eta[4])
+            for k in range(3):
+                Fb[k] += R[0, k] * tau[0] + R[1, k] * tau[1] + R[2, k] * tau[2]
+                Mb[k] += T[0, k] * tau[3] + T[1, k] * tau[4] + T[2, k] * tau[5]
+        elif P[P_HYDRO_ON] != 0.0:
+            # hydrostatics: ship weight balanced by design buoyancy; linear restoring
             fz = -P[P_C33] * (eta[2] - P[P_Z0])
             for k in range(3):
                 Fb[k] += R[2, k] * fz
@@ -508,6 +550,33 @@ def _evaluate(x, u, P, dx, obs):
             m_theta = P[P_C55] * eta[4]
             for k in range(3):
                 Mb[k] -= T[0, k] * m_phi + T[1, k] * m_theta
+        # fluid memory μ = Cr ξ (body frame), ξ̇ = Ar ξ + Br ν
+        nm = int(P[P_NMEM])
+        if nm > 0:
+            a_r = NP
+            b_r = a_r + nm * nm
+            c_r = b_r + nm * 6
+            for r in range(6):
+                acc = 0.0
+                for c in range(nm):
+                    acc += P[c_r + nm * r + c] * x[NX + c]
+                if r < 3:
+                    Fb[r] -= acc
+                else:
+                    Mb[r - 3] -= acc
+            for r in range(nm):
+                acc = 0.0
+                for c in range(nm):
+                    acc += P[a_r + nm * r + c] * x[NX + c]
+                for c in range(6):
+                    acc += P[b_r + 6 * r + c] * nu[c]
+                dx[NX + r] = acc
+        # first-order wave load (body frame, about the body origin)
+        if u.size > NU:
+            w0 = NU + 6 * stage
+            for k in range(3):
+                Fb[k] += u[w0 + k]
+                Mb[k] += u[w0 + 3 + k]
         # linear damping on body-origin velocities
         for r in range(3):
             for c in range(6):
@@ -539,43 +608,66 @@ def _evaluate(x, u, P, dx, obs):
 
 @jit
 def derivative(x, u, P):
-    dx = np.empty(NX)
+    dx = np.empty(x.size)
     obs = np.empty(NO)
-    _evaluate(x, u, P, dx, obs)
+    _evaluate(x, u, P, dx, obs, 0)
     return dx
 
 
 @jit
 def observe(x, u, P):
-    dx = np.empty(NX)
+    dx = np.empty(x.size)
     obs = np.empty(NO)
-    _evaluate(x, u, P, dx, obs)
+    _evaluate(x, u, P, dx, obs, 0)
     return obs
 
 
 @jit
 def advance(x, u, P, dt, n):
-    """n classical RK4 steps of size dt with the input u held (zero-order hold)."""
-    dx = np.empty(NX)
+    """n classical RK4 steps of size dt with the input u held (zero-order hold); a wave load
+    in ``u`` is sampled at each stage's own time (see the module docstring)."""
+    nx = x.size
+    dx = np.empty(nx)
     obs = np.empty(NO)
-    k1 = np.empty(NX)
-    k2 = np.empty(NX)
-    k3 = np.empty(NX)
-    k4 = np.empty(NX)
-    xt = np.empty(NX)
+    k1 = np.empty(nx)
+    k2 = np.empty(nx)
+    k3 = np.empty(nx)
+    k4 = np.empty(nx)
+    xt = np.empty(nx)
     y = x.copy()
-    for _ in range(n):
-        _evaluate(y, u, P, k1, obs)
-        for i in range(NX):
+    waves = u.size > NU
+    for s in range(n):
+        j = 2 * s if waves else 0
+        _evaluate(y, u, P, k1, obs, j)
+        for i in range(nx):
             xt[i] = y[i] + 0.5 * dt * k1[i]
-        _evaluate(xt, u, P, k2, obs)
-        for i in range(NX):
+        _evaluate(xt, u, P, k2, obs, j + 1 if waves else 0)
+        for i in range(nx):
             xt[i] = y[i] + 0.5 * dt * k2[i]
-        _evaluate(xt, u, P, k3, obs)
-        for i in range(NX):
+        _evaluate(xt, u, P, k3, obs, j + 1 if waves else 0)
+        for i in range(nx):
             xt[i] = y[i] + dt * k3[i]
-        _evaluate(xt, u, P, k4, obs)
-        for i in range(NX):
+        _evaluate(xt, u, P, k4, obs, j + 2 if waves else 0)
+        for i in range(nx):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    _evaluate(y, u, P, dx, obs)
+    _evaluate(y, u, P, dx, obs, 2 * n if waves else 0)
     return y, obs
+
+
+@jit
+def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, out):
+    """The first-order wave load at t0 + j·half_step, j = 0 … m−1, into ``out`` (m·6):
+    F(t) = Re Σ_j c_j e^{i(ω_j t − k_j·r)} for the ship's horizontal position r = (x, y)
+    (``c`` (n, 6): the load phasors of the components for a ship at the origin)."""
+    for i in range(m * 6):
+        out[i] = 0.0
+    for j in range(omega.size):
+        ph = omega[j] * t0 - (kx[j] * x + ky[j] * y)
+        zr = math.cos(ph)
+        zi = math.sin(ph)
+        dr = math.cos(omega[j] * half_step)
+        di = math.sin(omega[j] * half_step)
+        for s in range(m):
+            for k in range(6):
+                out[6 * s + k] += c_re[j, k] * zr - c_im[j, k] * zi
+            zr, zi = zr * dr - zi * di, zr * di + zi * dr

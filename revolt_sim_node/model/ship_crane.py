@@ -13,13 +13,18 @@ from .params import ModelParams, load_params
 
 
 def parameter_values(params: ModelParams, *, gravity: bool = True, hydrostatics: bool = True,
-                     fixed_ship: bool = False, contact: bool = True) -> dict:
-    """Each entry of the kernel's parameter table (:data:`.kernel.PARAMETERS`) by name."""
+                     fixed_ship: bool = False, contact: bool = True, hydro=None) -> dict:
+    """Each entry of the kernel's parameter table (:data:`.kernel.PARAMETERS`) by name.
+
+    ``hydro``: the :class:`~.cummins.CumminsHydrodynamics` of ``hydrodynamics: cummins``
+    (A(∞), the viscous damping, the hull's buoyancy, the fluid memory's order), or None for
+    the thesis' Table 4 constants."""
     s, c, sp, w, ct, co = params.ship, params.crane, params.spreader, params.wire, params.container, params.contact
     return {
         "gravity": params.environment.gravity,
         "ship_mass": s.mass, "ship_cog": s.cog_body, "ship_inertia": s.inertia_cog,
-        "added_mass": s.added_mass, "damping": s.damping,
+        "added_mass": s.added_mass if hydro is None else hydro.added_mass,
+        "damping": s.damping if hydro is None else hydro.damping,
         "C33": s.C33, "C44": s.C44, "C55": s.C55, "deck_height": s.deck_height,
         "L1": c.L1, "L2": c.L2, "h": c.h,
         "base_cog_offset": c.base_cog_offset, "boom_cog": c.boom_cog, "jib_cog": c.jib_cog,
@@ -35,15 +40,20 @@ def parameter_values(params: ModelParams, *, gravity: bool = True, hydrostatics:
         "contact_friction": co.friction_coefficient, "contact_friction_velocity": co.friction_velocity,
         "gravity_on": float(gravity), "hydrostatics_on": float(hydrostatics),
         "fixed_ship": float(fixed_ship), "contact_on": float(contact),
+        "cummins_on": float(hydro is not None),
+        "buoyancy_stiffness": np.zeros(36) if hydro is None else hydro.buoyancy_stiffness,
+        "design_buoyancy": np.zeros(6) if hydro is None else hydro.design_buoyancy,
+        "memory_states": 0.0 if hydro is None else float(hydro.memory_order),
     }
 
 
 def pack_parameters(params: ModelParams, *, gravity: bool = True, hydrostatics: bool = True,
-                    fixed_ship: bool = False, contact: bool = True) -> np.ndarray:
+                    fixed_ship: bool = False, contact: bool = True, hydro=None) -> np.ndarray:
     """Flatten ``params`` into the kernel's parameter vector: every entry of
-    :data:`.kernel.PARAMETERS`, in its order, from :func:`parameter_values`."""
+    :data:`.kernel.PARAMETERS`, in its order, from :func:`parameter_values`; with ``hydro``
+    (cummins), the fluid memory's Ar, Br, Cr (row-major) after them."""
     values = parameter_values(params, gravity=gravity, hydrostatics=hydrostatics, fixed_ship=fixed_ship,
-                              contact=contact)
+                              contact=contact, hydro=hydro)
     if values.keys() != K.PARAMETER_OFFSET.keys():
         raise RuntimeError(f"parameter_values does not match kernel.PARAMETERS: "
                            f"missing {sorted(K.PARAMETER_OFFSET.keys() - values.keys())}, "
@@ -55,6 +65,8 @@ def pack_parameters(params: ModelParams, *, gravity: bool = True, hydrostatics: 
             raise ValueError(f"parameter {name!r}: {v.size} values for {size} slots")
         at = K.PARAMETER_OFFSET[name]
         P[at:at + size] = v
+    if hydro is not None and hydro.memory_order > 0:
+        P = np.concatenate([P, hydro.memory_vector()])
     return P
 
 
