@@ -160,6 +160,16 @@ class ActuatorParams:
 
 
 @dataclass(frozen=True)
+class HydrodynamicsParams:
+    """The viscous damping of ``hydrodynamics: cummins`` (the potential-flow database gives no
+    viscous loads; see model.yaml ``hydrodynamics``)."""
+    surge_decay_time: float      # s, (m + A11(∞)) / D11
+    sway_decay_time: float       # s, (m + A22(∞)) / D22
+    yaw_decay_time: float        # s, (I66 + A66(∞)) / D66
+    roll_damping_ratio: float    # -, viscous roll damping as a fraction of critical
+
+
+@dataclass(frozen=True)
 class SimulationParams:
     control_period: float  # s
     physics_step: float    # s
@@ -177,6 +187,7 @@ class ModelParams:
     contact: ContactParams
     simulation: SimulationParams
     actuators: ActuatorParams
+    hydrodynamics: HydrodynamicsParams
     source_files: tuple[str, ...] = ()
     provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -208,6 +219,7 @@ _SECTIONS = {
     "contact": ContactParams,
     "simulation": SimulationParams,
     "actuators": ActuatorParams,
+    "hydrodynamics": HydrodynamicsParams,
 }
 
 

@@ -23,6 +23,15 @@ from .ship_crane import ShipCraneModel, pack_parameters
 THESIS_START_JOINTS = (math.pi, 0.663, -0.995)
 
 
+#: ``hydrodynamics:`` choices (DESIGN §9).
+HYDRODYNAMICS = ("thesis", "cummins")
+
+
+def NU_WAVES(substeps: int) -> int:
+    """Length of the input vector with a wave load sampled at the 2n + 1 stage times."""
+    return K.NU + 6 * (2 * substeps + 1)
+
+
 class SimulationDiverged(FloatingPointError):
     """The integration produced a non-finite state; the state before the step is kept."""
 
@@ -50,7 +59,7 @@ class Equilibrium:
 
 
 def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: float, *,
-                       with_spreader: bool = True) -> Equilibrium:
+                       with_spreader: bool = True, hydro=None) -> Equilibrium:
     """Solve for the upright-free static pose: buoyancy + restoring = weights.
 
     ``model``: the :class:`ShipCraneModel` to solve on (its parameters and packed vector are
@@ -61,11 +70,17 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
     a closed form; roll and pitch solve ∂V/∂φ = ∂V/∂θ = 0 with
     V = ½C44φ² + ½C55θ² + g Σ m_i z_i(φ, θ) (the ship weight is balanced by the design
     buoyancy and acts through the body origin).
+
+    ``hydro`` (``hydrodynamics: cummins``, a :class:`~.cummins.CumminsHydrodynamics`): the
+    kernel's own loads at rest — the hull's buoyancy, the ship's weight at its CoG, the links',
+    the spreader's through the wire — balanced in heave, roll and pitch (:func:`_cummins_equilibrium`).
     """
     from scipy.optimize import fsolve
 
     if not isinstance(model, ShipCraneModel):
         model = ShipCraneModel(model)
+    if hydro is not None:
+        return _cummins_equilibrium(model.params, hydro, q_c, wire_length, with_spreader)
     params = model.params
     g = params.environment.gravity
     s = params.ship
@@ -95,6 +110,53 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
     return Equilibrium(heave=heave, roll=float(sol[0]), pitch=float(sol[1]))
 
 
+def _at_rest_state(params: ModelParams, P, eta, q_c, wire_length: float, n_memory: int, gravity: bool = True):
+    """The state vector at rest: ship at ``eta``, joints ``q_c``, the spreader hanging still
+    under the tip, statically stretched by m g L / EA, no momentum, no fluid memory."""
+    eta = np.asarray(eta, dtype=float)
+    q0 = np.asarray(q_c, dtype=float)
+    x = np.zeros(K.NX + n_memory)
+    x[K.X_ETA:K.X_ETA + 6] = eta
+    x[K.X_Q:K.X_Q + 3] = q0
+    x[K.X_L] = wire_length
+    G, _ = K.crane_frames(q0, P)
+    tip_w = eta[0:3] + rot_zyx(*eta[3:6]) @ G[2]
+    hang = wire_length * (1.0 + params.spreader.mass * params.environment.gravity * float(gravity) / params.wire.EA)
+    x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang])
+    return x
+
+
+def _cummins_equilibrium(params: ModelParams, hydro, q_c, wire_length: float, with_spreader: bool) -> Equilibrium:
+    """Heave, roll and pitch where the kernel's loads at rest balance (``hydrodynamics: cummins``):
+    the world-vertical force and the moments conjugate to φ and θ vanish."""
+    from scipy.optimize import fsolve
+
+    from .ship_crane import pack_parameters
+    p = params if with_spreader else params.replace(spreader__mass=1e-9 * params.spreader.mass)
+    P = pack_parameters(p, hydro=hydro)
+    q0 = finite_vector(q_c, 3, "q_c")
+    L0 = float(wire_length)
+    u = np.zeros(K.NU)
+    scale = np.array([hydro.design_buoyancy[2], abs(hydro.buoyancy_stiffness[4, 4]), abs(hydro.buoyancy_stiffness[4, 4])])
+
+    def loads(a):
+        z, phi, theta = a
+        x = _at_rest_state(p, P, (0.0, 0.0, z, phi, theta, 0.0), q0, L0, hydro.memory_order)
+        dp = K.derivative(x, u, P)[K.X_P:K.X_P + 6]
+        R = rot_zyx(phi, theta, 0.0)
+        T = K.euler_rate_matrix(phi, theta)
+        tau = np.linalg.solve(T.T, dp[3:6])          # M_b = Tᵀ τ: the moments conjugate to φ, θ
+        return np.array([(R @ dp[0:3])[2], tau[0], tau[1]])
+
+    z0 = params.ship.deck_height
+    sol, info, ier, msg = fsolve(lambda a: loads(a) / scale, [z0, 0.0, 0.0], full_output=True, xtol=1e-13)
+    res = np.abs(loads(sol))
+    # 1e-9 of the design buoyancy (N) and of the pitch stiffness × 1 rad (N m): far below anything physical
+    if not (res[0] <= 1e-9 * scale[0] and res[1] <= 1e-9 * scale[1] and res[2] <= 1e-9 * scale[2]):
+        raise RuntimeError(f"static equilibrium (cummins) did not converge (residual {res.tolist()}): {msg}")
+    return Equilibrium(heave=float(sol[0]), roll=float(sol[1]), pitch=float(sol[2]))
+
+
 class Simulation:
     """Ship–crane–wire–spreader plant advanced one control tick at a time.
 
@@ -119,6 +181,15 @@ class Simulation:
         Hold the ship still (a crane on a quay; the pendulum test).
     gravity, hydrostatics, contact : bool
         Verification switches; all on for normal use.
+    hydrodynamics : str
+        ``thesis`` (Table 4's constants; the case studies) or ``cummins`` (the BEM database:
+        A(∞), fluid memory, the hull's buoyancy; :mod:`.cummins`).
+    waves : optional
+        A realised sea (:class:`~.waves.WaveField`): its first-order wave load acts on the
+        ship (``cummins`` only), sampled at every RK4 stage with the phase at the ship's
+        horizontal position.
+    hydro : optional
+        A :class:`~.cummins.CumminsHydrodynamics` to use instead of loading the stored one.
     """
 
     def __init__(self, params: ModelParams | None = None, *, joints=THESIS_START_JOINTS,
@@ -126,8 +197,19 @@ class Simulation:
                  spreader_offset=(0.0, 0.0, 0.0), spreader_velocity=(0.0, 0.0, 0.0),
                  fixed_ship: bool = False, gravity: bool = True, hydrostatics: bool = True,
                  contact: bool = True, control_period: float | None = None,
-                 physics_step: float | None = None):
+                 physics_step: float | None = None, hydrodynamics: str = "thesis", waves=None, hydro=None):
         self.params = params if params is not None else load_params()
+        if hydrodynamics not in HYDRODYNAMICS:
+            raise ValueError(f"hydrodynamics must be one of {', '.join(HYDRODYNAMICS)}, got {hydrodynamics!r}")
+        if waves is not None and hydrodynamics != "cummins":
+            raise ValueError("a sea state needs hydrodynamics: cummins (Table 4's zero-frequency constants "
+                             "cannot give a ship's response to waves; DESIGN §9)")
+        self.hydrodynamics = hydrodynamics
+        if hydrodynamics == "cummins" and hydro is None:
+            from .cummins import load_cummins
+            hydro = load_cummins(self.params)
+        self.hydro = hydro if hydrodynamics == "cummins" else None
+        self.waves = waves
         self.model = ShipCraneModel(self.params)
         self.control_period = float(control_period if control_period is not None else self.params.simulation.control_period)
         self.physics_step = float(physics_step if physics_step is not None else self.params.simulation.physics_step)
@@ -136,7 +218,8 @@ class Simulation:
         self.gravity_on = bool(gravity)
         self.hydrostatics_on = bool(hydrostatics)
         self._P = pack_parameters(self.params, gravity=gravity, hydrostatics=hydrostatics,
-                                  fixed_ship=fixed_ship, contact=contact)
+                                  fixed_ship=fixed_ship, contact=contact, hydro=self.hydro)
+        self._n_memory = 0 if self.hydro is None else self.hydro.memory_order
         q0 = finite_vector(joints, 3, "joints")
         L0 = _scalar(self.params.wire.initial_length if wire_length is None else wire_length, "wire_length")
         if not L0 > 0:
@@ -145,27 +228,25 @@ class Simulation:
             if fixed_ship or not hydrostatics:
                 eta0 = np.array([0.0, 0.0, self.params.ship.deck_height, 0.0, 0.0, 0.0])
             else:
-                eq = static_equilibrium(self.model, q0, L0)
+                eq = static_equilibrium(self.model, q0, L0, hydro=self.hydro)
                 eta0 = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
         else:
             eta0 = finite_vector(ship_pose, 6, "ship_pose")
         nu0 = np.zeros(6) if ship_twist is None or fixed_ship else finite_vector(ship_twist, 6, "ship_twist")
 
-        x = np.zeros(K.NX)
-        x[K.X_ETA:K.X_ETA + 6] = eta0
-        x[K.X_Q:K.X_Q + 3] = q0
-        x[K.X_L] = L0
         # spreader hanging at rest under the tip, statically stretched by m g L / EA
-        tip_w = eta0[0:3] + rot_zyx(*eta0[3:6]) @ self.model.crane_tip(q0)
-        hang = L0 * (1.0 + self.params.spreader.mass * self.params.environment.gravity * float(gravity) / self.params.wire.EA)
-        x[K.X_RS:K.X_RS + 3] = tip_w - np.array([0.0, 0.0, hang]) + finite_vector(spreader_offset, 3, "spreader_offset")
+        x = _at_rest_state(self.params, self._P, eta0, q0, L0, self._n_memory, gravity)
+        x[K.X_RS:K.X_RS + 3] += finite_vector(spreader_offset, 3, "spreader_offset")
         x[K.X_VS:K.X_VS + 3] = finite_vector(spreader_velocity, 3, "spreader_velocity")
         # generalized momentum for the initial twist with joints at rest
         if not fixed_ship:
-            B = self.model.mass_matrix(q0)[0:6, 0:6] + self.params.ship.added_mass
+            B = self.model.mass_matrix(q0)[0:6, 0:6] + self.added_mass
             x[K.X_P:K.X_P + 6] = B @ nu0
         self._x = x
-        self._u = np.zeros(K.NU)
+        self._nu_in = NU_WAVES(self.substeps) if waves is not None else K.NU
+        self._u = np.zeros(self._nu_in)
+        if waves is not None:
+            self._wave_phasors(eta0[5])
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
 
@@ -183,7 +264,7 @@ class Simulation:
         A wrongly shaped or non-finite command raises ``ValueError`` naming it and leaves
         the state untouched; a diverged integration raises :class:`SimulationDiverged`.
         """
-        u = np.zeros(K.NU)
+        u = np.zeros(self._nu_in)
         u[K.U_QD:K.U_QD + 3] = finite_vector(joint_rates, 3, "joint_rates")
         u[K.U_LD] = _scalar(winch_speed, "winch_speed")
         if external is not None:
@@ -193,6 +274,10 @@ class Simulation:
         if u[K.U_LD] < 0.0 and self._x[K.X_L] + u[K.U_LD] * self.control_period <= 0.0:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
+        if self.waves is not None:
+            w = self._waves
+            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], float(self._x[K.X_ETA]), float(self._x[K.X_ETA + 1]),
+                                self.time, 0.5 * self.physics_step, 2 * self.substeps + 1, u[K.NU:])
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
@@ -224,6 +309,34 @@ class Simulation:
         top = finite_vector(top_centre, 3, "container top_centre")
         self.params = self.params.replace(container__top_centre=tuple(float(v) for v in top))
         self._P[K.P_CTOP:K.P_CTOP + 3] = top
+
+    def _wave_phasors(self, yaw: float) -> None:
+        """The load phasors c_j (for a ship at the origin with heading ``yaw``) of every wave
+        component, from the database's excitation at the component's relative heading."""
+        from .waves import force_phasors
+        w = self.waves
+        c = force_phasors(w, self.hydro.database.X, yaw, 0.0, 0.0)
+        self._waves = (np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
+                       np.ascontiguousarray(w.omega, dtype=float),
+                       np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)))
+
+    @property
+    def added_mass(self) -> np.ndarray:
+        """The added mass on the ship block: Table 4's A (thesis) or A(∞) (cummins)."""
+        return self.params.ship.added_mass if self.hydro is None else self.hydro.added_mass
+
+    @property
+    def wave_load(self) -> np.ndarray:
+        """The first-order wave load on the ship at the last tick's start (body frame, about
+        the body origin; N, N m); zeros without a sea."""
+        if self.waves is None:
+            return np.zeros(6)
+        return self._u[K.NU:K.NU + 6].copy()
+
+    @property
+    def fluid_memory(self) -> np.ndarray:
+        """ξ, the fluid memory's states (empty unless cummins)."""
+        return self._x[K.NX:].copy()
 
     # -- named accessors (copies) ---------------------------------------------------
     @property
@@ -321,14 +434,22 @@ class Simulation:
         nu = self.ship_twist
         omega = np.concatenate([nu, qd])
         B = self.model.mass_matrix(q)
-        kin = 0.5 * omega @ B @ omega + 0.5 * nu @ p.ship.added_mass @ nu
+        kin = 0.5 * omega @ B @ omega + 0.5 * nu @ self.added_mass @ nu
         vs = self.spreader_velocity
         kin += 0.5 * p.spreader.mass * vs @ vs
         R = self.ship_rotation
         pot = 0.0
-        if self.hydrostatics_on and not self.fixed_ship:
+        if self.hydrostatics_on and not self.fixed_ship and self.hydro is not None:
+            # the buoyancy's potential: −τ0·d + ½ dᵀ C_b d, d = η − η_design (heave, roll, pitch)
+            d = np.zeros(6)
+            d[2:5] = eta[2] - p.ship.deck_height, eta[3], eta[4]
+            Cb = self.hydro.buoyancy_stiffness
+            pot += -self.hydro.design_buoyancy @ d + 0.5 * d @ (0.5 * (Cb + Cb.T)) @ d
+        elif self.hydrostatics_on and not self.fixed_ship:
             pot += 0.5 * p.ship.C33 * (eta[2] - p.ship.deck_height) ** 2
             pot += 0.5 * p.ship.C44 * eta[3] ** 2 + 0.5 * p.ship.C55 * eta[4] ** 2
+        if self.hydro is not None:          # cummins: the ship's own weight at its CoG
+            pot += g * p.ship.mass * (eta[2] + (R @ p.ship.cog_body)[2])
         cogs_w = eta[0:3] + self.model.link_cogs(q) @ R.T
         pot += g * p.crane.link_masses @ cogs_w[:, 2]
         pot += g * p.spreader.mass * self.spreader_position[2]

@@ -98,6 +98,19 @@ contact:
   friction_coefficient: {value: 0.3, unit: "-", source: "project choice: steel on steel, dry"}
   friction_velocity: {value: 0.05, unit: m/s, source: "project choice: Coulomb regularisation speed (stable at the physics step)"}
 
+hydrodynamics:
+  # `hydrodynamics: cummins` (issue 14; DESIGN §9): A(inf), B(w), the excitation and the hull's
+  # buoyancy come from the stored BEM database (params/revolt_hydro.npz, written by
+  # revolt_sim_node/model/hydro_generate.py with Capytaine).  Potential flow has no viscosity:
+  # these linear viscous terms are added on the body-origin velocities.  Surge, sway and yaw
+  # have no restoring and their radiation damping vanishes at low frequency, so without them a
+  # first-order wave record would let the ship wander; the quay's mooring (issue 15) will
+  # replace them.  (`hydrodynamics: thesis` keeps Table 4's ship.D and ship.A.)
+  surge_decay_time: {value: 100.0, unit: s, source: "project choice: velocity decay time (m + A11(inf)) / D11, slow against the wave periods (5-25 s) so the first-order response is potential flow's"}
+  sway_decay_time: {value: 100.0, unit: s, source: "project choice, as surge_decay_time"}
+  yaw_decay_time: {value: 100.0, unit: s, source: "project choice, as surge_decay_time"}
+  roll_damping_ratio: {value: 0.05, unit: "-", source: "project choice: 5 % of critical viscous roll damping (bilge and hull friction; the usual 2-10 % of a hull without bilge keels); the radiation damping in roll is small"}
+
 simulation:
   control_period: {value: 0.02, unit: s, source: "DESIGN §6: default control period 20 ms"}
   physics_step: {value: 0.01, unit: s, source: "chosen by tests/test_convergence.py: halving it moves tip and spreader by 0.2 mm over a 60 s manoeuvre with a landing (limit 1 mm); 20 ms gives 0.7 mm"}
