@@ -119,6 +119,8 @@ class Simulation:
         Hold the ship still (a crane on a quay; the pendulum test).
     gravity, hydrostatics, contact : bool
         Verification switches; all on for normal use.
+    waves : :class:`~revolt_sim_node.model.waves.WaveField`, optional
+        The sea's realisation (None: calm water); kept as :attr:`waves`.
     """
 
     def __init__(self, params: ModelParams | None = None, *, joints=THESIS_START_JOINTS,
@@ -126,8 +128,9 @@ class Simulation:
                  spreader_offset=(0.0, 0.0, 0.0), spreader_velocity=(0.0, 0.0, 0.0),
                  fixed_ship: bool = False, gravity: bool = True, hydrostatics: bool = True,
                  contact: bool = True, control_period: float | None = None,
-                 physics_step: float | None = None):
+                 physics_step: float | None = None, waves=None):
         self.params = params if params is not None else load_params()
+        self.waves = waves
         self.model = ShipCraneModel(self.params)
         self.control_period = float(control_period if control_period is not None else self.params.simulation.control_period)
         self.physics_step = float(physics_step if physics_step is not None else self.params.simulation.physics_step)
