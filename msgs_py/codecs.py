@@ -227,14 +227,14 @@ def encode_p2p_goal(t: float, q_i, qd_i, qdd_i, q_f, qd_f, qdd_f, t_f: float,
                 *sec_nanosec(t_f))
 
 
-_MARKER_ADD, _MARKER_CUBE, _MARKER_LINE_STRIP = 0, 1, 4      # visualization_msgs/Marker constants
+_MARKER_ADD, _MARKER_CUBE, _MARKER_LINE_STRIP, _MARKER_TRIANGLE_LIST = 0, 1, 4, 11   # visualization_msgs/Marker
 _markers = _Shapes()
 
 
 def _marker_writer(frame_id: str, shape: tuple) -> Callable:
-    def spec(ns: str, id_: int, box: bool, points: int) -> dict:
+    def spec(ns: str, id_: int, kind: int, points: int) -> dict:
         s = {"header.stamp": VAR, "header.frame_id": frame_id, "ns": ns, "id": id_,
-             "type": _MARKER_CUBE if box else _MARKER_LINE_STRIP, "action": _MARKER_ADD,
+             "type": kind, "action": _MARKER_ADD,
              "pose": VAR, "scale": VAR, "color": VAR}
         if points:
             s["points"] = [VAR] * points
@@ -244,23 +244,31 @@ def _marker_writer(frame_id: str, shape: tuple) -> Callable:
 
 def encode_marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> bytes:
     """``visualization_msgs/MarkerArray`` of the scene primitives of
-    :mod:`revolt_sim_node.visualization` (``Box``: CUBE, ``Lines``: LINE_STRIP), as
-    :func:`msgs_py.ros.messages.marker_array` builds it (every other Marker field at its default)."""
+    :mod:`revolt_sim_node.visualization` (``Box``: CUBE, ``Lines``: LINE_STRIP, ``Triangles``:
+    TRIANGLE_LIST with scale 1), as :func:`msgs_py.ros.messages.marker_array` builds it (every
+    other Marker field at its default)."""
     sec, nanosec = sec_nanosec(t)
     shape, values = [], []
     for prim in primitives:
         box = hasattr(prim, "size")
+        triangles = not box and not hasattr(prim, "width")
         points = () if box else prim.points
-        shape.append((str(prim.ns), int(prim.id), box, len(points)))
+        kind = _MARKER_CUBE if box else _MARKER_TRIANGLE_LIST if triangles else _MARKER_LINE_STRIP
+        shape.append((str(prim.ns), int(prim.id), kind, len(points)))
         values += (sec, nanosec)
         if box:
             values += [float(v) for v in prim.centre] + [float(v) for v in prim.quaternion] \
                 + [float(v) for v in prim.size]
+        elif triangles:
+            values += (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0)
         else:
             values += (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, float(prim.width), 0.0, 0.0)
         values += [float(c) for c in prim.colour[:4]]
-        for p in points:
-            values += (float(p[0]), float(p[1]), float(p[2]))
+        if isinstance(points, np.ndarray):          # (n, 3): the sea surface's corners
+            values += points.astype(float).ravel().tolist()
+        else:
+            for p in points:
+                values += (float(p[0]), float(p[1]), float(p[2]))
     key = (frame_id, tuple(shape))
     return _markers.get_or_make(key, lambda: _marker_writer(frame_id, key[1]))(*values)
 

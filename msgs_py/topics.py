@@ -130,7 +130,8 @@ WINCH_SPEED_CMD = TopicSpec("/winch/speed_cmd", "sensor_msgs/msg/JointState", CO
                             "winch_node", "name winch, velocity = commanded payout (m/s)")
 MARKERS = TopicSpec("/visualization/markers", "visualization_msgs/msg/MarkerArray",
                     Qos(depth=5), "revolt_sim_node",
-                    "ship, crane links, wire, spreader, container")
+                    "ship, crane links, wire, spreader, container; in a sea state also the sea "
+                    "surface around the ship (ns 'sea', TRIANGLE_LIST)")
 DIAGNOSTICS = TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
                         Qos(depth=10), "any node", "faults and warnings")
 
@@ -214,13 +215,21 @@ WATCHDOG = TopicSpec(
     "for watchdog_ticks ticks, the simulator holds that actuator), values topic, missed "
     "(consecutive ticks), since (s, sim time of the change)")
 
-#: Every topic of the project, by name (DESIGN §5 first, then debug topics).
+# --- environment (DESIGN §9) ----------------------------------------------------------------------
+WAVE_ELEVATION = TopicSpec(
+    "/environment/wave_elevation", "geometry_msgs/msg/PointStamped", STATE, "revolt_sim_node",
+    "wave elevation at the probe point, world (m): x, y = the probe, fixed at the ship's initial "
+    "midship (body-origin) position, z = ζ(x, y, t) there; every tick, only in a run with a sea state "
+    "(truth of the wave model: no controller reads it)")
+
+#: Every topic of the project, by name (DESIGN §5 first, then debug topics; new rows go last:
+#: a bag's channel ids follow this order).
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     CLOCK_TOPIC, SHIP_ODOM, CRANE_JOINT_STATES, CRANE_TIP, SPREADER_ODOM, WINCH_STATE,
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG)}
+    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG, WAVE_ELEVATION)}
 
 
 @dataclass(frozen=True)

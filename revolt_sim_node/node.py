@@ -19,6 +19,8 @@ also how long a command topic nobody publishes is waited for once the gate is op
 the run then starts without it), ``start_timeout``
 (the same for an input that has not answered any tick yet: start-up grace), ``watchdog_ticks``
 (consecutive missed ticks after which the simulator holds that actuator itself),
+``wave_hs``, ``wave_tp``, ``wave_heading``, ``wave_seed`` (unset: the scenario's; override its
+``sea_state`` as ``loading_run --hs --tp --heading --seed`` do, DESIGN §9),
 ``clock_every`` (ticks between ``/clock`` messages, default 1 = every tick; the lockstep
 logic runs on message stamps, so a larger value — Gazebo publishes ``/clock`` at 10 Hz by
 default — changes only the ``/clock`` messages and the other nodes' ROS time resolution, and
@@ -47,12 +49,14 @@ from msgs_py.ros import message_class, messages, qos_profile
 from msgs_py.ros.runtime import node_main
 from msgs_py.timing import ns_to_seconds, seconds_to_ns
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .lockstep import START_TIMEOUT, Lockstep, Pacer
 from .model import Simulation, SimulationDiverged, load_params, warm_up
 from .runs.completion import tick_at
+from .runs.graph import SEA_STATE_PARAMETERS as _SEA_STATE_PARAMETERS
 from .runs.scenario import load_scenario
 from .sim_tick import COMMAND_TOPICS, SimTick
 
@@ -87,15 +91,19 @@ class RevoltSimNode(Node):
         self.declare_parameter("start_timeout", START_TIMEOUT)
         self.declare_parameter("watchdog_ticks", WATCHDOG_TICKS)
         self.declare_parameter("clock_every", 1)
+        for name in _SEA_STATE_PARAMETERS.values():     # unset: the scenario's sea state
+            self.declare_parameter(name, None, ParameterDescriptor(dynamic_typing=True))
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
         self.scenario = load_scenario(g("scenario"), target=list(target) if target else None,
-                                      duration=g("duration") or None)
+                                      duration=g("duration") or None,
+                                      sea_state={k: g(name) for k, name in _SEA_STATE_PARAMETERS.items()})
         model_file = g("model_params") or self.scenario.params_file
         params = load_params(model_file).replace(container__top_centre=tuple(self.scenario.target))
         warm_up(params)          # compile / load the kernel now, not in the first tick
-        self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length)
+        self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length,
+                              waves=self.scenario.wave_field(params.environment.gravity))
         self.realtime = bool(g("realtime"))
         inputs = tuple(g("lockstep_inputs"))
         unknown = set(inputs) - set(COMMAND_TOPICS)
@@ -120,7 +128,7 @@ class RevoltSimNode(Node):
 
         self.tick = SimTick(self.sim, self.scenario, markers_every=int(g("markers_every")), clock_every=self.clock_every)
         self.pubs = {spec.name: self.create_publisher(message_class(spec), spec.name, qos_profile(spec))
-                     for spec in SimTick.PUBLISHES}
+                     for spec in self.tick.publishes}
         self.subs = {
             # raw: decoded by msgs_py.codecs (cheaper than rclpy's message objects)
             "crane": self.create_subscription(message_class(T.JOINT_RATE_CMD), T.JOINT_RATE_CMD.name,

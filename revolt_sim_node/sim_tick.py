@@ -12,8 +12,10 @@ What is published when:
 * once, at construction: ``/loading/target`` (latched);
 * at the start and on every watchdog change: ``/revolt_sim/watchdog``;
 * every tick k: ``/clock`` (every ``clock_every`` ticks), the state topics stamped t_k,
-  ``/visualization/markers`` every ``markers_every`` ticks, ``/revolt_sim/excitation``
-  when the scenario has an excitation, ``/revolt_sim/spreader_force``;
+  ``/visualization/markers`` every ``markers_every`` ticks (with the sea surface in a sea
+  state), ``/revolt_sim/excitation`` when the scenario has an excitation,
+  ``/revolt_sim/spreader_force``, ``/environment/wave_elevation`` when the run has a sea
+  state (``sim.waves``: ζ at the probe, the ship's initial midship x, y);
 * on a command issue that starts (a clamp, a non-finite value, ...): a WARN on
   ``/diagnostics``; at the end: the ``finished`` diagnostic (sim-time facts only).
 """
@@ -51,10 +53,18 @@ class SimTick:
     :attr:`PUBLISHES`: every topic the simulator node advertises.
 
     ``scenario``: anything with ``target``, ``excitation`` (truthy if the ship is excited),
-    ``ship_wrench(t)`` (6, N / N m, world) and ``spreader_force(t)`` (3, N, world)."""
+    ``ship_wrench(t)`` (6, N / N m, world) and ``spreader_force(t)`` (3, N, world).  The sea
+    is ``sim.waves`` (a :class:`~revolt_sim_node.model.waves.WaveField`, None in calm water);
+    :attr:`wave_probe` is the world (x, y) of ``/environment/wave_elevation``, the ship's
+    body origin when the tick is built (its initial midship).
+
+    :attr:`publishes`: what this run's node advertises (:attr:`PUBLISHES`, plus
+    :attr:`SEA_PUBLISHES` with a sea state: a calm run's graph is what it was)."""
 
     PUBLISHES = (T.CLOCK_TOPIC,) + STATE_TOPICS + (T.MARKERS, T.EXCITATION, T.SPREADER_FORCE, T.DIAGNOSTICS,
                                                     T.WATCHDOG, T.LOADING_TARGET)
+    #: Published only in a run with a sea state.
+    SEA_PUBLISHES = (T.WAVE_ELEVATION,)
 
     def __init__(self, sim: Simulation, scenario, *, markers_every: int = MARKERS_EVERY, clock_every: int = 1):
         if clock_every < 1:
@@ -65,6 +75,13 @@ class SimTick:
         self.clock_every = int(clock_every)
         self.issue_counts: dict[str, int] = {}
         self._issue_kinds: set[str] = set()
+        self.waves = getattr(sim, "waves", None)
+        self.wave_probe = None if self.waves is None else (float(sim.ship_pose[0]), float(sim.ship_pose[1]))
+
+    @property
+    def publishes(self) -> tuple:
+        """Every topic this run's simulator advertises."""
+        return self.PUBLISHES + (self.SEA_PUBLISHES if self.waves is not None else ())
 
     # -- what goes out ---------------------------------------------------------------
     def target_message(self) -> Message:
@@ -97,6 +114,9 @@ class SimTick:
             out.append((T.EXCITATION, encode_wrench_stamped(t, w[0:3], w[3:6])))
         if wanted(T.SPREADER_FORCE):
             out.append((T.SPREADER_FORCE, encode_wrench_stamped(t, self.scenario.spreader_force(t), (0.0, 0.0, 0.0))))
+        if self.waves is not None and wanted(T.WAVE_ELEVATION):
+            x, y = self.wave_probe
+            out.append((T.WAVE_ELEVATION, encode_point_stamped(t, (x, y, self.waves.elevation(x, y, t)))))
         return out
 
     def watchdog_message(self, entries: Iterable[WatchdogEntry]) -> Message:

@@ -1,9 +1,12 @@
 """3D scene of the simulation as plain primitives (pure, no rclpy).
 
-`scene(sim)` returns boxes and line strips in the world frame; ``msgs_py`` turns them into
-a ``visualization_msgs/MarkerArray`` so that a bag dropped into Foxglove plays back as an
-animation.  Geometry: hull as a box Lpp × B × depth under the deck, crane links as thick
-lines joint to joint, the wire as a line, spreader and container as boxes.
+`scene(sim)` returns boxes, line strips and triangles in the world frame; ``msgs_py`` turns
+them into a ``visualization_msgs/MarkerArray`` so that a bag dropped into Foxglove plays back
+as an animation.  Geometry: hull as a box Lpp × B × depth under the deck, crane links as thick
+lines joint to joint, the wire as a line, spreader and container as boxes; in a sea state
+(``sim.waves``) also the sea surface around the ship: ζ(x, y, t) on a
+:data:`SEA_GRID` × :data:`SEA_GRID` grid of vertices, :data:`SEA_HALF_SIZE` m either side of
+the ship's body origin (world-aligned), as one triangle list.
 """
 from __future__ import annotations
 
@@ -30,11 +33,25 @@ class Lines(NamedTuple):
     colour: tuple
 
 
+class Triangles(NamedTuple):
+    id: int
+    ns: str
+    points: np.ndarray     # (3 m, 3) m, world: the corners, three per triangle
+    colour: tuple
+
+
 HULL = (0.55, 0.57, 0.60, 1.0)
 CRANE = (0.95, 0.60, 0.10, 1.0)
 WIRE = (0.1, 0.1, 0.1, 1.0)
 SPREADER = (0.95, 0.85, 0.15, 1.0)
 CONTAINER = (0.15, 0.35, 0.75, 0.9)
+SEA = (0.10, 0.45, 0.70, 0.6)
+#: Vertices per side of the sea-surface grid: 9 x 9 = 81 elevations, 8 x 8 cells, 128 triangles
+#: (384 marker points); at Tp 7 s (λ = 77 m) a cell of 12 m is 6 per wavelength.
+SEA_GRID = 9
+#: m, the grid reaches this far either side of the ship's body origin (a 96 m square: the
+#: 60 m hull and the quay-side container 20 m off the centreline inside).
+SEA_HALF_SIZE = 48.0
 
 
 def quaternion_from_matrix(R) -> tuple:
@@ -69,10 +86,27 @@ def scene(sim) -> list:
     ct = p.container
     container_centre = (ct.top_centre[0], ct.top_centre[1], ct.top_centre[2] - 0.5 * ct.height)
     sp = sim.spreader_position
-    return [
+    out = [
         Box(0, "hull", tuple(hull_centre), q_ship, (p.ship.length, p.ship.beam, p.ship.depth), HULL),
         Lines(1, "crane", (base, world["luff_joint"], world["knuckle"], world["tip"]), 0.6, CRANE),
         Lines(2, "wire", (world["tip"], (sp[0], sp[1], sp[2] + 0.5 * p.spreader.height)), 0.05, WIRE),
         Box(3, "spreader", tuple(sp), (0.0, 0.0, 0.0, 1.0), (p.spreader.length, p.spreader.width, p.spreader.height), SPREADER),
         Box(4, "container", container_centre, (0.0, 0.0, 0.0, 1.0), (ct.length, ct.width, ct.height), CONTAINER),
     ]
+    waves = getattr(sim, "waves", None)
+    if waves is not None:
+        out.append(sea_surface(waves, origin[0], origin[1], sim.time))
+    return out
+
+
+def sea_surface(waves, x0: float, y0: float, t: float, *, n: int = SEA_GRID, half: float = SEA_HALF_SIZE,
+                id_: int = 5) -> Triangles:
+    """The sea surface ζ(x, y, t) of ``waves`` (a :class:`~revolt_sim_node.model.waves.WaveField`)
+    on an n × n grid centred on world (x0, y0), ``half`` m either side, as a triangle list
+    (two per cell, counter-clockwise seen from above)."""
+    s = np.linspace(-half, half, n)
+    xs, ys = x0 + s, y0 + s
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    v = np.stack([X, Y, waves.elevation_grid(xs, ys, t)], axis=-1)
+    a, b, c, d = v[:-1, :-1], v[1:, :-1], v[1:, 1:], v[:-1, 1:]          # cell corners, counter-clockwise
+    return Triangles(id_, "sea", np.stack([a, b, c, a, c, d], axis=2).reshape(-1, 3), SEA)

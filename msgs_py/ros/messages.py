@@ -398,7 +398,8 @@ def command_watchdog_to_numpy(msg: DiagnosticArray) -> list[R.WatchdogEntry]:
 
 def marker_array(t: float, primitives: Iterable[Any], frame_id: str = WORLD_FRAME) -> Any:
     """``/visualization/markers`` from the scene primitives of ``revolt_sim_node.visualization``
-    (``Box``: CUBE marker; ``Lines``: LINE_STRIP marker), all in ``frame_id``."""
+    (``Box``: CUBE marker; ``Lines``: LINE_STRIP marker; ``Triangles``: TRIANGLE_LIST marker,
+    scale 1), all in ``frame_id``."""
     from geometry_msgs.msg import Point
     from std_msgs.msg import ColorRGBA
     from visualization_msgs.msg import Marker, MarkerArray
@@ -415,9 +416,13 @@ def marker_array(t: float, primitives: Iterable[Any], frame_id: str = WORLD_FRAM
             o = m.pose.orientation
             o.x, o.y, o.z, o.w = (float(v) for v in prim.quaternion)
             m.scale.x, m.scale.y, m.scale.z = (float(v) for v in prim.size)
-        else:
+        elif hasattr(prim, "width"):
             m.type = Marker.LINE_STRIP
             m.scale.x = float(prim.width)
+            m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in prim.points]
+        else:
+            m.type = Marker.TRIANGLE_LIST
+            m.scale.x = m.scale.y = m.scale.z = 1.0
             m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in prim.points]
         out.markers.append(m)
     return out

@@ -482,6 +482,20 @@ class WaveField:
             out[s] = np.cos(arg) @ self.amplitude
         return out.reshape(shape)
 
+    def elevation_grid(self, xs, ys, t: float) -> np.ndarray:
+        """ζ (m) on the world-aligned grid xs × ys (m, 1-d) at time t (s), shape
+        (len(xs), len(ys)): the sum of :meth:`elevation` factored as
+        Re Σ_j a_j e^{i(ω_j t + φ_j)} e^{−i k_j cos β_j x} e^{−i k_j sin β_j y} (2 n (len(xs) +
+        len(ys)) complex exponentials instead of n len(xs) len(ys) cosines; equal to
+        :meth:`elevation` to round-off, ~1e-15 m)."""
+        xs, ys = np.asarray(xs, float), np.asarray(ys, float)
+        if self.n == 0:
+            return np.zeros((xs.size, ys.size))
+        a = self.amplitude * np.exp(1j * (self.omega * float(t) + self.phase))
+        ex = np.exp(-1j * np.multiply.outer(xs, self._kx))
+        ey = np.exp(-1j * np.multiply.outer(ys, self._ky))
+        return np.real((ex * a) @ ey.T)
+
     def complex_amplitudes(self, x0: float = 0.0, y0: float = 0.0) -> np.ndarray:
         """A_j = a_j e^{iφ_j} e^{−i k_j (x0 cos β_j + y0 sin β_j)} (m, complex, (n,)):
         ζ(x0, y0, t) = Re Σ_j A_j e^{iω_j t}."""

@@ -11,6 +11,7 @@ topics, counts and bytes, and the run ends at the same tick (:mod:`.completion`)
 batch studies, tuning and tests (~50x real time).
 
     python -m revolt_sim_node.runs.closed_loop --scenario integrated [--controller thesis] [--bag OUT.mcap]
+        [--hs M --tp S --heading DEG --seed N]
 """
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ from ..model import Simulation, load_params, warm_up
 from ..sim_tick import COMMAND_TOPICS, SimTick
 from .completion import SETTLE, Completion
 from .profile import ControllerProfile, make_ticks, resolve_profile
-from .scenario import Scenario, ScenarioError, add_switch_arguments, scenario_from_args
+from .scenario import Scenario, ScenarioError, add_sea_state_arguments, add_switch_arguments, scenario_from_args
 from .summary import RunSummary, SummaryTap
 
 
@@ -71,7 +72,8 @@ class ClosedLoop:
         self.model_params = p = scenario_model_params(scenario)
         warm_up(p)                 # the plant's compiled kernel, before anything times a tick
         linalg.warm_up()           # the controllers' compiled helpers
-        self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length)
+        self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length,
+                              waves=scenario.wave_field(p.environment.gravity))
         self.dt = self.sim.control_period
         self.period_ns = seconds_to_ns(self.dt)
         self.sim_tick = SimTick(self.sim, scenario)
@@ -184,6 +186,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default="integrated")
     ap.add_argument("--controller", choices=("thesis", "improved"), default=None)
     add_switch_arguments(ap)
+    add_sea_state_arguments(ap)
     ap.add_argument("--target", nargs=3, type=float)
     ap.add_argument("--duration", type=float)
     ap.add_argument("--settle", type=float, default=SETTLE, help="seconds to keep running after touchdown")

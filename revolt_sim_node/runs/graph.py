@@ -8,6 +8,11 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
+from .scenario import sea_state_overrides
+
+#: The simulator's ROS parameter of each sea-state override (``--hs --tp --heading --seed``).
+SEA_STATE_PARAMETERS = {"hs": "wave_hs", "tp": "wave_tp", "heading": "wave_heading", "seed": "wave_seed"}
+
 
 NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
 MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
@@ -31,6 +36,9 @@ def node_parameters(args, scenario) -> dict:
         sim["start_timeout"] = float(args.start_timeout)
     if getattr(args, "clock_every", None) is not None:
         sim["clock_every"] = int(args.clock_every)
+    # the sea-state overrides reach the simulator as the target does (the controllers do not read the sea)
+    for key, value in sea_state_overrides(args).items():
+        sim[SEA_STATE_PARAMETERS[key]] = int(value) if key == "seed" else float(value)
     ctrl = dict(common, use_sim_time=True)
     mode = dict(mode=args.controller) if getattr(args, "controller", None) else {}
     fsm = dict(ctrl, **mode)

@@ -47,7 +47,7 @@ from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEF
 from msgs_py import ros_env
 from ..lockstep import START_TIMEOUT
 from .graph import NODES, node_parameters
-from .scenario import ScenarioError, add_switch_arguments, scenario_from_args
+from .scenario import ScenarioError, add_sea_state_arguments, add_switch_arguments, scenario_from_args
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="loading_run", description="Run a loading scenario through the ROS 2 node graph.")
@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--target", nargs=3, type=float, metavar=("X", "Y", "Z"), help="container top centre (world, m)")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's)")
     add_switch_arguments(ap)
+    add_sea_state_arguments(ap)
     ap.add_argument("--controller", choices=("thesis", "improved"), default=None,
                     help="controller mode (default: the scenario's controller.mode, else improved)")
     ap.add_argument("--settle", type=float, default=2.0, help="seconds to keep running after the operation completes")

@@ -42,6 +42,16 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
     controller: optional {mode: thesis | improved, p2p_table: table7 | table8,
         transport_path: joint | world} for the controller nodes (default improved, table8,
         and the mode's ``transport.path``)
+    sea_state: optional {spectrum: jonswap | pm | regular | none, hs: m, tp: s, gamma: -,
+        heading: deg (towards, world, from +x counter-clockwise), spreading: cos-2s s,
+        components: n, seed: int >= 0, depth: m} (DESIGN §9;
+        :class:`revolt_sim_node.model.waves.SeaState`).  ``Scenario.sea_state`` is None
+        when the block is absent or its spectrum is ``none``.  ``--hs --tp --heading --seed``
+        override it (:func:`add_sea_state_arguments`), creating a JONSWAP block (then
+        ``--hs`` and ``--tp`` are needed) when the scenario has none.
+    hydrodynamics: thesis | cummins (default: cummins with a sea state, else thesis).
+        thesis: Table 4's constant added mass and damping (the §8.2–8.5 case studies);
+        cummins: A(∞) and the fluid memory of the hydrodynamic database.
 """
 from __future__ import annotations
 
@@ -52,6 +62,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..model.waves import SeaState, SeaStateError, WaveField
+
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 FSM_START_STATES = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
 FSM_END_STATES = ("CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
@@ -61,6 +73,10 @@ AT_TIP_SETPOINT = "at_tip_setpoint"
 _AXES = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
 #: ``heave_compensation`` values (``Scenario.heave_compensation``): which side compensates.
 HEAVE_COMPENSATION = ("all", "crane", "winch", "none")
+#: ``hydrodynamics`` values (``Scenario.hydrodynamics``, DESIGN §9).
+HYDRODYNAMICS = ("thesis", "cummins")
+#: The sea-state keys the command line overrides (``--hs --tp --heading --seed``).
+SEA_STATE_OVERRIDES = ("hs", "tp", "heading", "seed")
 
 
 class ScenarioError(ValueError):
@@ -102,6 +118,13 @@ class Scenario:
     source: str = ""
     joints_from: str = "initial.joints"  # how the initial joints were set (for the report)
     choices: tuple = ()                  # the choices the thesis leaves open, as text
+    sea_state: SeaState | None = None    # DESIGN §9; None = calm water
+    hydrodynamics: str = "thesis"        # one of HYDRODYNAMICS
+
+    def wave_field(self, g: float) -> WaveField | None:
+        """The seeded realisation of :attr:`sea_state` (``g``: m/s², the plant's gravity),
+        or None in calm water."""
+        return None if self.sea_state is None else WaveField.realise(self.sea_state, g=g)
 
     @property
     def expects_landing(self) -> bool:
@@ -196,12 +219,46 @@ def _choice(d, key, path, choices, default):
 
 _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "fsm_start", "fsm_end",
              "sway_time_max", "wire_target_length", "sway_compensation", "heave_compensation",
-             "station_keeping", "excitation", "params", "controller", "choices"}
+             "station_keeping", "excitation", "params", "controller", "choices", "sea_state", "hydrodynamics"}
+
+
+def sea_state_value(block, path, overrides: dict | None = None) -> SeaState | None:
+    """The scenario's :class:`SeaState` (None: calm) from its ``sea_state`` block (None if
+    absent) and the command line's ``overrides`` (keys of :data:`SEA_STATE_OVERRIDES`, None
+    values ignored).  An override of a scenario without a sea state (or with spectrum
+    ``none``) creates a JONSWAP block, which needs ``hs`` and ``tp``.  :class:`ScenarioError`
+    naming the file (the block) or the flags (the overrides)."""
+    try:
+        base = None if block is None else SeaState.from_mapping(block, source=str(path))
+    except SeaStateError as exc:
+        raise ScenarioError(str(exc)) from None
+    if base is not None and base.spectrum == "none":
+        base = None
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
+    unknown = sorted(set(given) - set(SEA_STATE_OVERRIDES))
+    if unknown:
+        raise ScenarioError(f"sea-state overrides: unknown {', '.join(unknown)} (known: {', '.join(SEA_STATE_OVERRIDES)})")
+    if not given:
+        return base
+    flags = "command line " + " ".join(f"--{k}" for k in given)
+    if base is None:
+        missing = [f"--{k}" for k in ("hs", "tp") if k not in given]
+        if missing:
+            raise ScenarioError(f"{flags}: {path} has no sea_state, so the override creates a JONSWAP sea "
+                                f"and needs {' and '.join(missing)}")
+        merged = dict(spectrum="jonswap", **given)
+    else:
+        merged = dict(base.as_mapping(), **given)
+    try:
+        return SeaState.from_mapping(merged, source=flags)
+    except SeaStateError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compensation=None,
-                  heave_compensation=None) -> Scenario:
-    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win.
+                  heave_compensation=None, sea_state: dict | None = None) -> Scenario:
+    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win
+    (``sea_state``: the ``--hs --tp --heading --seed`` values, see :func:`sea_state_value`).
 
     Raises :class:`ScenarioError` naming the file and the key for anything malformed.
     """
@@ -279,6 +336,8 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
     if not isinstance(choices, list) or not all(isinstance(c, str) for c in choices):
         raise ScenarioError(f"{path}: 'choices' must be a list of strings")
     choices = tuple(" ".join(c.split()) for c in choices)
+    sea = sea_state_value(d.get("sea_state"), path, sea_state)
+    hydrodynamics = _choice(d, "hydrodynamics", path, HYDRODYNAMICS, "thesis" if sea is None else "cummins")
     if init.get("joints") == AT_TIP_SETPOINT:
         joints = joints_at_tip_setpoint(tgt, wire, params_file, where=f"{path}: initial.joints")
         joints_from = AT_TIP_SETPOINT
@@ -311,6 +370,8 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         source=str(path),
         joints_from=joints_from,
         choices=choices,
+        sea_state=sea,
+        hydrodynamics=hydrodynamics,
     )
 
 
@@ -335,13 +396,32 @@ def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None =
     return tuple(float(v) for v in q)
 
 
+def sea_state_overrides(args) -> dict:
+    """The ``--hs --tp --heading --seed`` values of a command line (:func:`add_sea_state_arguments`)
+    that were given, by :data:`SEA_STATE_OVERRIDES` key."""
+    return {k: getattr(args, k) for k in SEA_STATE_OVERRIDES if getattr(args, k, None) is not None}
+
+
 def scenario_from_args(args) -> Scenario:
     """The scenario of a command line with ``--scenario``, ``--target``, ``--duration``,
-    ``--no-sway-comp``, ``--no-heave-comp`` and ``--heave-comp`` (``loading_run``,
-    ``closed_loop``; :func:`add_switch_arguments`)."""
+    ``--no-sway-comp``, ``--no-heave-comp``, ``--heave-comp`` and ``--hs --tp --heading --seed``
+    (``loading_run``, ``closed_loop``; :func:`add_switch_arguments`, :func:`add_sea_state_arguments`)."""
     heave = "none" if args.no_heave_comp else getattr(args, "heave_comp", None)
     return load_scenario(args.scenario, target=args.target, duration=args.duration,
-                         sway_compensation=False if args.no_sway_comp else None, heave_compensation=heave)
+                         sway_compensation=False if args.no_sway_comp else None, heave_compensation=heave,
+                         sea_state=sea_state_overrides(args))
+
+
+def add_sea_state_arguments(ap) -> None:
+    """``--hs --tp --heading --seed`` of ``loading_run`` and ``closed_loop`` (one description):
+    they override the scenario's ``sea_state`` (DESIGN §9)."""
+    g = ap.add_argument_group("sea state (override the scenario's sea_state; a scenario without one gets a "
+                              "JONSWAP sea, which needs --hs and --tp)")
+    g.add_argument("--hs", type=float, default=None, metavar="M", help="significant wave height (m; regular: H = 2a)")
+    g.add_argument("--tp", type=float, default=None, metavar="S", help="peak period (s; regular: the period)")
+    g.add_argument("--heading", type=float, default=None, metavar="DEG",
+                   help="direction the waves travel towards (deg, world, from +x counter-clockwise)")
+    g.add_argument("--seed", type=int, default=None, metavar="N", help="seed of the realisation (int >= 0)")
 
 
 def add_switch_arguments(ap) -> None:
