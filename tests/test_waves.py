@@ -246,6 +246,16 @@ def test_elevation_broadcasts_and_matches_a_plain_sum():
                                atol=1e-12)
 
 
+def test_elevation_grid_is_the_elevation_on_a_grid():
+    """The factored sum of the sea-surface marker equals the plain one (round-off: 1e-12 m)."""
+    f = WaveField.realise(SeaState(spectrum="jonswap", hs=2.0, tp=8.0, spreading=5.0, seed=11))
+    xs, ys = np.linspace(-48.0, 48.0, 9) + 3.0, np.linspace(-48.0, 48.0, 7) - 20.0
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    for t in (0.0, 17.3, 1234.5):
+        np.testing.assert_allclose(f.elevation_grid(xs, ys, t), f.elevation(X, Y, t), atol=1e-12)
+    assert WaveField.realise(SeaState(spectrum="none")).elevation_grid(xs, ys, 1.0).shape == (9, 7)
+
+
 def test_calm_sea_has_no_components():
     f = WaveField.realise(SeaState(spectrum="none"))
     assert f.n == 0 and f.elevation(np.zeros(4), 0.0, 1.0).tolist() == [0.0] * 4
