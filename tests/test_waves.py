@@ -433,6 +433,15 @@ def test_bad_sea_state_names_the_key_and_the_file(block, key, fragment):
     assert isinstance(err.value, ValueError)
 
 
+def test_a_sea_state_built_directly_is_checked_too():
+    with pytest.raises(SeaStateError, match="'hs' must be >= 0"):
+        SeaState(spectrum="pm", hs=-1.0, tp=7.0)
+    with pytest.raises(SeaStateError, match="'seed' must be an integer"):
+        SeaState(seed=1.5)
+    ss = SeaState(spectrum="pm", hs=2, tp=8, seed=np.int64(3))
+    assert type(ss.hs) is float and type(ss.seed) is int
+
+
 def test_a_sea_state_that_is_not_a_mapping():
     with pytest.raises(SeaStateError, match="f.yaml: sea_state must be a mapping"):
         SeaState.from_mapping([1, 2], source="f.yaml")

@@ -160,6 +160,46 @@ def _integer(d: Mapping, key: str, where: str, default: int, minimum: int) -> in
     return int(v)
 
 
+def _validated(d: Mapping[str, Any], source: str) -> dict:
+    """The checked, normalised fields of a ``sea_state`` mapping (see :meth:`SeaState.from_mapping`)."""
+    if not isinstance(d, Mapping):
+        raise SeaStateError(f"{source}: sea_state must be a mapping, got {d!r}")
+    unknown = sorted(str(k) for k in d if k not in _KEYS)
+    if unknown:
+        raise SeaStateError(f"{source}: sea_state: unknown key(s) {', '.join(unknown)} (known: {', '.join(_KEYS)})")
+    spectrum = d.get("spectrum")
+    if spectrum is None:
+        raise SeaStateError(f"{source}: sea_state: 'spectrum' is missing (one of {', '.join(SPECTRA)})")
+    if spectrum not in SPECTRA:
+        raise SeaStateError(f"{source}: sea_state: 'spectrum' must be one of {', '.join(SPECTRA)}, got {spectrum!r}")
+    if spectrum == "none":
+        return {"spectrum": "none"}
+    hs = _number(d, "hs", source)
+    if hs < 0.0:
+        raise SeaStateError(f"{source}: sea_state: 'hs' must be >= 0 m, got {hs!r}")
+    tp = _number(d, "tp", source)
+    if tp < TP_MIN:
+        raise SeaStateError(f"{source}: sea_state: 'tp' must be >= {TP_MIN:g} s, got {tp!r}")
+    gamma = _number(d, "gamma", source, 3.3)
+    if gamma < 1.0:
+        raise SeaStateError(f"{source}: sea_state: 'gamma' must be >= 1, got {gamma!r}")
+    heading = _number(d, "heading", source, 90.0)
+    spreading = _number(d, "spreading", source, 0.0)
+    if spreading < 0.0:
+        raise SeaStateError(f"{source}: sea_state: 'spreading' must be >= 0, got {spreading!r}")
+    if spectrum == "regular" and spreading != 0.0:
+        raise SeaStateError(f"{source}: sea_state: 'spreading' must be 0 for a regular wave, got {spreading!r}")
+    components = _integer(d, "components", source, 200, 1)
+    seed = _integer(d, "seed", source, 1, 0)
+    depth = d.get("depth")
+    if depth is not None:
+        depth = _number(d, "depth", source)
+        if not depth > 0.0:
+            raise SeaStateError(f"{source}: sea_state: 'depth' must be > 0 m (omit it for deep water), got {depth!r}")
+    return dict(spectrum=str(spectrum), hs=hs, tp=tp, gamma=gamma, heading=heading, spreading=spreading,
+                components=components, seed=seed, depth=depth)
+
+
 @dataclass(frozen=True)
 class SeaState:
     """The DESIGN §9 ``sea_state:`` block.
@@ -206,42 +246,16 @@ class SeaState:
         an unknown key or spectrum, a value that is not a number, Hs < 0, Tp < 1 s,
         γ < 1, spreading < 0 (or > 0 for regular waves), components < 1, a seed that is
         not an integer ≥ 0, depth ≤ 0."""
-        if not isinstance(d, Mapping):
-            raise SeaStateError(f"{source}: sea_state must be a mapping, got {d!r}")
-        unknown = sorted(str(k) for k in d if k not in _KEYS)
-        if unknown:
-            raise SeaStateError(f"{source}: sea_state: unknown key(s) {', '.join(unknown)} (known: {', '.join(_KEYS)})")
-        spectrum = d.get("spectrum")
-        if spectrum is None:
-            raise SeaStateError(f"{source}: sea_state: 'spectrum' is missing (one of {', '.join(SPECTRA)})")
-        if spectrum not in SPECTRA:
-            raise SeaStateError(f"{source}: sea_state: 'spectrum' must be one of {', '.join(SPECTRA)}, got {spectrum!r}")
-        if spectrum == "none":
-            return cls(spectrum="none")
-        hs = _number(d, "hs", source)
-        if hs < 0.0:
-            raise SeaStateError(f"{source}: sea_state: 'hs' must be >= 0 m, got {hs!r}")
-        tp = _number(d, "tp", source)
-        if tp < TP_MIN:
-            raise SeaStateError(f"{source}: sea_state: 'tp' must be >= {TP_MIN:g} s, got {tp!r}")
-        gamma = _number(d, "gamma", source, 3.3)
-        if gamma < 1.0:
-            raise SeaStateError(f"{source}: sea_state: 'gamma' must be >= 1, got {gamma!r}")
-        heading = _number(d, "heading", source, 90.0)
-        spreading = _number(d, "spreading", source, 0.0)
-        if spreading < 0.0:
-            raise SeaStateError(f"{source}: sea_state: 'spreading' must be >= 0, got {spreading!r}")
-        if spectrum == "regular" and spreading != 0.0:
-            raise SeaStateError(f"{source}: sea_state: 'spreading' must be 0 for a regular wave, got {spreading!r}")
-        components = _integer(d, "components", source, 200, 1)
-        seed = _integer(d, "seed", source, 1, 0)
-        depth = d.get("depth")
-        if depth is not None:
-            depth = _number(d, "depth", source)
-            if not depth > 0.0:
-                raise SeaStateError(f"{source}: sea_state: 'depth' must be > 0 m (omit it for deep water), got {depth!r}")
-        return cls(spectrum=str(spectrum), hs=hs, tp=tp, gamma=gamma, heading=heading, spreading=spreading,
-                   components=components, seed=seed, depth=depth)
+        return cls(**_validated(d, source))
+
+    def __post_init__(self):
+        """A sea state built directly (``SeaState(hs=...)``) is checked as a block is; its
+        numbers become floats and ints."""
+        d = dataclasses.asdict(self)
+        if d["depth"] is None:
+            del d["depth"]
+        for key, value in _validated(d, f"SeaState({self.spectrum!r}, ...)").items():
+            object.__setattr__(self, key, value)
 
     def as_mapping(self) -> dict:
         """The block as a plain mapping (``from_mapping`` of it is this sea state)."""
