@@ -19,13 +19,16 @@ def cases() -> list[tuple[str, object]]:
     import msgs_py.codecs as C
     from msgs_py import topics as T
     from revolt_sim_node.model import Simulation, load_params
-    from revolt_sim_node.visualization import scene
+    from revolt_sim_node.runs.scenario import load_scenario
+    from revolt_sim_node.visualization import scene, sea_surface
 
     eta = np.array([1.0, 2.0, 0.1, 0.01, -0.02, 1.5])
     nu = np.array([0.5, 0.01, 0.0, 0.001, 0.002, 0.01])
     q, qd = np.array([3.1, 0.66, -0.99]), np.array([0.01, 0.02, 0.03])
     enabled = {"transport": True}
     prims = scene(Simulation(load_params()))
+    waves = load_scenario("integrated_waves").wave_field(9.81)       # 200 components
+    sea_prims = prims + [sea_surface(waves, 0.0, 0.0, 1.02)]
     odom = C.encode_odometry(1.02, eta[0:3], eta[3:6], nu[0:3], nu[3:6])
     joints = C.encode_crane_joint_state(1.02, q, qd)
     point = C.encode_point_stamped(1.02, q)
@@ -45,6 +48,9 @@ def cases() -> list[tuple[str, object]]:
                                                           enabled)),
         ("decode fsm_status", lambda: C.decode_fsm_status(fsm)),
         ("encode marker_array (5 primitives)", lambda: C.encode_marker_array(1.02, prims)),
+        ("encode marker_array (+ sea, 384 points)", lambda: C.encode_marker_array(1.02, sea_prims)),
+        ("sea surface (9 x 9 elevations)", lambda: sea_surface(waves, 0.0, 0.0, 1.02)),
+        ("wave elevation at the probe", lambda: waves.elevation(0.0, 0.0, 1.02)),
         ("decode stamp_ns", lambda: C.decode_stamp_ns(odom)),
     ]
 
