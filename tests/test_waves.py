@@ -339,6 +339,11 @@ def test_timings_of_elevation_and_force_phasors_for_200_components():
     for i in range(200):
         f.elevation(grid[0], grid[1], i * DT)
     t_grid = (time.perf_counter() - t0) / 200
+    axis = np.linspace(-48, 48, 9)
+    t0 = time.perf_counter()
+    for i in range(200):
+        f.elevation_grid(axis, axis, i * DT)
+    t_factored = (time.perf_counter() - t0) / 200
     x = _synthetic_excitation(f.omega, relative_direction(f.direction, 0.0))
     t0 = time.perf_counter()
     for _ in range(200):
@@ -350,7 +355,8 @@ def test_timings_of_elevation_and_force_phasors_for_200_components():
         phasor_sum(c, f.omega, i * DT)
     t_sum = (time.perf_counter() - t0) / n
     print(f"200 components: elevation at a point {t_point * 1e6:.1f} us, on the 9x9 sea-surface grid "
-          f"{t_grid * 1e6:.1f} us, force_phasors (excitation given) {t_phasors * 1e6:.1f} us, "
+          f"{t_grid * 1e6:.1f} us (elevation_grid {t_factored * 1e6:.1f} us), force_phasors (excitation given) "
+          f"{t_phasors * 1e6:.1f} us, "
           f"phasor_sum at one t {t_sum * 1e6:.1f} us")
 
 
