@@ -117,6 +117,7 @@ DECODERS: dict[str, tuple[tuple[str, ...], Callable[[Any], tuple[float, list[flo
     tp.LOADING_TARGET.name: (XYZ, _xyz_point),
     tp.EXCITATION.name: (XYZ, _force),
     tp.SPREADER_FORCE.name: (XYZ, _force),
+    tp.WAVE_ELEVATION.name: (XYZ, _xyz_point),          # x, y: the probe; z: ζ
 }
 
 
