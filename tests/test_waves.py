@@ -256,6 +256,12 @@ def test_elevation_grid_is_the_elevation_on_a_grid():
     assert WaveField.realise(SeaState(spectrum="none")).elevation_grid(xs, ys, 1.0).shape == (9, 7)
 
 
+def test_a_zero_hs_sea_is_flat():
+    f = WaveField.realise(SeaState(spectrum="jonswap", hs=0.0, tp=7.0))
+    assert f.n == 200 and np.all(f.amplitude == 0.0) and f.elevation(0.0, 0.0, 3.0) == 0.0
+    np.testing.assert_array_equal(f.omega, WaveField.realise(SeaState(spectrum="jonswap", hs=2.0, tp=7.0)).omega)
+
+
 def test_calm_sea_has_no_components():
     f = WaveField.realise(SeaState(spectrum="none"))
     assert f.n == 0 and f.elevation(np.zeros(4), 0.0, 1.0).tolist() == [0.0] * 4

@@ -335,9 +335,11 @@ def spectral_moment(ss: SeaState, n: int = 0) -> float:
 
 
 def frequency_band(ss: SeaState, low_tail: float = BAND_LOW_TAIL, high_tail: float = BAND_HIGH_TAIL) -> tuple[float, float]:
-    """(ω_lo, ω_hi) (rad/s) with ``low_tail`` of m0 below ω_lo and ``high_tail`` above ω_hi."""
-    w, cdf = _cumulative(ss)
-    m0 = cdf[-1] + _m0_tail_above(ss)
+    """(ω_lo, ω_hi) (rad/s) with ``low_tail`` of m0 below ω_lo and ``high_tail`` above ω_hi
+    (independent of Hs: a calm Hs = 0 sea gets the band of Hs = 1 m and zero amplitudes)."""
+    unit = dataclasses.replace(ss, hs=1.0)
+    w, cdf = _cumulative(unit)
+    m0 = cdf[-1] + _m0_tail_above(unit)
     frac = cdf / m0
     if not (frac[0] < low_tail and frac[-1] > 1.0 - high_tail):
         raise ValueError(f"tails {low_tail}, {high_tail} outside the integrated band")
