@@ -81,6 +81,12 @@ def test_a_bad_sea_state_stops_closed_loop_before_anything_runs(tmp_path, capsys
     assert err.startswith("closed_loop: ") and path in err and "'hs'" in err
     assert closed_loop.main(["--scenario", "integrated", "--tp", "7"]) == 2
     assert "needs --hs" in capsys.readouterr().err
+    from revolt_sim_node.runs import launcher
+    assert launcher.main(["--scenario", path, "--quiet"]) == 2            # before any node starts
+    err = capsys.readouterr().err
+    assert err.startswith("loading_run: ") and path in err and "'hs'" in err
+    assert launcher.main(["--scenario", "integrated_waves", "--heading", "nan", "--quiet"]) == 2
+    assert "'heading' must be finite" in capsys.readouterr().err
 
 
 # --- the command-line overrides -------------------------------------------------------------
