@@ -121,3 +121,37 @@ def load_cummins(params: ModelParams, path: str | Path | None = None) -> Cummins
     D = viscous_damping(params, A, hydro.restoring(params))
     return CumminsHydrodynamics(database=db, memory=memory, added_mass=A, damping=D,
                                 buoyancy_stiffness=Cb, design_buoyancy=tau0)
+
+
+def store_memory(path: str | Path, memory: FluidMemory | None = None) -> FluidMemory:
+    """Fit the fluid memory of the database at ``path`` (unless given) and store it in the file
+    (:data:`MEMORY_KEYS`), so a run loads it instead of fitting (~10-20 s)."""
+    path = Path(path)
+    db = HydroDatabase.load(path)
+    memory = memory or FluidMemory.fit(db)
+    with np.load(path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files if k not in MEMORY_KEYS}
+    data.update(memory_Ar=memory.Ar, memory_Br=memory.Br, memory_Cr=memory.Cr,
+                memory_orders=np.array(memory.orders, dtype=np.int64), memory_dt=np.array(float(memory.dt)))
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(tmp, **data)
+    tmp.replace(path)
+    _database_and_memory.cache_clear()
+    return memory
+
+
+def main(argv=None) -> int:
+    """``python -m revolt_sim_node.model.cummins [FILE]``: fit and store the fluid memory."""
+    import argparse
+    ap = argparse.ArgumentParser(description=store_memory.__doc__.splitlines()[0])
+    ap.add_argument("file", nargs="?", default=None, help="database (.npz; default the stored one)")
+    args = ap.parse_args(argv)
+    from .hydro import DEFAULT_FILE
+    path = Path(args.file) if args.file else DEFAULT_FILE
+    m = store_memory(path)
+    print(f"{path}: fluid memory of {m.n_states} states (orders {m.orders}) stored")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

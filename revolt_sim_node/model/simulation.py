@@ -186,8 +186,8 @@ class Simulation:
         A(∞), fluid memory, the hull's buoyancy; :mod:`.cummins`).
     waves : optional
         A realised sea (:class:`~.waves.WaveField`): its first-order wave load acts on the
-        ship (``cummins`` only), sampled at every RK4 stage with the phase at the ship's
-        horizontal position.
+        ship (``cummins`` only), sampled at every RK4 stage, the waves' phase taken at the
+        ship's mean (initial) horizontal position.
     hydro : optional
         A :class:`~.cummins.CumminsHydrodynamics` to use instead of loading the stored one.
     """
@@ -246,6 +246,10 @@ class Simulation:
         self._nu_in = NU_WAVES(self.substeps) if waves is not None else K.NU
         self._u = np.zeros(self._nu_in)
         if waves is not None:
+            # linear seakeeping: the load's wave phase at the ship's mean horizontal position (its
+            # start; moored at the quay, its excursions are small against a wavelength), as the
+            # frequency-domain solution and the elevation probe (DESIGN §9) take it
+            self._wave_origin = (float(eta0[0]), float(eta0[1]))
             self._wave_phasors(eta0[5])
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
@@ -276,8 +280,9 @@ class Simulation:
                              f"(length {self._x[K.X_L]:.3f} m)")
         if self.waves is not None:
             w = self._waves
-            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], float(self._x[K.X_ETA]), float(self._x[K.X_ETA + 1]),
-                                self.time, 0.5 * self.physics_step, 2 * self.substeps + 1, u[K.NU:])
+            x0, y0 = self._wave_origin
+            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], x0, y0, self.time, 0.5 * self.physics_step,
+                                2 * self.substeps + 1, u[K.NU:])
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
