@@ -90,7 +90,7 @@ def test_the_table_tiles_the_vector():
 
 
 #: The entries ``hydrodynamics: cummins`` appended after the legacy table (issue 14).
-CUMMINS_ENTRIES = ("cummins_on", "buoyancy_stiffness", "design_buoyancy", "memory_states")
+CUMMINS_ENTRIES = ("cummins_on", "buoyancy_stiffness", "design_buoyancy", "memory_states", "seakeeping_yaw")
 
 
 def test_offsets_are_module_level_ints_and_the_legacy_layout():

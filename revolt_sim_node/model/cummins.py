@@ -39,6 +39,7 @@ class CumminsHydrodynamics:
     damping: np.ndarray             # (6, 6) viscous D on ν
     buoyancy_stiffness: np.ndarray  # (6, 6) C_b, buoyancy only, about the body origin
     design_buoyancy: np.ndarray     # (6,) τ0: world force (N) and moments about the body origin (N m)
+    seakeeping_yaw: float = 0.0     # rad, ψ0: the mean heading the seakeeping frame turns with
 
     @property
     def memory_order(self) -> int:

@@ -84,6 +84,7 @@ PARAMETERS = (
     ("buoyancy_stiffness", 36),    # C_b (6x6, row-major): the hull's buoyancy only, about the body origin
     ("design_buoyancy", 6),        # τ0: world force (N) and moments about the body origin (N m) at the design pose
     ("memory_states", 1),          # n_ξ, the fluid memory's order; Ar, Br, Cr follow NP in P
+    ("seakeeping_yaw", 1),         # rad, ψ0: the seakeeping frame's heading (the ship's mean heading)
 )
 
 
@@ -145,6 +146,7 @@ P_CUMMINS = PARAMETER_OFFSET["cummins_on"]
 P_CB = PARAMETER_OFFSET["buoyancy_stiffness"]
 P_TAU0 = PARAMETER_OFFSET["design_buoyancy"]
 P_NMEM = PARAMETER_OFFSET["memory_states"]
+P_PSI0 = PARAMETER_OFFSET["seakeeping_yaw"]
 
 # observation vector (see observe())
 O_TIP = 0          # 3 tip position, world
@@ -550,40 +552,70 @@ def _evaluate(x, u, P, dx, obs, stage):
             m_theta = P[P_C55] * eta[4]
             for k in range(3):
                 Mb[k] -= T[0, k] * m_phi + T[1, k] * m_theta
-        # fluid memory μ = Cr ξ (body frame), ξ̇ = Ar ξ + Br ν
+        # Linear seakeeping loads (cummins): the fluid memory and the first-order wave load are
+        # generalized forces of the seakeeping frame (the world turned by the mean heading ψ0),
+        # as the database and the frequency-domain solution define them: forces along its
+        # axes, moments conjugate to the Euler angles; the memory's input is the seakeeping-
+        # frame velocity η̇.  (Applied in the body frame instead, a heaving ship's large
+        # vertical loads tilt with the roll and pump it parametrically.)
         nm = int(P[P_NMEM])
-        if nm > 0:
-            a_r = NP
-            b_r = a_r + nm * nm
-            c_r = b_r + nm * 6
-            for r in range(6):
-                acc = 0.0
-                for c in range(nm):
-                    acc += P[c_r + nm * r + c] * x[NX + c]
-                if r < 3:
-                    Fb[r] -= acc
-                else:
-                    Mb[r - 3] -= acc
-            for r in range(nm):
-                acc = 0.0
-                for c in range(nm):
-                    acc += P[a_r + nm * r + c] * x[NX + c]
-                for c in range(6):
-                    acc += P[b_r + 6 * r + c] * nu[c]
-                dx[NX + r] = acc
-        # first-order wave load (body frame, about the body origin)
-        if u.size > NU:
-            w0 = NU + 6 * stage
+        waves = u.size > NU
+        if nm > 0 or waves:
+            c0 = math.cos(P[P_PSI0])
+            s0 = math.sin(P[P_PSI0])
+            tau = np.zeros(6)
+            if waves:
+                w0 = NU + 6 * stage
+                for k in range(6):
+                    tau[k] = u[w0 + k]
+            if nm > 0:
+                # μ = Cr ξ, ξ̇ = Ar ξ + Br η̇_sk
+                vw = mv(R, v)
+                Te = euler_rate_matrix(eta[3], eta[4])
+                er = mv(Te, w)
+                eta_dot = np.empty(6)
+                eta_dot[0] = c0 * vw[0] + s0 * vw[1]
+                eta_dot[1] = -s0 * vw[0] + c0 * vw[1]
+                eta_dot[2] = vw[2]
+                for k in range(3):
+                    eta_dot[3 + k] = er[k]
+                a_r = NP
+                b_r = a_r + nm * nm
+                c_r = b_r + nm * 6
+                for r in range(6):
+                    acc = 0.0
+                    for c in range(nm):
+                        acc += P[c_r + nm * r + c] * x[NX + c]
+                    tau[r] -= acc
+                for r in range(nm):
+                    acc = 0.0
+                    for c in range(nm):
+                        acc += P[a_r + nm * r + c] * x[NX + c]
+                    for c in range(6):
+                        acc += P[b_r + 6 * r + c] * eta_dot[c]
+                    dx[NX + r] = acc
+            fw0 = c0 * tau[0] - s0 * tau[1]        # seakeeping frame → world
+            fw1 = s0 * tau[0] + c0 * tau[1]
+            Te = euler_rate_matrix(eta[3], eta[4])
             for k in range(3):
-                Fb[k] += u[w0 + k]
-                Mb[k] += u[w0 + 3 + k]
+                Fb[k] += R[0, k] * fw0 + R[1, k] * fw1 + R[2, k] * tau[2]
+                Mb[k] += Te[0, k] * tau[3] + Te[1, k] * tau[4] + Te[2, k] * tau[5]
         # linear damping on body-origin velocities
         for r in range(3):
             for c in range(6):
                 Fb[r] -= P[P_D + 6 * r + c] * nu[c]
                 Mb[r] -= P[P_D + 6 * (r + 3) + c] * nu[c]
-        pv = x[X_P:X_P + 3]
-        pw = x[X_P + 3:X_P + 6]
+        pv = x[X_P:X_P + 3].copy()
+        pw = x[X_P + 3:X_P + 6].copy()
+        if cummins:
+            # linear added mass: A(∞) adds inertia (the −A ν̇ force) but no Coriolis/Munk
+            # terms; those of the ideal-fluid Kirchhoff equations, (A ν) × ν, are not in the
+            # linear seakeeping model the database belongs to (and with A33 ≫ A22 they roll
+            # the ship parametrically in heave)
+            for r in range(3):
+                for c in range(6):
+                    pv[r] -= P[P_A + 6 * r + c] * nu[c]
+                    pw[r] -= P[P_A + 6 * (r + 3) + c] * nu[c]
         dpv = cross(pv, w) + Fb
         dpw = cross(pw, w) + cross(pv, v) + Mb
         rdot = mv(R, v)
