@@ -102,9 +102,14 @@ class HullShape:
         return np.where(inside, self.waterline(xi) * s, 0.0)
 
 
+@lru_cache(maxsize=8)
 def _gauss01(n):
+    """Gauss–Legendre nodes and weights on [0, 1] (cached: leggauss is an eigenproblem)."""
     x, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * (x + 1.0), 0.5 * w
+    x, w = 0.5 * (x + 1.0), 0.5 * w
+    x.flags.writeable = False
+    w.flags.writeable = False
+    return x, w
 
 
 def shape_hydrostatics(shape: HullShape, n: int = 240) -> dict:
@@ -149,6 +154,21 @@ def shape_hydrostatics(shape: HullShape, n: int = 240) -> dict:
     }
 
 
+def _waterplane(shape: HullShape, n: int = 240) -> dict:
+    """The waterplane figures of :func:`shape_hydrostatics` alone (1-D quadrature, for the fit)."""
+    u, wu = _gauss01(n)
+    L = shape.length
+    A = Ax = Axx = It = 0.0
+    for sign in (1.0, -1.0):
+        x, dx = sign * u * L / 2.0, wu * L / 2.0
+        b = shape.waterline(sign * u)
+        A += np.sum(2.0 * b * dx)
+        Ax += np.sum(2.0 * b * x * dx)
+        Axx += np.sum(2.0 * b * x * x * dx)
+        It += np.sum(2.0 / 3.0 * b ** 3 * dx)
+    return {"waterplane_area": A, "lcf": Ax / A, "i_t": It, "i_l": Axx - A * (Ax / A) ** 2}
+
+
 def _newton(residual, p0, lower, upper, tol=1e-13, max_iter=100):
     """Damped Newton with a forward-difference Jacobian, kept inside the box [lower, upper]."""
     p = np.asarray(p0, dtype=float)
@@ -189,7 +209,7 @@ def fit_hull(targets: dict = DELFTSHIP) -> HullShape:
     L = base.length
 
     def wl_residual(p):
-        h = shape_hydrostatics(replace(base, m_fwd=p[0], n_fwd=p[1], m_aft=p[2], n_aft=p[3]))
+        h = _waterplane(replace(base, m_fwd=p[0], n_fwd=p[1], m_aft=p[2], n_aft=p[3]))
         return np.array([h["waterplane_area"] / targets["waterplane_area"] - 1.0,
                          (h["lcf"] - targets["lcf"]) / L,
                          h["i_t"] / targets["i_t"] - 1.0,
@@ -212,7 +232,7 @@ def fit_hull(targets: dict = DELFTSHIP) -> HullShape:
 
 @lru_cache(maxsize=1)
 def revolt_hull() -> HullShape:
-    """The fitted ReVolt hull (solved once per process, ~0.1 s)."""
+    """The fitted ReVolt hull (solved once per process, ~0.5 s)."""
     return fit_hull()
 
 

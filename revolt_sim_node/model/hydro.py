@@ -48,6 +48,7 @@ from __future__ import annotations
 import json
 import zipfile
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -251,12 +252,15 @@ class HydroDatabase:
             out.append(self.added_mass_inf - (np.trapezoid(f, t, axis=0) / w).reshape(6, 6))
         return np.array(out)
 
-    def frequency_response(self, M, C, omega, heading, D=None) -> np.ndarray:
+    def frequency_response(self, M, C, omega, heading, D=None, memory: "FluidMemory | None" = None) -> np.ndarray:
         """Motion per metre of wave amplitude, (…, 6) complex in the file's e^{+iωt} convention:
         x = [-ω²(M + A(ω)) + iω(B(ω) + D) + C]⁻¹ X(ω, β).
 
         M (6, 6) the rigid-body mass about the body origin, C (6, 6) the total restoring
-        (``hydrostatic_stiffness`` plus the weight terms), D (6, 6) extra linear damping.
+        (``hydrostatic_stiffness`` plus the weight terms), D (6, 6) extra linear damping. With
+        ``memory`` (a :class:`FluidMemory`), A(ω) and B(ω) are those of the time-domain model,
+        A(∞) + Im K̂(iω)/ω and Re K̂(iω): the exact frequency-domain twin of the Cummins
+        simulation (it differs from the BEM's A(ω) by the fit and by the B tail, ≲ 4 %).
         """
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         M = np.asarray(M, dtype=float)
@@ -264,7 +268,11 @@ class HydroDatabase:
         D = np.zeros((6, 6)) if D is None else np.asarray(D, dtype=float)
         X = self.X(w, heading)
         X = np.broadcast_to(X, w.shape + (6,))
-        H = (-w[:, None, None] ** 2 * (M + self.A(w)) + 1j * w[:, None, None] * (self.B(w) + D) + C)
+        if memory is None:
+            Aw, Bw = self.A(w), self.B(w)
+        else:
+            Aw, Bw = memory.added_mass(w, self.added_mass_inf), memory.damping(w)
+        H = (-w[:, None, None] ** 2 * (M + Aw) + 1j * w[:, None, None] * (Bw + D) + C)
         x = np.linalg.solve(H, X[..., None])[..., 0]
         return x if np.ndim(omega) else x[0]
 
@@ -367,6 +375,14 @@ class FluidMemory:
             Cr[idx, k:k + n] = C_
             k += n
         return cls(Ar, Br, Cr, tuple(orders), dt)
+
+
+@lru_cache(maxsize=4)
+def load_with_memory(path: str | None = None, orders=(18, 12)) -> tuple[HydroDatabase, FluidMemory]:
+    """The database and its fitted fluid memory, once per process and file (the fit takes
+    ~2.5 s: Kung's SVD and the passivity-constrained least squares)."""
+    db = HydroDatabase.load(path)
+    return db, FluidMemory.fit(db, orders=tuple(orders))
 
 
 PASSIVITY_GRID = np.unique(np.concatenate([np.geomspace(1e-3, 0.1, 60), np.arange(0.1, 10.0, 0.01),
