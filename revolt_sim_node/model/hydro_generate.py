@@ -93,7 +93,34 @@ def solve(body, omegas, headings, *, depth=np.inf, rho=hull.RHO, g=hull.G, progr
     import capytaine as cpt
     from capytaine.bem.airy_waves import froude_krylov_force
 
-    solver = cpt.BEMSolver()
+    from capytaine.green_functions.abstract_green_function import GreenFunctionEvaluationError
+
+    main = cpt.BEMSolver()
+    # Finite depth: Delhommeau's Prony fit of the finite-depth Green function fails for small
+    # kh (ω = 0.1 rad/s at 15 m: kh = 0.12). There FinGreen3D (Liu et al.) takes over, on the
+    # hull without its lid (FinGreen3D cannot evaluate panels on z = 0; at such low ω there
+    # is no irregular frequency to remove: the first is ≈ 1.6 rad/s).
+    fallback = cpt.BEMSolver(green_function=cpt.FinGreen3D())
+    bare = cpt.FloatingBody(mesh=body.mesh, dofs=body.dofs, center_of_mass=body.center_of_mass,
+                            mass=body.mass, name=body.name)
+    fallback_omegas = []
+    use = {}
+
+    def solver_for(omega):
+        return use.get(omega, (main, body))
+
+    def pick(omega):
+        """Delhommeau with the lid if it can evaluate this ω and depth, else FinGreen3D bare."""
+        try:
+            pb = cpt.RadiationProblem(body=body, radiating_dof="Heave", omega=omega, water_depth=depth, rho=rho, g=g)
+            main.solve(pb, keep_details=False, _check_wavelength=False)
+            use[omega] = (main, body)
+        except GreenFunctionEvaluationError:
+            if not (np.isfinite(depth) and 0.0 < omega < np.inf):
+                raise
+            use[omega] = (fallback, bare)
+            fallback_omegas.append(float(omega))
+
     nw, nb = len(omegas), len(headings)
     A = np.zeros((nw, 6, 6))
     B = np.zeros((nw, 6, 6))
@@ -103,8 +130,10 @@ def solve(body, omegas, headings, *, depth=np.inf, rho=hull.RHO, g=hull.G, progr
     def radiation(omega):
         a = np.zeros((6, 6))
         b = np.zeros((6, 6))
+        pick(omega)
+        solver, b_ = solver_for(omega)
         for j, dof in enumerate(DOFS):
-            pb = cpt.RadiationProblem(body=body, radiating_dof=dof, omega=omega, water_depth=depth, rho=rho, g=g)
+            pb = cpt.RadiationProblem(body=b_, radiating_dof=dof, omega=omega, water_depth=depth, rho=rho, g=g)
             res = solver.solve(pb, keep_details=False, _check_wavelength=False)
             for i, d in enumerate(DOFS):
                 a[i, j] = float(res.added_mass[d])
@@ -114,8 +143,9 @@ def solve(body, omegas, headings, *, depth=np.inf, rho=hull.RHO, g=hull.G, progr
     t0 = time.perf_counter()
     for k, w in enumerate(omegas):
         A[k], B[k] = radiation(float(w))
+        solver, b_ = solver_for(float(w))
         for m, beta in enumerate(headings):
-            pb = cpt.DiffractionProblem(body=body, wave_direction=float(beta), omega=float(w),
+            pb = cpt.DiffractionProblem(body=b_, wave_direction=float(beta), omega=float(w),
                                         water_depth=depth, rho=rho, g=g)
             res = solver.solve(pb, keep_details=False, _check_wavelength=False)
             fk = froude_krylov_force(pb)
@@ -123,11 +153,15 @@ def solve(body, omegas, headings, *, depth=np.inf, rho=hull.RHO, g=hull.G, progr
             Ffk[k, m] = [complex(fk[d]) for d in DOFS]
         if progress:
             progress(f"  ω = {w:5.2f} rad/s  ({k + 1}/{nw}, {time.perf_counter() - t0:6.1f} s)")
-    out = {"A": A, "B": B, "F_diff": Fd, "F_FK": Ffk}
+    out = {"A": A, "B": B, "F_diff": Fd, "F_FK": Ffk, "fallback_omegas": fallback_omegas}
     if infinite:
         out["A_inf"] = radiation(np.inf)[0]
     if zero:
-        out["A_zero"] = radiation(0.0)[0]
+        try:
+            out["A_zero"] = radiation(0.0)[0]
+        except Exception as e:      # optional key: Capytaine cannot do ω = 0 in every depth
+            if progress:
+                progress(f"  A(0) not solved ({type(e).__name__}: {e}); the key is optional")
     return out
 
 
@@ -220,6 +254,7 @@ def generate(level: str = "fine", depth: float = np.inf, progress=print, command
                  "waterline_panel_length_m": float(np.diff(half.vertices.reshape(-1, hull.MESH_LEVELS[level]["n_girth"] + 1, 3)[:, 0, 0]).max()),
                  "symmetry": "xOz", "lid": "internal lid on z = 0"},
         "mesh_hydrostatics": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in hs_mesh.items()},
+        "finite_depth_fallback_omegas": r["fallback_omegas"],
         "capytaine_version": cpt.__version__,
         "solve_time_s": solve_time,
         "generator_command": command,
@@ -229,7 +264,7 @@ def generate(level: str = "fine", depth: float = np.inf, progress=print, command
     return {
         "omega": OMEGA, "heading": HEADING,
         "added_mass": r["A"], "radiation_damping": r["B"],
-        "added_mass_inf": r["A_inf"], "added_mass_zero": r["A_zero"],
+        "added_mass_inf": r["A_inf"], **({"added_mass_zero": r["A_zero"]} if "A_zero" in r else {}),
         "excitation": exc, "froude_krylov": fk,
         "hydrostatic_stiffness": C,
         "displaced_volume": np.float64(hs["volume"]),
