@@ -386,6 +386,53 @@ def test_frequency_response_long_waves_heave_follows_the_surface(db, memory):
         assert abs(xm[2]) == pytest.approx(abs(x[2]), rel=0.01)
 
 
+def test_released_ship_in_calm_water_never_gains_energy(db, memory):
+    """Linear Cummins model of the free ship, (M + A∞) η̈ + Cr ξ + C η = 0, ξ̇ = Ar ξ + Br η̇,
+    released from a heave, roll and pitch offset with the memory at rest, stepped exactly (the
+    matrix exponential of the whole linear system, 0.05 s steps to 300 s): the mechanical energy
+    ½ η̇ᵀ(M + A∞)η̇ + ½ ηᵀCη never exceeds its start (a passive memory returns at most what it
+    took: 1e-9 relative is round-off), and the restored motions die out. Surge, sway and yaw
+    have no restoring."""
+    from scipy.linalg import expm
+    M, m, r = _ship_mass_matrix(db)
+    C = _total_stiffness(db, m, r)
+    C = 0.5 * (C + C.T)                   # the weight cancels the buoyancy's C46 (x_G = x_B)
+    Mi = np.linalg.inv(M + db.added_mass_inf)
+    n = memory.n_states
+    S = np.zeros((12 + n, 12 + n))
+    S[:6, 6:12] = np.eye(6)
+    S[6:12, :6] = -Mi @ C
+    S[6:12, 12:] = -Mi @ memory.Cr
+    S[12:, 6:12] = memory.Br
+    S[12:, 12:] = memory.Ar
+    h = 0.05
+    Phi = expm(S * h)
+    x = np.zeros(12 + n)
+    x[2], x[3], x[4] = 0.5, np.radians(3.0), np.radians(1.0)
+    Ms = 0.5 * ((M + db.added_mass_inf) + (M + db.added_mass_inf).T)
+
+    def energy(x):
+        return 0.5 * x[6:12] @ Ms @ x[6:12] + 0.5 * x[:6] @ C @ x[:6]
+
+    E0 = energy(x)
+    E = []
+    for _ in range(int(300 / h)):
+        x = Phi @ x
+        E.append(energy(x))
+    E = np.array(E)
+    print(f"\nreleased ship: E(0) {E0:.4e} J, max E/E(0) {E.max() / E0:.6f}, E(60 s)/E(0) {E[int(60 / h) - 1] / E0:.3e}, "
+          f"E(300 s)/E(0) {E[-1] / E0:.3e}")
+    assert E.max() <= E0 * (1 + 1e-9)
+    # heave and pitch die out (to < 2 % of the offsets). Roll (natural period ≈ 25 s, where the
+    # wave radiation damping B44 is < 1 % of its peak) rings down slowly: potential flow has
+    # almost no roll damping there, the viscous part is the model's D44. What is left besides is
+    # a steady drift in sway/yaw that potential flow does not damp (K̂(0) = 0).
+    print(f"  after 300 s: heave {x[2]:.2e} m, roll {np.degrees(x[3]):.2e}°, pitch {np.degrees(x[4]):.2e}°, "
+          f"drift velocities {np.round(x[6:12][[0, 1, 5]], 5)}")
+    assert abs(x[2]) < 0.02 * 0.5 and abs(x[4]) < 0.02 * np.radians(1.0)
+    assert E[-1] < 0.05 * E0
+
+
 # ---------------------------------------------------------------------------------------------
 # bad files
 

@@ -289,7 +289,13 @@ class FluidMemory:
     from samples of K(t), like WEC-Sim's imp2ss. Chosen over a per-entry frequency-domain fit
     (Perez & Fossen's FDI) because one realisation per group shares its states across the nine
     entries (including the couplings) instead of adding states per entry, and it matches K(t),
-    the quantity the time-domain model convolves, directly.
+    the quantity the time-domain model convolves, directly. ERA alone is neither passive nor
+    zero at ω = 0 (B is ~0 below 0.4 rad/s for surge, sway, roll and yaw, so a small fit error
+    makes Sym B_fit indefinite there): Cr is refitted by a constrained least squares
+    (:func:`_enforce`) with K̂(0) = 0 and Sym B_fit(ω) ⪰ 0. Default 18 + 12 = 30 states: every
+    significant K_ij within 1.6 % L2 (0-30 s); 16 + 12 gives 3.6 %, 14 + 10 7 %.
+    Time step: :meth:`discretize` gives the exact zero-order-hold step (the poles' real parts
+    are -0.26…-1.5 1/s, |λ| ≤ 2.9 rad/s: a 2.5 ms sub-step is 1/140 of the fastest scale).
     """
     Ar: np.ndarray      # (n, n) 1/s
     Br: np.ndarray      # (n, 6)

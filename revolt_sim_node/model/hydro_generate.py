@@ -6,7 +6,8 @@ Writes ``revolt_sim_node/params/revolt_hydro.npz`` (keys and conventions: :mod:`
 hull is :mod:`.hull`'s parametric ReVolt; the mesh is the port half with the xOz reflection
 symmetry (Capytaine solves two half-size systems) and an internal lid on the waterplane, which
 removes the irregular frequencies (the first one of a 60 × 14.5 × 5 m hull is ≈ 1.6 rad/s,
-inside the 0.1–3.0 rad/s range). Per frequency: 6 radiation problems and 13 diffraction
+inside the 0.1–3.0 rad/s range; measured without the lid: B33(1.6 rad/s) 8 % low, B66(3.0)
+12 % high, spikes that the lid removes). Per frequency: 6 radiation problems and 13 diffraction
 problems (0°–180°, every 15°), which share one matrix (the engine caches it); the headings
 195°–345° follow from the symmetry. A(∞) and A(0) are solved too.
 
