@@ -16,7 +16,8 @@ import pytest
 from revolt_sim_node.model import hull
 from revolt_sim_node.model.hydro import (ANTISYMMETRIC_DOFS, DEFAULT_FILE, HEADING, MIRROR_SIGN, OMEGA,
                                          REQUIRED_KEYS, SYMMETRIC_DOFS, FluidMemory, HydroDatabase,
-                                         HydroDataError, _l2_error, significant_entries)
+                                         HydroDataError, _l2_error, significant_entries,
+                                         weight_stiffness)
 from revolt_sim_node.model.params import load_params
 
 RHO, G = hull.RHO, hull.G
@@ -50,13 +51,26 @@ def _ship_mass_matrix(db):
 
 
 def _total_stiffness(db, m, r):
-    """Buoyancy (stored) + the weight of the ship at r (Capytaine's rigid-body weight terms)."""
-    C = db.hydrostatic_stiffness.copy()
-    C[3, 3] += -m * db.g * r[2]
-    C[4, 4] += -m * db.g * r[2]
-    C[3, 5] += m * db.g * r[0]
-    C[4, 5] += m * db.g * r[1]
-    return C
+    """Buoyancy (stored) + the weight of the ship at r."""
+    return db.hydrostatic_stiffness + weight_stiffness(m, r, db.g)
+
+
+def test_buoyancy_plus_weight_is_the_thesis_restoring(db):
+    """The stored buoyancy stiffness plus the ship's weight (m = ρ∇ at the Delftship VCG, x_G =
+    LCB) gives the thesis' restoring about the deck origin: C33 = ρgA_wp, C44 = ρg∇·0.387 m
+    (app. D eq. 23), pitch ρg∇·GM_L with KM_L = 76.591 m (app. D eq. 28: 1.627e9), and no
+    roll–yaw term (the weight cancels the buoyancy's C46). The hull's figures are exact: 1e-3."""
+    m = db.rho * db.displaced_volume
+    C = _total_stiffness(db, m, (db.centre_of_buoyancy[0], 0.0, 7.493 - 12.5))
+    print(f"\nC33 {C[2, 2]:.4e} N/m, C44 {C[3, 3]:.4e} N m/rad, C55 {C[4, 4]:.4e} N m/rad, C35 {C[2, 4]:.4e} N, "
+          f"C46 {C[3, 5]:.1e}")
+    assert C[2, 2] == pytest.approx(7.425399915e6, rel=1e-3)
+    assert C[3, 3] == pytest.approx(9.112331903e6, rel=1e-3)
+    # GM_L is about the centre of floatation; about midship C55 has A_wp x_F² more, which the
+    # heave coupling C35 = -ρgA_wp x_F takes back when heave is free: C55 - C35²/C33
+    assert C[4, 4] - C[2, 4] ** 2 / C[2, 2] == pytest.approx(
+        db.rho * db.g * db.displaced_volume * (76.591 - 7.493), rel=1e-3)
+    assert abs(C[3, 5]) < 1e-6 * C[3, 3]
 
 
 # ---------------------------------------------------------------------------------------------

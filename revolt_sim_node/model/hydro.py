@@ -277,6 +277,20 @@ class HydroDatabase:
         return x if np.ndim(omega) else x[0]
 
 
+def weight_stiffness(mass: float, cog, g: float = 9.81) -> np.ndarray:
+    """The restoring of a weight m g at ``cog`` (body frame, m), about the body origin, (6, 6):
+    C44 = C55 = -m g z_G, C46 = m g x_G, C56 = m g y_G (Capytaine's / WAMIT's rigid-body
+    terms). Add one per body (ship, crane links, spreader, containers) to
+    ``hydrostatic_stiffness``: e.g. the ship alone, m = ρ∇ at z_G = -5.007 m, gives
+    C44 = ρ g ∇ GM with GM = 0.387 m."""
+    x, y, z = (float(c) for c in cog)
+    C = np.zeros((6, 6))
+    C[3, 3] = C[4, 4] = -mass * g * z
+    C[3, 5] = mass * g * x
+    C[4, 5] = mass * g * y
+    return C
+
+
 # ---------------------------------------------------------------------------------------------
 # Fluid-memory state space
 
