@@ -48,6 +48,7 @@ from __future__ import annotations
 import json
 import zipfile
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -251,12 +252,15 @@ class HydroDatabase:
             out.append(self.added_mass_inf - (np.trapezoid(f, t, axis=0) / w).reshape(6, 6))
         return np.array(out)
 
-    def frequency_response(self, M, C, omega, heading, D=None) -> np.ndarray:
+    def frequency_response(self, M, C, omega, heading, D=None, memory: "FluidMemory | None" = None) -> np.ndarray:
         """Motion per metre of wave amplitude, (…, 6) complex in the file's e^{+iωt} convention:
         x = [-ω²(M + A(ω)) + iω(B(ω) + D) + C]⁻¹ X(ω, β).
 
         M (6, 6) the rigid-body mass about the body origin, C (6, 6) the total restoring
-        (``hydrostatic_stiffness`` plus the weight terms), D (6, 6) extra linear damping.
+        (``hydrostatic_stiffness`` plus the weight terms), D (6, 6) extra linear damping. With
+        ``memory`` (a :class:`FluidMemory`), A(ω) and B(ω) are those of the time-domain model,
+        A(∞) + Im K̂(iω)/ω and Re K̂(iω): the exact frequency-domain twin of the Cummins
+        simulation (it differs from the BEM's A(ω) by the fit and by the B tail, ≲ 4 %).
         """
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         M = np.asarray(M, dtype=float)
@@ -264,9 +268,27 @@ class HydroDatabase:
         D = np.zeros((6, 6)) if D is None else np.asarray(D, dtype=float)
         X = self.X(w, heading)
         X = np.broadcast_to(X, w.shape + (6,))
-        H = (-w[:, None, None] ** 2 * (M + self.A(w)) + 1j * w[:, None, None] * (self.B(w) + D) + C)
+        if memory is None:
+            Aw, Bw = self.A(w), self.B(w)
+        else:
+            Aw, Bw = memory.added_mass(w, self.added_mass_inf), memory.damping(w)
+        H = (-w[:, None, None] ** 2 * (M + Aw) + 1j * w[:, None, None] * (Bw + D) + C)
         x = np.linalg.solve(H, X[..., None])[..., 0]
         return x if np.ndim(omega) else x[0]
+
+
+def weight_stiffness(mass: float, cog, g: float = 9.81) -> np.ndarray:
+    """The restoring of a weight m g at ``cog`` (body frame, m), about the body origin, (6, 6):
+    C44 = C55 = -m g z_G, C46 = m g x_G, C56 = m g y_G (Capytaine's / WAMIT's rigid-body
+    terms). Add one per body (ship, crane links, spreader, containers) to
+    ``hydrostatic_stiffness``: e.g. the ship alone, m = ρ∇ at z_G = -5.007 m, gives
+    C44 = ρ g ∇ GM with GM = 0.387 m."""
+    x, y, z = (float(c) for c in cog)
+    C = np.zeros((6, 6))
+    C[3, 3] = C[4, 4] = -mass * g * z
+    C[3, 5] = mass * g * x
+    C[4, 5] = mass * g * y
+    return C
 
 
 # ---------------------------------------------------------------------------------------------
@@ -281,7 +303,13 @@ class FluidMemory:
     from samples of K(t), like WEC-Sim's imp2ss. Chosen over a per-entry frequency-domain fit
     (Perez & Fossen's FDI) because one realisation per group shares its states across the nine
     entries (including the couplings) instead of adding states per entry, and it matches K(t),
-    the quantity the time-domain model convolves, directly.
+    the quantity the time-domain model convolves, directly. ERA alone is neither passive nor
+    zero at ω = 0 (B is ~0 below 0.4 rad/s for surge, sway, roll and yaw, so a small fit error
+    makes Sym B_fit indefinite there): Cr is refitted by a constrained least squares
+    (:func:`_enforce`) with K̂(0) = 0 and Sym B_fit(ω) ⪰ 0. Default 18 + 12 = 30 states: every
+    significant K_ij within 1.6 % L2 (0-30 s); 16 + 12 gives 3.6 %, 14 + 10 7 %.
+    Time step: :meth:`discretize` gives the exact zero-order-hold step (the poles' real parts
+    are -0.26…-1.5 1/s, |λ| ≤ 2.9 rad/s: a 2.5 ms sub-step is 1/140 of the fastest scale).
     """
     Ar: np.ndarray      # (n, n) 1/s
     Br: np.ndarray      # (n, 6)
@@ -367,6 +395,14 @@ class FluidMemory:
             Cr[idx, k:k + n] = C_
             k += n
         return cls(Ar, Br, Cr, tuple(orders), dt)
+
+
+@lru_cache(maxsize=4)
+def load_with_memory(path: str | None = None, orders=(18, 12)) -> tuple[HydroDatabase, FluidMemory]:
+    """The database and its fitted fluid memory, once per process and file (the fit takes
+    ~2.5 s: Kung's SVD and the passivity-constrained least squares)."""
+    db = HydroDatabase.load(path)
+    return db, FluidMemory.fit(db, orders=tuple(orders))
 
 
 PASSIVITY_GRID = np.unique(np.concatenate([np.geomspace(1e-3, 0.1, 60), np.arange(0.1, 10.0, 0.01),
