@@ -383,6 +383,74 @@ def ship_block(G, Ilinks, P):
 
 
 @jit
+def seakeeping_jacobian(eta, P):
+    """J (6×6) with η̇_sk = J ν: the seakeeping frame's velocity (the world turned by ψ0, then
+    the Euler-angle rates) of the body twist ν: blkdiag(Rz(ψ0)ᵀ R, T)."""
+    R = rot_zyx(eta[3], eta[4], eta[5])
+    T = euler_rate_matrix(eta[3], eta[4])
+    c0 = math.cos(P[P_PSI0])
+    s0 = math.sin(P[P_PSI0])
+    J = np.zeros((6, 6))
+    for c in range(3):
+        J[0, c] = c0 * R[0, c] + s0 * R[1, c]
+        J[1, c] = -s0 * R[0, c] + c0 * R[1, c]
+        J[2, c] = R[2, c]
+        for r in range(3):
+            J[3 + r, 3 + c] = T[r, c]
+    return J
+
+
+@jit
+def seakeeping_jacobian_rate(eta, nu, P):
+    """J̇ along the motion: the linear block Rz(ψ0)ᵀ R S(ω), the angular block Ṫ(φ, θ)."""
+    J = seakeeping_jacobian(eta, P)
+    w = nu[3:6]
+    Jd = np.zeros((6, 6))
+    # d/dt (Rz0ᵀ R) = (Rz0ᵀ R) S(ω), S(ω) x = ω × x
+    for r in range(3):
+        a0, a1, a2 = J[r, 0], J[r, 1], J[r, 2]
+        Jd[r, 0] = a1 * w[2] - a2 * w[1]
+        Jd[r, 1] = a2 * w[0] - a0 * w[2]
+        Jd[r, 2] = a0 * w[1] - a1 * w[0]
+    T = euler_rate_matrix(eta[3], eta[4])
+    phid = T[0, 0] * w[0] + T[0, 1] * w[1] + T[0, 2] * w[2]
+    thd = T[1, 0] * w[0] + T[1, 1] * w[1] + T[1, 2] * w[2]
+    cf, sf = math.cos(eta[3]), math.sin(eta[3])
+    ct, st = math.cos(eta[4]), math.sin(eta[4])
+    tt = st / ct
+    sec2 = 1.0 / (ct * ct)
+    # ∂T/∂φ φ̇ + ∂T/∂θ θ̇ for T = [[1, sφ tθ, cφ tθ], [0, cφ, −sφ], [0, sφ/cθ, cφ/cθ]]
+    Jd[3, 4] = cf * tt * phid + sf * sec2 * thd
+    Jd[3, 5] = -sf * tt * phid + cf * sec2 * thd
+    Jd[4, 4] = -sf * phid
+    Jd[4, 5] = -cf * phid
+    Jd[5, 4] = cf / ct * phid + sf * st * sec2 * thd
+    Jd[5, 5] = -sf / ct * phid + cf * st * sec2 * thd
+    return Jd
+
+
+@jit
+def added_mass_body(eta, P):
+    """Jᵀ A(∞) J: the seakeeping-frame added mass on the body twist (``hydrodynamics: cummins``)."""
+    J = seakeeping_jacobian(eta, P)
+    AJ = np.zeros((6, 6))
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += P[P_A + 6 * r + k] * J[k, c]
+            AJ[r, c] = acc
+    out = np.zeros((6, 6))
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += J[k, r] * AJ[k, c]
+            out[r, c] = acc
+    return out
+
+
+@jit
 def _add_point_inertia(IO, m, r):
     rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     for a in range(3):
@@ -465,11 +533,18 @@ def _evaluate(x, u, P, dx, obs, stage):
 
     # ship twist from momentum
     nu = np.zeros(6)
+    cummins = P[P_CUMMINS] != 0.0
     if not fixed:
         B = ship_block(G, Ilinks, P)
-        for r in range(6):
-            for c in range(6):
-                B[r, c] += P[P_A + 6 * r + c]
+        if cummins:
+            Ab = added_mass_body(eta, P)
+            for r in range(6):
+                for c in range(6):
+                    B[r, c] += Ab[r, c]
+        else:
+            for r in range(6):
+                for c in range(6):
+                    B[r, c] += P[P_A + 6 * r + c]
         pc = crane_relative_momentum(G, Ilinks, Jv, Jw, qd, P)
         nu = solve_spd(B, x[X_P:X_P + 6] - pc)
     v = nu[0:3]
@@ -523,7 +598,6 @@ def _evaluate(x, u, P, dx, obs, stage):
             Mext[k] = u[U_MSHIP + k]
         Fb += mtv(R, Fext)
         Mb += mtv(R, Mext)
-        cummins = P[P_CUMMINS] != 0.0
         if cummins:
             # the ship's own weight at its CoG (the hull's buoyancy below carries it)
             rcg = P[P_RCG:P_RCG + 3]
@@ -608,14 +682,34 @@ def _evaluate(x, u, P, dx, obs, stage):
         pv = x[X_P:X_P + 3].copy()
         pw = x[X_P + 3:X_P + 6].copy()
         if cummins:
-            # linear added mass: A(∞) adds inertia (the −A ν̇ force) but no Coriolis/Munk
-            # terms; those of the ideal-fluid Kirchhoff equations, (A ν) × ν, are not in the
-            # linear seakeeping model the database belongs to (and with A33 ≫ A22 they roll
-            # the ship parametrically in heave)
-            for r in range(3):
+            # A(∞) acts in the seakeeping frame, −A η̈ with η̇ = J ν (the database's and the
+            # frequency domain's added-mass force): its kinetic energy ½ η̇ᵀ A η̇ gives the body
+            # block Jᵀ A J above and the momentum Jᵀ A η̇, whose rate is Jᵀ A η̈ + J̇ᵀ A η̇.
+            # So the rigid-body Kirchhoff terms take the rigid momentum p − Jᵀ A η̇ only, and
+            # J̇ᵀ A η̇ is added.  (A body-frame A would couple the heave acceleration into sway
+            # through the roll angle and roll the ship parametrically.)
+            J = seakeeping_jacobian(eta, P)
+            Jd = seakeeping_jacobian_rate(eta, nu, P)
+            ed = np.zeros(6)
+            for r in range(6):
                 for c in range(6):
-                    pv[r] -= P[P_A + 6 * r + c] * nu[c]
-                    pw[r] -= P[P_A + 6 * (r + 3) + c] * nu[c]
+                    ed[r] += J[r, c] * nu[c]
+            Aed = np.zeros(6)
+            for r in range(6):
+                for c in range(6):
+                    Aed[r] += P[P_A + 6 * r + c] * ed[c]
+            for r in range(6):
+                pa = 0.0
+                extra = 0.0
+                for c in range(6):
+                    pa += J[c, r] * Aed[c]
+                    extra += Jd[c, r] * Aed[c]
+                if r < 3:
+                    pv[r] -= pa
+                    Fb[r] += extra
+                else:
+                    pw[r - 3] -= pa
+                    Mb[r - 3] += extra
         dpv = cross(pv, w) + Fb
         dpw = cross(pw, w) + cross(pv, v) + Mb
         rdot = mv(R, v)

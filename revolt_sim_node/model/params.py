@@ -167,6 +167,7 @@ class HydrodynamicsParams:
     sway_decay_time: float       # s, (m + A22(∞)) / D22
     yaw_decay_time: float        # s, (I66 + A66(∞)) / D66
     roll_damping_ratio: float    # -, viscous roll damping as a fraction of critical
+    wave_ramp_time: float        # s, the wave load fades in over this time (raised cosine)
 
 
 @dataclass(frozen=True)

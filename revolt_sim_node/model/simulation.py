@@ -240,7 +240,7 @@ class Simulation:
         x[K.X_VS:K.X_VS + 3] = finite_vector(spreader_velocity, 3, "spreader_velocity")
         # generalized momentum for the initial twist with joints at rest
         if not fixed_ship:
-            B = self.model.mass_matrix(q0)[0:6, 0:6] + self.added_mass
+            B = self.model.mass_matrix(q0)[0:6, 0:6] + self._added_mass_on_twist(eta0)
             x[K.X_P:K.X_P + 6] = B @ nu0
         self._x = x
         self._nu_in = NU_WAVES(self.substeps) if waves is not None else K.NU
@@ -283,6 +283,11 @@ class Simulation:
             x0, y0 = self._wave_origin
             K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], x0, y0, self.time, 0.5 * self.physics_step,
                                 2 * self.substeps + 1, u[K.NU:])
+            ramp = self.params.hydrodynamics.wave_ramp_time
+            if self.time < ramp:        # the sea fades in (model.yaml hydrodynamics.wave_ramp_time)
+                ts = self.time + 0.5 * self.physics_step * np.arange(2 * self.substeps + 1)
+                fade = 0.5 * (1.0 - np.cos(np.pi * np.minimum(ts / ramp, 1.0)))
+                u[K.NU:] *= np.repeat(fade, 6)
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
@@ -324,6 +329,13 @@ class Simulation:
         self._waves = (np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
                        np.ascontiguousarray(w.omega, dtype=float),
                        np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)))
+
+    def _added_mass_on_twist(self, eta) -> np.ndarray:
+        """The added mass on the body twist ν at pose ``eta``: Table 4's A, or (cummins) Jᵀ A(∞) J
+        of the seakeeping frame (:func:`.kernel.added_mass_body`)."""
+        if self.hydro is None:
+            return self.params.ship.added_mass
+        return K.added_mass_body(np.asarray(eta, dtype=float), self._P)
 
     @property
     def added_mass(self) -> np.ndarray:
@@ -439,7 +451,7 @@ class Simulation:
         nu = self.ship_twist
         omega = np.concatenate([nu, qd])
         B = self.model.mass_matrix(q)
-        kin = 0.5 * omega @ B @ omega + 0.5 * nu @ self.added_mass @ nu
+        kin = 0.5 * omega @ B @ omega + 0.5 * nu @ self._added_mass_on_twist(eta) @ nu
         vs = self.spreader_velocity
         kin += 0.5 * p.spreader.mass * vs @ vs
         R = self.ship_rotation

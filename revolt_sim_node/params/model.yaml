@@ -109,6 +109,7 @@ hydrodynamics:
   surge_decay_time: {value: 100.0, unit: s, source: "project choice: velocity decay time (m + A11(inf)) / D11, slow against the wave periods (5-25 s) so the first-order response is potential flow's"}
   sway_decay_time: {value: 100.0, unit: s, source: "project choice, as surge_decay_time"}
   yaw_decay_time: {value: 100.0, unit: s, source: "project choice, as surge_decay_time"}
+  wave_ramp_time: {value: 30.0, unit: s, source: "project choice: the first-order wave load fades in over this time (a raised cosine), as WEC-Sim's rampTime: a sea switched on at once kicks the ship into a mean drift in surge, sway and yaw (no restoring there), ~20 deg of yaw within 100 s in a 1 m beam sea at 10 s; 30 s is 3 periods of a 10 s wave"}
   roll_damping_ratio: {value: 0.05, unit: "-", source: "project choice: 5 % of critical viscous roll damping (bilge and hull friction; the usual 2-10 % of a hull without bilge keels); the radiation damping in roll is small"}
 
 simulation:
