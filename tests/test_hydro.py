@@ -15,7 +15,7 @@ import pytest
 
 from revolt_sim_node.model import hull
 from revolt_sim_node.model.hydro import (ANTISYMMETRIC_DOFS, DEFAULT_FILE, HEADING, MIRROR_SIGN, OMEGA,
-                                         REQUIRED_KEYS, SYMMETRIC_DOFS, FluidMemory, HydroDatabase,
+                                         MEMORY_KEYS, REQUIRED_KEYS, SYMMETRIC_DOFS, FluidMemory, HydroDatabase,
                                          HydroDataError, _l2_error, significant_entries,
                                          weight_stiffness)
 from revolt_sim_node.model.params import load_params
@@ -158,7 +158,7 @@ def test_database_keys_shapes_and_metadata(db):
     assert DEFAULT_FILE.stat().st_size < 1024 * 1024
     with np.load(DEFAULT_FILE) as z:
         keys = set(z.files)
-    assert set(REQUIRED_KEYS) <= keys and keys - set(REQUIRED_KEYS) == {"added_mass_zero"}
+    assert set(REQUIRED_KEYS) <= keys and keys - set(REQUIRED_KEYS) == {"added_mass_zero", *MEMORY_KEYS}
     np.testing.assert_allclose(db.omega, np.arange(1, 31) * 0.1, rtol=0, atol=1e-12)
     np.testing.assert_allclose(np.degrees(db.heading), np.arange(0, 360, 15.0), rtol=0, atol=1e-12)
     assert db.depth == np.inf and db.rho == 1025.0 and db.g == 9.81
@@ -576,3 +576,20 @@ def test_the_generator_is_not_on_the_simulation_path():
     assert json.loads(str(np.load(DEFAULT_FILE)["metadata"]))["generator_command"].startswith(
         "python -m revolt_sim_node.model.hydro_generate")
     assert OMEGA.shape == (30,) and HEADING.shape == (24,)
+
+
+def test_the_stored_fluid_memory_is_the_fit_of_the_stored_data(db):
+    """Runs load the fit stored in the file (no 2.5-20 s fit per process); it must be the fit of
+    that very data, so a regenerated database cannot run with a stale memory: a fresh fit's
+    K(t) equals the stored one's to 1e-6 of its peak (the fit is deterministic; the margin is
+    for BLAS round-off across machines)."""
+    from revolt_sim_node.model.hydro import stored_memory
+    stored = stored_memory(DEFAULT_FILE)
+    assert stored is not None, f"{DEFAULT_FILE} has no {MEMORY_KEYS}: run python -m revolt_sim_node.model.hydro_generate"
+    fresh = FluidMemory.fit(db, orders=stored.orders)
+    t = np.linspace(0.0, 30.0, 301)
+    Ks, Kf = stored.retardation(t), fresh.retardation(t)
+    peak = np.abs(Kf).max(axis=0) + 1e-30
+    worst = float(np.max(np.abs(Ks - Kf) / peak))
+    print(f"stored vs fresh fit: max |dK| / peak = {worst:.2e}")
+    assert worst < 1e-6

@@ -142,7 +142,8 @@ def test_a_calm_tick_publishes_what_it_did():
 def test_the_sea_surface_marker_is_the_elevation_around_the_ship():
     sc = load_scenario("integrated_waves")
     p = load_params()
-    sim = Simulation(p, joints=sc.joints, wire_length=sc.wire_length, waves=sc.wave_field(p.environment.gravity))
+    sim = Simulation(p, joints=sc.joints, wire_length=sc.wire_length, waves=sc.wave_field(p.environment.gravity),
+                     hydrodynamics=sc.hydrodynamics)
     sim.step()
     sea = [prim for prim in scene(sim) if prim.ns == "sea"]
     assert len(sea) == 1 and isinstance(sea[0], Triangles)
@@ -163,7 +164,8 @@ def test_triangle_list_marker_bytes_are_the_canonical_message():
     """The codec's TRIANGLE_LIST marker is what the rclpy message builder serialises."""
     from msgs_py.ros import messages
     sc = load_scenario("integrated_waves")
-    sim = Simulation(load_params(), joints=sc.joints, wire_length=sc.wire_length, waves=sc.wave_field(9.81))
+    sim = Simulation(load_params(), joints=sc.joints, wire_length=sc.wire_length, waves=sc.wave_field(9.81),
+                     hydrodynamics=sc.hydrodynamics)
     prims = scene(sim)
     assert encode_marker_array(1.25, prims) == messages.serialize(messages.marker_array(1.25, prims))
 
@@ -195,8 +197,8 @@ def test_headless_wave_elevation_is_the_model_at_the_probe_and_reproducible(tmp_
     assert a.read_bytes() == b.read_bytes()                                  # same seed: byte-identical bag
     diffs = {d.topic: d for d in compare_bags(a, other)}
     assert not diffs[T.WAVE_ELEVATION.name].same_data and not diffs[T.MARKERS.name].same_data
-    # until the wave forces land the ship does not feel the sea: every other topic is the same
-    assert all(d.same_data for t, d in diffs.items() if t not in (T.WAVE_ELEVATION.name, T.MARKERS.name))
+    # the ship feels its sea (hydrodynamics: cummins): another sea moves it otherwise
+    assert not diffs[T.SHIP_ODOM.name].same_data and not diffs[T.CRANE_TIP.name].same_data
 
 
 @pytest.mark.slow

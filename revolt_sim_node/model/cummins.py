@@ -15,18 +15,17 @@ Cummins' equation about the body origin (DESIGN §2), body-frame velocities ν:
 * D: linear viscous damping (model.yaml ``hydrodynamics``): slow surge, sway and yaw decay,
   a fraction of critical in roll.
 
-:func:`load_cummins` builds it once per process for a parameter set (the memory fit is the
-database's own: stored in the file, or fitted once and kept).
+:func:`load_cummins` builds it for a parameter set; the database and its memory fit load once
+per process (:func:`~.hydro.load_with_memory`: the fit stored in the file).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from .hydro import FluidMemory, HydroDatabase
+from .hydro import FluidMemory, HydroDatabase, load_with_memory
 from .params import ModelParams
 
 
@@ -78,40 +77,11 @@ def viscous_damping(params: ModelParams, added_mass: np.ndarray, restoring: np.n
     return D
 
 
-#: Keys of the fitted fluid memory in the database file (written by ``hydro_generate``).
-MEMORY_KEYS = ("memory_Ar", "memory_Br", "memory_Cr", "memory_orders", "memory_dt")
-
-
-def stored_memory(path: str | Path) -> FluidMemory | None:
-    """The fluid memory stored with the database at ``path``, or None if it has none."""
-    with np.load(path, allow_pickle=False) as z:
-        if not all(k in z.files for k in MEMORY_KEYS):
-            return None
-        Ar, Br, Cr = (np.array(z[k], dtype=float) for k in MEMORY_KEYS[:3])
-        orders, dt = tuple(int(v) for v in z["memory_orders"]), float(z["memory_dt"])
-    n = Ar.shape[0]
-    if Ar.shape != (n, n) or Br.shape != (n, 6) or Cr.shape != (6, n) or not (
-            np.isfinite(Ar).all() and np.isfinite(Br).all() and np.isfinite(Cr).all()):
-        from .hydro import HydroDataError
-        raise HydroDataError(f"{path}: keys 'memory_Ar/Br/Cr' have shapes {Ar.shape}, {Br.shape}, {Cr.shape} "
-                             f"(expected (n, n), (n, 6), (6, n)) or non-finite values")
-    return FluidMemory(Ar=Ar, Br=Br, Cr=Cr, orders=orders, dt=dt)
-
-
-@lru_cache(maxsize=4)
-def _database_and_memory(path: str | None) -> tuple[HydroDatabase, FluidMemory]:
-    db = HydroDatabase.load(path)
-    memory = stored_memory(db.path)
-    if memory is None:      # a database without its fit: fit once per process (~10-20 s)
-        memory = FluidMemory.fit(db)
-    return db, memory
-
-
 def load_cummins(params: ModelParams, path: str | Path | None = None) -> CumminsHydrodynamics:
     """The Cummins hydrodynamics of ``params`` from the database at ``path`` (default: the
     stored ``params/revolt_hydro.npz``); a missing or corrupt file raises
     :class:`~.hydro.HydroDataError` naming it."""
-    db, memory = _database_and_memory(None if path is None else str(path))
+    db, memory = load_with_memory(None if path is None else str(path))
     A = 0.5 * (db.added_mass_inf + db.added_mass_inf.T)      # symmetric to round-off; exactly so here
     rho_g_V = db.rho * db.g * db.displaced_volume
     xb, yb, _ = db.centre_of_buoyancy
@@ -123,36 +93,3 @@ def load_cummins(params: ModelParams, path: str | Path | None = None) -> Cummins
     return CumminsHydrodynamics(database=db, memory=memory, added_mass=A, damping=D,
                                 buoyancy_stiffness=Cb, design_buoyancy=tau0)
 
-
-def store_memory(path: str | Path, memory: FluidMemory | None = None) -> FluidMemory:
-    """Fit the fluid memory of the database at ``path`` (unless given) and store it in the file
-    (:data:`MEMORY_KEYS`), so a run loads it instead of fitting (~10-20 s)."""
-    path = Path(path)
-    db = HydroDatabase.load(path)
-    memory = memory or FluidMemory.fit(db)
-    with np.load(path, allow_pickle=False) as z:
-        data = {k: z[k] for k in z.files if k not in MEMORY_KEYS}
-    data.update(memory_Ar=memory.Ar, memory_Br=memory.Br, memory_Cr=memory.Cr,
-                memory_orders=np.array(memory.orders, dtype=np.int64), memory_dt=np.array(float(memory.dt)))
-    tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez_compressed(tmp, **data)
-    tmp.replace(path)
-    _database_and_memory.cache_clear()
-    return memory
-
-
-def main(argv=None) -> int:
-    """``python -m revolt_sim_node.model.cummins [FILE]``: fit and store the fluid memory."""
-    import argparse
-    ap = argparse.ArgumentParser(description=store_memory.__doc__.splitlines()[0])
-    ap.add_argument("file", nargs="?", default=None, help="database (.npz; default the stored one)")
-    args = ap.parse_args(argv)
-    from .hydro import DEFAULT_FILE
-    path = Path(args.file) if args.file else DEFAULT_FILE
-    m = store_memory(path)
-    print(f"{path}: fluid memory of {m.n_states} states (orders {m.orders}) stored")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

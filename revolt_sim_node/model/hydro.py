@@ -83,7 +83,9 @@ def _spec(nw, nb):
 
 
 REQUIRED_KEYS = tuple(_spec(1, 1))
-OPTIONAL_KEYS = ("added_mass_zero",)
+#: The fitted fluid memory (:class:`FluidMemory`), stored with the data it was fitted to.
+MEMORY_KEYS = ("memory_Ar", "memory_Br", "memory_Cr", "memory_orders", "memory_dt")
+OPTIONAL_KEYS = ("added_mass_zero",) + MEMORY_KEYS
 
 
 @dataclass(frozen=True)
@@ -399,10 +401,50 @@ class FluidMemory:
 
 @lru_cache(maxsize=4)
 def load_with_memory(path: str | None = None, orders=(18, 12)) -> tuple[HydroDatabase, FluidMemory]:
-    """The database and its fitted fluid memory, once per process and file (the fit takes
-    ~2.5 s: Kung's SVD and the passivity-constrained least squares)."""
+    """The database and its fluid memory, once per process and file: the fit stored in the file
+    (:data:`MEMORY_KEYS`, written by :func:`store_memory` and the generator), else fitted here
+    (~2.5 s on a quiet core: Kung's SVD and the passivity-constrained least squares)."""
     db = HydroDatabase.load(path)
-    return db, FluidMemory.fit(db, orders=tuple(orders))
+    memory = stored_memory(db.path)
+    if memory is None or memory.orders != tuple(orders):
+        memory = FluidMemory.fit(db, orders=tuple(orders))
+    return db, memory
+
+
+def stored_memory(path: str | Path) -> "FluidMemory | None":
+    """The fluid memory stored with the database at ``path``, or None if it has none."""
+    with np.load(path, allow_pickle=False) as z:
+        if not all(k in z.files for k in MEMORY_KEYS):
+            return None
+        Ar, Br, Cr = (np.array(z[k], dtype=float) for k in MEMORY_KEYS[:3])
+        orders, dt = tuple(int(v) for v in z["memory_orders"]), float(z["memory_dt"])
+    n = Ar.shape[0]
+    if Ar.shape != (n, n) or Br.shape != (n, 6) or Cr.shape != (6, n) or not (
+            np.isfinite(Ar).all() and np.isfinite(Br).all() and np.isfinite(Cr).all()):
+        raise HydroDataError(f"{path}: keys 'memory_Ar/Br/Cr' have shapes {Ar.shape}, {Br.shape}, {Cr.shape} "
+                             f"(expected (n, n), (n, 6), (6, n)) or non-finite values")
+    return FluidMemory(Ar=Ar, Br=Br, Cr=Cr, orders=orders, dt=dt)
+
+
+def memory_arrays(memory: "FluidMemory") -> dict:
+    """The :data:`MEMORY_KEYS` entries of a fit, for the database file."""
+    return dict(memory_Ar=memory.Ar, memory_Br=memory.Br, memory_Cr=memory.Cr,
+                memory_orders=np.array(memory.orders, dtype=np.int64), memory_dt=np.array(float(memory.dt)))
+
+
+def store_memory(path: str | Path, memory: "FluidMemory | None" = None) -> "FluidMemory":
+    """Fit the fluid memory of the database at ``path`` (unless given) and store it in the file,
+    so a run loads it instead of fitting."""
+    path = Path(path)
+    memory = memory or FluidMemory.fit(HydroDatabase.load(path))
+    with np.load(path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files if k not in MEMORY_KEYS}
+    data.update(memory_arrays(memory))
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(tmp, **data)
+    tmp.replace(path)
+    load_with_memory.cache_clear()
+    return memory
 
 
 PASSIVITY_GRID = np.unique(np.concatenate([np.geomspace(1e-3, 0.1, 60), np.arange(0.1, 10.0, 0.01),

@@ -288,6 +288,10 @@ def main(argv=None) -> int:
     data = generate("coarse" if args.coarse else "fine", args.depth, command=command.strip())
     args.output.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(args.output, **data)
+    if not args.coarse:             # the fluid memory fitted to it, stored with it (runs load it)
+        from .hydro import store_memory
+        m = store_memory(args.output)
+        print(f"fluid memory: {m.n_states} states (orders {m.orders}) fitted and stored")
     print(f"wrote {args.output} ({args.output.stat().st_size / 1024:.0f} KiB)")
     return 0
 
