@@ -197,14 +197,18 @@ def _choice(d, key, path, choices, default):
 _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "fsm_start", "fsm_end",
              "sway_time_max", "wire_target_length", "sway_compensation", "heave_compensation",
              "station_keeping", "excitation", "params", "controller", "choices"}
+#: The keys of the mappings inside a scenario, for dotted overrides (``loading_sweep --set
+#: controller.mode=thesis``): a block listed here may be set on a scenario whose file does
+#: not have it, and a key it does not list is refused.  A block not listed here can only be
+#: overridden where the file has the key.
+NESTED_KEYS = {"initial": {"joints", "wire_length"}, "controller": set(CONTROLLER_KEYS)}
+#: The keys of one ``excitation`` entry (``excitation.0.amplitude``).
+EXCITATION_KEYS = {"kind", "body", "axis", "amplitude", "period", "start", "duration", "phase", "force"}
 
 
-def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compensation=None,
-                  heave_compensation=None) -> Scenario:
-    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win.
-
-    Raises :class:`ScenarioError` naming the file and the key for anything malformed.
-    """
+def scenario_document(name_or_path: str) -> tuple[Path, dict]:
+    """The scenario file of a name or path and its YAML mapping, unvalidated
+    (:func:`load_scenario` validates)."""
     path = resolve(name_or_path)
     try:
         d = yaml.safe_load(path.read_text()) or {}
@@ -212,6 +216,66 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
     if not isinstance(d, dict):
         raise ScenarioError(f"{path}: top level must be a mapping")
+    return path, d
+
+
+def apply_overrides(d: dict, overrides: dict, path="scenario") -> dict:
+    """A copy of the scenario mapping ``d`` with each dotted key of ``overrides`` set
+    (``duration``, ``controller.mode``, ``initial.wire_length``, ``excitation.0.amplitude``:
+    an integer part indexes a list).  :class:`ScenarioError` naming the key for a key the
+    scenario format does not have (an unknown top-level key, a key :data:`NESTED_KEYS` does
+    not list, a list index out of range); the values are checked by :func:`load_scenario`."""
+    import copy
+    out = copy.deepcopy(d)
+    for key, value in overrides.items():
+        parts = str(key).split(".")
+        if not all(parts):
+            raise ScenarioError(f"{path}: override {key!r}: empty part in a dotted key")
+        if parts[0] not in _TOP_KEYS:
+            raise ScenarioError(f"{path}: unknown key {key!r} (known top-level keys: {', '.join(sorted(_TOP_KEYS))})")
+        node, where = out, []
+        for i, part in enumerate(parts):
+            last = i == len(parts) - 1
+            where.append(part)
+            if isinstance(node, list):
+                if not part.isdigit() or int(part) >= len(node):
+                    raise ScenarioError(f"{path}: unknown key {key!r}: {'.'.join(where[:-1])} has {len(node)} "
+                                        f"entries, no {part!r}")
+                part = int(part)
+            elif not isinstance(node, dict):
+                raise ScenarioError(f"{path}: unknown key {key!r}: {'.'.join(where[:-1])} is not a mapping")
+            elif i >= 1:
+                block = where[0]
+                known = (NESTED_KEYS.get(block) if i == 1 else
+                         EXCITATION_KEYS if block == "excitation" and i == 2 else None)
+                if known is not None and part not in known:
+                    raise ScenarioError(f"{path}: unknown key {key!r} (known in {'.'.join(where[:-1])}: "
+                                        f"{', '.join(sorted(known))})")
+                if known is None and part not in node:
+                    raise ScenarioError(f"{path}: unknown key {key!r}: {'.'.join(where[:-1])} has no {part!r}")
+            if last:
+                node[part] = value
+            else:
+                if isinstance(node, dict) and node.get(part) is None:
+                    if i == 0 and part in NESTED_KEYS:
+                        node[part] = {}
+                    else:
+                        raise ScenarioError(f"{path}: unknown key {key!r}: the scenario has no {'.'.join(where)}")
+                node = node[part]
+    return out
+
+
+def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compensation=None,
+                  heave_compensation=None, overrides: dict | None = None) -> Scenario:
+    """Load a scenario by name (``p2p``, ``integrated``, ...) or path; CLI overrides win.
+
+    ``overrides``: dotted scenario keys and their values, set before validation
+    (:func:`apply_overrides`; ``loading_sweep --set``).
+    Raises :class:`ScenarioError` naming the file and the key for anything malformed.
+    """
+    path, d = scenario_document(name_or_path)
+    if overrides:
+        d = apply_overrides(d, overrides, path)
     unknown = sorted(set(d) - _TOP_KEYS)
     if unknown:
         raise ScenarioError(f"{path}: unknown key(s) {', '.join(map(str, unknown))} (known: {', '.join(sorted(_TOP_KEYS))})")
