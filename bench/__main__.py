@@ -2,7 +2,7 @@
 import platform
 import os
 
-from . import graph, physics
+from . import graph, physics, sweep
 
 
 def machine() -> str:
@@ -36,6 +36,16 @@ def main():
         rows.append((f"node graph {mode}, recorded: phases",
                      ", ".join(f"{p} {v:.2f} s" for p, v in r["phases"].items())))
     rows.append(("load average (1/5/15 min) during the graph runs", " | ".join(g["load"])))
+    sw = sweep.main([])
+    for w in (1, 2):
+        m = sw["results"][w]
+        rows.append((f"sweep, {w} worker(s): runs per hour", f"{m['runs_per_hour']:.0f} ({m['runs']} integrated runs, "
+                     f"mean {m['mean_run']:.2f} s each, CPU {100 * m['cpu_share']:.0f} % of it; load {m['load']})"))
+        rows.append((f"sweep, {w} worker(s): scheduling + result transfer per run",
+                     f"{100 * m['overhead']:.1f} % (target <= {100 * sweep.TARGET_OVERHEAD:.0f} % "
+                     f"{'met' if m['overhead'] <= sweep.TARGET_OVERHEAD else 'NOT met'})"))
+    rows.append(("sweep throughput 2 / 1 workers", f"{sw['ratio']:.2f}x (target >= {sweep.TARGET_RATIO}x "
+                                                   f"{'met' if sw['ratio'] >= sweep.TARGET_RATIO else 'NOT met'})"))
     print()
     width = max(len(r[0]) for r in rows)
     for name, value in rows:

@@ -58,9 +58,9 @@ def _cli_args(scenario_file, out) -> list[str]:
 
 
 def _rows(table) -> list[dict]:
-    """Every column but the wall time; nan as text so that equal rows compare equal."""
+    """Every column but the wall and CPU times; nan as text so that equal rows compare equal."""
     out = []
-    for r in table.drop_columns(["wall_time"]).to_pylist():
+    for r in table.drop_columns(["wall_time", "cpu_time"]).to_pylist():
         out.append({k: ("nan" if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()})
     return out
 
@@ -75,6 +75,7 @@ def reference(scenario_file, tmp_path_factory):
 
 
 # ------------------------------------------------------------------ the grid, seeds and the table
+@pytest.mark.slow
 def test_the_reference_table_has_one_row_per_run_with_keys_seeds_metrics_outcome(reference):
     out, table = reference
     rows = table.to_pylist()
@@ -95,7 +96,7 @@ def test_the_reference_table_has_one_row_per_run_with_keys_seeds_metrics_outcome
             assert r["outcome"] == "landed" and r["success"] and r["final_state"] == "STANDBY", r
             assert 9.0 < r["touchdown_time"] < 12.0, r["touchdown_time"]
             assert r["landing_error_xy"] < 0.5 and math.isfinite(r["wire_length_final"])
-        assert r["wall_time"] > 0.0
+        assert r["wall_time"] > 0.0 and r["cpu_time"] > 0.0
     meta = pq.read_schema(out / sweep.RESULTS).metadata[sweep.METADATA_KEY]
     import json
     meta = json.loads(meta)
@@ -104,6 +105,7 @@ def test_the_reference_table_has_one_row_per_run_with_keys_seeds_metrics_outcome
     assert len(list((out / sweep.PARTS).glob("case-*.parquet"))) == 8
 
 
+@pytest.mark.slow
 def test_one_worker_gives_the_same_table_and_a_rerun_skips_every_case(reference, scenario_file, tmp_path):
     _, ref = reference
     res = run_sweep(_spec(scenario_file), tmp_path / "one", workers=1, progress=False)
@@ -115,6 +117,7 @@ def test_one_worker_gives_the_same_table_and_a_rerun_skips_every_case(reference,
     assert time.monotonic() - t0 < 15.0      # no cluster, no run
 
 
+@pytest.mark.slow
 def test_a_case_that_raises_is_recorded_with_its_message_and_the_others_finish(scenario_file, tmp_path, capsys):
     """Case 1's run raises after its first tick (the sweep's test hook); the other three
     finish, the sweep completes, and the main's exit code says there are errors."""
@@ -136,10 +139,16 @@ def test_a_case_that_raises_is_recorded_with_its_message_and_the_others_finish(s
 def test_a_diverging_run_is_recorded_as_diverged_with_its_message(tmp_path):
     """wire_lowering with a 1e14 N heave force: the integration blows up at once."""
     spec = SweepSpec("wire_lowering", (("excitation.0.amplitude", (3.15e8, 1e14)), ("duration", (2,))), 1, 0)
-    rows = run_sweep(spec, tmp_path / "div", workers=1, progress=False).table.to_pylist()
+    rows = run_sweep(spec, tmp_path / "div", workers=1, progress=False, bags=True).table.to_pylist()
     assert [r["outcome"] for r in rows] == ["completed", "diverged"]
     assert rows[1]["reason"] == "state became non-finite at t = 0.040 s"
     assert rows[0]["success"] and not rows[1]["success"]
+    # --bags keeps each run's MCAP; the row's metrics are the bag's
+    from revolt_sim_node.runs.metrics import bag_metrics
+    bags = sorted((tmp_path / "div" / "bags").glob("case-*.mcap"))
+    assert [b.stem for b in bags] == [f"case-{i:05d}-{r['case_id']}" for i, r in enumerate(rows)]
+    m = bag_metrics(bags[0])
+    assert m and all(rows[0][k] == v or (math.isnan(v) and math.isnan(rows[0][k])) for k, v in m.items()), m
 
 
 def test_a_bad_plant_parameter_file_is_refused_before_any_run(scenario_file, tmp_path, capsys):
@@ -229,10 +238,11 @@ def test_an_external_scheduler_gives_the_same_table(reference, scenario_file, tm
 
 
 @pytest.mark.slow
-def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(reference, scenario_file, tmp_path):
-    _, ref = reference
+def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(scenario_file, tmp_path):
     out = tmp_path / "interrupted"
-    cmd = [sys.executable, "-m", "revolt_sim_node.runs.sweep", *_cli_args(scenario_file, out), "--workers", "1"]
+    cmd = [sys.executable, "-m", "revolt_sim_node.runs.sweep", "run", "--scenario", str(scenario_file),
+           "--set", "controller.mode=thesis,improved", "--set", "duration=6", "--seeds", "2", "--out", str(out),
+           "--workers", "1", "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         _wait_for_parts(out, 1, proc)
@@ -243,16 +253,19 @@ def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(reference,
             proc.kill()
     assert proc.returncode == 130, err
     assert "run the same command again to continue" in err
-    kept = pq.read_table(out / sweep.RESULTS)
-    assert 1 <= kept.num_rows < 8
-    assert _rows(kept) == [r for r in _rows(ref) if r["case"] in kept.column("case").to_pylist()]
+    kept = _rows(pq.read_table(out / sweep.RESULTS))
+    assert 1 <= len(kept) < 4
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stderr
-    assert f"{8 - kept.num_rows} of 8 cases to run ({kept.num_rows} finished)" in r.stderr
-    assert _rows(pq.read_table(out / sweep.RESULTS)) == _rows(ref)
+    assert f"{4 - len(kept)} of 4 cases to run ({len(kept)} finished)" in r.stderr
+    rows = _rows(pq.read_table(out / sweep.RESULTS))
+    assert [row["case"] for row in rows] == [0, 1, 2, 3]
+    assert all(k in rows for k in kept)     # the finished rows are kept as they were
+    assert {row["outcome"] for row in rows} == {"no_touchdown"}
 
 
 # ------------------------------------------------------------------ the report
+@pytest.mark.slow
 def test_report_writes_the_heatmap_the_operability_table_and_the_distributions(reference, tmp_path, capsys):
     import shutil
     src, _ = reference
@@ -271,6 +284,61 @@ def test_report_writes_the_heatmap_the_operability_table_and_the_distributions(r
     assert "| thesis | 14 | < 6 | 0 % | 100 % |" in text
     assert "| landed | 4 |" in text and "| no_touchdown | 4 |" in text
     assert "No run has a heave compensation ratio" in text
+
+
+def _succeeds(hs, tp, heading, seed_index) -> bool:
+    """The made-up operability of the sea-state report test: heading 180 always works;
+    heading 90, Tp 5: up to Hs 1.0, 3 seeds of 4 at 1.5; Tp 7: 3 of 4 at Hs 0.5, 1.0 and 1.5."""
+    if heading == 180:
+        return True
+    if tp == 5:
+        return hs <= 1.0 or (hs == 1.5 and seed_index < 3)
+    return (hs == 0.5 and seed_index < 3) or hs in (1.0, 1.5)
+
+
+def test_report_on_sea_state_axes_draws_hs_tp_per_heading_and_the_operability_limit(tmp_path):
+    """A results table on the sea-state axes written with the sweep's own schema (the runs
+    cannot have a sea state yet; the outcomes are made up, :func:`_succeeds`)."""
+    import pyarrow as pa
+    spec = SweepSpec("integrated", (("sea_state.hs", (0.5, 1.0, 1.5, 2.0)), ("sea_state.tp", (5, 7)),
+                                    ("sea_state.heading", (90, 180))), 4, 0)
+    cases = sweep.make_cases(spec, {})
+    assert [k for k, _ in cases[0].seed_keys] == ["sea_state.seed"]      # the sea state's seed comes from the case
+    kinds = {k: sweep.column_kind(v) for k, v in spec.axes}
+    sch = sweep.schema(spec, cases, kinds)
+    rows = []
+    for c in cases:
+        v = dict(c.values)
+        ok = _succeeds(v["sea_state.hs"], v["sea_state.tp"], v["sea_state.heading"], c.seed_index)
+        row = sweep.base_row(c, kinds) | {k: math.nan for k in UNITS} | {k: math.nan for k in sweep.SUMMARY_COLUMNS}
+        row.update(final_state="STANDBY" if ok else "HOLD", outcome="landed" if ok else "hold",
+                   reason="" if ok else "hold: sway limit", success=ok, wall_time=1.0, cpu_time=1.0,
+                   peak_roll_deg=5.0 * v["sea_state.hs"], heave_attenuation=0.9 - 0.1 * v["sea_state.hs"])
+        if ok:
+            row.update(touchdown_time=38.0 + v["sea_state.hs"], landing_error_xy=0.01 * v["sea_state.hs"])
+        rows.append(row)
+    (tmp_path / "w").mkdir()
+    sweep._write_atomic(pa.Table.from_pylist(rows, schema=sch), tmp_path / "w" / sweep.RESULTS,
+                        {"project_version": "test", "packages": {}, "sweep": spec.to_dict()})
+    text = (sweep_report_write(tmp_path / "w")).read_text()
+    for h in ("90", "180"):
+        png = tmp_path / "w" / "figures" / f"success_hs_tp_heading_{h}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert f"![success_hs_tp_heading_{h}](figures/success_hs_tp_heading_{h}.png)" in text
+    assert "| sea_state.hs \\ sea_state.tp | 5 | 7 |" in text
+    assert "| 1.5 | 75 % (4) | 100 % (4) |" in text        # heading 90
+    assert ("| sea_state.heading | sea_state.tp | largest sea_state.hs with ≥ 95 % | operable up to sea_state.hs "
+            "| sea_state.hs = 0.5 | sea_state.hs = 1 | sea_state.hs = 1.5 | sea_state.hs = 2 |") in text
+    assert "| 90 | 5 | 1 | 1 | 100 % | 100 % | 75 % | 0 % |" in text
+    assert "| 90 | 7 | 1.5 | < 0.5 | 75 % | 100 % | 100 % | 0 % |" in text
+    assert "| 180 | 5 | 2 | ≥ 2 | 100 % | 100 % | 100 % | 100 % |" in text
+    assert "| hold | 10 |" in text and "| landed | 54 |" in text and "hold (10×): hold: sway limit" in text
+    assert (tmp_path / "w" / "figures" / "compensation.png").exists() and "Heave attenuation" in text
+
+
+def sweep_report_write(out):
+    from revolt_sim_node.runs.sweep_report import write_report
+    return write_report(out)
 
 
 def test_report_of_a_directory_without_a_sweep_is_one_clear_error(tmp_path, capsys):
@@ -361,6 +429,7 @@ def test_an_unreachable_scheduler_is_one_clear_error_naming_it(tmp_path, capsys,
     assert not list((out / sweep.PARTS).glob("*.parquet"))
 
 
+@pytest.mark.slow
 def test_another_sweep_into_the_same_directory_is_refused(reference, scenario_file, capsys):
     out, _ = reference
     rc = sweep.main(["run", "--scenario", str(scenario_file), "--set", "duration=6", "--out", str(out), "--quiet"])

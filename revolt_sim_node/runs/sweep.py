@@ -37,7 +37,8 @@ scheduler's ``allowed-failures``; a case that keeps killing workers becomes an e
 **Results.**  ``OUT/parts/case-NNNNN-ID.parquet``, one per finished case, written as it
 arrives (atomically), so Ctrl-C, a crash or a dead machine loses no finished run and the
 same command skips the cases already there (``--retry-errors`` reruns the error rows);
-``OUT/results.parquet``: all rows in case order, with the project version (``git
+``OUT/results.parquet``: all rows in case order (``wall_time`` and ``cpu_time``, the run's
+process CPU time, are the only columns that depend on the machine), with the project version (``git
 describe``), the package versions and the sweep in its metadata (:data:`METADATA_KEY`).
 ``OUT/sweep.json``: the sweep the directory holds (another sweep into it is refused).
 
@@ -67,6 +68,7 @@ import yaml
 from ..model import load_params
 from ..parameters import ParameterError
 from .scenario import Scenario, ScenarioError, load_scenario, scenario_document
+from .sweep_report import METADATA_KEY, RESULTS  # noqa: F401  (the table's file and metadata key; re-export)
 
 #: ``--hs/--tp/--heading``: the scenario keys they sweep (DESIGN §9 sea state).
 ALIASES = {"hs": "sea_state.hs", "tp": "sea_state.tp", "heading": "sea_state.heading"}
@@ -75,8 +77,6 @@ SEED_KEYS = ("sea_state.seed", "wind.seed")
 #: Keys of a ``--sweep FILE.yaml``.
 SWEEP_FILE_KEYS = ("scenario", "hs", "tp", "heading", "seeds", "root_seed", "out", "set", "bags", "workers",
                    "scheduler")
-#: Parquet metadata key of the results table (JSON: version, packages, sweep).
-METADATA_KEY = b"loading_sweep"
 #: Outcomes of a run; a success is ``landed`` (or ``completed`` for a scenario that lands nothing).
 OUTCOMES = ("landed", "completed", "no_touchdown", "hold", "aborted", "diverged", "error")
 SUCCESS = ("landed", "completed")
@@ -86,7 +86,6 @@ SUMMARY_COLUMNS = ("landing_error", "peak_roll_deg", "final_roll_deg", "sim_time
 CONNECT_TIMEOUT = 10.0
 #: Packages whose versions go into the results' metadata.
 PACKAGES = ("numpy", "scipy", "numba", "mcap", "dask", "distributed", "pyarrow", "pyyaml")
-RESULTS = "results.parquet"
 PARTS = "parts"
 SPEC_FILE = "sweep.json"
 
@@ -309,7 +308,7 @@ def run_case(task: CaseTask) -> dict:
     from .headless_bag import ClosedLoopBag
     from .metrics import UNITS, run_metrics
 
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     case, sc = task.case, task.scenario
     row = base_row(case, task.kinds)
     row.update({k: math.nan for k in UNITS})
@@ -349,6 +348,7 @@ def run_case(task: CaseTask) -> dict:
                     pass
     row["success"] = row["outcome"] in SUCCESS
     row["wall_time"] = time.perf_counter() - wall0
+    row["cpu_time"] = time.process_time() - cpu0
     return row
 
 
@@ -381,7 +381,7 @@ def killed_row(case: Case, kinds: dict, exc: BaseException) -> dict:
     row.update({k: math.nan for k in UNITS})
     row.update({k: math.nan for k in SUMMARY_COLUMNS})
     row.update(final_state="", outcome="error", reason=f"the worker died running this case: {_last_line(exc)}",
-               success=False, wall_time=math.nan)
+               success=False, wall_time=math.nan, cpu_time=math.nan)
     return row
 
 
@@ -399,7 +399,8 @@ def schema(spec: SweepSpec, cases: list[Case], kinds: dict):
     fields += [pa.field(k, pa.float64(), metadata={"unit": UNITS[k]}) for k in UNITS]
     fields += [pa.field(k, pa.float64()) for k in SUMMARY_COLUMNS if k != "final_state"]
     fields += [pa.field("final_state", pa.string()), pa.field("outcome", pa.string()), pa.field("reason", pa.string()),
-               pa.field("success", pa.bool_()), pa.field("wall_time", pa.float64(), metadata={"unit": "s"})]
+               pa.field("success", pa.bool_()), pa.field("wall_time", pa.float64(), metadata={"unit": "s"}),
+               pa.field("cpu_time", pa.float64(), metadata={"unit": "s"})]
     return pa.schema(fields)
 
 
@@ -599,6 +600,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, scheduler: str | None = None, worke
             client.run(warm_worker)
         tasks = [CaseTask(cases[i], scenarios[i], str(out / "bags" / cases[i].part_name.replace(".parquet", ".mcap"))
                           if bags else None, kinds, (inject_errors or {}).get(i)) for i in todo]
+        wall0 = bar.t0 = time.monotonic()   # the sweep proper: workers up and warm
         futures = client.map(run_case, tasks, key=[f"loading_sweep-{cases[i].id}-{i}" for i in todo], pure=False)
         index_of = {f.key: i for f, i in zip(futures, todo)}
         from distributed import as_completed

@@ -29,6 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+#: The results table of a sweep directory and its Parquet metadata key (JSON: project
+#: version, package versions, the sweep), as :mod:`.sweep` writes them.
+RESULTS = "results.parquet"
+METADATA_KEY = b"loading_sweep"
 #: Success rate at which a cell counts as operable.
 OPERABLE = 0.95
 HS, TP, HEADING = "sea_state.hs", "sea_state.tp", "sea_state.heading"
@@ -44,7 +48,6 @@ def load(out: Path) -> tuple[dict, dict]:
     """(columns, metadata) of ``OUT/results.parquet``."""
     import pyarrow.parquet as pq
 
-    from .sweep import METADATA_KEY, RESULTS
     path = Path(out) / RESULTS
     if not path.exists():
         raise ReportError(f"{path} not found (run `loading_sweep run ... --out {out}` first)")
