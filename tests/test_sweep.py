@@ -151,6 +151,28 @@ def test_a_diverging_run_is_recorded_as_diverged_with_its_message(tmp_path):
     assert m and all(rows[0][k] == v or (math.isnan(v) and math.isnan(rows[0][k])) for k, v in m.items()), m
 
 
+@pytest.mark.slow
+def test_a_sweep_file_with_whole_list_values_gives_hold_with_its_reason_and_diverged(tmp_path, capsys):
+    """Axes over whole YAML values from a --sweep file: a target out of the crane's reach sends
+    the FSM to HOLD (the reason in the row); a huge heave force makes the integration diverge."""
+    f = tmp_path / "s.yaml"
+    f.write_text(f"""scenario: integrated
+out: {tmp_path / 'out'}
+workers: 2
+set:
+  duration: [1]
+  target: [[0.0, 20.0, 7.69], [0.0, 80.0, 7.69]]
+  excitation: [[], [{{kind: sinusoid, body: ship, axis: z, amplitude: 1.0e+14, period: 10.0}}]]
+""")
+    assert sweep.main(["run", "--sweep", str(f), "--quiet"]) == 0
+    rows = pq.read_table(tmp_path / "out" / sweep.RESULTS).to_pylist()
+    assert [(r["target"], r["outcome"]) for r in rows] == [
+        ("[0.0,20.0,7.69]", "no_touchdown"), ("[0.0,20.0,7.69]", "diverged"),
+        ("[0.0,80.0,7.69]", "hold"), ("[0.0,80.0,7.69]", "diverged")]
+    assert rows[2]["reason"].startswith("hold: target unreachable: ") and "beyond the crane's reach" in rows[2]["reason"]
+    assert rows[2]["final_state"] == "HOLD" and not rows[2]["success"]
+
+
 def test_a_bad_plant_parameter_file_is_refused_before_any_run(scenario_file, tmp_path, capsys):
     bad = tmp_path / "bad_params.yaml"
     bad.write_text(BAD_PARAMS)
@@ -402,6 +424,8 @@ def test_set_values_are_yaml_and_commas_inside_brackets_do_not_split():
     (["--set", "duration"], r"expected KEY=V1,V2"),
     (["--seeds", "0"], r"--seeds must be an integer >= 1, got 0"),
     (["--scenario", "nowhere"], r"--scenario: unknown scenario 'nowhere'"),
+    (["--workers", "0"], r"--workers must be an integer >= 1, got 0"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], r"--workers sizes the LocalCluster"),
 ])
 def test_bad_input_is_one_clear_error_before_any_run(argv, message, tmp_path, capsys, scenario_file):
     out = tmp_path / "never"

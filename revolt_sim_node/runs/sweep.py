@@ -597,7 +597,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, scheduler: str | None = None, worke
         if n_workers == 0:
             say("loading_sweep: the cluster has no worker yet; waiting for one")
         else:
-            client.run(warm_worker)
+            try:
+                client.run(warm_worker)
+            except Exception:      # a worker lost while warming up: its cases warm up themselves
+                pass
         tasks = [CaseTask(cases[i], scenarios[i], str(out / "bags" / cases[i].part_name.replace(".parquet", ".mcap"))
                           if bags else None, kinds, (inject_errors or {}).get(i)) for i in todo]
         wall0 = bar.t0 = time.monotonic()   # the sweep proper: workers up and warm
@@ -698,7 +701,10 @@ def spec_from_args(args) -> tuple[SweepSpec, dict]:
     workers = args.workers if args.workers is not None else f.get("workers")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SweepError(f"--workers must be an integer >= 1, got {workers!r}")
-    opts = {"out": Path(out), "scheduler": args.scheduler or f.get("scheduler"), "workers": workers,
+    scheduler = args.scheduler or f.get("scheduler")
+    if scheduler and workers is not None:
+        raise SweepError("--workers sizes the LocalCluster; with --scheduler the cluster's own workers run the cases")
+    opts = {"out": Path(out), "scheduler": scheduler, "workers": workers,
             "bags": bool(args.bags or f.get("bags", False))}
     return spec, opts
 
