@@ -459,3 +459,27 @@ def test_another_sweep_into_the_same_directory_is_refused(reference, scenario_fi
     rc = sweep.main(["run", "--scenario", str(scenario_file), "--set", "duration=6", "--out", str(out), "--quiet"])
     assert rc == 2
     assert "holds another sweep (differs in axes, seeds)" in capsys.readouterr().err
+
+
+def test_the_progress_line_shows_the_count_the_rate_and_the_eta():
+    import io
+    stream = io.StringIO()
+    bar = sweep.Progress(10, 2, stream=stream)
+    bar.t0 -= 100.0                      # 100 s ago
+    for _ in range(4):
+        bar.update()
+    bar.update(error=True)
+    line = bar.line()
+    # 5 cases in 100 s: 180 runs/h; 3 left: 60 s
+    assert line.startswith("loading_sweep [##############......] 7/10 (70 %), 180 runs/h, elapsed 00:01:40")
+    assert line.endswith("ETA 00:01:00, 1 error(s)")
+    assert stream.getvalue().count("\n") == 5      # not a terminal: one line per tenth
+
+
+def test_the_project_version_falls_back_to_the_package_version(monkeypatch):
+    from importlib.metadata import version
+    assert sweep.project_version()                   # git describe in a checkout
+    def no_git(*a, **k):
+        raise OSError("no git here")
+    monkeypatch.setattr(sweep.subprocess, "run", no_git)
+    assert sweep.project_version() == version("revolt-loading")

@@ -201,7 +201,10 @@ _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "
 #: controller.mode=thesis``): a block listed here may be set on a scenario whose file does
 #: not have it, and a key it does not list is refused.  A block not listed here can only be
 #: overridden where the file has the key.
-NESTED_KEYS = {"initial": {"joints", "wire_length"}, "controller": set(CONTROLLER_KEYS)}
+NESTED_KEYS = {"initial": {"joints", "wire_length"}, "controller": set(CONTROLLER_KEYS),
+               # DESIGN §9's environment blocks: settable once the loader knows them (_TOP_KEYS)
+               "sea_state": {"spectrum", "hs", "tp", "gamma", "heading", "spreading", "components", "seed"},
+               "wind": {"speed", "direction", "gusts", "seed"}, "current": {"speed", "direction"}}
 #: The keys of one ``excitation`` entry (``excitation.0.amplitude``).
 EXCITATION_KEYS = {"kind", "body", "axis", "amplitude", "period", "start", "duration", "phase", "force"}
 

@@ -633,8 +633,11 @@ def run_sweep(spec: SweepSpec, out: Path, *, scheduler: str | None = None, worke
         if cluster is not None:
             cluster.close()
         table = consolidate(out, spec, cases, sch, metadata)
-    errors = sum(1 for o in table.column("outcome").to_pylist() if o == "error")
-    say(f"loading_sweep: {table.num_rows} of {len(cases)} cases finished" + (f", {errors} error(s)" if errors else "")
+    outcomes = table.column("outcome").to_pylist()
+    errors = outcomes.count("error")
+    counts = ", ".join(f"{o} {outcomes.count(o)}" for o in OUTCOMES if o in outcomes)
+    say(f"loading_sweep: {table.num_rows} of {len(cases)} cases finished ({counts})"
+        + (f", {errors} error(s)" if errors else "")
         + f"; wrote {out / RESULTS}" + ("; run the same command again to continue" if interrupted else ""))
     return SweepResult(table, len(cases), table.num_rows - len(done), len(done), interrupted, wall)
 
