@@ -414,6 +414,9 @@ def test_set_values_are_yaml_and_commas_inside_brackets_do_not_split():
     (["--set", "controller.gain=1,2"], r"--set controller.gain=1: .*unknown key 'controller.gain' "
                                        r"\(known in controller: mode, p2p_table, transport_path\)"),
     (["--set", "initial.speed=1"], r"unknown key 'initial.speed'"),
+    (["--set", "target.5=1"], r"unknown key 'target.5': target has 3 entries, no '5'"),
+    (["--set", "excitation.0.amplitude=1"], r"unknown key 'excitation.0.amplitude': the scenario has no excitation"),
+    (["--set", "duration.max=1"], r"unknown key 'duration.max': duration is not a mapping"),
     (["--set", "duration="], r"--set duration=: empty axis"),
     (["--hs"], r"--hs: empty axis"),
     (["--set", "duration=20,,30"], r"--set duration: empty value"),

@@ -173,7 +173,10 @@ def limit_table(cols: dict, axes: list) -> tuple[str, list[str], list[list[str]]
 
 def write_report(out: Path) -> Path:
     """Write ``OUT/REPORT.md`` and ``OUT/figures/``; returns the report's path."""
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise ReportError("the report's figures need matplotlib: pip install 'revolt-loading[plot]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
