@@ -383,10 +383,13 @@ def test_hs_tp_heading_are_aliases_of_the_sea_state_keys(scenario_file):
                                           "--set", "sea_state.tp=5,7", "--set", "sea_state.heading=90",
                                           "--seeds", "4", "--out", "x"]))
     assert same == spec
-    # an alias names itself in the error: a sea-state key is unknown until the sea state lands,
-    # a value that is no number is refused after
-    with pytest.raises(SweepError, match=r"^--hs=\"abc\": .*(unknown key 'sea_state\.hs'|must be a number)"):
-        sweep.validate(sweep.spec_from_args(_args(["run", "--scenario", "integrated", "--hs", "abc",
+    # an alias names itself in the error: a value that is no number, and an Hs for a calm
+    # scenario (its sea_state block would have no spectrum)
+    with pytest.raises(SweepError, match=r"^--hs=\"abc\": .*hs.*number"):
+        sweep.validate(sweep.spec_from_args(_args(["run", "--scenario", "integrated_waves", "--hs", "abc",
+                                                   "--out", "x"]))[0])
+    with pytest.raises(SweepError, match=r"^--hs=0.5: .*integrated.yaml: sea_state: 'spectrum' is missing"):
+        sweep.validate(sweep.spec_from_args(_args(["run", "--scenario", "integrated", "--hs", "0.5",
                                                    "--out", "x"]))[0])
 
 
