@@ -20,7 +20,10 @@ def machine() -> str:
 
 def main():
     print(f"machine: {machine()}")
-    rows = [("headless physics real-time factor", f"{physics.main([])['real_time_factor']:.0f}x")]
+    ph = physics.main([])
+    rows = [("headless physics real-time factor", f"{ph['real_time_factor']:.0f}x"),
+            ("headless physics in a 200-component JONSWAP sea (cummins)",
+             f"{ph['sea_real_time_factor']:.0f}x (target >= 250x)")]
     g = graph.main([])
     for mode in ("in-process", "multi-process"):
         r = g[f"{mode}, recorded"]

@@ -1,4 +1,6 @@
-"""Headless physics speed: a 60 s crane manoeuvre at the converged default step.
+"""Headless physics speed: a 60 s crane manoeuvre at the converged default step, in calm water
+(the thesis' hydrodynamics) and in a 200-component JONSWAP sea with the Cummins hydrodynamics
+(fluid memory; issue 14's target: >= 250x real time).
 
 Prints steps/s and the real-time factor, median of several repeats (after one warm-up
 run that also triggers the one-time numba compile).
@@ -11,6 +13,10 @@ import statistics
 import time
 
 from revolt_sim_node.model import Simulation, load_params
+from revolt_sim_node.model.waves import SeaState, WaveField
+
+#: issue 14's sea for the benchmark: JONSWAP Hs 2 m, Tp 8 s, beam, 200 components
+SEA = SeaState(spectrum="jonswap", hs=2.0, tp=8.0, heading=90.0, components=200, seed=1)
 
 
 def manoeuvre_commands(t: float):
@@ -22,8 +28,10 @@ def manoeuvre_commands(t: float):
     return (slew, luff, knuckle), winch
 
 
-def run_once(seconds: float = 60.0) -> tuple[float, int, Simulation]:
-    sim = Simulation(load_params())
+def run_once(seconds: float = 60.0, sea: bool = False) -> tuple[float, int, Simulation]:
+    p = load_params()
+    sim = (Simulation(p, hydrodynamics="cummins", waves=WaveField.realise(SEA, g=p.environment.gravity))
+           if sea else Simulation(p))
     ticks = int(round(seconds / sim.control_period))
     t0 = time.perf_counter()
     for _ in range(ticks):
@@ -38,11 +46,14 @@ def main(argv=None) -> dict:
     ap.add_argument("--seconds", type=float, default=60.0)
     args = ap.parse_args(argv)
     run_once(2.0)  # warm-up / compile
-    walls = []
-    for _ in range(args.repeats):
+    run_once(2.0, sea=True)
+    walls, sea_walls = [], []
+    for _ in range(args.repeats):      # interleaved: a drifting machine hits both alike
         wall, ticks, sim = run_once(args.seconds)
         walls.append(wall)
+        sea_walls.append(run_once(args.seconds, sea=True)[0])
     wall = statistics.median(walls)
+    sea_wall = statistics.median(sea_walls)
     steps = ticks * sim.substeps
     result = {
         "physics_step_ms": sim.physics_step * 1e3,
@@ -51,11 +62,17 @@ def main(argv=None) -> dict:
         "physics_steps_per_s": steps / wall,
         "us_per_tick": wall / ticks * 1e6,
         "real_time_factor": args.seconds / wall,
+        "sea_real_time_factor": args.seconds / sea_wall,
+        "sea_us_per_tick": sea_wall / ticks * 1e6,
     }
     print(f"headless physics, {args.seconds:.0f} s manoeuvre, median of {args.repeats}: "
           f"{result['physics_steps_per_s']:.0f} physics steps/s ({sim.physics_step * 1e3:.0f} ms), "
           f"{result['us_per_tick']:.0f} us per {sim.control_period * 1e3:.0f} ms tick, "
           f"real-time factor {result['real_time_factor']:.0f}x")
+    target = "met" if result["sea_real_time_factor"] >= 250 else "NOT met"
+    print(f"in a 200-component JONSWAP sea (Hs {SEA.hs:g} m, Tp {SEA.tp:g} s) with the fluid memory: "
+          f"{result['sea_us_per_tick']:.0f} us per tick, real-time factor {result['sea_real_time_factor']:.0f}x "
+          f"(target >= 250x: {target})")
     return result
 
 

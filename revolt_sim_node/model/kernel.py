@@ -781,10 +781,11 @@ def advance(x, u, P, dt, n):
 
 
 @jit
-def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, out):
+def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, ramp_time, out):
     """The first-order wave load at t0 + j·half_step, j = 0 … m−1, into ``out`` (m·6):
     F(t) = Re Σ_j c_j e^{i(ω_j t − k_j·r)} for the ship's horizontal position r = (x, y)
-    (``c`` (n, 6): the load phasors of the components for a ship at the origin)."""
+    (``c`` (n, 6): the load phasors of the components for a ship at the origin), faded in by
+    ½(1 − cos(π t / ramp_time)) while t < ``ramp_time``."""
     for i in range(m * 6):
         out[i] = 0.0
     for j in range(omega.size):
@@ -797,3 +798,9 @@ def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, out):
             for k in range(6):
                 out[6 * s + k] += c_re[j, k] * zr - c_im[j, k] * zi
             zr, zi = zr * dr - zi * di, zr * di + zi * dr
+    if t0 < ramp_time:
+        for s in range(m):
+            ts = t0 + s * half_step
+            fade = 0.5 * (1.0 - math.cos(math.pi * ts / ramp_time)) if ts < ramp_time else 1.0
+            for k in range(6):
+                out[6 * s + k] *= fade

@@ -280,14 +280,9 @@ class Simulation:
                              f"(length {self._x[K.X_L]:.3f} m)")
         if self.waves is not None:
             w = self._waves
-            x0, y0 = self._wave_origin
-            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], x0, y0, self.time, 0.5 * self.physics_step,
-                                2 * self.substeps + 1, u[K.NU:])
-            ramp = self.params.hydrodynamics.wave_ramp_time
-            if self.time < ramp:        # the sea fades in (model.yaml hydrodynamics.wave_ramp_time)
-                ts = self.time + 0.5 * self.physics_step * np.arange(2 * self.substeps + 1)
-                fade = 0.5 * (1.0 - np.cos(np.pi * np.minimum(ts / ramp, 1.0)))
-                u[K.NU:] *= np.repeat(fade, 6)
+            # the sea fades in over model.yaml hydrodynamics.wave_ramp_time
+            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], w[5], w[6], self.time, 0.5 * self.physics_step,
+                                2 * self.substeps + 1, w[7], u[K.NU:])
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
@@ -326,9 +321,11 @@ class Simulation:
         from .waves import force_phasors
         w = self.waves
         c = force_phasors(w, self.hydro.database.X, yaw, 0.0, 0.0)
+        x0, y0 = self._wave_origin
         self._waves = (np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
                        np.ascontiguousarray(w.omega, dtype=float),
-                       np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)))
+                       np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)),
+                       x0, y0, float(self.params.hydrodynamics.wave_ramp_time))
 
     def _added_mass_on_twist(self, eta) -> np.ndarray:
         """The added mass on the body twist ν at pose ``eta``: Table 4's A, or (cummins) Jᵀ A(∞) J

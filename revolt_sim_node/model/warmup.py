@@ -53,3 +53,8 @@ def warm_up(params: ModelParams | None = None, *, simulation: bool = True) -> No
     u = np.zeros(K.NU)
     K.observe(x, u, P)
     K.advance(x, u, P, float(p.simulation.physics_step), 1)
+    # hydrodynamics: cummins entry points (the seakeeping added mass, the wave load)
+    K.added_mass_body(eta, P)
+    c = np.zeros((1, 6))
+    one = np.ones(1)
+    K.wave_load_samples(c, c, one, one, one, 0.0, 0.0, 0.0, 0.005, 3, 30.0, np.zeros(18))
