@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -198,3 +199,86 @@ def test_sea_state_needs_cummins():
         Simulation(load_params(), waves=sea)
     with pytest.raises(ValueError, match="hydrodynamics"):
         Simulation(load_params(), hydrodynamics="panel")
+
+
+@pytest.mark.slow
+def test_irregular_sea_response_spectra_follow_the_raos(setup):
+    """A 30-minute JONSWAP record (Hs 1.5 m, Tp 9 s, 30° off the beam, 200 components): the
+    variance of heave and roll in each frequency band holding ≥ 10 % of it equals
+    Σ ½ a_j² |x(ω_j, β_j)|² of the components in the band (|RAO|² S(ω) dω, the frequency-domain
+    twin as above) within 10 %; and Hs = 4√m0 of the record's elevation within 3 % of the
+    spectrum's.  The bands are 0.2 rad/s wide (≥ 57 FFT bins of the record, against leakage)."""
+    p, h, M, C, k = setup
+    db = h.database
+    sea = SeaState(spectrum="jonswap", hs=1.5, tp=9.0, heading=120.0, components=200, seed=3)
+    field = WaveField.realise(sea, g=p.environment.gravity)
+    sim = Simulation(p, joints=PARKED, wire_length=WIRE, hydrodynamics="cummins", hydro=h, waves=field)
+    eta0 = sim.ship_pose
+    skip, record = 100.0, 1800.0            # s: the fade-in and the transient, then 30 minutes
+    dt = sim.control_period
+    n_skip, n = int(round(skip / dt)), int(round(record / dt))
+    eta = np.empty((n, 6))
+    zeta = np.empty(n)
+    t0 = time.perf_counter()
+    for i in range(n_skip + n):
+        e = sim.ship_pose - eta0
+        sim.step(external=(-k[0] * e[0], -k[1] * e[1], 0.0, 0.0, 0.0, -k[5] * e[5]))
+        if i >= n_skip:
+            eta[i - n_skip] = sim.ship_pose
+            zeta[i - n_skip] = field.elevation(eta0[0], eta0[1], sim.time)
+    wall = time.perf_counter() - t0
+    hs_record = 4.0 * np.std(zeta)
+    print(f"\n{(skip + record) / 60:.0f} min simulated in {wall:.1f} s; Hs of the record {hs_record:.4f} m "
+          f"({(hs_record / sea.hs - 1) * 100:+.2f} % of the spectrum's)")
+    assert abs(hs_record / sea.hs - 1.0) <= 0.03
+    # the components' response variances (frequency-domain twin)
+    x = np.array([db.frequency_response(M, C, w, b, D=h.damping, memory=h.memory)
+                  for w, b in zip(field.omega, field.direction)])
+    comp_var = 0.5 * field.amplitude[:, None] ** 2 * np.abs(x) ** 2
+    freq = np.fft.rfftfreq(n, dt) * 2 * math.pi
+    edges = np.arange(0.2, 2.01, 0.2)
+    failures = []
+    for i, name in ((2, "heave"), (3, "roll")):
+        y = eta[:, i] - eta[:, i].mean()
+        spec = np.abs(np.fft.rfft(y)) ** 2 / n ** 2 * 2.0     # one-sided: Σ = variance
+        total = comp_var[:, i].sum()
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            want = comp_var[(field.omega >= lo) & (field.omega < hi), i].sum()
+            if want < 0.1 * total:
+                continue
+            got = spec[(freq >= lo) & (freq < hi)].sum()
+            print(f"  {name:5s} {lo:.1f}-{hi:.1f} rad/s: record {got:.4g}, |RAO|^2 S dw {want:.4g} "
+                  f"({(got / want - 1) * 100:+.1f} %)")
+            if abs(got / want - 1.0) > 0.10:
+                failures.append(f"{name} {lo:.1f}-{hi:.1f} rad/s: {(got / want - 1) * 100:+.1f} %")
+    assert not failures, failures
+
+
+@pytest.mark.parametrize("damage", ["missing", "corrupt", "no key"])
+def test_a_missing_or_corrupt_database_stops_a_sea_scenario_before_it_runs(tmp_path, monkeypatch, damage):
+    """``loading_run`` / ``closed_loop`` load the scenario first: a cummins scenario reads its
+    database then, so a bad file is one ScenarioError naming the scenario, the file and the key."""
+    import revolt_sim_node.model.hydro as hydro
+    from revolt_sim_node.runs.scenario import ScenarioError, load_scenario
+    bad = tmp_path / "revolt_hydro.npz"
+    if damage == "corrupt":
+        bad.write_bytes(hydro.DEFAULT_FILE.read_bytes()[:5000])
+    elif damage == "no key":
+        with np.load(hydro.DEFAULT_FILE) as z:
+            np.savez(bad, **{k: z[k] for k in z.files if k != "excitation"})
+    monkeypatch.setattr(hydro, "DEFAULT_FILE", bad)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("integrated_waves")
+    text = str(err.value)
+    print("\n" + text)
+    assert "integrated_waves.yaml" in text and str(bad) in text
+    assert {"missing": "not found", "corrupt": "not a readable", "no key": "'excitation'"}[damage] in text
+
+
+def test_a_sea_with_thesis_hydrodynamics_is_refused_by_name(tmp_path):
+    from revolt_sim_node.runs.scenario import ScenarioError, load_scenario
+    f = tmp_path / "s.yaml"
+    f.write_text((Path(__file__).resolve().parent.parent / "revolt_sim_node/runs/scenarios/integrated_waves.yaml")
+                 .read_text() + "\nhydrodynamics: thesis\n")
+    with pytest.raises(ScenarioError, match=r"s\.yaml: 'hydrodynamics: thesis' with a sea_state"):
+        load_scenario(str(f))

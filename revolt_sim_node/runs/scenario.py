@@ -406,6 +406,15 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
     choices = tuple(" ".join(c.split()) for c in choices)
     sea = sea_state_value(d.get("sea_state"), path, sea_state)
     hydrodynamics = _choice(d, "hydrodynamics", path, HYDRODYNAMICS, "thesis" if sea is None else "cummins")
+    if sea is not None and hydrodynamics != "cummins":
+        raise ScenarioError(f"{path}: 'hydrodynamics: {hydrodynamics}' with a sea_state: Table 4's zero-frequency "
+                            "constants cannot give a ship's response to waves (use cummins, DESIGN §9)")
+    if hydrodynamics == "cummins":      # its database, read now: a missing or corrupt file stops the run here
+        from ..model.hydro import HydroDataError, HydroDatabase
+        try:
+            HydroDatabase.load()
+        except HydroDataError as exc:
+            raise ScenarioError(f"{path}: hydrodynamics: cummins: {exc}") from None
     if init.get("joints") == AT_TIP_SETPOINT:
         joints = joints_at_tip_setpoint(tgt, wire, params_file, where=f"{path}: initial.joints")
         joints_from = AT_TIP_SETPOINT
