@@ -38,6 +38,8 @@ def main():
                      f"(target <= {target}x {'met' if r['ratio'] <= target else 'NOT met'})"))
         rows.append((f"node graph {mode}, recorded: phases",
                      ", ".join(f"{p} {v:.2f} s" for p, v in r["phases"].items())))
+    rows.append(("node graph in-process in a JONSWAP sea: time per tick vs calm water",
+                 f"{g['sea slowdown'] * 100:+.0f} % (target within 10 %)"))
     rows.append(("load average (1/5/15 min) during the graph runs", " | ".join(g["load"])))
     sw = sweep.main([])
     for w in (1, 2):

@@ -75,7 +75,9 @@ def main(argv=None) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="bench_graph_"))
     configs = [("in-process, recorded", ["--in-process"], True), ("multi-process, recorded", [], True)]
     if not args.recorded_only:
-        configs += [("in-process, not recorded", ["--in-process"], False), ("multi-process, not recorded", [], False)]
+        configs += [("in-process, not recorded", ["--in-process"], False), ("multi-process, not recorded", [], False),
+                    # issue 14: the graph in a 200-component JONSWAP sea (cummins) against calm water
+                    ("in-process, sea, not recorded", ["--in-process", "--scenario", "integrated_waves"], False)]
     runs = {name: [] for name, _, _ in configs}
     loads = [_load()]
     for i in range(args.repeats):           # interleaved: a drifting machine hits every configuration alike
@@ -108,6 +110,11 @@ def main(argv=None) -> dict:
             bare = rows[f"{mode}, not recorded"]
             rows[f"{mode} recording overhead"] = r["ms_per_tick"] / bare["ms_per_tick"] - 1.0
             print(f"recording overhead, {mode}: {rows[f'{mode} recording overhead'] * 100:+.0f} % of the run's wall time")
+    if not args.recorded_only:
+        calm, sea = rows["in-process, not recorded"], rows["in-process, sea, not recorded"]
+        rows["sea slowdown"] = sea["ms_per_tick"] / calm["ms_per_tick"] - 1.0
+        print(f"in a JONSWAP sea (integrated_waves, cummins), in-process: {rows['sea slowdown'] * 100:+.0f} % "
+              f"time per tick against calm water (target within 10 %)")
     print(f"load average (1/5/15 min) before and after each round: {' | '.join(loads)}")
     return rows
 
