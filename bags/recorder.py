@@ -79,12 +79,16 @@ class Recorder:
         ``"inline"`` (the session in this process) or ``"process"`` (in a child process, see
         :mod:`bags.recording_process`; the taps get the bytes as received, made canonical here
         only for a topic that has a tap and came through DDS).
+    writer_module, writer_args : str, tuple
+        The ``"process"`` writer's child module and its extra arguments
+        (:class:`~bags.recording_process.SessionProcess`).
     """
 
     def __init__(self, node_or_context: Any, path: Union[str, Path],
                  topics: Optional[Iterable[Union[str, tp.TopicSpec]]] = None, *,
                  discover: bool = False, reorder_window_s: float = 0.2,
-                 chunk_period_s: float = 1.0, depth: int = 1000, writer: str = "inline") -> None:
+                 chunk_period_s: float = 1.0, depth: int = 1000, writer: str = "inline",
+                 writer_module: str = "bags.recording_process", writer_args: tuple = ()) -> None:
         from rclpy.node import Node
         if isinstance(node_or_context, Node):
             self.node, self._own_node = node_or_context, False
@@ -99,8 +103,11 @@ class Recorder:
         #: the session writes the bag here ("inline") or in a child process ("process":
         #: :class:`bags.recording_process.SessionProcess`, the run's thread keeps a list append)
         self._remote = writer == "process"
-        self.session = (SessionProcess if self._remote else _inline_session)(
-            self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
+        if self._remote:
+            self.session = SessionProcess(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s,
+                                          module=writer_module, extra_args=tuple(writer_args))
+        else:
+            self.session = _inline_session(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
         self._subs: dict[str, Any] = {}
         self._local: set[str] = set()     # topics taken from an in-process node's outlets
         self._closed = False

@@ -49,15 +49,19 @@ class SessionProcess:
     BATCH = 64
 
     def __init__(self, path: Union[str, Path], reorder_window_s: float = 0.2,
-                 chunk_period_s: float = 1.0) -> None:
+                 chunk_period_s: float = 1.0, *, module: str = "bags.recording_process",
+                 extra_args: tuple = ()) -> None:
+        """``module``: the child's ``python -m`` module (its ``main`` serves :func:`serve`;
+        a layer above may add work on the canonical bytes there, e.g. the run's summary
+        series), ``extra_args`` its arguments after the session's three."""
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise BagWriteError(f"cannot create bag {self.path}: {exc.strerror}") from None
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "bags.recording_process", str(self.path), repr(float(reorder_window_s)),
-             repr(float(chunk_period_s))],
+            [sys.executable, "-m", module, str(self.path), repr(float(reorder_window_s)),
+             repr(float(chunk_period_s)), *map(str, extra_args)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self.routes: dict[str, _RouteInfo] = {}
         self._received: dict[str, int] = {}
@@ -155,12 +159,13 @@ def _say(line: str, stream=None) -> None:
         pass
 
 
-def main(argv: Optional[list[str]] = None) -> int:
-    """The child: ``python -m bags.recording_process PATH WINDOW_S CHUNK_S`` (see module doc)."""
+def serve(argv: list[str], on_canonical=None) -> int:
+    """The child's loop: ``argv`` = PATH WINDOW_S CHUNK_S; every message goes through the
+    session, and its canonical bytes (None: malformed) to ``on_canonical(topic, data)``."""
     from bags.recording import RecordingSession
     from bags.writer import BagWriter
 
-    path, window, chunk = (argv if argv is not None else sys.argv[1:])
+    path, window, chunk = argv[:3]
     stdin = sys.stdin.buffer
     try:
         session = RecordingSession(BagWriter(path), reorder_window_s=float(window), chunk_period_s=float(chunk))
@@ -176,14 +181,25 @@ def main(argv: Optional[list[str]] = None) -> int:
                 break
             if frame[0] == "msgs":
                 on_message = session.on_message
-                for topic, data in frame[1]:
-                    on_message(topic, data)
+                if on_canonical is None:
+                    for topic, data in frame[1]:
+                        on_message(topic, data)
+                else:
+                    for topic, data in frame[1]:
+                        canon = on_message(topic, data)
+                        if canon is not None:
+                            on_canonical(topic, canon)
             else:
                 session.add_topic(frame[1], frame[2], frame[3])
     finally:
         session.close()
     _say(json.dumps({t: asdict(c) for t, c in session.counters().items()}))
     return 0
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    """The child: ``python -m bags.recording_process PATH WINDOW_S CHUNK_S`` (see module doc)."""
+    return serve(list(argv if argv is not None else sys.argv[1:]))
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import pickle
 import signal
 import subprocess
 import sys
@@ -32,7 +33,7 @@ from rclpy.node import Node
 from ..model import load_params
 from ..sim_tick import NODE_NAME as SIM_NODE
 from .completion import SETTLE, Completion
-from .summary import SummaryTap, realtime_line, summary_from_bag
+from .summary import realtime_line, summary_from_bag
 
 #: Topics whose publishers must be matched before the first tick (one per node at least).
 GATE_TOPICS = (T.CLOCK_TOPIC.name, T.SHIP_ODOM.name, T.CRANE_TIP.name, T.SPREADER_ODOM.name, T.WINCH_STATE.name,
@@ -198,7 +199,6 @@ class GraphRun:
         self.nodes: list = []
         self.recorder = None
         self.monitor: MonitorNode | None = None
-        self.tap = SummaryTap()           # the summary's series, taken from the recorder live
         self.failure = ""                 # why the run failed ('' = it did not)
         self.reason = ""                  # why it ended
         self.dead: dict[str, str] = {}    # child name -> report
@@ -233,10 +233,12 @@ class GraphRun:
         self.monitor = monitor = MonitorNode(self.scenario, settle=self.settle, context=context)
         monitor.say = self.say
         if self.bag is not None and not self.recorder_process:
-            # the bag's writing in a child process: the run's thread keeps a list append
-            self.recorder = Recorder(monitor, self.bag, writer="process")
-            for topic in SummaryTap.TOPICS:
-                self.recorder.taps[topic] = lambda data, topic=topic: self.tap.put(topic, data)
+            # the bag's writing in a child process (the run's thread keeps a list append), which
+            # also takes the summary's series from the bag's bytes (runs.recording_child)
+            self._tap_file = self.run_dir / "summary-tap.pkl"
+            self.recorder = Recorder(monitor, self.bag, writer="process",
+                                     writer_module="revolt_sim_node.runs.recording_child",
+                                     writer_args=(self._tap_file,))
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
             self._probes = {tp: monitor.create_subscription(message_class(T.TOPICS[tp]), tp, lambda m: None,
                                                             qos_profile(T.TOPICS[tp]), raw=True) for tp in GATE_TOPICS}
@@ -460,8 +462,10 @@ class GraphRun:
                 print(realtime_line(monitor.finished_values))
             return 1 if self.failure else 0
         model = load_params(self.scenario.params_file).replace(container__top_centre=tuple(self.scenario.target))
-        if self.recorder is not None:      # the series were taken live from the recorder
-            summary = self.tap.summary(self.scenario, model, wall_time=wall, end_time=monitor.end_time)
+        if self.recorder is not None:      # the series the bag writer took from the recorded bytes
+            with open(self._tap_file, "rb") as fh:
+                tap = pickle.load(fh)
+            summary = tap.summary(self.scenario, model, wall_time=wall, end_time=monitor.end_time)
         else:
             if not BagReader(bag).summary().complete:   # the bag_record child died: keep its chunks
                 damaged, bag = bag, bag.with_name(bag.stem + "-recovered.mcap")

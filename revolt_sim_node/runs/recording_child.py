@@ -1,0 +1,42 @@
+"""The bag writer's child process of ``loading_run`` (:class:`bags.recording_process.SessionProcess`
+with ``module=`` this): the recorder's session, plus the run's summary series
+(:class:`~.summary.SummaryTap`) taken from the very canonical bytes the bag gets — decoding
+them here, on the writer's core, instead of in the run's thread.  At the end it pickles the
+tap to the file named by its fourth argument, which the launcher reads for the summary.
+
+    python -m revolt_sim_node.runs.recording_child PATH WINDOW_S CHUNK_S TAP_FILE
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import sys
+from pathlib import Path
+
+from bags.recording_process import serve
+
+from .summary import SummaryTap
+
+
+def main(argv=None) -> int:
+    argv = list(argv if argv is not None else sys.argv[1:])
+    tap_file = Path(argv[3])
+    tap = SummaryTap()
+    wanted = frozenset(SummaryTap.TOPICS)
+    put = tap.put
+
+    def on_canonical(topic: str, data: bytes) -> None:
+        if topic in wanted:
+            put(topic, data)
+    code = serve(argv[:3], on_canonical)
+    tmp = tap_file.with_name(tap_file.name + ".tmp")
+    with open(tmp, "wb") as fh:
+        pickle.dump(tap, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, tap_file)
+    return code
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)    # the parent's Ctrl-C: finish the bag at EOF instead
+    sys.exit(main())
