@@ -50,8 +50,8 @@ def test_integrated_waves_is_integrated_in_a_jonswap_sea():
     ("sea_state: {spectrum: none, hs: 2.0}\nhydrodynamics: cummins\n", None, "cummins"),
     ("sea_state: {spectrum: regular, hs: 2.0, tp: 9.0}\n",
      SeaState(spectrum="regular", hs=2.0, tp=9.0), "cummins"),
-    ("sea_state: {spectrum: pm, hs: 1.5, tp: 8.0, heading: 45, seed: 7}\nhydrodynamics: thesis\n",
-     SeaState(spectrum="pm", hs=1.5, tp=8.0, heading=45.0, seed=7), "thesis"),
+    ("sea_state: {spectrum: pm, hs: 1.5, tp: 8.0, heading: 45, seed: 7}\nhydrodynamics: cummins\n",
+     SeaState(spectrum="pm", hs=1.5, tp=8.0, heading=45.0, seed=7), "cummins"),
 ])
 def test_sea_state_and_hydrodynamics_keys(tmp_path, extra, sea, hydro):
     s = load_scenario(_scenario_file(tmp_path, extra))
@@ -66,6 +66,7 @@ def test_sea_state_and_hydrodynamics_keys(tmp_path, extra, sea, hydro):
     ("sea_state: {spectrum: jonswap, hs: 1.0, tp: 7.0, colour: blue}\n", "unknown key(s) colour"),
     ("sea_state: [jonswap]\n", "sea_state must be a mapping"),
     ("hydrodynamics: panel\n", "'hydrodynamics' must be one of thesis, cummins"),
+    ("sea_state: {spectrum: pm, hs: 1.5, tp: 8.0}\nhydrodynamics: thesis\n", "'hydrodynamics: thesis' with a sea_state"),
 ])
 def test_a_bad_sea_state_is_one_error_naming_the_key_and_the_file(tmp_path, extra, fragment):
     path = _scenario_file(tmp_path, extra)
