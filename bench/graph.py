@@ -59,6 +59,7 @@ def run(args: list[str], bag: Path | None, timing: Path) -> dict:
 
 
 def _load() -> str:
+    """The 1/5/15-minute load averages (/proc/loadavg), "?" where there is none."""
     try:
         with open("/proc/loadavg") as fh:
             return " ".join(fh.read().split()[:3])

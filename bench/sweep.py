@@ -19,17 +19,11 @@ import argparse
 import tempfile
 from pathlib import Path
 
+from .graph import _load   # /proc/loadavg, one place
+
 #: Issue 11's targets: throughput ratio 2 / 1 workers, overhead per run.
 TARGET_RATIO = 1.8
 TARGET_OVERHEAD = 0.05
-
-
-def _load() -> str:
-    try:
-        with open("/proc/loadavg") as fh:
-            return " ".join(fh.read().split()[:3])
-    except OSError:
-        return "?"
 
 
 def measure(workers: int, seeds: int, scenario: str, out: Path) -> dict:
