@@ -489,3 +489,26 @@ def test_the_project_version_falls_back_to_the_package_version(monkeypatch):
         raise OSError("no git here")
     monkeypatch.setattr(sweep.subprocess, "run", no_git)
     assert sweep.project_version() == version("revolt-loading")
+
+
+SEA_SHORT = SHORT.replace("name: short_landing", "name: short_landing_waves") + (
+    "sea_state: {spectrum: jonswap, hs: 1.0, tp: 7.0, heading: 90.0, seed: 1}\n")
+
+
+@pytest.mark.slow
+def test_a_sea_state_sweep_gives_the_same_table_on_one_and_two_workers(tmp_path):
+    """Issue 11's grid on the sea state: 2 Hs × 2 Tp × 1 heading × 2 seeds, each case's wave seed
+    from the root seed and its index: the same table (every column but the times) on 2 workers
+    and on 1, the seeds written into sea_state.seed, other seeds other motions."""
+    f = tmp_path / "short_landing_waves.yaml"
+    f.write_text(SEA_SHORT)
+    spec = SweepSpec(str(f), (("sea_state.hs", (0.5, 1.5)), ("sea_state.tp", (6.0, 9.0)),
+                              ("sea_state.heading", (90.0,))), 2, 0)
+    two = run_sweep(spec, tmp_path / "two", workers=2, progress=False)
+    one = run_sweep(spec, tmp_path / "one", workers=1, progress=False)
+    assert two.ran == one.ran == 8
+    assert _rows(two.table) == _rows(one.table)
+    rows = two.table.to_pylist()
+    assert len({r["seed"] for r in rows}) == 8                 # one seed per run, from the root
+    peak_roll = [r["peak_roll_deg"] for r in rows]
+    assert len(set(peak_roll)) == 8                            # every sea moves the ship otherwise
