@@ -5,8 +5,8 @@ irregular-sea response spectra and the speed.
 The frequency-domain twin of the simulation is x = [−ω²(M + A(ω)) + iω(B(ω) + D) + C]⁻¹ X(ω, β)
 with A(ω), B(ω) those of the fitted fluid memory (``HydroDatabase.frequency_response(memory=)``:
 the BEM's differ from the fit's by ≤ 3.7 %, printed too), M the rigid-body mass of ship, crane
-and spreader about the body origin, C the hull's buoyancy plus every weight, D the viscous
-damping.  The horizontal plane has no restoring and a free ship drifts away from its start under
+and spreader about the body origin in the seakeeping axes at the static equilibrium, C the
+hull's buoyancy plus every weight at its height there, D the viscous damping.  The horizontal plane has no restoring and a free ship drifts away from its start under
 the second-order mean loads of the time domain (0.07 rad of yaw within 400 s at 45°), which
 changes its heading to the waves; a soft horizontal restraint (60 s natural periods in surge,
 sway and yaw: the quay's lines of issue 15 will be stiffer) holds it in both models alike.
@@ -22,6 +22,7 @@ import pytest
 
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, warm_up
 from revolt_sim_node.model import kernel as K
+from revolt_sim_node.model.rotations import rot_zyx
 from revolt_sim_node.model.cummins import load_cummins
 from revolt_sim_node.model.waves import SeaState, WaveField
 
@@ -39,12 +40,19 @@ def setup():
     model = ShipCraneModel(p)
     G, _ = K.crane_frames(np.array(PARKED), model.P)
     tip = G[2]
-    M = model.mass_matrix(PARKED)[0:6, 0:6] + _point_mass(p.spreader.mass, tip)
+    # linearised about the static equilibrium (0.9° of trim): the body's rigid-body mass in the
+    # seakeeping axes, M_sk = J⁻ᵀ M_b J⁻¹ (η̇ = J ν), and every weight at its height there
+    eq = Simulation(p, joints=PARKED, wire_length=WIRE, hydrodynamics="cummins", hydro=h).ship_pose
+    Jinv = np.linalg.inv(K.seakeeping_jacobian(eq, model.P))
+    M_b = model.mass_matrix(PARKED)[0:6, 0:6] + _point_mass(p.spreader.mass, tip)
+    M = Jinv.T @ M_b @ Jinv
+    R0 = rot_zyx(*eq[3:6])
     g = p.environment.gravity
     C = h.buoyancy_stiffness.copy()
     for m, r in [(p.ship.mass, p.ship.cog_body)] + list(zip(p.crane.link_masses, G[3:6])) + [(p.spreader.mass, tip)]:
-        C[3, 3] -= m * g * r[2]
-        C[4, 4] -= m * g * r[2]
+        z = (R0 @ np.asarray(r))[2]
+        C[3, 3] -= m * g * z
+        C[4, 4] -= m * g * z
     # a floating body's restoring does not depend on its yaw (the kernel's Euler-angle form):
     # Capytaine's C46/C56 (−ρg∇x_B + Σ m g x) are that of a reference that is not in equilibrium
     C[3, 5] = C[4, 5] = 0.0
@@ -97,10 +105,10 @@ def test_regular_waves_equal_the_frequency_domain(setup):
     """Heave, roll and pitch, periods 5–20 s, head (180°), beam (90°) and quartering (45°) seas:
     |x_TD − x_FD| ≤ 3 % of |x_FD| (amplitude and phase together: 3 % is also 1.7° of phase)
     for every response that matters — at least 10 % of that DOF's largest response over the
-    cases (roll in head seas and pitch in beam seas are zero by symmetry and round-off here) —
-    except quartering-sea roll, held to 5 %: it is the one response that depends on the yaw
-    the time domain's second-order mean loads give the restrained ship (6–13 % with a 200 s
-    restraint, 2.4–3.7 % with 60 s, the restraint's only effect being that yaw)."""
+    cases (roll in head seas and pitch in beam seas are zero by symmetry and round-off here).
+    The frequency domain is linearised about the simulation's own static equilibrium (0.9° of
+    trim: linearised about the design attitude instead, the roll–yaw coupling of the inertia
+    is off by θ0 (I_zz − I_xx), 80 % of I_xz, and quartering roll misses by 3–4 %)."""
     p, h, M, C, k = setup
     db = h.database
     rows = []
@@ -118,7 +126,7 @@ def test_regular_waves_equal_the_frequency_domain(setup):
             err = abs(td[i] - twin[i]) / abs(twin[i])
             err_bem = abs(td[i] - bem[i]) / abs(bem[i])
             matters = abs(twin[i]) >= 0.1 * biggest[i]
-            limit = 0.05 if (name == "roll" and beta == 45.0) else 0.03
+            limit = 0.03
             flag = "" if not matters else ("ok" if err <= limit else "FAIL")
             print(f"{T:4.0f} {beta:4.0f}  {name:5s} {abs(td[i]):9.4g} {abs(twin[i]):9.4g}  "
                   f"{math.degrees(np.angle(td[i])):7.1f}/{math.degrees(np.angle(twin[i])):7.1f}  "
