@@ -781,19 +781,19 @@ def advance(x, u, P, dt, n):
 
 
 @jit
-def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, ramp_time, out):
+def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, ramp_time, rot_re, rot_im, out):
     """The first-order wave load at t0 + j·half_step, j = 0 … m−1, into ``out`` (m·6):
     F(t) = Re Σ_j c_j e^{i(ω_j t − k_j·r)} for the ship's horizontal position r = (x, y)
-    (``c`` (n, 6): the load phasors of the components for a ship at the origin), faded in by
-    ½(1 − cos(π t / ramp_time)) while t < ``ramp_time``."""
+    (``c`` (n, 6): the load phasors of the components for a ship at the origin; ``rot`` =
+    e^{iω_j half_step}, constant), faded in by ½(1 − cos(π t / ramp_time)) while t < ``ramp_time``."""
     for i in range(m * 6):
         out[i] = 0.0
     for j in range(omega.size):
         ph = omega[j] * t0 - (kx[j] * x + ky[j] * y)
         zr = math.cos(ph)
         zi = math.sin(ph)
-        dr = math.cos(omega[j] * half_step)
-        di = math.sin(omega[j] * half_step)
+        dr = rot_re[j]
+        di = rot_im[j]
         for s in range(m):
             for k in range(6):
                 out[6 * s + k] += c_re[j, k] * zr - c_im[j, k] * zi

@@ -282,7 +282,7 @@ class Simulation:
             w = self._waves
             # the sea fades in over model.yaml hydrodynamics.wave_ramp_time
             K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], w[5], w[6], self.time, 0.5 * self.physics_step,
-                                2 * self.substeps + 1, w[7], u[K.NU:])
+                                2 * self.substeps + 1, w[7], w[8], w[9], u[K.NU:])
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
@@ -325,7 +325,8 @@ class Simulation:
         self._waves = (np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
                        np.ascontiguousarray(w.omega, dtype=float),
                        np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)),
-                       x0, y0, float(self.params.hydrodynamics.wave_ramp_time))
+                       x0, y0, float(self.params.hydrodynamics.wave_ramp_time),
+                       np.cos(w.omega * 0.5 * self.physics_step), np.sin(w.omega * 0.5 * self.physics_step))
 
     def _added_mass_on_twist(self, eta) -> np.ndarray:
         """The added mass on the body twist ν at pose ``eta``: Table 4's A, or (cummins) Jᵀ A(∞) J
