@@ -12,10 +12,11 @@ process keeps only a list append per message and one pickled batch per few ticks
 uses the second core.
 
 Protocol (stdin of the child, ``pickle`` frames): ``("topic", name, type_name, [qos …])`` and
-``("msgs", [(name, data), …])``; EOF ends the bag (the child flushes, finalises, prints one JSON
+``("msgs", [(name, data), …])`` (at most :attr:`SessionProcess.BATCH` messages or
+:attr:`SessionProcess.MAX_HOLD_S` of wall time per frame); EOF ends the bag (the child flushes, finalises, prints one JSON
 line of per-topic counters and exits 0).  The child prints ``ready`` once the file is open.  A
 run that dies leaves the child an EOF: the bag is finalised with everything sent; what the
-parent still held (at most one batch) is lost.  A child that fails (a disk full, a bad path)
+parent still held (at most one batch, 0.2 s of wall time) is lost.  A child that fails (a disk full, a bad path)
 exits 1 with the error on stderr, which the parent raises as :class:`BagWriteError` at its next
 send or at :meth:`SessionProcess.close`.
 """
@@ -27,6 +28,7 @@ import pickle
 import select
 import subprocess
 import sys
+import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Optional, Union
@@ -45,8 +47,12 @@ class _RouteInfo:
 class SessionProcess:
     """A recording session run by a child process; see the module docstring."""
 
-    #: messages per pipe write (a tick of the integrated run publishes ~17)
-    BATCH = 64
+    #: messages per pipe write (a tick of the integrated run publishes ~17): each write wakes the
+    #: child, so fewer, larger ones cost the run less (in-process integrated, recorded, quiet
+    #: machine: 1.72 s with 64, 1.59 s with 1024, unrecorded 1.39 s)
+    BATCH = 1024
+    #: ... but hold messages at most this long (wall s): what a crash of the run can lose
+    MAX_HOLD_S = 0.2
 
     def __init__(self, path: Union[str, Path], reorder_window_s: float = 0.2,
                  chunk_period_s: float = 1.0, *, module: str = "bags.recording_process",
@@ -66,6 +72,7 @@ class SessionProcess:
         self.routes: dict[str, _RouteInfo] = {}
         self._received: dict[str, int] = {}
         self._batch: list = []
+        self._sent = time.monotonic()     # when the last batch went
         self._ready = False
         self._final: Optional[dict[str, TopicCounters]] = None
 
@@ -81,13 +88,14 @@ class SessionProcess:
         """Queue one serialized message; returns it as given (normalised in the child)."""
         self._received[topic] += 1
         batch = self._batch
-        batch.append((topic, bytes(data)))
-        if len(batch) >= self.BATCH:
+        batch.append((topic, data if type(data) is bytes else bytes(data)))
+        if len(batch) >= self.BATCH or time.monotonic() - self._sent > self.MAX_HOLD_S:
             self.flush()
         return data
 
     def flush(self) -> None:
         """Send the messages held here to the child."""
+        self._sent = time.monotonic()
         if self._batch:
             batch, self._batch = self._batch, []
             self._send(("msgs", batch))

@@ -85,7 +85,8 @@ def test_a_dead_writer_is_a_clear_error_and_keeps_its_chunks(tmp_path):
 
 def test_a_dead_parent_leaves_a_finalised_bag(tmp_path):
     """The run's process dies (os._exit, as a SIGKILL would): the writer sees EOF and finalises
-    the bag with every message sent (the last unsent batch is what a crash loses)."""
+    the bag with every message sent (what a crash loses is the batch not yet sent: at most
+    BATCH messages or MAX_HOLD_S of wall time)."""
     path = tmp_path / "run.mcap"
     code = textwrap.dedent(f"""
         import os
@@ -94,8 +95,9 @@ def test_a_dead_parent_leaves_a_finalised_bag(tmp_path):
         from msgs_py.codecs import encode_point_stamped
         s = SessionProcess({str(path)!r})
         s.add_topic(T.CRANE_TIP.name, T.CRANE_TIP.type_name, [T.CRANE_TIP.qos])
-        for k in range(3 * SessionProcess.BATCH):
+        for k in range(2 * SessionProcess.BATCH + 17):
             s.on_message(T.CRANE_TIP.name, encode_point_stamped(k * 0.02, (0.0, 0.0, float(k))))
+        s.flush()          # what the run had handed over when it died
         os._exit(0)
     """)
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
@@ -106,7 +108,7 @@ def test_a_dead_parent_leaves_a_finalised_bag(tmp_path):
         deadline -= 1
     summary = BagReader(path).summary()
     assert summary.complete
-    assert sum(t.count for t in summary.topics) == 3 * SessionProcess.BATCH
+    assert sum(t.count for t in summary.topics) == 2 * SessionProcess.BATCH + 17
 
 
 def test_outlets_feed_a_local_sink_without_dds(ros_context):
