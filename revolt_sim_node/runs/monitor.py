@@ -63,6 +63,7 @@ class MonitorNode(Node):
         self.state = ""
         self.reason = ""
         self.first_status = math.nan      # time.monotonic() of the first /fsm/status (tick 0 answered)
+        self.first_status_cpu = math.nan  # time.process_time() then (this process's CPU, all threads)
         self.on_done = None
         self.say = lambda *a: None
         sub = lambda spec, cb: self.create_subscription(message_class(spec), spec.name, cb, qos_profile(spec))  # noqa: E731
@@ -80,6 +81,7 @@ class MonitorNode(Node):
     def _on_fsm(self, data):
         if not self.state:
             self.first_status = time.monotonic()
+            self.first_status_cpu = time.process_time()
         st = decode_fsm_status(data)
         self.last_t = max(self.last_t, st.t)
         if st.state != self.state:
@@ -210,6 +212,7 @@ class GraphRun:
         #: FSM's answer to tick 0 seen), ``end`` (the simulator's ``finished`` seen: the last
         #: tick), ``stopped`` (children stopped, bag finalised), ``summary`` (printed)
         self.timing = {"start": time.monotonic(), "first_tick": math.nan, "end": math.nan}
+        self.stepping_cpu = math.nan      # s, this process's CPU over the stepping (see _spin)
         self._gate_since = math.nan
         self._external_since = math.nan
         self._progress = (-1.0, time.monotonic())   # (sim time, wall time it was last seen to change)
@@ -382,6 +385,9 @@ class GraphRun:
             signal.signal(signal.SIGTERM, previous)
         self.timing["end"] = time.monotonic()
         self.timing["first_tick"] = self.monitor.first_status
+        # the stepping's CPU time of this process (every node's with --in-process): unlike the wall
+        # time it does not count what the machine gave to others
+        self.stepping_cpu = time.process_time() - self.monitor.first_status_cpu
         self.monitor.on_done = None
         self.monitor.destroy_timer(timer)
 
@@ -443,6 +449,7 @@ class GraphRun:
         marks = {k: v for k, v in self.timing.items() if math.isfinite(v)}
         return {"clock": "time.monotonic", "in_process": self.in_process, "recorded": self.bag is not None,
                 "marks": marks, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
+                "stepping_cpu_s": self.stepping_cpu if math.isfinite(self.stepping_cpu) else None,
                 "sim_time_s": self.monitor.last_t if self.monitor is not None else None}
 
     def _report(self) -> int:
