@@ -308,8 +308,10 @@ class FluidMemory:
     the quantity the time-domain model convolves, directly. ERA alone is neither passive nor
     zero at ω = 0 (B is ~0 below 0.4 rad/s for surge, sway, roll and yaw, so a small fit error
     makes Sym B_fit indefinite there): Cr is refitted by a constrained least squares
-    (:func:`_enforce`) with K̂(0) = 0 and Sym B_fit(ω) ⪰ 0. Default 18 + 12 = 30 states: every
-    significant K_ij within 1.6 % L2 (0-30 s); 16 + 12 gives 3.6 %, 14 + 10 7 %.
+    (:func:`_enforce`) with K̂(0) = 0 and Sym B_fit(ω) ⪰ 0. Default 18 + 16 = 34 states: every
+    significant K_ij within 1.6 % L2 (0-30 s) already with 18 + 12 (16 + 12 gives 3.6 %, 14 + 10
+    7 %), but the roll of the frequency-domain twin is then up to 10 % off the BEM's (10 s beam
+    seas: the sway–roll–yaw group's A(ω)); 16 states there bring it within 2.7 %.
     Time step: :meth:`discretize` gives the exact zero-order-hold step (the poles' real parts
     are -0.26…-1.5 1/s, |λ| ≤ 2.9 rad/s: a 2.5 ms sub-step is 1/140 of the fastest scale).
     """
@@ -361,7 +363,7 @@ class FluidMemory:
         return E[:n, :n], E[:n, n:]
 
     @classmethod
-    def fit(cls, db: HydroDatabase, orders=(18, 12), dt: float = 0.2, t_fit: float = 40.0,
+    def fit(cls, db: HydroDatabase, orders=(18, 16), dt: float = 0.2, t_fit: float = 40.0,
             enforce_passivity: bool = True) -> "FluidMemory":
         """Realise K(t) of ``db`` with ``orders`` = (n_sym, n_anti) states per DOF group.
 
@@ -400,7 +402,7 @@ class FluidMemory:
 
 
 @lru_cache(maxsize=4)
-def load_with_memory(path: str | None = None, orders=(18, 12)) -> tuple[HydroDatabase, FluidMemory]:
+def load_with_memory(path: str | None = None, orders=(18, 16)) -> tuple[HydroDatabase, FluidMemory]:
     """The database and its fluid memory, once per process and file: the fit stored in the file
     (:data:`MEMORY_KEYS`, written by :func:`store_memory` and the generator), else fitted here
     (~2.5 s on a quiet core: Kung's SVD and the passivity-constrained least squares)."""
