@@ -264,6 +264,24 @@ def test_pitch_moment_of_long_waves_has_the_sign_of_the_wave_slope(db):
     assert head.real == pytest.approx(est_re, rel=0.2) and follow.real == pytest.approx(est_re, rel=0.2)
 
 
+def test_long_wave_horizontal_forces_follow_the_fluid_acceleration(db):
+    """ω = 0.1: the surge force of a wave travelling to +x (β = 0) and the sway force of one
+    travelling to port (β = 90°) are the fluid's horizontal acceleration at the origin,
+    u̇ = iω² ζ (ζ = Re{e^{iωt}}), times the displaced plus added mass: X ≈ iω²(ρ∇ + A_ii); the
+    opposite headings flip the sign. Checks 'towards', y to port and e^{+iωt} for the horizontal
+    DOFs. The remainder is the diffraction's phase lag and O(kL)²: measured 0.9 % (surge) and
+    0.6 % (sway) in magnitude, a 3° phase; 2 % and 5° bound them."""
+    w = 0.1
+    deg = list(np.degrees(db.heading))
+    for dof, towards in ((0, 0.0), (1, 90.0)):
+        ref = w ** 2 * (db.rho * db.displaced_volume + db.added_mass[0, dof, dof])
+        for b, sign in ((towards, 1.0), (towards + 180.0, -1.0)):
+            X = db.excitation[0, deg.index(b), dof]
+            print(f"\nX{dof + 1}(0.1, {b:5.1f}°) = {X:.4e}; iω²(ρ∇ + A) = {sign * ref:.4e}j")
+            assert abs(X) == pytest.approx(ref, rel=0.02)
+            assert abs(np.degrees(np.angle(X / (1j * sign)))) < 5.0
+
+
 def test_port_starboard_mirror_and_heading_wrap(db):
     """X_j(2π - β) = s_j X_j(β) with s = (+, -, +, -, +, -) (y → -y changes sway, roll, yaw);
     the interpolation wraps β: -15° is 345°, 360° is 0°, and halfway between stored headings is
