@@ -386,8 +386,11 @@ def ship_block(G, Ilinks, P):
 def seakeeping_jacobian(eta, P):
     """J (6×6) with η̇_sk = J ν: the seakeeping frame's velocity (the world turned by ψ0, then
     the Euler-angle rates) of the body twist ν: blkdiag(Rz(ψ0)ᵀ R, T)."""
-    R = rot_zyx(eta[3], eta[4], eta[5])
-    T = euler_rate_matrix(eta[3], eta[4])
+    return _seakeeping_jacobian(rot_zyx(eta[3], eta[4], eta[5]), euler_rate_matrix(eta[3], eta[4]), P)
+
+
+@jit
+def _seakeeping_jacobian(R, T, P):
     c0 = math.cos(P[P_PSI0])
     s0 = math.sin(P[P_PSI0])
     J = np.zeros((6, 6))
@@ -401,9 +404,8 @@ def seakeeping_jacobian(eta, P):
 
 
 @jit
-def seakeeping_jacobian_rate(eta, nu, P):
+def _seakeeping_jacobian_rate(J, eta, nu):
     """J̇ along the motion: the linear block Rz(ψ0)ᵀ R S(ω), the angular block Ṫ(φ, θ)."""
-    J = seakeeping_jacobian(eta, P)
     w = nu[3:6]
     Jd = np.zeros((6, 6))
     # d/dt (Rz0ᵀ R) = (Rz0ᵀ R) S(ω), S(ω) x = ω × x
@@ -412,9 +414,9 @@ def seakeeping_jacobian_rate(eta, nu, P):
         Jd[r, 0] = a1 * w[2] - a2 * w[1]
         Jd[r, 1] = a2 * w[0] - a0 * w[2]
         Jd[r, 2] = a0 * w[1] - a1 * w[0]
-    T = euler_rate_matrix(eta[3], eta[4])
-    phid = T[0, 0] * w[0] + T[0, 1] * w[1] + T[0, 2] * w[2]
-    thd = T[1, 0] * w[0] + T[1, 1] * w[1] + T[1, 2] * w[2]
+    # (φ̇, θ̇) = rows 0 and 1 of T ω, T = J's angular block
+    phid = J[3, 3] * w[0] + J[3, 4] * w[1] + J[3, 5] * w[2]
+    thd = J[4, 3] * w[0] + J[4, 4] * w[1] + J[4, 5] * w[2]
     cf, sf = math.cos(eta[3]), math.sin(eta[3])
     ct, st = math.cos(eta[4]), math.sin(eta[4])
     tt = st / ct
@@ -432,7 +434,11 @@ def seakeeping_jacobian_rate(eta, nu, P):
 @jit
 def added_mass_body(eta, P):
     """Jᵀ A(∞) J: the seakeeping-frame added mass on the body twist (``hydrodynamics: cummins``)."""
-    J = seakeeping_jacobian(eta, P)
+    return _added_mass_on_twist(seakeeping_jacobian(eta, P), P)
+
+
+@jit
+def _added_mass_on_twist(J, P):
     AJ = np.zeros((6, 6))
     for r in range(6):
         for c in range(6):
@@ -531,13 +537,16 @@ def _evaluate(x, u, P, dx, obs, stage):
     Jv, Jw = joint_velocity_jacobians(G, E)
     tip = G[2]
 
+    T = euler_rate_matrix(eta[3], eta[4])
     # ship twist from momentum
     nu = np.zeros(6)
-    cummins = P[P_CUMMINS] != 0.0
+    cummins = P[P_CUMMINS] != 0.0 and not fixed
+    if cummins:
+        J = _seakeeping_jacobian(R, T, P)      # η̇_sk = J ν (see seakeeping_jacobian)
     if not fixed:
         B = ship_block(G, Ilinks, P)
         if cummins:
-            Ab = added_mass_body(eta, P)
+            Ab = _added_mass_on_twist(J, P)
             for r in range(6):
                 for c in range(6):
                     B[r, c] += Ab[r, c]
@@ -612,7 +621,6 @@ def _evaluate(x, u, P, dx, obs, stage):
             for r in range(6):
                 tau[r] = P[P_TAU0 + r] - (P[P_CB + 6 * r + 2] * d3 + P[P_CB + 6 * r + 3] * eta[3]
                                           + P[P_CB + 6 * r + 4] * eta[4])
-            T = euler_rate_matrix(eta[3], eta[4])
             for k in range(3):
                 Fb[k] += R[0, k] * tau[0] + R[1, k] * tau[1] + R[2, k] * tau[2]
                 Mb[k] += T[0, k] * tau[3] + T[1, k] * tau[4] + T[2, k] * tau[5]
@@ -621,7 +629,6 @@ def _evaluate(x, u, P, dx, obs, stage):
             fz = -P[P_C33] * (eta[2] - P[P_Z0])
             for k in range(3):
                 Fb[k] += R[2, k] * fz
-            T = euler_rate_matrix(eta[3], eta[4])
             m_phi = P[P_C44] * eta[3]
             m_theta = P[P_C55] * eta[4]
             for k in range(3):
@@ -634,9 +641,12 @@ def _evaluate(x, u, P, dx, obs, stage):
         # vertical loads tilt with the roll and pump it parametrically.)
         nm = int(P[P_NMEM])
         waves = u.size > NU
-        if nm > 0 or waves:
-            c0 = math.cos(P[P_PSI0])
-            s0 = math.sin(P[P_PSI0])
+        if cummins:
+            ed = np.zeros(6)                  # η̇_sk = J ν
+            for r in range(6):
+                for c in range(6):
+                    ed[r] += J[r, c] * nu[c]
+        if cummins and (nm > 0 or waves):
             tau = np.zeros(6)
             if waves:
                 w0 = NU + 6 * stage
@@ -644,15 +654,6 @@ def _evaluate(x, u, P, dx, obs, stage):
                     tau[k] = u[w0 + k]
             if nm > 0:
                 # μ = Cr ξ, ξ̇ = Ar ξ + Br η̇_sk
-                vw = mv(R, v)
-                Te = euler_rate_matrix(eta[3], eta[4])
-                er = mv(Te, w)
-                eta_dot = np.empty(6)
-                eta_dot[0] = c0 * vw[0] + s0 * vw[1]
-                eta_dot[1] = -s0 * vw[0] + c0 * vw[1]
-                eta_dot[2] = vw[2]
-                for k in range(3):
-                    eta_dot[3 + k] = er[k]
                 a_r = NP
                 b_r = a_r + nm * nm
                 c_r = b_r + nm * 6
@@ -666,14 +667,13 @@ def _evaluate(x, u, P, dx, obs, stage):
                     for c in range(nm):
                         acc += P[a_r + nm * r + c] * x[NX + c]
                     for c in range(6):
-                        acc += P[b_r + 6 * r + c] * eta_dot[c]
+                        acc += P[b_r + 6 * r + c] * ed[c]
                     dx[NX + r] = acc
-            fw0 = c0 * tau[0] - s0 * tau[1]        # seakeeping frame → world
-            fw1 = s0 * tau[0] + c0 * tau[1]
-            Te = euler_rate_matrix(eta[3], eta[4])
+            # to the body: Jᵀ τ (forces R ᵀ Rz(ψ0) τ, moments Tᵀ τ)
             for k in range(3):
-                Fb[k] += R[0, k] * fw0 + R[1, k] * fw1 + R[2, k] * tau[2]
-                Mb[k] += Te[0, k] * tau[3] + Te[1, k] * tau[4] + Te[2, k] * tau[5]
+                for r in range(3):
+                    Fb[k] += J[r, k] * tau[r]
+                    Mb[k] += J[3 + r, 3 + k] * tau[3 + r]
         # linear damping on body-origin velocities
         for r in range(3):
             for c in range(6):
@@ -688,12 +688,7 @@ def _evaluate(x, u, P, dx, obs, stage):
             # So the rigid-body Kirchhoff terms take the rigid momentum p − Jᵀ A η̇ only, and
             # J̇ᵀ A η̇ is added.  (A body-frame A would couple the heave acceleration into sway
             # through the roll angle and roll the ship parametrically.)
-            J = seakeeping_jacobian(eta, P)
-            Jd = seakeeping_jacobian_rate(eta, nu, P)
-            ed = np.zeros(6)
-            for r in range(6):
-                for c in range(6):
-                    ed[r] += J[r, c] * nu[c]
+            Jd = _seakeeping_jacobian_rate(J, eta, nu)
             Aed = np.zeros(6)
             for r in range(6):
                 for c in range(6):
@@ -713,7 +708,6 @@ def _evaluate(x, u, P, dx, obs, stage):
         dpv = cross(pv, w) + Fb
         dpw = cross(pw, w) + cross(pv, v) + Mb
         rdot = mv(R, v)
-        T = euler_rate_matrix(eta[3], eta[4])
         edot = mv(T, w)
         for k in range(3):
             dx[X_ETA + k] = rdot[k]
