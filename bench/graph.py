@@ -58,7 +58,7 @@ def run(args: list[str], bag: Path | None, timing: Path) -> dict:
             "phases": phases, "messages": messages, "rss": rss}
 
 
-def _load() -> str:
+def load_average() -> str:
     """The 1/5/15-minute load averages (/proc/loadavg), "?" where there is none."""
     try:
         with open("/proc/loadavg") as fh:
@@ -80,11 +80,11 @@ def main(argv=None) -> dict:
                     # issue 14: the graph in a 200-component JONSWAP sea (cummins) against calm water
                     ("in-process, sea, not recorded", ["--in-process", "--scenario", "integrated_waves"], False)]
     runs = {name: [] for name, _, _ in configs}
-    loads = [_load()]
+    loads = [load_average()]
     for i in range(args.repeats):           # interleaved: a drifting machine hits every configuration alike
         for k, (name, extra, record) in enumerate(configs):
             runs[name].append(run(extra, tmp / f"{k}-{i}.mcap" if record else None, tmp / f"{k}-{i}.json"))
-        loads.append(_load())
+        loads.append(load_average())
     rows = {"load": loads}
     for name, _, record in configs:
         rs = runs[name]

@@ -19,7 +19,7 @@ import argparse
 import tempfile
 from pathlib import Path
 
-from .graph import _load   # /proc/loadavg, one place
+from .graph import load_average
 
 #: Issue 11's targets: throughput ratio 2 / 1 workers, overhead per run.
 TARGET_RATIO = 1.8
@@ -29,7 +29,7 @@ TARGET_OVERHEAD = 0.05
 def measure(workers: int, seeds: int, scenario: str, out: Path) -> dict:
     from revolt_sim_node.runs.sweep import SweepSpec, run_sweep
     spec = SweepSpec(scenario, (("controller.mode", ("thesis", "improved")),), seeds, 0)
-    load0 = _load()
+    load0 = load_average()
     res = run_sweep(spec, out, workers=workers, progress=False, say=lambda *a: None)
     walls = res.table.column("wall_time").to_pylist()
     n = len(walls)
@@ -37,7 +37,7 @@ def measure(workers: int, seeds: int, scenario: str, out: Path) -> dict:
     cpu = sum(res.table.column("cpu_time").to_pylist())
     return {"workers": workers, "runs": n, "wall": res.wall, "runs_per_hour": n / res.wall * 3600.0,
             "mean_run": busy / n, "overhead": (workers * res.wall - busy) / busy, "cpu_share": cpu / busy,
-            "outcomes": sorted(set(res.table.column("outcome").to_pylist())), "load": f"{load0} -> {_load()}"}
+            "outcomes": sorted(set(res.table.column("outcome").to_pylist())), "load": f"{load0} -> {load_average()}"}
 
 
 def main(argv=None) -> dict:

@@ -100,6 +100,17 @@ def launch(tmp_path: Path, domain: int, *extra: str):
     return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), bag, run_dir
 
 
+def finish(proc, *others) -> tuple[str, str]:
+    """The launcher's output once it ended (at most 180 s), every process stopped after it."""
+    try:
+        out, err = proc.communicate(timeout=180)
+    finally:
+        for p in (proc, *others):
+            stop(p)
+    print(out, err)
+    return out, err
+
+
 def stop(proc) -> None:
     if proc is not None and proc.poll() is None:
         proc.send_signal(signal.SIGINT)
@@ -134,12 +145,7 @@ def test_a_foreign_crane_controller_drives_the_crane_through_the_lockstep(tmp_pa
     proc, bag, _ = launch(tmp_path, domain_id, "--without", "crane_control_node", "--duration", "3")
     foreign = subprocess.Popen([sys.executable, str(script), str(RATE)], env=plain_env(domain_id), cwd=tmp_path,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        out, err = proc.communicate(timeout=180)
-    finally:
-        stop(proc)
-        stop(foreign)
-    print(out, err)
+    out, err = finish(proc, foreign)
     assert "waiting up to 10 s (start_timeout) for the external crane_control_node (publishing /crane/joint_rate_cmd)" in out
     assert "fsm HOLD" not in out
     assert "final state CRANE_TRANSPORT; sim time 3.00 s" in out
@@ -168,12 +174,7 @@ def test_a_foreign_node_that_never_answers_holds_the_job_naming_its_topic(tmp_pa
     if foreign == "silent":
         (tmp_path / "silent.py").write_text(SILENT)
         node = subprocess.Popen([sys.executable, str(tmp_path / "silent.py")], env=plain_env(domain_id), cwd=tmp_path)
-    try:
-        out, err = proc.communicate(timeout=180)
-    finally:
-        stop(proc)
-        stop(node)
-    print(out, err)
+    out, err = finish(proc, node)
     assert proc.returncode == 1
     assert "fsm HOLD (hold: crane commands (/crane/joint_rate_cmd) stopped at t = 0.18 s" in out
     diag = diagnostics(bag)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .hydro import FluidMemory, HydroDatabase, load_with_memory
+from .hydro import FluidMemory, HydroDatabase, load_with_memory, weight_stiffness
 from .params import ModelParams
 
 
@@ -38,7 +38,6 @@ class CumminsHydrodynamics:
     damping: np.ndarray             # (6, 6) viscous D on ν
     buoyancy_stiffness: np.ndarray  # (6, 6) C_b, buoyancy only, about the body origin
     design_buoyancy: np.ndarray     # (6,) τ0: world force (N) and moments about the body origin (N m)
-    seakeeping_yaw: float = 0.0     # rad, ψ0: the mean heading the seakeeping frame turns with
 
     @property
     def memory_order(self) -> int:
@@ -49,21 +48,13 @@ class CumminsHydrodynamics:
         m = self.memory
         return np.concatenate([m.Ar.ravel(), m.Br.ravel(), m.Cr.ravel()]).astype(float)
 
-    def restoring(self, params: ModelParams) -> np.ndarray:
-        """The total linear restoring about the design pose of the ship alone (no crane): C_b
-        plus the ship's weight at its CoG (−m g z_G in roll and pitch), for D and checks."""
-        C = self.buoyancy_stiffness.copy()
-        s, g = params.ship, params.environment.gravity
-        z_g = float(s.cog_body[2])
-        C[3, 3] -= s.mass * g * z_g
-        C[4, 4] -= s.mass * g * z_g
-        return C
 
-
-def viscous_damping(params: ModelParams, added_mass: np.ndarray, restoring: np.ndarray) -> np.ndarray:
+def viscous_damping(params: ModelParams, added_mass: np.ndarray, buoyancy_stiffness: np.ndarray) -> np.ndarray:
     """D (6×6, diagonal) of model.yaml ``hydrodynamics``: surge, sway, yaw from their decay
-    times, roll as a fraction of critical, 2 ζ √((I44 + A44(∞)) C44), about the body origin."""
+    times, roll as a fraction of critical, 2 ζ √((I44 + A44(∞)) C44) with C44 the ship's own
+    (the hull's buoyancy and the ship's weight, no crane), about the body origin."""
     h, s = params.hydrodynamics, params.ship
+    restoring = buoyancy_stiffness + weight_stiffness(s.mass, s.cog_body, params.environment.gravity)
     z_g = float(s.cog_body[2])
     I44 = float(s.inertia_cog[0, 0]) + s.mass * z_g ** 2        # kg m², about the body origin
     D = np.zeros((6, 6))
@@ -87,9 +78,6 @@ def load_cummins(params: ModelParams, path: str | Path | None = None) -> Cummins
     xb, yb, _ = db.centre_of_buoyancy
     tau0 = np.array([0.0, 0.0, rho_g_V, rho_g_V * yb, -rho_g_V * xb, 0.0])
     Cb = np.array(db.hydrostatic_stiffness, dtype=float)
-    hydro = CumminsHydrodynamics(database=db, memory=memory, added_mass=A, damping=np.zeros((6, 6)),
-                                 buoyancy_stiffness=Cb, design_buoyancy=tau0)
-    D = viscous_damping(params, A, hydro.restoring(params))
-    return CumminsHydrodynamics(database=db, memory=memory, added_mass=A, damping=D,
+    return CumminsHydrodynamics(database=db, memory=memory, added_mass=A, damping=viscous_damping(params, A, Cb),
                                 buoyancy_stiffness=Cb, design_buoyancy=tau0)
 

@@ -775,7 +775,7 @@ def advance(x, u, P, dt, n):
 
 
 @jit
-def wave_load_samples(c_re, c_im, omega, kx, ky, x, y, t0, half_step, m, ramp_time, rot_re, rot_im, out):
+def wave_load_samples(c_re, c_im, omega, kx, ky, rot_re, rot_im, x, y, ramp_time, t0, half_step, m, out):
     """The first-order wave load at t0 + j·half_step, j = 0 … m−1, into ``out`` (m·6):
     F(t) = Re Σ_j c_j e^{i(ω_j t − k_j·r)} for the ship's horizontal position r = (x, y)
     (``c`` (n, 6): the load phasors of the components for a ship at the origin; ``rot`` =

@@ -44,7 +44,7 @@ def parameter_values(params: ModelParams, *, gravity: bool = True, hydrostatics:
         "buoyancy_stiffness": np.zeros(36) if hydro is None else hydro.buoyancy_stiffness,
         "design_buoyancy": np.zeros(6) if hydro is None else hydro.design_buoyancy,
         "memory_states": 0.0 if hydro is None else float(hydro.memory_order),
-        "seakeeping_yaw": 0.0 if hydro is None else float(hydro.seakeeping_yaw),
+        "seakeeping_yaw": 0.0,         # the Simulation sets its ship's mean heading
     }
 
 

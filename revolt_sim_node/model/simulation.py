@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,9 +28,24 @@ THESIS_START_JOINTS = (math.pi, 0.663, -0.995)
 HYDRODYNAMICS = ("thesis", "cummins")
 
 
-def NU_WAVES(substeps: int) -> int:
-    """Length of the input vector with a wave load sampled at the 2n + 1 stage times."""
-    return K.NU + 6 * (2 * substeps + 1)
+def input_size(substeps: int, waves: bool) -> int:
+    """Length of the kernel's input vector: :data:`.kernel.NU`, plus a wave load sampled at the
+    2n + 1 stage times of a tick of n sub-steps."""
+    return K.NU + (6 * (2 * substeps + 1) if waves else 0)
+
+
+class _WaveLoad(NamedTuple):
+    """The constants of :func:`.kernel.wave_load_samples`, in its argument order."""
+    c_re: np.ndarray       # (n, 6) load phasors of the components, ship at the origin
+    c_im: np.ndarray
+    omega: np.ndarray      # rad/s
+    kx: np.ndarray         # rad/m, wave-number components
+    ky: np.ndarray
+    rot_re: np.ndarray     # e^{iω half_step}
+    rot_im: np.ndarray
+    x0: float              # m, the ship's mean horizontal position (the waves' phase there)
+    y0: float
+    ramp_time: float       # s, the fade-in
 
 
 class SimulationDiverged(FloatingPointError):
@@ -243,14 +259,13 @@ class Simulation:
             B = self.model.mass_matrix(q0)[0:6, 0:6] + self._added_mass_on_twist(eta0)
             x[K.X_P:K.X_P + 6] = B @ nu0
         self._x = x
-        self._nu_in = NU_WAVES(self.substeps) if waves is not None else K.NU
+        self._nu_in = input_size(self.substeps, waves is not None)
         self._u = np.zeros(self._nu_in)
+        if self.hydro is not None:
+            # the seakeeping frame turns with the ship's mean heading: its start (moored at the quay)
+            self._P[K.P_PSI0] = eta0[5]
         if waves is not None:
-            # linear seakeeping: the load's wave phase at the ship's mean horizontal position (its
-            # start; moored at the quay, its excursions are small against a wavelength), as the
-            # frequency-domain solution and the elevation probe (DESIGN §9) take it
-            self._wave_origin = (float(eta0[0]), float(eta0[1]))
-            self._wave_phasors(eta0[5])
+            self._wave_load = self._wave_constants(eta0)
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
 
@@ -279,10 +294,8 @@ class Simulation:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
         if self.waves is not None:
-            w = self._waves
-            # the sea fades in over model.yaml hydrodynamics.wave_ramp_time
-            K.wave_load_samples(w[0], w[1], w[2], w[3], w[4], w[5], w[6], self.time, 0.5 * self.physics_step,
-                                2 * self.substeps + 1, w[7], w[8], w[9], u[K.NU:])
+            K.wave_load_samples(*self._wave_load, self.time, 0.5 * self.physics_step, 2 * self.substeps + 1,
+                                u[K.NU:])
         x_new, obs = K.advance(self._x, u, self._P, self.physics_step / 1.0, self.substeps)
         if not (np.isfinite(x_new).all() and np.isfinite(obs).all()):
             raise SimulationDiverged(f"state became non-finite at t = {self.time + self.control_period:.3f} s")
@@ -315,18 +328,20 @@ class Simulation:
         self.params = self.params.replace(container__top_centre=tuple(float(v) for v in top))
         self._P[K.P_CTOP:K.P_CTOP + 3] = top
 
-    def _wave_phasors(self, yaw: float) -> None:
-        """The load phasors c_j (for a ship at the origin with heading ``yaw``) of every wave
-        component, from the database's excitation at the component's relative heading."""
+    def _wave_constants(self, eta0) -> _WaveLoad:
+        """The wave load's constants: the load phasors c_j of every component (the database's
+        excitation at its heading relative to the ship's, ψ0 = ``eta0[5]``), with the waves'
+        phase at the ship's mean horizontal position (its start: linear seakeeping, as the
+        frequency-domain solution and the elevation probe of DESIGN §9 take it)."""
         from .waves import force_phasors
         w = self.waves
-        c = force_phasors(w, self.hydro.database.X, yaw, 0.0, 0.0)
-        x0, y0 = self._wave_origin
-        self._waves = (np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
-                       np.ascontiguousarray(w.omega, dtype=float),
-                       np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)),
-                       x0, y0, float(self.params.hydrodynamics.wave_ramp_time),
-                       np.cos(w.omega * 0.5 * self.physics_step), np.sin(w.omega * 0.5 * self.physics_step))
+        c = force_phasors(w, self.hydro.database.X, float(eta0[5]), 0.0, 0.0)
+        half = 0.5 * self.physics_step
+        return _WaveLoad(np.ascontiguousarray(c.real), np.ascontiguousarray(c.imag),
+                         np.ascontiguousarray(w.omega, dtype=float),
+                         np.ascontiguousarray(w.k * np.cos(w.direction)), np.ascontiguousarray(w.k * np.sin(w.direction)),
+                         np.cos(w.omega * half), np.sin(w.omega * half),
+                         float(eta0[0]), float(eta0[1]), float(self.params.hydrodynamics.wave_ramp_time))
 
     def _added_mass_on_twist(self, eta) -> np.ndarray:
         """The added mass on the body twist ν at pose ``eta``: Table 4's A, or (cummins) Jᵀ A(∞) J

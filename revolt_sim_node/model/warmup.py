@@ -57,4 +57,4 @@ def warm_up(params: ModelParams | None = None, *, simulation: bool = True) -> No
     K.added_mass_body(eta, P)
     c = np.zeros((1, 6))
     one = np.ones(1)
-    K.wave_load_samples(c, c, one, one, one, 0.0, 0.0, 0.0, 0.005, 3, 30.0, one, one, np.zeros(18))
+    K.wave_load_samples(c, c, one, one, one, one, one, 0.0, 0.0, 30.0, 0.0, 0.005, 3, np.zeros(18))
