@@ -58,6 +58,18 @@ class PointToPointConstraints:
         return dataclasses.replace(self, qdd_i=tuple(float(v) for v in sgn * np.abs(self.qdd_i)),
                                    qdd_f=tuple(float(v) for v in -sgn * np.abs(self.qdd_f)))
 
+    def paced(self, factor: float) -> "PointToPointConstraints":
+        """The same move ``factor`` times slower: durations × k, rates / k, accelerations / k².
+        q(t) of the paced move is the original's q(t / k), the same path in normalised time
+        (the anti-heeling planner paces the crane to the ballast pump, control_common.anti_heel)."""
+        k = float(factor)
+        if not (math.isfinite(k) and k > 0.0):
+            raise ValueError(f"pace factor must be a positive number, got {factor!r}")
+        return dataclasses.replace(
+            self, t_f=tuple(v * k for v in self.t_f), qd_i=tuple(v / k for v in self.qd_i),
+            qd_f=tuple(v / k for v in self.qd_f), qdd_i=tuple(v / k ** 2 for v in self.qdd_i),
+            qdd_f=tuple(v / k ** 2 for v in self.qdd_f))
+
     def at_rest(self) -> "PointToPointConstraints":
         """Same angles, rates and durations with zero start and end accelerations (with zero
         end rates: the minimum-jerk quintic).  Tables 7/8 start and stop each joint with a

@@ -45,7 +45,7 @@ class TransportParams:
 
 
 def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, iterations: int,
-                      slew_near: float | None = None, with_pose: bool = False):
+                      slew_near: float | None = None, with_pose: bool = False, ballast_transfer: float = 0.0):
     """Joints (rad) that put the tip at a world point (m) once the ship has settled.
 
     ``model``: the :class:`ShipCraneModel` every equilibrium is solved on (or the
@@ -55,7 +55,8 @@ def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, itera
     ``eta`` kept) depends on the crane pose and on the spreader hanging on ``wire_length`` m
     of wire.  Start from the IK at ``eta`` and iterate IK ↔ equilibrium ``iterations`` times
     (a contraction, ~0.3x per iteration at the thesis container pose).  ``with_pose``:
-    return (q, η) with the ship pose η the last IK was solved at.
+    return (q, η) with the ship pose η the last IK was solved at.  ``ballast_transfer`` (kg to
+    port): the anti-heeling tanks' transfer the ship will have settled with.
     """
     if not isinstance(model, ShipCraneModel):
         model = ShipCraneModel(model)
@@ -63,7 +64,7 @@ def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, itera
     eta = np.asarray(eta, dtype=float).copy()
     q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     for _ in range(int(iterations)):
-        eq = static_equilibrium(model, q, wire_length)
+        eq = static_equilibrium(model, q, wire_length, ballast_transfer=ballast_transfer)
         eta[2:5] = (eq.heave, eq.roll, eq.pitch)
         q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     return (q, eta) if with_pose else q
@@ -76,10 +77,14 @@ class TransportPlanner:
     are replaced by the joints at the start and the IK of the target.
     """
 
-    def __init__(self, model: ShipCraneModel, params: TransportParams, p2p: PointToPointConstraints):
+    def __init__(self, model: ShipCraneModel, params: TransportParams, p2p: PointToPointConstraints, *,
+                 ballast_transfer: float = 0.0):
+        """``ballast_transfer`` (kg to port): the anti-heeling tanks' transfer at the move's end
+        (the ``predicted`` IK's equilibrium has it; runs.profile's anti-heeling plan)."""
         self.model = model
         self.params = params
         self.p2p = p2p
+        self.ballast_transfer = float(ballast_transfer)
 
     @property
     def duration(self) -> float:
@@ -90,7 +95,7 @@ class TransportPlanner:
         q_c = np.asarray(q_c, dtype=float)
         n = int(self.params.heel_iterations) if self.params.ik_ship_pose == "predicted" else 0
         return ik_at_static_heel(self.model, tip_target_world, eta, wire_length, iterations=n,
-                                 slew_near=q_c[0], with_pose=True)
+                                 slew_near=q_c[0], with_pose=True, ballast_transfer=self.ballast_transfer)
 
     def final_joints(self, q_c, tip_target_world, eta, wire_length: float) -> np.ndarray:
         """IK of the world tip target (rad), at the ship pose chosen by ``transport.ik_ship_pose``.

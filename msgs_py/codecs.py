@@ -39,7 +39,7 @@ from msgs_py import records as R
 from msgs_py.cdr import VAR, Reader, Var, Writer
 from msgs_py.errors import CodecError, ConversionError
 from msgs_py.timing import NS_PER_S, sec_nanosec
-from msgs_py.topics import CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
+from msgs_py.topics import BALLAST_JOINT, CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
 from revolt_sim_node.model.rotations import quaternion_from_rpy
 
 _MAX_SHAPES = 64
@@ -179,6 +179,20 @@ def encode_winch_state(t: float, length: float, payout: float, tension: float) -
 def encode_winch_speed_cmd(t: float, rate: float) -> bytes:
     """``/winch/speed_cmd``: commanded payout rate (m/s)."""
     return _winch_velocity(*sec_nanosec(t), float(rate))
+
+
+_ballast_state = _joint_state_writer((BALLAST_JOINT,), _JOINT_FIELDS)
+_ballast_flow = _joint_state_writer((BALLAST_JOINT,), ("velocity",))
+
+
+def encode_ballast_state(t: float, transfer: float, flow: float, moment: float) -> bytes:
+    """``/ballast/state``: water moved to port (kg), pump flow (kg/s, + to port), heeling moment (N m)."""
+    return _ballast_state(*sec_nanosec(t), float(transfer), float(flow), float(moment))
+
+
+def encode_ballast_pump_cmd(t: float, flow: float) -> bytes:
+    """``/ballast/pump_cmd``: commanded pump flow (kg/s, + to port)."""
+    return _ballast_flow(*sec_nanosec(t), float(flow))
 
 
 def encode_winch_length_ref(t: float, length: float, rate: float) -> bytes:

@@ -227,6 +227,19 @@ WIND = TopicSpec(
     "towards), z = 0; the value the plant holds over the tick; every tick, only in a run with wind "
     "(truth of the wind model: no controller reads it)")
 
+# --- anti-heeling ballast (issue 13; only in a run whose scenario has a ``ballast:`` block) -------
+#: Joint name of the ballast transfer (position = water moved to port).
+BALLAST_JOINT = "ballast_transfer"
+BALLAST_STATE = TopicSpec(
+    "/ballast/state", "sensor_msgs/msg/JointState", STATE, "revolt_sim_node",
+    "name ballast_transfer: position = water moved from the starboard to the port wing tank "
+    "since the design load (kg; negative: to starboard), velocity = the pump's flow (kg/s, + to "
+    "port), effort = the tanks' heeling moment about the world x axis (N·m)")
+BALLAST_PUMP_CMD = TopicSpec(
+    "/ballast/pump_cmd", "sensor_msgs/msg/JointState", COMMAND, "ballast_node",
+    "name ballast_transfer, velocity = commanded pump flow (kg/s, + to port); a lockstep input "
+    "of the simulator in a ballast run")
+
 #: Every topic of the project, by name (DESIGN §5 first, then debug topics; new rows go last:
 #: a bag's channel ids follow this order).
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
@@ -234,7 +247,8 @@ TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     LOADING_TARGET, FSM_STATE, JOINT_RATE_CMD, WINCH_SPEED_CMD, MARKERS, DIAGNOSTICS,
     TIP_SETPOINT, TIP_ERROR, STATION_KEEPING_CMD, SWAY_ERROR, SWAY_CMD, JOINT_REFERENCE,
     P2P_GOAL, WINCH_LENGTH_REF, WINCH_LENGTH_ERROR, WINCH_CMD_COMPONENTS, SPREADER_SETPOINT,
-    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG, WAVE_ELEVATION, WIND)}
+    EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG, WAVE_ELEVATION, WIND,
+    BALLAST_STATE, BALLAST_PUMP_CMD)}
 
 
 @dataclass(frozen=True)

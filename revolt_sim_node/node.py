@@ -74,7 +74,7 @@ WATCHDOG_TICKS = 10
 #: Wall time between "every command publisher matched" and tick 0 (s); see _try_start.
 START_SETTLE = 0.3
 #: Who each command input belongs to (for the reports).
-_OWNERS = {"crane": "crane_control_node", "winch": "winch_node"}
+_OWNERS = {"crane": "crane_control_node", "winch": "winch_node", "ballast": "ballast_node"}
 
 
 class RevoltSimNode(Node):
@@ -106,12 +106,15 @@ class RevoltSimNode(Node):
         self.sim = Simulation(params, joints=self.scenario.joints, wire_length=self.scenario.wire_length,
                               waves=self.scenario.wave_field(params.environment.gravity),
                               hydrodynamics=self.scenario.hydrodynamics, mooring=self.scenario.mooring,
-                              wind=self.scenario.wind_field(), current=self.scenario.current)
+                              wind=self.scenario.wind_field(), current=self.scenario.current,
+                              ballast=self.scenario.ballast is not None)
         self.realtime = bool(g("realtime"))
         inputs = tuple(g("lockstep_inputs"))
         unknown = set(inputs) - set(COMMAND_TOPICS)
         if unknown:
             raise ValueError(f"lockstep_inputs: unknown {sorted(unknown)}; known {sorted(COMMAND_TOPICS)}")
+        if "ballast" in inputs and self.sim.ballast is None:
+            raise ValueError(f"lockstep_inputs: 'ballast' but scenario {self.scenario.source} has no 'ballast:' block")
         self.period_ns = seconds_to_ns(self.sim.control_period)
         self.command_timeout = float(g("command_timeout"))
         if not (math.isfinite(self.command_timeout) and self.command_timeout > 0.0):
@@ -138,6 +141,10 @@ class RevoltSimNode(Node):
             "winch": self.create_subscription(message_class(T.WINCH_SPEED_CMD), T.WINCH_SPEED_CMD.name,
                                               self._on_winch_cmd, qos_profile(T.WINCH_SPEED_CMD), raw=True),
         }
+        if self.sim.ballast is not None:
+            self.subs["ballast"] = self.create_subscription(message_class(T.BALLAST_PUMP_CMD), T.BALLAST_PUMP_CMD.name,
+                                                            self._on_ballast_cmd, qos_profile(T.BALLAST_PUMP_CMD),
+                                                            raw=True)
         self.sub_target = self.create_subscription(message_class(T.LOADING_TARGET), T.LOADING_TARGET.name,
                                                    self._on_target, qos_profile(T.LOADING_TARGET))
         self.sub_stop = self.create_subscription(message_class(T.SIM_STOP), T.SIM_STOP.name, self._on_stop,
@@ -235,6 +242,13 @@ class RevoltSimNode(Node):
             return self._malformed("winch", exc)
         self._receive("winch", decode_stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
 
+    def _on_ballast_cmd(self, data: bytes) -> None:
+        try:
+            js = decode_joint_state(data, (T.BALLAST_JOINT,))
+        except MsgsError as exc:
+            return self._malformed("ballast", exc)
+        self._receive("ballast", decode_stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
+
     def _malformed(self, name: str, exc: Exception) -> None:
         """A command that cannot be read (a foreign controller's wrong joint names, say) is
         no answer: reported once per input, the watchdog does the rest."""
@@ -310,10 +324,12 @@ class RevoltSimNode(Node):
             return
         rates = held.get("crane")
         winch = held.get("winch")
+        flow = held.get("ballast")
         rates = np.zeros(3) if rates is None else rates     # None: lost (or not yet sent): hold
         winch = 0.0 if winch is None else winch
+        flow = 0.0 if flow is None else flow                # a silent ballast node: the pump stops
         try:
-            issues = self.tick.step(rates, winch)
+            issues = self.tick.step(rates, winch, flow)
         except SimulationDiverged as exc:
             self._diagnose("ERROR", f"simulation diverged, run stopped with the last finite state: {exc}")
             self.exit_code = 3

@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import Callable, Iterable
 
 from msgs_py import topics as T
-from msgs_py.codecs import (encode_clock, encode_command_watchdog, encode_crane_joint_state, encode_diagnostic_array,
+from msgs_py.codecs import (encode_ballast_state, encode_clock, encode_command_watchdog, encode_crane_joint_state, encode_diagnostic_array,
                             encode_marker_array, encode_odometry, encode_point_stamped, encode_vector3_stamped,
                             encode_winch_state, encode_wrench_stamped)
 from msgs_py.records import WatchdogEntry
@@ -42,8 +42,11 @@ EVERY = lambda spec: True  # noqa: E731
 #: Ticks between ``/visualization/markers`` (10 Hz at the 20 ms control period).
 MARKERS_EVERY = 5
 NODE_NAME = "revolt_sim_node"
-#: The simulator's command inputs: lockstep input name -> topic.
-COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD}
+#: The simulator's command inputs: lockstep input name -> topic (``ballast`` only in a run with
+#: anti-heeling ballast: :attr:`SimTick.command_inputs`).
+COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD, "ballast": T.BALLAST_PUMP_CMD}
+#: The command inputs of every run.
+BASE_COMMAND_INPUTS = ("crane", "winch")
 #: The state topics of a tick, in the order they go out (the lockstep inputs of the others).
 STATE_TOPICS = (T.SHIP_ODOM, T.CRANE_JOINT_STATES, T.CRANE_TIP, T.SPREADER_ODOM, T.WINCH_STATE)
 
@@ -69,6 +72,8 @@ class SimTick:
     SEA_PUBLISHES = (T.WAVE_ELEVATION,)
     #: Published only in a run with wind.
     WIND_PUBLISHES = (T.WIND,)
+    #: Published only in a run with anti-heeling ballast (its state is a lockstep input of ballast_node).
+    BALLAST_PUBLISHES = (T.BALLAST_STATE,)
 
     def __init__(self, sim: Simulation, scenario, *, markers_every: int = MARKERS_EVERY, clock_every: int = 1):
         if clock_every < 1:
@@ -82,12 +87,20 @@ class SimTick:
         self.waves = getattr(sim, "waves", None)
         self.wave_probe = None if self.waves is None else (float(sim.ship_pose[0]), float(sim.ship_pose[1]))
         self.wind = getattr(sim, "wind", None)
+        self.ballast = getattr(sim, "ballast", None) is not None
 
     @property
     def publishes(self) -> tuple:
         """Every topic this run's simulator advertises."""
         return (self.PUBLISHES + (self.SEA_PUBLISHES if self.waves is not None else ())
-                + (self.WIND_PUBLISHES if self.wind is not None else ()))
+                + (self.WIND_PUBLISHES if self.wind is not None else ())
+                + (self.BALLAST_PUBLISHES if self.ballast else ()))
+
+    @property
+    def command_inputs(self) -> tuple[str, ...]:
+        """The command inputs of this run (:data:`COMMAND_TOPICS` keys): crane and winch, and
+        the ballast pump's in a run with ballast."""
+        return BASE_COMMAND_INPUTS + (("ballast",) if self.ballast else ())
 
     # -- what goes out ---------------------------------------------------------------
     def target_message(self) -> Message:
@@ -111,6 +124,9 @@ class SimTick:
                                               (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME)),
             (T.WINCH_STATE, encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension)),
         ]
+        if self.ballast:
+            out.append((T.BALLAST_STATE, encode_ballast_state(t, sim.ballast_transfer, sim.ballast_flow,
+                                                              sim.ballast_moment)))
         if repeat:
             return out
         if self.markers_every and tick % self.markers_every == 0 and wanted(T.MARKERS):
@@ -146,7 +162,7 @@ class SimTick:
         return self.diagnostic("OK", "finished", values)
 
     # -- stepping --------------------------------------------------------------------
-    def step(self, joint_rates, winch_speed: float) -> list[str]:
+    def step(self, joint_rates, winch_speed: float, ballast_flow: float = 0.0) -> list[str]:
         """Integrate one tick with the held commands through the actuator checks; returns
         the command issues that start this tick, as text for a WARN on ``/diagnostics``
         (:meth:`diagnostic`).  Raises :class:`~revolt_sim_node.model.SimulationDiverged`
@@ -154,7 +170,7 @@ class SimTick:
         sim = self.sim
         t = sim.time
         cmd = sim.step_checked(joint_rates, winch_speed, external=self.scenario.ship_wrench(t),
-                               spreader_force=self.scenario.spreader_force(t))
+                               spreader_force=self.scenario.spreader_force(t), ballast_flow=ballast_flow)
         out = []
         kinds = {i.kind for i in cmd.issues}
         for i in cmd.issues:

@@ -33,6 +33,7 @@ def test_the_doc_carries_the_tables_the_code_generates():
 def test_every_topic_of_each_tick_is_in_its_node_section():
     """The per-tick descriptions (INPUTS, *Outputs, the simulator's topics) are all listed under
     their node (what the generated tables are made of, checked against the text itself)."""
+    from ballast_node import tick as ballast
     from crane_control_node import tick as crane
     from fsm_node import tick as fsm
     from revolt_sim_node.sim_tick import COMMAND_TOPICS, SimTick
@@ -44,7 +45,8 @@ def test_every_topic_of_each_tick_is_in_its_node_section():
         "winch_node": [s for s, _ in winch.INPUTS.values()] + [winch.WinchOutputs.COMMAND, *winch.WinchOutputs.DEBUG],
         "fsm_node": [s for s, _ in fsm.INPUTS.values()] + list(fsm.FsmOutputs.TOPICS),
         "revolt_sim_node": list(COMMAND_TOPICS.values()) + list(SimTick.PUBLISHES) + list(SimTick.SEA_PUBLISHES)
-        + list(SimTick.WIND_PUBLISHES),
+        + list(SimTick.WIND_PUBLISHES) + list(SimTick.BALLAST_PUBLISHES),
+        "ballast_node": [s for s, _ in ballast.INPUTS.values()] + [ballast.BallastOutputs.COMMAND],
     }
     for node, specs in wanted.items():
         section = doc.split(f"### {node}\n", 1)[1].split("###", 1)[0].split("<!-- end", 1)[0]

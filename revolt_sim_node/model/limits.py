@@ -61,6 +61,19 @@ def _as_speed(value) -> tuple[float | None, str]:
     return v, ""
 
 
+def check_ballast_flow(value, max_flow: float) -> tuple[float, CommandIssue | None]:
+    """The anti-heeling pump's command (kg/s, + to port) as the pump applies it: not one
+    finite number -> 0 (``invalid``); beyond ±``max_flow`` -> clamped (``rate_clamped``)."""
+    v, why = _as_speed(value)
+    if v is None:
+        return 0.0, CommandIssue("invalid", why.replace("winch command", "ballast pump command") + "; pump held at 0")
+    if abs(v) > max_flow:
+        c = math.copysign(max_flow, v)
+        return c, CommandIssue("rate_clamped", f"ballast pump command {v:.6g} kg/s beyond the pump's "
+                                               f"{max_flow:.6g} kg/s; applied {c:.6g} kg/s")
+    return v, None
+
+
 def joint_limit_violations(q, limits: ActuatorParams, tip_height: Callable[[np.ndarray], float]) -> list[str]:
     """Why joint angles ``q`` (rad) lie outside the plant's limits ([] if they do not).
 

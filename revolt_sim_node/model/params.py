@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .ballast import BallastParams
 from ..parameters import ParameterError, build_dataclass, load_sections  # noqa: F401
 
 DEFAULT_MODEL_FILE = Path(__file__).resolve().parent.parent / "params" / "model.yaml"
@@ -255,6 +256,7 @@ class ModelParams:
     mooring: MooringParams
     wind_loads: WindLoadParams
     current_loads: CurrentLoadParams
+    ballast: BallastParams
     source_files: tuple[str, ...] = ()
     provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -290,6 +292,7 @@ _SECTIONS = {
     "mooring": MooringParams,
     "wind_loads": WindLoadParams,
     "current_loads": CurrentLoadParams,
+    "ballast": BallastParams,
 }
 
 

@@ -13,7 +13,8 @@ from typing import NamedTuple
 import numpy as np
 
 from . import kernel as K
-from .limits import CheckedCommand, check_command
+from .ballast import BallastTanks, heeling_moment
+from .limits import CheckedCommand, check_ballast_flow, check_command
 from ..validation import finite_vector
 from .params import ModelParams, compute_substeps, load_params
 from .rotations import rot_zyx
@@ -77,7 +78,7 @@ class Equilibrium:
 
 
 def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: float, *,
-                       with_spreader: bool = True, hydro=None) -> Equilibrium:
+                       with_spreader: bool = True, hydro=None, ballast_transfer: float = 0.0) -> Equilibrium:
     """Solve for the upright-free static pose: buoyancy + restoring = weights.
 
     ``model``: the :class:`ShipCraneModel` to solve on (its parameters and packed vector are
@@ -92,12 +93,17 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
     ``hydro`` (``hydrodynamics: cummins``, a :class:`~.cummins.CumminsHydrodynamics`): the
     kernel's own loads at rest — the hull's buoyancy, the ship's weight at its CoG, the links',
     the spreader's through the wire — balanced in heave, roll and pitch (:func:`_cummins_equilibrium`).
+
+    ``ballast_transfer`` (kg, thesis hydrostatics): water moved to the port wing tank
+    (model/ballast.py): +δ at the port tank, −δ at the starboard one, in the first moments.
     """
     from scipy.optimize import fsolve
 
     if not isinstance(model, ShipCraneModel):
         model = ShipCraneModel(model)
     if hydro is not None:
+        if ballast_transfer:
+            raise ValueError("static_equilibrium: a ballast transfer with the cummins hydrostatics is not implemented")
         return _cummins_equilibrium(model.params, hydro, q_c, wire_length, with_spreader)
     params = model.params
     g = params.environment.gravity
@@ -110,6 +116,9 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
     if with_spreader:
         first_moment = first_moment + params.spreader.mass * G[2]
         total += params.spreader.mass
+    if ballast_transfer:
+        b = params.ballast
+        first_moment = first_moment + np.array([0.0, 2.0 * b.tank_y * float(ballast_transfer), 0.0])
     heave = s.deck_height - g * total / s.C33
     Sx, Sy, Sz = first_moment
 
@@ -289,7 +298,7 @@ class Simulation:
                  fixed_ship: bool = False, gravity: bool = True, hydrostatics: bool = True,
                  contact: bool = True, control_period: float | None = None,
                  physics_step: float | None = None, hydrodynamics: str = "thesis", waves=None, hydro=None,
-                 mooring=None, wind=None, current=None):
+                 mooring=None, wind=None, current=None, ballast: bool = False):
         self.params = params if params is not None else load_params()
         if hydrodynamics not in HYDRODYNAMICS:
             raise ValueError(f"hydrodynamics must be one of {', '.join(HYDRODYNAMICS)}, got {hydrodynamics!r}")
@@ -378,12 +387,14 @@ class Simulation:
             self._P[K.P_PSI0] = eta0[5]
         if waves is not None:
             self._wave_load = self._wave_constants(eta0)
+        # anti-heeling ballast (model/ballast.py): the tanks at their design load, the pump still
+        self.ballast = BallastTanks(self.params.ballast) if ballast else None
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
 
     # -- stepping -----------------------------------------------------------------
     def step(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
-             spreader_force=None) -> None:
+             spreader_force=None, ballast_flow: float = 0.0) -> None:
         """Advance one control tick with the commands held.
 
         joint_rates : q̇_c command [slew, luff, knuckle], rad/s.
@@ -391,6 +402,9 @@ class Simulation:
         external : 6 numbers, world-frame force (N) and moment (N m) on the ship at the
             body origin (scenario excitation), or None.
         spreader_force : 3 numbers, world-frame force on the spreader (N), or None.
+        ballast_flow : the anti-heeling pump's flow command, kg/s to port (a run with
+            ``ballast``; clamped to the pump's rating).  The tanks' heeling moment at the
+            tick's mean transfer (trapezoid) is held over the tick with the external moment.
 
         A wrongly shaped or non-finite command raises ``ValueError`` naming it and leaves
         the state untouched; a diverged integration raises :class:`SimulationDiverged`.
@@ -405,6 +419,14 @@ class Simulation:
         if u[K.U_LD] < 0.0 and self._x[K.X_L] + u[K.U_LD] * self.control_period <= 0.0:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
+        tanks = None
+        if self.ballast is not None:
+            flow = _scalar(ballast_flow, "ballast_flow")
+            tanks = BallastTanks(self.ballast.params, self.ballast.transfer, self.ballast.flow)
+            start = tanks.transfer
+            tanks.advance(flow, self.control_period)
+            u[K.U_MSHIP:K.U_MSHIP + 3] += heeling_moment(0.5 * (start + tanks.transfer), self._x[K.X_ETA:K.X_ETA + 6],
+                                                         self.ballast.params, self.params.environment.gravity)
         if self.wind is not None:
             u[K.U_WIND:K.U_WIND + 2] = self.wind.velocity(self.time)
         if self.waves is not None:
@@ -416,6 +438,8 @@ class Simulation:
         self._x = x_new
         self._u = u
         self._obs = obs
+        if tanks is not None:
+            self.ballast = tanks
         self._tick += 1
 
     def check_command(self, joint_rates, winch_speed) -> CheckedCommand:
@@ -425,15 +449,23 @@ class Simulation:
                              tip_height=lambda q: float(self.model.crane_tip(q)[2]))
 
     def step_checked(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
-                     spreader_force=None) -> CheckedCommand:
+                     spreader_force=None, ballast_flow=0.0) -> CheckedCommand:
         """Advance one tick with an untrusted command: :meth:`check_command`, then :meth:`step`.
 
         A bad command never raises (it is held at zero and reported in the returned
         issues); ``external`` and ``spreader_force`` (the scenario's) are checked as in
         :meth:`step`.  :meth:`step` itself is the ideal actuator for verification.
+        ``ballast_flow`` (kg/s, a run with ballast): non-finite or not one number is held at
+        zero (``invalid``), beyond the pump's rating clamped (``rate_clamped``), each an issue.
         """
         cmd = self.check_command(joint_rates, winch_speed)
-        self.step(cmd.joint_rates, cmd.winch_speed, external=external, spreader_force=spreader_force)
+        flow = 0.0
+        if self.ballast is not None:
+            flow, issue = check_ballast_flow(ballast_flow, self.ballast.params.pump_max_flow)
+            if issue is not None:
+                cmd = cmd._replace(issues=cmd.issues + (issue,))
+        self.step(cmd.joint_rates, cmd.winch_speed, external=external, spreader_force=spreader_force,
+                  ballast_flow=flow)
         return cmd
 
     def move_container(self, top_centre) -> None:
@@ -476,6 +508,25 @@ class Simulation:
         if self.waves is None:
             return np.zeros(6)
         return self._u[K.NU:K.NU + 6].copy()
+
+    @property
+    def ballast_transfer(self) -> float:
+        """kg of water moved to port from the design load (δ); 0 without ballast."""
+        return 0.0 if self.ballast is None else self.ballast.transfer
+
+    @property
+    def ballast_flow(self) -> float:
+        """kg/s, the anti-heeling pump's flow to port at the tick's end; 0 without ballast."""
+        return 0.0 if self.ballast is None else self.ballast.flow
+
+    @property
+    def ballast_moment(self) -> float:
+        """N m, the tanks' heeling moment about the world x axis at the current pose and
+        transfer (negative: heels to port); 0 without ballast."""
+        if self.ballast is None:
+            return 0.0
+        return float(heeling_moment(self.ballast.transfer, self.ship_pose, self.ballast.params,
+                                    self.params.environment.gravity)[0])
 
     @property
     def wind_velocity(self) -> np.ndarray:

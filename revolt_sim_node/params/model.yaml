@@ -204,3 +204,21 @@ actuators:
   knuckle_range: {value: [-2.80, 0.0], unit: rad, allow_negative: true, source: "project choice: the elbow-down branch of the IK (eq. 55, s3 < 0) from -160 deg (jib folded, clear of the boom) to 0 (jib in line with the boom); nominal runs use -1.14 to -0.80 rad"}
   tip_deck_clearance: {value: 1.0, unit: m, source: "project choice: the crane tip stays >= 1 m above the deck plane (body z) all round the slew circle (conservative: over the side the jib could go lower); nominal runs keep >= 12.6 m"}
   wire_length_min: {value: 0.5, unit: m, source: "project choice: the winch does not haul the spreader into the crane tip"}
+
+ballast:
+  # Anti-heeling ballast (issue 13; revolt_sim_node/model/ballast.py; used only in a run with a
+  # `ballast:` block).  Two wing tanks joined by one reversible transfer pump, as the list-control
+  # systems of container ships and crane vessels have them (Sellars, Martin & Schultz 1997, "List
+  # Control Systems", SNAME Transactions 105, 171-189: pairs of wing ballast tanks and a cross duct
+  # with a reversible pump or blower; "container ship loading and shipboard crane operations are
+  # delayed or interrupted if list exceeds 5 degrees").  The thesis' ship has none: every value is a
+  # project estimate for this 60 m, 2400 t hull.  Sizing: the crane alone heels the ship 14.6 deg in
+  # `integrated` (C44 6.442e6 N m/rad: 1.64 MN m); levelling that needs 1.64e6 / (g 2 y_t) = 15.2 t
+  # moved, and with a 5 t container at 20 m reach (+0.98 MN m) 19 t keep the list within 5 deg.
+  tank_x: {value: 0.0, unit: m, allow_negative: true, source: "estimate: both tanks' centroids on the midship section (no trim from a transfer)"}
+  tank_y: {value: 5.5, unit: m, source: "estimate: each wing tank 3.5 m wide against the hull side (B/2 = 7.25 m), centroid 1.75 m inboard"}
+  tank_z: {value: -9.0, unit: m, allow_negative: true, source: "estimate: body z (deck at 0, keel at -12.5): lower wing tanks from 1.5 m to 5.5 m above the keel (the moment of a transfer does not depend on it)"}
+  tank_capacity: {value: 41000.0, unit: kg, source: "estimate: 40 m^3 of sea water (1025 kg/m^3) each, e.g. 10 m x 3.5 m x 1.15 m of a wing tank; the pair 82 t, 3.4 % of the displacement"}
+  water: {value: 41000.0, unit: kg, source: "estimate: both tanks half full at the design load (20.5 t each), so up to 20.5 t can move either way (transfer limit)"}
+  pump_max_flow: {value: 129.3, unit: kg/s, source: "2000 US gal/min = 454 m^3/h = 0.1262 m^3/s of sea water: the smallest transfer rate of the list-control systems in Sellars, Martin & Schultz (1997) (2,000 to 110,000 gal/min); 15.2 t then take 118 s"}
+  pump_time_constant: {value: 5.0, unit: s, source: "estimate: a reversible propeller pump's spin-up and reversal as a first-order lag (the pump reverses without valves, Sellars et al. 1997; seconds, not a figure from a maker)"}

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from control_common import linalg
+from ballast_node import tick as ballast_io
 from crane_control_node import tick as crane_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
@@ -33,7 +34,7 @@ from winch_node import tick as winch_io
 from ..model import Simulation, load_params, warm_up
 from ..sim_tick import COMMAND_TOPICS, SimTick
 from .completion import SETTLE, Completion
-from .profile import ControllerProfile, make_ticks, resolve_profile
+from .profile import ControllerProfile, ballast_tick, make_ticks, resolve_profile
 from .scenario import Scenario, ScenarioError, add_sea_state_arguments, add_switch_arguments, scenario_from_args
 from .summary import RunSummary, SummaryTap
 
@@ -52,6 +53,7 @@ class Trace:
     roll: list = field(default_factory=list)
     fsm_times: list = field(default_factory=list)
     fsm_states: list = field(default_factory=list)
+    ballast: list = field(default_factory=list)     # kg, water moved to port (0 without ballast)
 
 
 def _decode(inputs: dict, data: dict) -> dict:
@@ -74,13 +76,17 @@ class ClosedLoop:
         linalg.warm_up()           # the controllers' compiled helpers
         self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length,
                               waves=scenario.wave_field(p.environment.gravity), hydrodynamics=scenario.hydrodynamics,
-                              mooring=scenario.mooring, wind=scenario.wind_field(), current=scenario.current)
+                              mooring=scenario.mooring, wind=scenario.wind_field(), current=scenario.current,
+                              ballast=scenario.ballast is not None)
         self.dt = self.sim.control_period
         self.period_ns = seconds_to_ns(self.dt)
         self.sim_tick = SimTick(self.sim, scenario)
         self.profile = profile or resolve_profile(scenario, mode)
         self.crane, self.winch, self.fsm = make_ticks(scenario, self.profile, p, self.dt)
         self.crane_out, self.winch_out, self.fsm_out = crane_io.CraneOutputs(), winch_io.WinchOutputs(), fsm_io.FsmOutputs()
+        self.ballast = ballast_tick(scenario, self.profile, p, self.dt)     # None without ballast
+        self.ballast_out = ballast_io.BallastOutputs()
+        self.inputs = self.sim_tick.command_inputs
         self.completion = Completion(scenario.duration, settle)
         self.record = record
         # the optional topics (markers, setpoints, errors) only when someone records them,
@@ -96,7 +102,7 @@ class ClosedLoop:
         spec, data = self.sim_tick.target_message()
         self.target = decode_point_stamped(data).xyz
         self._emit([(spec, data), (T.SIM_START, encode_empty()), self.sim_tick.watchdog_message(
-            [WatchdogEntry(name, topic.name, False, 0, 0.0) for name, topic in COMMAND_TOPICS.items()])])
+            [WatchdogEntry(name, COMMAND_TOPICS[name].name, False, 0, 0.0) for name in self.inputs])])
 
     def _emit(self, msgs) -> None:
         for spec, data in msgs:
@@ -112,6 +118,7 @@ class ClosedLoop:
         wall0 = time.perf_counter()
         sim, tr = self.sim, self.trace
         if tr is not None:
+            tr.ballast.append(sim.ballast_transfer)
             tr.t.append(sim.time)
             tr.spreader.append(sim.spreader_position)
             tr.tip.append(sim.crane_tip)
@@ -135,16 +142,21 @@ class ClosedLoop:
         winch_inputs = _decode(winch_io.INPUTS, data)
         rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
         winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
-        self._emit(crane_msgs + winch_msgs)
+        ballast_msgs = []
+        if self.ballast is not None:
+            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(ballast_io.INPUTS,
+                                                                                                        data)))
+        self._emit(crane_msgs + winch_msgs + ballast_msgs)
         if sim.tick >= self.completion.last_tick(self.period_ns):   # the last tick is answered: the simulator finishes
-            self._emit([self.sim_tick.finished_message({name: 0 for name in COMMAND_TOPICS})])
+            self._emit([self.sim_tick.finished_message({name: 0 for name in self.inputs})])
             self.finished = True
             self.wall_time += time.perf_counter() - wall0
             return False
         # the commands as the simulator node decodes them
         rates = decode_joint_state(crane_msgs[0][1], T.CRANE_JOINTS).velocity
         payout = decode_joint_state(winch_msgs[0][1], (T.WINCH_JOINT,)).velocity
-        for text in self.sim_tick.step(rates, float(payout[0])):
+        flow = decode_joint_state(ballast_msgs[0][1], (T.BALLAST_JOINT,)).velocity[0] if ballast_msgs else 0.0
+        for text in self.sim_tick.step(rates, float(payout[0]), float(flow)):
             self._emit([self.sim_tick.diagnostic("WARN", text)])
         self.wall_time += time.perf_counter() - wall0
         return True

@@ -14,13 +14,22 @@ from .scenario import sea_state_overrides
 SEA_STATE_PARAMETERS = {"hs": "wave_hs", "tp": "wave_tp", "heading": "wave_heading", "seed": "wave_seed"}
 
 
+#: The nodes of every run.
 NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
+#: Every node a run may have: ``ballast_node`` only in a run whose scenario has ``ballast:`` (:func:`run_nodes`).
+ALL_NODES = NODES + ("ballast_node",)
 MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
-           "winch_node": "winch_node.node", "fsm_node": "fsm_node.node"}
+           "winch_node": "winch_node.node", "fsm_node": "fsm_node.node", "ballast_node": "ballast_node.node"}
 #: Each node's class, ``module:Class`` (``--in-process`` constructs them in one process).
 NODE_CLASSES = {"revolt_sim_node": "revolt_sim_node.node:RevoltSimNode",
                 "crane_control_node": "crane_control_node.node:CraneControlNode",
-                "winch_node": "winch_node.node:WinchNode", "fsm_node": "fsm_node.node:FsmNode"}
+                "winch_node": "winch_node.node:WinchNode", "fsm_node": "fsm_node.node:FsmNode",
+                "ballast_node": "ballast_node.node:BallastNode"}
+
+
+def run_nodes(scenario) -> tuple[str, ...]:
+    """The nodes of a run of ``scenario``: :data:`NODES`, and ``ballast_node`` with ballast."""
+    return NODES + (("ballast_node",) if scenario.ballast is not None else ())
 
 
 def node_parameters(args, scenario) -> dict:
@@ -47,12 +56,16 @@ def node_parameters(args, scenario) -> dict:
     # both controllers get both switches: each resolves the same profile (runs.profile)
     switches = dict(sway_compensation=bool(scenario.sway_compensation),
                     heave_compensation=str(scenario.heave_compensation))
-    return {
+    out = {
         "revolt_sim_node": {"ros__parameters": sim},
         "crane_control_node": {"ros__parameters": dict(ctrl, **switches, **mode)},
         "winch_node": {"ros__parameters": dict(ctrl, **switches, **mode)},
         "fsm_node": {"ros__parameters": fsm},
     }
+    if scenario.ballast is not None:       # the pump's command is a lockstep input of the simulator
+        sim["lockstep_inputs"] = ["crane", "winch", "ballast"]
+        out["ballast_node"] = {"ros__parameters": dict(ctrl, **mode)}
+    return out
 
 
 def _overrides(params: dict):
@@ -67,9 +80,10 @@ def node_class(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
-def make_nodes(params: dict, context=None, names=NODES) -> list:
-    """Construct the four nodes (or those of ``names``) in this process (for ``--in-process``
-    and tests)."""
+def make_nodes(params: dict, context=None, names=None) -> list:
+    """Construct the run's nodes (every node ``params`` has, or those of ``names``) in this
+    process (for ``--in-process`` and tests)."""
+    names = [n for n in ALL_NODES if n in params] if names is None else names
     return [node_class(n)(context=context, parameter_overrides=_overrides(params[n])) for n in names]
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 from crane_control_node import tick as crane_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
+from ballast_node import tick as ballast_io
 from winch_node import tick as winch_io
 
 from ..sim_tick import COMMAND_TOPICS, STATE_TOPICS, SimTick
@@ -53,6 +54,8 @@ def node_interfaces() -> dict[str, list[Row]]:
                        "while someone subscribes") for s in SimTick.SEA_PUBLISHES]
     sim_out += [Row(s, "out, optional, only in a run with wind (DESIGN §9): every tick k, stamped t_k, "
                        "while someone subscribes") for s in SimTick.WIND_PUBLISHES]
+    sim_out += [Row(s, "out, every tick k, stamped t_k, only in a run with ballast (ballast_node's input)")
+                for s in SimTick.BALLAST_PUBLISHES]
     return {
         "crane_control_node": [Row(spec, PER_TICK_IN) for spec, _ in crane_io.INPUTS.values()]
         + [Row(T.LOADING_TARGET, TARGET_IN), Row(crane_io.CraneOutputs.COMMAND, ANSWER)]
@@ -68,8 +71,11 @@ def node_interfaces() -> dict[str, list[Row]]:
                "out, latched, on every state change" if s is T.FSM_STATE else
                "out, on every state change (the reason) and service call")
            for s in fsm_io.FsmOutputs.TOPICS],
-        "revolt_sim_node": [Row(s, "in, every tick: a command input, stamped t_k (the lockstep waits for it)")
-                            for s in COMMAND_TOPICS.values()]
+        "ballast_node": [Row(spec, PER_TICK_IN) for spec, _ in ballast_io.INPUTS.values()]
+        + [Row(ballast_io.BallastOutputs.COMMAND, ANSWER + "; only in a run whose scenario has ballast:")],
+        "revolt_sim_node": [Row(s, "in, every tick: a command input, stamped t_k (the lockstep waits for it)"
+                                + ("; only in a run with ballast" if name == "ballast" else ""))
+                            for name, s in COMMAND_TOPICS.items()]
         + [Row(T.LOADING_TARGET, "in, latched: moves the container"),
            Row(T.SIM_START, "in, latched: the start gate (parameter wait_for_start)"),
            Row(T.SIM_STOP, "in, latched: the run's last tick")] + sim_out,

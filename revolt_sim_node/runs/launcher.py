@@ -46,7 +46,7 @@ import yaml
 from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEFAULT_FOXGLOVE_PORT
 from msgs_py import ros_env
 from ..lockstep import START_TIMEOUT
-from .graph import NODES, node_parameters
+from .graph import ALL_NODES, node_parameters
 from .scenario import ScenarioError, add_sea_state_arguments, add_switch_arguments, scenario_from_args
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,9 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--start-timeout", type=float, default=None,
                     help=f"wall seconds to wait for a node's first answer (tick 0) and for an external node's "
                          f"topics (default {START_TIMEOUT:g})")
-    ap.add_argument("--without", action="append", default=[], choices=NODES, metavar="NODE",
+    ap.add_argument("--without", action="append", default=[], choices=ALL_NODES, metavar="NODE",
                     help="do not start NODE (repeatable): an external node answers on its topics instead "
-                         "(docs/interfaces.md); one of " + ", ".join(NODES))
+                         "(docs/interfaces.md); one of " + ", ".join(ALL_NODES))
     ap.add_argument("--clock-every", type=int, default=None,
                     help="simulator: ticks between /clock messages (default 1; lockstep uses message stamps)")
     ap.add_argument("--fsm-params", default=None, help="override file of fsm_node/params/fsm.yaml (limits, timer)")

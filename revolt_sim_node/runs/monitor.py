@@ -226,10 +226,11 @@ class GraphRun:
     def _start(self, context) -> None:
         from bags.recorder import Recorder
 
-        from .graph import MODULES, NODES, make_nodes, node_class
+        from .graph import MODULES, make_nodes, node_class, run_nodes
 
+        nodes = run_nodes(self.scenario)
         if self.in_process:
-            for n in NODES:       # the nodes' code (the phase "imports" of --timing-json)
+            for n in nodes:       # the nodes' code (the phase "imports" of --timing-json)
                 node_class(n)
         self.timing["imported"] = time.monotonic()
 
@@ -237,7 +238,7 @@ class GraphRun:
             self.bag.parent.mkdir(parents=True, exist_ok=True)
         self.monitor = monitor = MonitorNode(self.scenario, settle=self.settle, context=context)
         monitor.say = self.say
-        ours = [n for n in NODES if n not in self.external]
+        ours = [n for n in nodes if n not in self.external]
         if self.bag is not None and not self.recorder_process:
             # the bag's writing in a child process (the run's thread keeps a list append), which
             # also takes the summary's series from the bag's bytes (runs.recording_child); in a

@@ -27,9 +27,14 @@ The compensation switches are resolved here, once, for every controller:
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from ballast_node.ballast_controller import BallastControlParams, load_ballast_params
+from ballast_node.tick import BallastTick
+from control_common.anti_heel import MovePlan, clamp_transfer, crane_moments, levelling_transfer, pace_move
+from control_common.inverse_kinematics import tip_setpoint_above
 from control_common.trajectory import PointToPointConstraints, load_point_to_point_tables
 from control_common.transport import TransportPlanner
 from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE, CraneControlParams, load_crane_control_params
@@ -38,11 +43,13 @@ from fsm_node.config import DEFAULT_FSM_FILE, load_fsm_files
 from fsm_node.fsm import FsmParams
 from fsm_node.safety import SafetyParams
 from fsm_node.tick import FsmTick
-from revolt_sim_node.model import ModelParams, ShipCraneModel
+from revolt_sim_node.model import ModelParams, ShipCraneModel, static_equilibrium
 from winch_node.tick import WinchTick
 from winch_node.winch_controller import DEFAULT_WINCH_FILE, WinchControlParams, load_winch_params
 
-from .scenario import HEAVE_COMPENSATION, Scenario, heave_compensation_value  # noqa: F401  (re-export)
+import numpy as np
+
+from .scenario import HEAVE_COMPENSATION, Scenario, ScenarioError, heave_compensation_value  # noqa: F401  (re-export)
 
 #: The controller modes, and each controller's override file in that mode (None: the
 #: controller's defaults, which are the thesis' values).
@@ -69,6 +76,7 @@ class ControllerProfile:
     sway_compensation: bool         # false: no sway damping in any state (--no-sway-comp)
     heave_compensation: str         # HEAVE_COMPENSATION: which side compensates heave (--heave-comp)
     station_keeping: bool           # false: crane-tip station keeping off in every state (§8.4)
+    ballast: BallastControlParams | None = None   # the anti-heeling controller (a scenario with ballast)
 
     @property
     def crane_heave_compensation(self) -> bool:
@@ -118,17 +126,96 @@ def resolve_profile(scenario: Scenario, mode: str | None = None, *, fsm_params_f
         p2p_table=table, p2p=tables[table],
         sway_compensation=scenario.sway_compensation if sway_compensation is None else bool(sway_compensation),
         heave_compensation=heave,
-        station_keeping=scenario.station_keeping)
+        station_keeping=scenario.station_keeping,
+        ballast=load_ballast_params() if scenario.ballast is not None else None)
 
 
-def transport_planner(profile: ControllerProfile, model_params: ModelParams) -> TransportPlanner:
-    """The transport planner the crane plays and the FSM checks reach with."""
+def _unpaced_planner(profile: ControllerProfile, model_params: ModelParams) -> TransportPlanner:
     return TransportPlanner(ShipCraneModel(model_params), profile.crane.transport, profile.p2p)
+
+
+def anti_heel_path(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams):
+    """The scenario's transport as the anti-heeling planner sees it: (``along(s)``, the crane's
+    first moments at s = t / duration ∈ [0, 1] of the move; the unpaced duration, s; the
+    levelling transfer of the end pose, kg).  The move from the start joints to the tip setpoint
+    above the target, planned as the crane plans it from the ship's static equilibrium at the
+    start, its IK at the levelled ship (end pose ↔ transfer iterated)."""
+    model = ShipCraneModel(model_params)
+    eq = static_equilibrium(model, scenario.joints, scenario.wire_length)
+    eta = np.array([0.0, 0.0, eq.heave, eq.roll, eq.pitch, 0.0])
+    tip = tip_setpoint_above(scenario.target, profile.crane.setpoint.tip_clearance)
+    load = model_params.spreader.mass
+    final = 0.0
+    for _ in range(3):     # the move's end pose <-> the transfer that levels it (a contraction: the IK's heel)
+        planner = TransportPlanner(model, profile.crane.transport, profile.p2p, ballast_transfer=final)
+        trajectory, _ = planner.plan(scenario.joints, tip, eta, scenario.wire_length)
+        end = crane_moments(model, trajectory.evaluate(planner.duration)[0], load)
+        final = clamp_transfer(model_params, levelling_transfer(model_params, end))
+    unpaced = planner.duration
+
+    def along(s: float):
+        return crane_moments(model, trajectory.evaluate(s * unpaced)[0], load)
+    return along, unpaced, final
+
+
+def anti_heel_plan(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> MovePlan | None:
+    """The anti-heeling plan of the scenario's transport (None without ``ballast``): the move of
+    :func:`anti_heel_path` paced (``ballast.pacing: auto``) to the shortest duration the pump
+    allows for ``list_limit − plan_margin`` with the controller's law
+    (:func:`control_common.anti_heel.pace_move`); with ``pacing: none`` the thesis' pace and its
+    peak.  Every node and the headless loop compute the same plan from the same inputs; a
+    bound no pace keeps is a :class:`ScenarioError`."""
+    if scenario.ballast is None:
+        return None
+    cached = _PLANS.get(id(scenario))
+    if cached is not None and cached[0] is scenario and cached[1] is profile and cached[2] is model_params:
+        return cached[3]
+    along, unpaced, _ = anti_heel_path(scenario, profile, model_params)
+    limit = scenario.ballast.list_limit
+    law = profile.ballast.law(limit)
+    try:
+        if scenario.ballast.pacing == "none":        # the thesis' pace: its peak, no bound
+            plan = pace_move(model_params, along, unpaced, math.pi / 2, law)
+        else:
+            plan = pace_move(model_params, along, unpaced, profile.ballast.plan_bound(limit), law)
+    except ValueError as exc:
+        raise ScenarioError(f"{scenario.source}: ballast: {exc}") from None
+    _PLANS[id(scenario)] = (scenario, profile, model_params, plan)
+    return plan
+
+
+#: anti_heel_plan's last result per scenario object (the crane's and the FSM's ticks ask for it
+#: twice in one process)
+_PLANS: dict[int, tuple] = {}
+
+
+def transport_planner(profile: ControllerProfile, model_params: ModelParams,
+                      scenario: Scenario | None = None) -> TransportPlanner:
+    """The transport planner the crane plays and the FSM checks reach with; with a
+    ``scenario`` that has ballast, its IK solved at the levelled ship (the plan's final
+    transfer) and (``pacing: auto``) its moves slowed to the anti-heeling plan."""
+    planner = _unpaced_planner(profile, model_params)
+    plan = anti_heel_plan(scenario, profile, model_params) if scenario is not None else None
+    if plan is None:
+        return planner
+    p2p = profile.p2p
+    if scenario.ballast.pacing == "auto" and plan.duration > planner.duration:
+        p2p = p2p.paced(plan.duration / planner.duration)
+    return TransportPlanner(planner.model, profile.crane.transport, p2p, ballast_transfer=plan.final_transfer)
+
+
+def fsm_start_time(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> float:
+    """s, when the FSM takes the target: the scenario's ``start_time``, or later, once the
+    anti-heeling pump has pre-heeled the ship (``ballast.pacing: auto``)."""
+    plan = anti_heel_plan(scenario, profile, model_params)
+    if plan is None or scenario.ballast.pacing != "auto":
+        return scenario.start_time
+    return max(scenario.start_time, plan.start_time)
 
 
 def crane_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float,
                planner: TransportPlanner | None = None) -> CraneTick:
-    return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params),
+    return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params, scenario),
                      sway_compensation=profile.sway_compensation, station_keeping=profile.station_keeping,
                      wire_length=scenario.wire_length)
 
@@ -140,14 +227,25 @@ def winch_tick(scenario: Scenario, profile: ControllerProfile, model_params: Mod
 
 def fsm_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams,
              planner: TransportPlanner | None = None) -> FsmTick:
-    planner = planner or transport_planner(profile, model_params)
+    planner = planner or transport_planner(profile, model_params, scenario)
     return FsmTick(model_params, profile.fsm, profile.safety, transport_duration=planner.duration,
                    tip_clearance=profile.crane.setpoint.tip_clearance, planner=planner,
-                   start_state=scenario.fsm_start, end_after=scenario.fsm_end, start_time=scenario.start_time)
+                   start_state=scenario.fsm_start, end_after=scenario.fsm_end,
+                   start_time=fsm_start_time(scenario, profile, model_params))
+
+
+def ballast_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams,
+                 dt: float) -> BallastTick | None:
+    """The anti-heeling controller's tick (None without ``ballast``)."""
+    plan = anti_heel_plan(scenario, profile, model_params)
+    if plan is None:
+        return None
+    return BallastTick(model_params, dt, profile.ballast, list_limit=scenario.ballast.list_limit,
+                       final_transfer=plan.final_transfer, load_mass=model_params.spreader.mass)
 
 
 def make_ticks(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float):
     """(crane, winch, fsm) ticks of a headless run; crane and FSM share one planner."""
-    planner = transport_planner(profile, model_params)
+    planner = transport_planner(profile, model_params, scenario)
     return (crane_tick(scenario, profile, model_params, dt, planner), winch_tick(scenario, profile, model_params, dt),
             fsm_tick(scenario, profile, model_params, planner))

@@ -109,6 +109,24 @@ class Excitation:
 
 
 @dataclass(frozen=True)
+class BallastSpec:
+    """The scenario's ``ballast:`` block: the anti-heeling tanks are in the run (model.yaml
+    ``ballast``, ``ballast_node`` controls them) and keep the list within ``list_limit``.
+
+    list_limit : deg, the list the job must stay within (Sellars et al. 1997: shipboard crane
+        operations stop beyond 5 deg).
+    pacing : ``auto`` — the crane's transport is slowed to what the pump can follow and the job
+        waits for the pre-heel (control_common.anti_heel.pace_move); ``none`` — the thesis'
+        pace, the pump does what it can.
+    """
+    list_limit: float = 5.0
+    pacing: str = "auto"
+
+
+BALLAST_PACING = ("auto", "none")
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     description: str
@@ -136,6 +154,7 @@ class Scenario:
     mooring: str = "none"                # one of MOORING (DESIGN §9)
     wind: WindSpec | None = None         # DESIGN §9; None = still air
     current: CurrentSpec | None = None   # DESIGN §9; None = no current
+    ballast: "BallastSpec | None" = None  # anti-heeling ballast (issue 13); None = none
 
     def wind_field(self) -> WindField | None:
         """The seeded realisation of :attr:`wind`, or None in still air."""
@@ -240,7 +259,7 @@ def _choice(d, key, path, choices, default):
 _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "fsm_start", "fsm_end",
              "sway_time_max", "wire_target_length", "sway_compensation", "heave_compensation",
              "station_keeping", "excitation", "params", "controller", "choices", "sea_state", "hydrodynamics",
-             "start_time", "mooring", "wind", "current"}
+             "start_time", "mooring", "wind", "current", "ballast"}
 
 
 def _environment_value(cls, block, path):
@@ -263,6 +282,26 @@ def wind_value(block, path) -> WindSpec | None:
 def current_value(block, path) -> CurrentSpec | None:
     """The scenario's :class:`CurrentSpec` from its ``current`` block (None: still water)."""
     return _environment_value(CurrentSpec, block, path)
+
+
+def ballast_value(block, path) -> BallastSpec | None:
+    """The scenario's :class:`BallastSpec` from its ``ballast`` block: absent, ``none`` or
+    false: no ballast; ``true`` or a mapping ``{list_limit: DEG, pacing: auto|none}``."""
+    if block is None or block is False or block == "none":
+        return None
+    if block is True:
+        return BallastSpec()
+    if not isinstance(block, dict):
+        raise ScenarioError(f"{path}: 'ballast' must be none, true or a mapping {{list_limit: DEG, pacing: "
+                            f"{'|'.join(BALLAST_PACING)}}}, got {block!r}")
+    unknown = sorted(set(map(str, block)) - {"list_limit", "pacing"})
+    if unknown:
+        raise ScenarioError(f"{path}: ballast: unknown key(s) {', '.join(unknown)} (known: list_limit, pacing)")
+    limit = _num(block, "list_limit", f"{path}: ballast", positive=True, default=5.0)
+    if not limit < 45.0:
+        raise ScenarioError(f"{path}: ballast: 'list_limit' must be below 45 deg, got {limit!r}")
+    pacing = _choice(block, "pacing", f"{path}: ballast", BALLAST_PACING, "auto")
+    return BallastSpec(list_limit=limit, pacing=pacing)
 
 
 def sea_state_value(block, path, overrides: dict | None = None) -> SeaState | None:
@@ -503,6 +542,7 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         mooring=mooring,
         wind=wind,
         current=current,
+        ballast=ballast_value(d.get("ballast"), path),
     )
 
 

@@ -1,0 +1,48 @@
+"""``ballast_node``: the anti-heeling ballast as a thin ROS 2 node over
+:class:`ballast_node.tick.BallastTick`.
+
+Each tick it waits for ``/revolt/odom``, ``/crane/joint_states`` and ``/ballast/state`` stamped
+t_k, then publishes ``/ballast/pump_cmd`` stamped t_k (a lockstep input of the simulator in a
+ballast run).  Parameters: ``scenario`` (its ``ballast:`` block: the list limit and the pacing),
+``model_params``, ``mode`` (the crane's mode: the planned move the pump prepares for is the
+crane's).
+"""
+from __future__ import annotations
+
+from msgs_py.ros.lockstep_node import LockstepNode
+from msgs_py.ros.runtime import node_main
+
+from revolt_sim_node.model import load_params
+from revolt_sim_node.runs.profile import ballast_tick, resolve_profile
+from revolt_sim_node.runs.scenario import load_scenario
+
+from .tick import INPUTS, BallastOutputs, tick_inputs
+
+
+class BallastNode(LockstepNode):
+    def __init__(self, *, context=None, parameter_overrides=None):
+        super().__init__("ballast_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
+        self.declare_parameter("scenario", "integrated_ballast")
+        self.declare_parameter("model_params", "")
+        self.declare_parameter("mode", "")
+        g = lambda name: self.get_parameter(name).value  # noqa: E731
+        scenario = load_scenario(g("scenario"))
+        if scenario.ballast is None:
+            raise ValueError(f"scenario {scenario.source} has no 'ballast:' block: nothing for ballast_node to do")
+        self.model = load_params(g("model_params") or scenario.params_file)
+        profile = resolve_profile(scenario, g("mode") or None)
+        self.logic = ballast_tick(scenario, profile, self.model, self.model.simulation.control_period)
+        self.outputs = BallastOutputs()
+        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
+        self.advertise_all((BallastOutputs.COMMAND,) + BallastOutputs.DEBUG)
+
+    def on_tick(self, t: float, inp: dict) -> None:
+        self.publish_all(self.outputs.messages(t, tick_inputs(self.logic, t, inp)))
+
+
+def main(args=None) -> int:
+    return node_main(lambda: BallastNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,261 @@
+"""The anti-heeling plan (pure): the crane's heeling moment, the list it gives, the transfer
+that levels it, and the shortest crane move the pump allows for a list bound (issue 13).
+
+The ballast controller (``ballast_node``) pumps towards the transfer that levels the ship
+with the crane where its planned move ends; the transport planner paces the move so that
+the list stays within the bound while the pump catches up (:func:`pace_move`).  Both use
+the loading computer's quasi-static roll balance of the thesis' hydrostatics (app. D; the
+plant's own :func:`~revolt_sim_node.model.simulation.static_equilibrium` in roll):
+
+    C44 φ + g (Y(q) + a δ) cos φ − g Z(q) sin φ = 0,
+
+Y, Z = Σ m_i y_i, Σ m_i z_i of the crane's links and the hanging load at the tip (body frame,
+kg m; the load hangs plumb, so its weight acts at the tip), a = 2 y_t the tanks' lever and δ
+the water moved to port (kg; model/ballast.py).  Z sin φ is the crane's height lowering GM as
+the ship lists.  Pitch and the hull's nonlinear buoyancy are left out: the plan is a
+loading computer's, and the controller's gate on the measured list covers the rest.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from revolt_sim_node.model import ModelParams, ShipCraneModel
+
+
+@dataclass(frozen=True)
+class CraneMoments:
+    """Y = Σ m y and Z = Σ m z (kg m, body frame) of the crane and its hanging load at one pose."""
+    Y: float
+    Z: float
+
+
+def crane_moments(model: ShipCraneModel, q, load_mass: float) -> CraneMoments:
+    """The first moments of the links' masses and of ``load_mass`` (kg) at the tip, pose ``q`` (rad)."""
+    m = model.params.crane.link_masses
+    cogs = model.link_cogs(q)
+    tip = model.crane_tip(q)
+    first = m @ cogs + load_mass * tip
+    return CraneMoments(float(first[1]), float(first[2]))
+
+
+def list_angle(params: ModelParams, moments: CraneMoments, transfer: float, guess: float | None = None) -> float:
+    """φ (rad): the roll balance of the module docstring solved by Newton from ``guess`` (or
+    upright), to a step below 1e-13 rad; the balance is smooth and monotone in φ for GM > 0."""
+    C44, g = params.ship.C44, params.environment.gravity
+    Y = moments.Y + 2.0 * params.ballast.tank_y * transfer
+    Z = moments.Z
+    phi = -g * Y / C44 if guess is None else guess
+    for _ in range(50):
+        f = C44 * phi + g * Y * math.cos(phi) - g * Z * math.sin(phi)
+        df = C44 - g * Y * math.sin(phi) - g * Z * math.cos(phi)
+        if not df > 0.0:
+            raise ValueError(f"the crane's weight leaves no roll stiffness (dM/dφ = {df:.3g} N m/rad): "
+                             f"the ship would capsize")
+        step = f / df
+        phi -= step
+        if abs(step) < 1e-13:
+            break
+    return phi
+
+
+def levelling_transfer(params: ModelParams, moments: CraneMoments) -> float:
+    """δ (kg to port) that makes the list zero: Y + a δ = 0 (at φ = 0 the Z term vanishes)."""
+    return -moments.Y / (2.0 * params.ballast.tank_y)
+
+
+def clamp_transfer(params: ModelParams, transfer: float) -> float:
+    """``transfer`` within the tanks' limits (kg)."""
+    lim = params.ballast.transfer_limit
+    return min(lim, max(-lim, transfer))
+
+
+@dataclass(frozen=True)
+class PumpLaw:
+    """The ballast controller's law (``ballast_node``), shared with the planner that paces
+    the crane to it: pump towards the levelling transfer of the move's final pose, never past
+    the transfer that lists the ship ``gate`` rad to the far side with the crane where it is
+    now (the pre-heel before the move, the catch-up through it); a proportional command
+    ``gain`` (1/s) on the transfer error, clamped to the pump's rating."""
+    gate: float       # rad, the list the pump may leave the ship at while it runs ahead of the crane
+    gain: float       # 1/s, command = gain × (target − δ), kg/s
+
+    def target(self, params: ModelParams, now: CraneMoments, final_transfer: float) -> float:
+        """δ to pump to (kg): ``final_transfer``, or short of it where the list would pass the gate."""
+        level_now = levelling_transfer(params, now)
+        side = math.copysign(1.0, final_transfer - level_now)
+        cap = transfer_for_list(params, now, -side * self.gate)
+        return clamp_transfer(params, final_transfer if side * (final_transfer - cap) <= 0.0 else cap)
+
+    def command(self, params: ModelParams, transfer: float, target: float) -> float:
+        """kg/s to port: gain × (target − δ) within ±pump_max_flow."""
+        q = params.ballast.pump_max_flow
+        return min(q, max(-q, self.gain * (target - transfer)))
+
+
+@dataclass(frozen=True)
+class MovePlan:
+    """One paced crane move with the pump following :class:`PumpLaw` from t = 0."""
+    bound: float              # rad, the list bound the plan keeps
+    start_time: float         # s, the move starts then (the pump pre-heels from t = 0)
+    pre_transfer: float       # kg, δ at the move's start
+    final_transfer: float     # kg, δ the pump goes on to (levelling, within the tanks' limits)
+    duration: float           # s, the move's duration (≥ the unpaced one)
+    peak_list: float          # rad, the largest quasi-static |φ| from t = 0 until the pump has finished
+    final_list: float         # rad, φ once the pump has reached final_transfer
+    settle_time: float        # s from t = 0 until the pump is within 1 % (≥ 1 kg) of final_transfer
+
+    @property
+    def end_time(self) -> float:
+        """s, the move's end: the part of the job the pump sets (pre-heel + transport)."""
+        return self.start_time + self.duration
+
+
+class _Path:
+    """The move's first moments on a grid of normalised time (linear between): the planner
+    evaluates them thousands of times."""
+
+    def __init__(self, moments_along, n: int = 401):
+        self.n = n
+        m = [moments_along(i / (n - 1)) for i in range(n)]
+        self.Y = [v.Y for v in m]
+        self.Z = [v.Z for v in m]
+
+    def at(self, s: float) -> CraneMoments:
+        x = min(1.0, max(0.0, s)) * (self.n - 1)
+        i = min(int(x), self.n - 2)
+        f = x - i
+        Y, Z = self.Y, self.Z
+        return CraneMoments(Y[i] + f * (Y[i + 1] - Y[i]), Z[i] + f * (Z[i + 1] - Z[i]))
+
+
+def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, duration: float, final: float, *,
+              dt: float, to_the_end: bool = True):
+    """The quasi-static list with the pump following ``law`` from rest at the design load
+    (t = 0) and the crane at its start pose until ``start``, then moving over ``duration``, until
+    the move is over and δ is within 1 % (≥ 1 kg) of ``final`` (``to_the_end`` false: only until
+    the move is over — after it the pump only brings the list back towards level, so the peak
+    is already known).  Returns (peak |φ|, δ at the move's start, time the simulation ended)."""
+    b = params.ballast
+    decay = math.exp(-dt / b.pump_time_constant)
+    transfer, flow, t, peak, pre, phi = 0.0, 0.0, 0.0, 0.0, None, None
+    tol = max(1.0, 0.01 * abs(final))
+    limit = start + duration + 4.0 * (abs(final) / b.pump_max_flow + 20.0 * b.pump_time_constant) + 60.0
+    while t < limit:
+        if pre is None and t >= start:
+            pre = transfer
+        s = 0.0 if t < start else (t - start) / duration
+        if s >= 1.0 and (not to_the_end or abs(final - transfer) < tol):
+            break
+        target = law.target(params, path.at(s), final)
+        qc = law.command(params, transfer, target)
+        new_flow = qc + (flow - qc) * decay
+        transfer = clamp_transfer(params, transfer + 0.5 * (flow + new_flow) * dt)
+        flow = new_flow
+        t += dt
+        s = 0.0 if t < start else (t - start) / duration
+        phi = list_angle(params, path.at(s), transfer, phi)
+        peak = max(peak, abs(phi))
+    return peak, (transfer if pre is None else pre), t
+
+
+def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: PumpLaw, *,
+              starts: int = 3, tolerance: float = 0.25, longest: float = 3600.0, dt: float = 0.25) -> MovePlan:
+    """The soonest end of a crane move whose first moments follow ``moments_along(s)``
+    (s = t / duration ∈ [0, 1]: the move's path in normalised time, which its pace does not
+    change) that keeps the quasi-static |φ| ≤ ``bound`` (rad) with the pump following ``law``
+    from t = 0: over ``starts`` start times from 0 to when the pump alone reaches the gate (the
+    longest useful pre-heel), the shortest duration (to ``tolerance`` s, bisection, never below
+    ``unpaced_duration``) for each; the pair with the earliest end wins.
+
+    ``law``'s gate (≤ ``bound``) caps the list on the far side, so only the crane's side can
+    exceed the bound, and a slower move only lowers that (the pump has longer): bisection
+    applies.  Raises ``ValueError`` when no pace keeps the bound (the tanks cannot hold the
+    final pose within it, the gate is beyond it, or no move shorter than ``longest`` s does)."""
+    if not bound > 0.0:
+        raise ValueError(f"list bound must be positive, got {bound!r} rad")
+    if law.gate > bound:
+        raise ValueError(f"the pump's gate ({math.degrees(law.gate):.2f} deg) is beyond the list bound "
+                         f"({math.degrees(bound):.2f} deg)")
+    path = _Path(moments_along)
+    end = path.at(1.0)
+    final = clamp_transfer(params, levelling_transfer(params, end))
+    final_list = list_angle(params, end, final)
+    if abs(final_list) > bound:
+        raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
+                         f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
+    # the longest useful pre-heel: the pump alone, the crane at its start, until it stops at the gate
+    _, _, gate_time = _simulate(params, law, path, longest, 1.0, law.target(params, path.at(0.0), final), dt=dt)
+    gate_time = min(gate_time, longest)
+    best = None
+    for start in np.linspace(0.0, gate_time, starts):
+        def peak(duration, start=float(start)):
+            return _simulate(params, law, path, start, duration, final, dt=dt, to_the_end=False)[0]
+        lo = hi = float(unpaced_duration)
+        if peak(lo) > bound:
+            while peak(hi) > bound:
+                lo, hi = hi, 2.0 * hi
+                if hi > longest:
+                    break
+            if hi > longest:
+                continue
+            while hi - lo > tolerance:
+                mid = 0.5 * (lo + hi)
+                if peak(mid) > bound:
+                    lo = mid
+                else:
+                    hi = mid
+        if best is None or start + hi < best[0] + best[1] - 1e-9:
+            best = (float(start), hi)
+    if best is None:
+        raise ValueError(f"no move shorter than {longest:g} s keeps the list within {math.degrees(bound):.2f} deg")
+    start, duration = best
+    worst, pre, settle = _simulate(params, law, path, start, duration, final, dt=dt)
+    return MovePlan(bound=bound, start_time=start, pre_transfer=pre, final_transfer=final, duration=duration,
+                    peak_list=worst, final_list=final_list, settle_time=settle)
+
+
+def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float) -> float:
+    """A lower bound (s) on the end of any move of ``moments_along`` within |φ| ≤ ``bound``,
+    whatever the control: the crane no faster than ``unpaced_duration``, and by the move's end
+    the pump (at full flow through its lag from the design load) must have moved at least the
+    water that holds the end pose at the bound."""
+    end = moments_along(1.0)
+    free = list_angle(params, end, 0.0)
+    need = transfer_for_list(params, end, math.copysign(bound, free)) if abs(free) > bound else 0.0
+    b = params.ballast
+    return max(float(unpaced_duration), _time_to_pump(abs(need), b.pump_max_flow, b.pump_time_constant))
+
+
+def transfer_for_list(params: ModelParams, moments: CraneMoments, phi: float) -> float:
+    """δ (kg) that gives list ``phi`` (rad) with the crane at ``moments``: the balance solved for δ."""
+    C44, g = params.ship.C44, params.environment.gravity
+    a = 2.0 * params.ballast.tank_y
+    # C44 φ + g (Y + a δ) cos φ − g Z sin φ = 0
+    return (-(C44 * phi - g * moments.Z * math.sin(phi)) / (g * math.cos(phi)) - moments.Y) / a
+
+
+def pumped(flow: float, time_constant: float, t: float) -> float:
+    """kg moved in ``t`` s by a pump started from rest at full ``flow`` (kg/s) through its
+    first-order lag: Q (t − τ (1 − e^(−t/τ)))."""
+    if t <= 0.0:
+        return 0.0
+    return flow * (t - time_constant * (1.0 - math.exp(-t / time_constant)))
+
+
+def _time_to_pump(mass: float, flow: float, time_constant: float) -> float:
+    """s for :func:`pumped` to reach ``mass`` kg (bisection to 1e-6 s)."""
+    if mass <= 0.0:
+        return 0.0
+    lo, hi = 0.0, mass / flow + time_constant
+    while pumped(flow, time_constant, hi) < mass:
+        hi *= 2.0
+    while hi - lo > 1e-6:
+        mid = 0.5 * (lo + hi)
+        if pumped(flow, time_constant, mid) < mass:
+            lo = mid
+        else:
+            hi = mid
+    return hi

@@ -1,0 +1,243 @@
+"""Anti-heeling ballast (issue 13): the tanks' moment and the pump (plant), the loading
+computer's list and the pacing plan (control_common.anti_heel), the controller's guard, the
+scenario key, and the integrated job with ballast headless and through the node graph."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ballast_node.ballast_controller import BallastController, load_ballast_params
+from control_common.anti_heel import (CraneMoments, PumpLaw, crane_moments, levelling_transfer, list_angle,
+                                      pace_move, pump_limited_end, pumped, transfer_for_list)
+from control_common.trajectory import JointTrajectory, load_point_to_point_tables
+from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, static_equilibrium, warm_up
+from revolt_sim_node.model.ballast import BallastTanks, heeling_moment
+from revolt_sim_node.model.rotations import rot_zyx
+from revolt_sim_node.runs.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+
+PORT_REACH = (1.8156, 0.702, -1.006)       # rad: Table 8's q_f, the crane out over the quay (port)
+OVER_STERN = (math.pi, 0.663, -0.995)      # rad: Table 8's q_i
+
+
+@pytest.fixture(scope="module")
+def params():
+    p = load_params()
+    warm_up(p)
+    return p
+
+
+def test_a_transfer_is_a_pure_gravity_moment_of_its_lever(params):
+    """Upright, δ kg to port gives −2 y_t g δ about x and nothing else (exact up to one rounding:
+    1e-12 relative); rolled by φ the lever turns with the hull, |M_x| = 2 y_t g δ cos φ, and the
+    moment is R e_y 2 y_t × (−δ g ẑ) for any attitude (to 1e-12 relative)."""
+    b, g = params.ballast, params.environment.gravity
+    M = heeling_moment(1000.0, np.zeros(6), b, g)
+    assert np.allclose(M, [-2.0 * b.tank_y * g * 1000.0, 0.0, 0.0], rtol=1e-12, atol=0.0)
+    phi = math.radians(7.0)
+    M = heeling_moment(1000.0, [0, 0, 0, phi, 0, 0], b, g)
+    assert M[0] == pytest.approx(-2.0 * b.tank_y * g * 1000.0 * math.cos(phi), rel=1e-12)
+    eta = np.array([3.0, -1.0, 7.4, 0.05, -0.03, 0.4])
+    lever = rot_zyx(*eta[3:6]) @ np.array([0.0, 2.0 * b.tank_y, 0.0])
+    want = np.cross(lever, [0.0, 0.0, -(-2500.0) * g])
+    assert np.allclose(heeling_moment(-2500.0, eta, b, g), want, rtol=1e-12, atol=1e-9)
+
+
+def test_the_pump_follows_its_lag_and_stops_at_the_tanks_limits(params):
+    """A held command: Q(t) = Q_c (1 − e^(−t/τ)) and δ(t) = Q_c (t − τ (1 − e^(−t/τ))), to 1e-9
+    relative over 200 ticks (the exact solution of the linear lag, summed in floating point);
+    a command beyond the rating is clamped; a tank's limit stops the flow there and the pump
+    may then reverse."""
+    b = params.ballast
+    tanks, dt = BallastTanks(b), 0.02
+    for k in range(1, 201):
+        tanks.advance(-50.0, dt)
+        t = k * dt
+        assert tanks.flow == pytest.approx(-50.0 * (1.0 - math.exp(-t / b.pump_time_constant)), rel=1e-9)
+        assert tanks.transfer == pytest.approx(-pumped(50.0, b.pump_time_constant, t), rel=1e-9)
+    assert BallastTanks(b).clamp_command(1e6) == b.pump_max_flow
+    full = BallastTanks(b, transfer=b.transfer_limit - 10.0)
+    for _ in range(100):
+        full.advance(1e6, dt)
+        assert full.transfer <= b.transfer_limit
+    assert full.transfer == b.transfer_limit and full.flow == 0.0
+    assert full.port == pytest.approx(b.tank_capacity) or full.starboard == pytest.approx(0.0)
+    full.advance(-b.pump_max_flow, 1.0)
+    assert full.transfer < b.transfer_limit
+    with pytest.raises(ValueError, match="within"):
+        BallastTanks(b, transfer=b.transfer_limit + 1.0)
+
+
+def test_the_loading_computers_list_is_the_plants_static_equilibrium(params):
+    """:func:`list_angle` solves the plant's roll balance (static_equilibrium, which also solves
+    pitch): with the crane over the stern and out over the quay, with and without a transfer,
+    the two agree to 1e-4 deg: the 1-D balance leaves out pitch, which enters the roll moment
+    through cos θ (θ of a few mrad: 4e-6 deg measured here); a wrong lever or sign would be
+    off by 0.1 deg or more."""
+    model = ShipCraneModel(params)
+    for q in (OVER_STERN, PORT_REACH):
+        for transfer in (0.0, -6000.0):
+            eq = static_equilibrium(model, q, 5.0, ballast_transfer=transfer)
+            mine = list_angle(params, crane_moments(model, q, params.spreader.mass), transfer)
+            assert math.degrees(mine) == pytest.approx(math.degrees(eq.roll), abs=1e-4)
+    out = crane_moments(model, PORT_REACH, params.spreader.mass)
+    assert math.degrees(list_angle(params, out, 0.0)) < -14.0            # the crane alone: 14.9 deg to port
+    assert abs(list_angle(params, out, levelling_transfer(params, out))) < 1e-12
+    for phi in (-0.08, 0.0, 0.05):
+        assert list_angle(params, out, transfer_for_list(params, out, phi)) == pytest.approx(phi, abs=1e-12)
+
+
+def test_a_paced_p2p_move_is_the_same_path_slower():
+    """``paced(k)``: q_k(k t) = q(t) for every joint (to 1e-12 rad), rates / k."""
+    table = load_point_to_point_tables()["table8"]
+    slow, fast = JointTrajectory(table.paced(3.5)), JointTrajectory(table)
+    for t in np.linspace(0.0, fast.duration, 17):
+        q, qd, _ = fast.evaluate(t)
+        qk, qdk, _ = slow.evaluate(3.5 * t)
+        assert np.allclose(qk, q, atol=1e-12, rtol=0.0)
+        assert np.allclose(qdk, np.asarray(qd) / 3.5, atol=1e-12, rtol=0.0)
+
+
+def _move(params):
+    model = ShipCraneModel(params)
+    qi, qf = np.array(OVER_STERN), np.array(PORT_REACH)
+
+    def along(s):
+        return crane_moments(model, qi + (qf - qi) * (10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5), params.spreader.mass)
+    return along
+
+
+def test_pacing_keeps_its_bound_and_a_tighter_bound_takes_longer(params):
+    """The plan's quasi-static peak stays within the bound (it is the bisection's test); a
+    tighter bound needs a slower move; no plan ends before the pump's lower bound; a bound the
+    unpaced move keeps is not paced; a bound the tanks cannot hold is refused with the reason."""
+    along = _move(params)
+    ends = []
+    for deg in (3.0, 4.5, 7.0):
+        bound = math.radians(deg)
+        plan = pace_move(params, along, 15.0, bound, PumpLaw(gate=bound - math.radians(1.0), gain=0.1))
+        assert plan.peak_list <= bound
+        assert plan.end_time >= pump_limited_end(params, along, 15.0, bound)
+        assert abs(plan.final_list) < 1e-9
+        ends.append(plan.end_time)
+    assert ends[0] > ends[1] > ends[2]
+    loose = pace_move(params, along, 15.0, math.radians(16.0), PumpLaw(gate=math.radians(3.0), gain=0.1))
+    assert loose.duration == 15.0
+    tiny = params.replace(ballast__water=2000.0)
+    with pytest.raises(ValueError, match="tanks cannot hold"):
+        pace_move(tiny, along, 15.0, math.radians(5.0), PumpLaw(gate=math.radians(4.0), gain=0.1))
+
+
+def test_the_guard_stops_flow_that_deepens_a_measured_list(params):
+    """Beyond list_limit − guard_margin (here 4.5 deg) the controller commands no flow that lists
+    the ship further, whatever its law wants; a non-finite measurement holds the pump."""
+    c = BallastController(params, load_ballast_params(), list_limit=5.0, final_transfer=-10000.0,
+                          load_mass=params.spreader.mass, dt=0.02)
+    cmd = c.update(math.radians(4.8), OVER_STERN, 0.0)     # listed 4.8 deg to starboard, law pumps to starboard
+    assert cmd.guarded and cmd.flow == 0.0
+    c = BallastController(params, load_ballast_params(), list_limit=5.0, final_transfer=-10000.0,
+                          load_mass=params.spreader.mass, dt=0.02)
+    cmd = c.update(math.radians(-4.8), PORT_REACH, 0.0)   # listed to port: pumping to starboard lifts it
+    assert not cmd.guarded and cmd.flow < 0.0
+    assert c.update(math.nan, PORT_REACH, 0.0).flow == 0.0
+
+
+def test_bad_ballast_commands_are_held_or_clamped_and_reported(params):
+    sim = Simulation(params, ballast=True)
+    cmd = sim.step_checked(ballast_flow=math.nan)
+    assert [i.kind for i in cmd.issues] == ["invalid"] and "ballast pump command" in cmd.issues[0].message
+    assert sim.ballast_flow == 0.0
+    cmd = sim.step_checked(ballast_flow=-1e5)
+    assert [i.kind for i in cmd.issues] == ["rate_clamped"]
+    assert sim.ballast_flow > -params.ballast.pump_max_flow
+
+
+def test_the_simulated_ship_settles_at_the_ballasted_equilibrium(params):
+    """Pump to starboard for 40 s, then hold: the free ship (thesis hydrostatics, crane over the
+    stern) rolls to the static equilibrium of that transfer; the mean roll over the last 40 s of
+    300 s is within 0.02 deg of it (the roll's decay left after 260 s is a few 1e-3 deg)."""
+    sim = Simulation(params, ballast=True)
+    for _ in range(2000):
+        sim.step_checked(ballast_flow=-params.ballast.pump_max_flow)
+    rolls = []
+    while sim.time < 300.0 - 1e-9:
+        sim.step_checked(ballast_flow=0.0)
+        if sim.time > 260.0:
+            rolls.append(sim.ship_pose[3])
+    eq = static_equilibrium(sim.model, sim.joint_angles, sim.wire_length, ballast_transfer=sim.ballast_transfer)
+    assert sim.ballast_transfer < -4000.0
+    assert math.degrees(np.mean(rolls)) == pytest.approx(math.degrees(eq.roll), abs=0.02)
+
+
+def _scenario(tmp_path, block: str):
+    path = tmp_path / "b.yaml"
+    text = (SCENARIO_DIR / "integrated_ballast.yaml").read_text()
+    path.write_text(text[:text.index("\nballast:") + 1] + block)
+    return path
+
+
+@pytest.mark.parametrize("block, want", [("ballast: none\n", None), ("", None), ("ballast: true\n", (5.0, "auto")),
+                                         ("ballast: {list_limit: 3, pacing: none}\n", (3.0, "none"))])
+def test_the_ballast_key(tmp_path, block, want):
+    b = load_scenario(str(_scenario(tmp_path, block))).ballast
+    assert (b if b is None else (b.list_limit, b.pacing)) == want
+
+
+@pytest.mark.parametrize("block, words", [("ballast: 5\n", "must be none, true or a mapping"),
+                                          ("ballast: {limit: 5}\n", "unknown key(s) limit"),
+                                          ("ballast: {list_limit: -1}\n", "'list_limit'"),
+                                          ("ballast: {list_limit: 50}\n", "below 45"),
+                                          ("ballast: {pacing: fast}\n", "'pacing' must be one of auto, none")])
+def test_a_bad_ballast_block_is_one_error_naming_the_key_and_the_file(tmp_path, block, words):
+    path = _scenario(tmp_path, block)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(str(path))
+    assert words in str(exc.value) and str(path) in str(exc.value)
+
+
+@pytest.mark.slow
+def test_integrated_with_ballast_lands_within_its_list_limit():
+    """The issue's ±5 deg through the job: headless, ``integrated_ballast`` lands within 2 cm
+    (as ``integrated``) with |φ| ≤ 5 deg at every tick, where ``integrated`` lists 14.4 deg."""
+    from revolt_sim_node.runs.closed_loop import run
+    summary, trace, sim = run(load_scenario("integrated_ballast"))
+    roll = np.degrees(np.abs(trace.roll))
+    print(f"integrated_ballast: lands {100 * summary.landing_error:.2f} cm off centre at {summary.touchdown_time:.1f} s, "
+          f"peak list {roll.max():.2f} deg, final {math.degrees(sim.ship_pose[3]):.2f} deg, "
+          f"transfer {sim.ballast_transfer / 1000:.2f} t")
+    assert summary.final_state == "STANDBY" and summary.landing_error < 0.02
+    assert roll.max() <= 5.0
+    plain, plain_trace, _ = run(load_scenario("integrated"))
+    assert np.degrees(np.abs(plain_trace.roll)).max() > 14.0
+
+
+@pytest.mark.slow
+def test_integrated_with_ballast_through_the_multi_process_graph(tmp_path):
+    """Five processes (ballast_node's command a lockstep input of the simulator): lands within
+    2 cm, the list from /revolt/odom within 5 deg at every tick, one /ballast/state and one
+    /ballast/pump_cmd per tick, and the same touchdown tick as the headless loop (lockstep:
+    both engines run the same ticks)."""
+    import subprocess
+    import sys
+
+    from bags.reader import BagReader
+    from bags.series import load_run
+    from revolt_sim_node.runs.closed_loop import run
+    from revolt_sim_node.runs.metrics import bag_metrics
+
+    bag = tmp_path / "run.mcap"
+    out = subprocess.run([sys.executable, "-m", "revolt_sim_node.runs.launcher", "--quiet",
+                          "--scenario", "integrated_ballast", "--bag", str(bag)],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    m = bag_metrics(bag)
+    roll = np.degrees(np.abs(load_run(bag).get("/revolt/odom").col("roll")))
+    counts = {t.name: t.count for t in BagReader(bag).summary().topics}
+    print(f"integrated_ballast (graph): lands {100 * m['landing_error_xy']:.2f} cm, peak list {roll.max():.2f} deg; "
+          f"/ballast/state {counts.get('/ballast/state')}, /ballast/pump_cmd {counts.get('/ballast/pump_cmd')}, "
+          f"/revolt/odom {counts.get('/revolt/odom')}")
+    assert m["landing_error_xy"] < 0.02 and roll.max() <= 5.0
+    assert counts["/ballast/state"] == counts["/revolt/odom"] == counts["/ballast/pump_cmd"]   # every tick answered
+    headless, _, _ = run(load_scenario("integrated_ballast"))
+    assert m["touchdown_time"] == pytest.approx(headless.touchdown_time, abs=1e-9)
