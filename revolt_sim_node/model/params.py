@@ -234,6 +234,42 @@ class CurrentLoadParams:
 
 
 @dataclass(frozen=True)
+class ContainersParams:
+    """The loading job's 20 ft containers and their supports (model.yaml ``containers``;
+    :mod:`.containers`)."""
+    length_20ft: float           # m, ISO 668 1CC external length (the box's x)
+    width_20ft: float            # m, external width (the box's y)
+    height_20ft: float           # m, external height
+    max_gross_mass_20ft: float   # kg, ISO 668 rating R
+    default_mass: float          # kg, a scenario container's gross mass when not given
+    safe_working_load: float     # kg, the heaviest container the crane may lift (spreader not counted)
+    support_tolerance: float     # m, a bottom this close to a surface rests on it
+    overlap_tolerance: float     # m, interpenetration below this is no overlap
+    quay_deck_height: float      # m, world z of the quay deck
+    quay_edge_y: float           # m, world y of the quay face (the quay deck at y >= it)
+
+    @property
+    def size_20ft(self) -> Vec3:
+        """(length, width, height) of a 20 ft container, m."""
+        return (self.length_20ft, self.width_20ft, self.height_20ft)
+
+
+@dataclass(frozen=True)
+class TwistlockParams:
+    """The spreader's twistlock interlock (model.yaml ``twistlocks``; :mod:`.twistlocks`)."""
+    lock_time: float             # s, locking (and unlocking) takes this long
+    horizontal_tolerance: float  # m, |offset| along each container axis
+    yaw_tolerance: float         # deg, |yaw error| modulo a half turn
+    landed_tolerance: float      # m, |spreader bottom - container top| for "landed"
+    slack_tension: float         # N, the wire is slack below this
+
+    @property
+    def yaw_tolerance_rad(self) -> float:
+        """:attr:`yaw_tolerance` in rad."""
+        return math.radians(self.yaw_tolerance)
+
+
+@dataclass(frozen=True)
 class SimulationParams:
     control_period: float  # s
     physics_step: float    # s
@@ -255,6 +291,8 @@ class ModelParams:
     mooring: MooringParams
     wind_loads: WindLoadParams
     current_loads: CurrentLoadParams
+    containers: ContainersParams
+    twistlocks: TwistlockParams
     source_files: tuple[str, ...] = ()
     provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -290,6 +328,8 @@ _SECTIONS = {
     "mooring": MooringParams,
     "wind_loads": WindLoadParams,
     "current_loads": CurrentLoadParams,
+    "containers": ContainersParams,
+    "twistlocks": TwistlockParams,
 }
 
 
@@ -332,6 +372,11 @@ def _check_consistency(p: ModelParams, path: str) -> None:
         ("mooring.line_mbl", p.mooring.line_mbl), ("mooring.line_ea_per_mbl", p.mooring.line_ea_per_mbl),
         ("mooring.fender_rated_deflection", p.mooring.fender_rated_deflection),
         ("mooring.fender_rated_reaction", p.mooring.fender_rated_reaction),
+        *((f"containers.{k}", getattr(p.containers, k)) for k in (
+            "length_20ft", "width_20ft", "height_20ft", "max_gross_mass_20ft", "default_mass", "safe_working_load",
+            "support_tolerance", "overlap_tolerance")),
+        *((f"twistlocks.{k}", getattr(p.twistlocks, k)) for k in (
+            "lock_time", "horizontal_tolerance", "yaw_tolerance", "landed_tolerance", "slack_tension")),
     ]
     for key, val in positive:
         if not val > 0.0:

@@ -154,3 +154,14 @@ def quaternion_to_matrix(q: ArrayLike) -> np.ndarray:
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> tuple[float, float, float, float]:
+    """Hamilton product a ⊗ b of two quaternions (x, y, z, w): the rotation b, then a
+    (R(a ⊗ b) = R(a) R(b)); plain ``math`` on floats."""
+    ax, ay, az, aw = (float(v) for v in a)
+    bx, by, bz, bw = (float(v) for v in b)
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)

@@ -204,3 +204,29 @@ actuators:
   knuckle_range: {value: [-2.80, 0.0], unit: rad, allow_negative: true, source: "project choice: the elbow-down branch of the IK (eq. 55, s3 < 0) from -160 deg (jib folded, clear of the boom) to 0 (jib in line with the boom); nominal runs use -1.14 to -0.80 rad"}
   tip_deck_clearance: {value: 1.0, unit: m, source: "project choice: the crane tip stays >= 1 m above the deck plane (body z) all round the slew circle (conservative: over the side the jib could go lower); nominal runs keep >= 12.6 m"}
   wire_length_min: {value: 0.5, unit: m, source: "project choice: the winch does not haul the spreader into the crane tip"}
+
+containers:
+  # The containers of a loading job (DESIGN §10; issue 13; revolt_sim_node/model/containers.py):
+  # the scenario's `containers:` list, each a 20 ft ISO box whose pose is its bottom-face centre
+  # and yaw in the world or the ship frame.  Poses only (no contact physics): the spreader still
+  # lands on `container` above, the thesis' quay container, whose dimensions are the same.
+  length_20ft: {value: 6.058, unit: m, source: "ISO 668 series 1 freight containers, 1CC (20 ft) external length (DESIGN §3, §10)"}
+  width_20ft: {value: 2.438, unit: m, source: "ISO 668 1CC external width (8 ft)"}
+  height_20ft: {value: 2.591, unit: m, source: "ISO 668 1CC external height (8 ft 6 in)"}
+  max_gross_mass_20ft: {value: 30480.0, unit: kg, source: "ISO 668 1CC rating R (maximum gross mass, 67 200 lb): a heavier 20 ft box is a bad scenario value"}
+  default_mass: {value: 5000.0, unit: kg, source: "app. D: the thesis checks the loaded crane's stability 'with 5 tonn container'; the default gross mass of a scenario container"}
+  safe_working_load: {value: 5000.0, unit: kg, source: "project choice from the thesis: the heaviest container (gross, the 1500 kg spreader not counted) the crane may lift. App. D checks the crane 'in worst configuration while loaded with 5 tonn container' (GM_T falls from 0.387 m to 0.160 m, eq. 19-20), the only load the thesis verifies; §7.1 says cranes of ~20 m reach carry 6-9 t but that 'the exact weight the upscaled crane model would be able to carry is unknown'. So 5 t, the verified load, is the safe working load: a heavier container might capsize the checked stability margin"}
+  support_tolerance: {value: 0.01, unit: m, source: "project choice: a container's bottom within 1 cm of a deck, the quay or another container's top rests on it (stacking, support, the twistlocks' unlock check): above the contact's 2.9 mm resting penetration (contact.stiffness) and mm-rounded scenario poses, below any gap a box could bridge without dropping"}
+  overlap_tolerance: {value: 0.001, unit: m, source: "project choice: two footprints (or heights) overlap only when they interpenetrate by more than 1 mm, so side-by-side boxes typed at exactly one width apart are neighbours, not a collision"}
+  quay_deck_height: {value: 5.099, unit: m, source: "world z of the quay deck: F.1 P_desired_container z 7.69 m minus container.height 2.591 m (the thesis' container stands on it; mooring's 5.10 m)"}
+  quay_edge_y: {value: 8.05, unit: m, source: "world y of the quay face: ship.beam / 2 (7.25 m) + mooring.fender_height (0.80 m), the mooring section's 'quay edge at y ~ 8.05 m'; the quay deck lies at y >= this"}
+
+twistlocks:
+  # The spreader's twistlock interlock, plant side (issue 13; revolt_sim_node/model/twistlocks.py):
+  # UNLOCKED -> LOCKING -> LOCKED -> UNLOCKING -> UNLOCKED, like a real spreader's landed and
+  # aligned sensors and its lock pins.
+  lock_time: {value: 2.0, unit: s, source: "project choice (issue 13): the pins' quarter turn with its indicator, in either direction (locking and unlocking); the conditions must hold for all of it"}
+  horizontal_tolerance: {value: 0.02, unit: m, source: "issue 13: the spreader's centre within +-2 cm of the container's top centre along each of the container's axes, so the pins enter the corner castings (ISO 1161 top aperture 124 x 63.5 mm around a ~100 x 56 mm twistlock head leaves ~1-4 cm)"}
+  yaw_tolerance: {value: 1.0, unit: deg, source: "issue 13: the spreader's yaw within +-1 deg of the container's, modulo a half turn (the four corner castings are symmetric under it); 1 deg turns a casting 3.15 m from the centre by 5.5 cm, the order of the aperture's clearance with the landing guides"}
+  landed_tolerance: {value: 0.01, unit: m, source: "project choice: the landed sensors report contact when the spreader's bottom is within 1 cm of the container's top (the contact's resting penetration is 2.9 mm)"}
+  slack_tension: {value: 1500.0, unit: N, source: "project choice: the wire is slack below ~10 % of the empty spreader's weight (1500 kg x 9.81 = 14.7 kN): the spreader rests on the container, not on the wire"}
