@@ -64,6 +64,14 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
     mooring: quay | none (default: quay with a sea state, else none; DESIGN §9).  quay: the
         ship lies port side to the quay on its lines and fenders (model.yaml ``mooring``,
         :mod:`revolt_sim_node.model.mooring`); none: nothing holds it in the horizontal plane.
+    containers: optional list of {id: text, size: 20ft (default), mass: kg (default model.yaml
+        containers.default_mass), pose: [x, y, z, yaw_deg], frame: ship | world} (DESIGN §10):
+        every container at the start, pose = bottom-face centre (m) and yaw (deg) in the frame.
+    job: optional list of {container: id, to: [x, y, z, yaw_deg], frame: ship | world}: the
+        moves, in order.  Checked at load time (:func:`containers_and_job`): each container on
+        a support and clear of the others, each moved one liftable (within the crane's safe
+        working load, nothing on top of it) and within the crane's reach at its pick-up and its
+        destination, each destination free and supported when the move comes.
 """
 from __future__ import annotations
 
@@ -136,6 +144,8 @@ class Scenario:
     mooring: str = "none"                # one of MOORING (DESIGN §9)
     wind: WindSpec | None = None         # DESIGN §9; None = still air
     current: CurrentSpec | None = None   # DESIGN §9; None = no current
+    containers: tuple = ()               # DESIGN §10: ContainerSpec, in the file's order
+    job: tuple = ()                      # DESIGN §10: JobMove, in order
 
     def wind_field(self) -> WindField | None:
         """The seeded realisation of :attr:`wind`, or None in still air."""
@@ -241,6 +251,7 @@ _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "
              "sway_time_max", "wire_target_length", "sway_compensation", "heave_compensation",
              "station_keeping", "excitation", "params", "controller", "choices", "sea_state", "hydrodynamics",
              "start_time", "mooring", "wind", "current"}
+_TOP_KEYS |= {"containers", "job"}       # DESIGN §10 (containers_and_job)
 
 
 def _environment_value(cls, block, path):
@@ -473,6 +484,7 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
     else:
         joints = _vec(init, "joints", 3, f"{path}: initial")
         joints_from = "initial.joints"
+    containers, job = containers_and_job(d.get("containers"), d.get("job"), path, params_file)
     return Scenario(
         name=str(d.get("name", path.stem)),
         description=str(d.get("description", "")),
@@ -503,7 +515,157 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         mooring=mooring,
         wind=wind,
         current=current,
+        containers=containers,
+        job=job,
     )
+
+
+# --- containers and the loading job (DESIGN §10; issue 13) ----------------------------------------
+CONTAINER_SIZES = ("20ft",)
+CONTAINER_KEYS = {"id", "size", "mass", "pose", "frame"}
+JOB_KEYS = {"container", "to", "frame"}
+
+
+@dataclass(frozen=True)
+class ContainerSpec:
+    """One entry of ``containers:``."""
+    id: str
+    size: str          # one of CONTAINER_SIZES
+    mass: float        # kg, gross
+    position: tuple    # m, bottom-face centre in ``frame``
+    yaw: float         # rad (the file says degrees)
+    frame: str         # ship | world
+
+
+@dataclass(frozen=True)
+class JobMove:
+    """One entry of ``job:``: move ``container`` to the bottom-face pose ``position``, ``yaw``."""
+    container: str
+    position: tuple    # m, in ``frame``
+    yaw: float         # rad (the file says degrees)
+    frame: str         # ship | world
+
+
+def _pose4(d, key, where) -> tuple[tuple, float]:
+    x, y, z, yaw_deg = _vec(d, key, 4, where)
+    return (x, y, z), math.radians(yaw_deg)
+
+
+def containers_and_job(containers, job, path, params_file=None) -> tuple[tuple, tuple]:
+    """``(ContainerSpec, ...), (JobMove, ...)`` of a scenario's ``containers`` and ``job``
+    blocks (None: absent), checked before anything moves; one :class:`ScenarioError` naming
+    the file, the key and the item index otherwise.
+
+    The checks use the ship at its design floating pose η0 = [0, 0, T_deck, 0, 0, 0] (as
+    :func:`joints_at_tip_setpoint`), the plant parameters of ``params_file`` (model.yaml
+    ``containers``: sizes, the safe working load, the support tolerances) and the crane's
+    horizontal reach from its slew axis, L1 + L2 (eq. 58's outer bound, reached with the boom
+    and the jib level; :mod:`control_common.inverse_kinematics`).
+    The job is played through in order on a copy of the yard: a move's pick-up and
+    destination are checked against where every container is when that move comes."""
+    if containers is None and job is None:
+        return (), ()
+    from control_common.inverse_kinematics import world_to_body
+
+    from ..model import load_params
+    from ..model.containers import FRAMES, ContainerError, ContainerYard
+
+    p = load_params(params_file)
+    cp = p.containers
+    eta0 = np.array([0.0, 0.0, p.ship.deck_height, 0.0, 0.0, 0.0])
+    if containers is None:
+        containers = []
+    if not isinstance(containers, list):
+        raise ScenarioError(f"{path}: 'containers' must be a list, got {containers!r}")
+    specs = []
+    for i, c in enumerate(containers):
+        where = f"{path}: containers[{i}]"
+        if not isinstance(c, dict):
+            raise ScenarioError(f"{where} must be a mapping {{id, size, mass, pose, frame}}, got {c!r}")
+        unknown = sorted(set(map(str, c)) - CONTAINER_KEYS)
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(CONTAINER_KEYS))})")
+        cid = c.get("id")
+        if not isinstance(cid, str) or not cid.strip():
+            raise ScenarioError(f"{where}: 'id' must be a non-empty text, got {cid!r}")
+        if any(s.id == cid for s in specs):
+            raise ScenarioError(f"{where}: 'id' {cid!r} is used twice (also containers[{[s.id for s in specs].index(cid)}])")
+        size = c.get("size", "20ft")
+        if size not in CONTAINER_SIZES:
+            raise ScenarioError(f"{where}: 'size' must be one of {', '.join(CONTAINER_SIZES)}, got {size!r}")
+        mass = _num(c, "mass", where, positive=True, default=cp.default_mass)
+        if mass > cp.max_gross_mass_20ft:
+            raise ScenarioError(f"{where}: 'mass' {mass:g} kg is above the {size} container's maximum gross mass "
+                                f"{cp.max_gross_mass_20ft:g} kg (ISO 668)")
+        frame = _choice(c, "frame", where, FRAMES, None)
+        position, yaw = _pose4(c, "pose", where)
+        specs.append(ContainerSpec(cid, str(size), mass, position, yaw, frame))
+    yard = ContainerYard.from_poses(p, [(s.id, s.mass, s.frame, (*s.position, s.yaw)) for s in specs])
+    for i, s in enumerate(specs):
+        where = f"{path}: containers[{i}] ({s.id})"
+        _, pose = yard.pose_in_frame(s.id)
+        others = yard.occupants(s.frame, (*s.position, s.yaw), eta0, exclude=[x.id for x in specs[i:]])
+        if others:          # named at the later of the two
+            raise ScenarioError(f"{where}: 'pose' overlaps container(s) {', '.join(others)}")
+        if yard.on_top_of(s.id) is None and yard.support_of_slot(s.frame, pose, eta0, exclude=(s.id,)) is None:
+            raise ScenarioError(f"{where}: 'pose' {_pose_text(s.position, s.yaw)} ({s.frame}) is not on a support: "
+                                f"no deck, quay or container top within {100 * cp.support_tolerance:g} cm under it")
+
+    def reach(world_point, what, where):
+        b = world_to_body(world_point, eta0)
+        rho = math.hypot(b[0], b[1])          # m, horizontal distance from the slew axis (body z through the origin)
+        if rho > reach_max:
+            raise ScenarioError(f"{where}: {what} is out of the crane's reach: {rho:.3f} m from its slew axis "
+                                f"(horizontally) > its maximum reach L1 + L2 = {reach_max:.3f} m")
+
+    reach_max = p.crane.L1 + p.crane.L2       # m, eq. 58's outer bound (inverse_kinematics' r_max)
+
+    if job is None:
+        job = []
+    if not isinstance(job, list):
+        raise ScenarioError(f"{path}: 'job' must be a list, got {job!r}")
+    moves = []
+    for i, m in enumerate(job):
+        where = f"{path}: job[{i}]"
+        if not isinstance(m, dict):
+            raise ScenarioError(f"{where} must be a mapping {{container, to, frame}}, got {m!r}")
+        unknown = sorted(set(map(str, m)) - JOB_KEYS)
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(JOB_KEYS))})")
+        cid = m.get("container")
+        spec = next((s for s in specs if s.id == cid), None)
+        if spec is None:
+            raise ScenarioError(f"{where}: 'container' {cid!r} is not in containers: "
+                                f"(known: {', '.join(s.id for s in specs) or 'none'})")
+        where = f"{where} ({cid})"
+        if spec.mass > cp.safe_working_load:
+            raise ScenarioError(f"{where}: container {cid} is overweight: {spec.mass:g} kg > the crane's safe working "
+                                f"load {cp.safe_working_load:g} kg (model.yaml containers.safe_working_load)")
+        frame = _choice(m, "frame", where, FRAMES, None)
+        position, yaw = _pose4(m, "to", where)
+        reach(yard.top_centre(cid, eta0)[0], "its pick-up", where)
+        top = np.array(position) + np.array([0.0, 0.0, cp.height_20ft])
+        if frame == "ship":
+            top = eta0[0:3] + top                      # η0 has no rotation
+        reach(top, f"'to' {_pose_text(position, yaw)} ({frame})", where)
+        try:
+            yard.attach(cid, 0.0)
+        except ContainerError as exc:
+            raise ScenarioError(f"{where}: {exc}") from None
+        others = yard.occupants(frame, (*position, yaw), eta0, exclude=(cid,))
+        if others:
+            raise ScenarioError(f"{where}: 'to' {_pose_text(position, yaw)} ({frame}) is occupied by container(s) "
+                                f"{', '.join(others)}")
+        if yard.support_of_slot(frame, (*position, yaw), eta0, exclude=(cid,)) is None:
+            raise ScenarioError(f"{where}: 'to' {_pose_text(position, yaw)} ({frame}) is not supported: no deck, "
+                                f"quay or container top within {100 * cp.support_tolerance:g} cm under it (floating)")
+        yard.set_down(cid, frame, (*position, yaw))
+        moves.append(JobMove(cid, position, yaw, frame))
+    return tuple(specs), tuple(moves)
+
+
+def _pose_text(position, yaw) -> str:
+    return f"[{', '.join(f'{v:g}' for v in position)}, {math.degrees(yaw):g} deg]"
 
 
 def joints_at_tip_setpoint(target, wire_length: float, params_file: str | None = None, *,
