@@ -405,3 +405,31 @@ def decode_fsm_status(data: bytes) -> R.FsmStatus:
     (sec, nanosec), statuses = _diagnostic_array(data)
     return R.fsm_status_record((sec * NS_PER_S + nanosec) / NS_PER_S,
                                [(name, message, values) for _, name, message, _, values in statuses])
+
+
+# --- containers (DESIGN §10; issue 13): /containers/poses -----------------------------------------
+
+_pose_arrays = _Shapes()
+
+
+def encode_pose_array(t: float, positions, quaternions, frame_id: str = WORLD_FRAME) -> bytes:
+    """``geometry_msgs/PoseArray`` stamped ``t`` (s) in ``frame_id``: one pose per row of
+    ``positions`` (n, 3) m and ``quaternions`` (n, 4) [x, y, z, w]."""
+    pos = np.asarray(positions, dtype=float).reshape(-1, 3) if np.size(positions) else np.zeros((0, 3))
+    quat = np.asarray(quaternions, dtype=float).reshape(-1, 4) if np.size(quaternions) else np.zeros((0, 4))
+    if len(pos) != len(quat):
+        raise ConversionError(f"PoseArray: {len(pos)} positions but {len(quat)} orientations")
+    key = (frame_id, len(pos))
+    pack = _pose_arrays.get(key) or _pose_arrays.get_or_make(key, lambda: Writer("geometry_msgs/msg/PoseArray", {
+        "header.stamp": VAR, "header.frame_id": frame_id, "poses": [VAR] * key[1]}).packer)
+    return pack(*sec_nanosec(t), *np.hstack([pos, quat]).ravel().tolist())
+
+
+_pose_array = Reader("geometry_msgs/msg/PoseArray", ("header.stamp", "header.frame_id", "poses")).read
+
+
+def decode_pose_array(data: bytes) -> R.PoseArrays:
+    """``PoseArray`` bytes -> :class:`~msgs_py.records.PoseArrays`."""
+    (sec, nanosec), frame, poses = _pose_array(data)
+    a = np.array(poses, dtype=float).reshape(-1, 7)
+    return R.PoseArrays((sec * NS_PER_S + nanosec) / NS_PER_S, a[:, 0:3], a[:, 3:7], frame)

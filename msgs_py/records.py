@@ -198,3 +198,14 @@ def watchdog_records(statuses: Sequence[StatusIn]) -> list[WatchdogEntry]:
         out.append(WatchdogEntry(name.split("/", 1)[1], values.get("topic", ""), message == "lost",
                                  int(values.get("missed", "0")), float(values.get("since", "nan"))))
     return out
+
+
+# --- containers (DESIGN §10; issue 13) -------------------------------------------------------------
+class PoseArrays(NamedTuple):
+    """A ``geometry_msgs/PoseArray`` as arrays: ``t`` (s), ``positions`` (n, 3) m,
+    ``quaternions`` (n, 4) [x, y, z, w], ``frame_id``."""
+
+    t: float
+    positions: np.ndarray
+    quaternions: np.ndarray
+    frame_id: str

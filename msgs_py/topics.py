@@ -237,6 +237,15 @@ TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     EXCITATION, SPREADER_FORCE, FSM_STATUS, SIM_START, SIM_STOP, WATCHDOG, WAVE_ELEVATION, WIND)}
 
 
+# --- containers and the loading job (DESIGN §10; issue 13) ------------------------------------------
+CONTAINER_POSES = TopicSpec(
+    "/containers/poses", "geometry_msgs/msg/PoseArray", STATE, "revolt_sim_node",
+    "every container of the scenario, in the order of its containers: list, world: position = the "
+    "bottom-face centre (m), orientation = the container's yaw composed with the ship's attitude for a "
+    "ship-borne one (a stacked one follows the box below, one on the hook the spreader); every tick, "
+    "only in a run whose scenario has containers")
+TOPICS[CONTAINER_POSES.name] = CONTAINER_POSES
+
 @dataclass(frozen=True)
 class ServiceSpec:
     """One service of the project: absolute name, ``pkg/srv/Type``, owner, meaning."""

@@ -16,7 +16,10 @@ What is published when:
   state), ``/revolt_sim/excitation`` when the scenario has an excitation,
   ``/revolt_sim/spreader_force``, ``/environment/wave_elevation`` when the run has a sea
   state (``sim.waves``: ζ at the probe, the ship's initial midship x, y), ``/environment/wind``
-  when the run has wind (``sim.wind``: the wind at 10 m the plant holds over the tick);
+  when the run has wind (``sim.wind``: the wind at 10 m the plant holds over the tick),
+  ``/containers/poses`` when the scenario has containers (``scenario.containers``, DESIGN §10:
+  :attr:`SimTick.yard`, their world poses at the tick's ship pose; they are also drawn in
+  ``/visualization/markers``, ns ``containers``);
 * on a command issue that starts (a clamp, a non-finite value, ...): a WARN on
   ``/diagnostics``; at the end: the ``finished`` diagnostic (sim-time facts only).
 """
@@ -26,12 +29,13 @@ from typing import Callable, Iterable
 
 from msgs_py import topics as T
 from msgs_py.codecs import (encode_clock, encode_command_watchdog, encode_crane_joint_state, encode_diagnostic_array,
-                            encode_marker_array, encode_odometry, encode_point_stamped, encode_vector3_stamped,
-                            encode_winch_state, encode_wrench_stamped)
+                            encode_marker_array, encode_odometry, encode_point_stamped, encode_pose_array,
+                            encode_vector3_stamped, encode_winch_state, encode_wrench_stamped)
 from msgs_py.records import WatchdogEntry
 
 from .model import Simulation
-from .visualization import scene
+from .model.containers import ContainerYard
+from .visualization import container_boxes, scene
 
 #: ``(topic, serialized message)``: what a tick hands to its publishers or to a bag.
 Message = tuple[T.TopicSpec, bytes]
@@ -69,6 +73,8 @@ class SimTick:
     SEA_PUBLISHES = (T.WAVE_ELEVATION,)
     #: Published only in a run with wind.
     WIND_PUBLISHES = (T.WIND,)
+    #: Published only in a run whose scenario has containers (DESIGN §10).
+    CONTAINERS_PUBLISHES = (T.CONTAINER_POSES,)
 
     def __init__(self, sim: Simulation, scenario, *, markers_every: int = MARKERS_EVERY, clock_every: int = 1):
         if clock_every < 1:
@@ -82,12 +88,14 @@ class SimTick:
         self.waves = getattr(sim, "waves", None)
         self.wave_probe = None if self.waves is None else (float(sim.ship_pose[0]), float(sim.ship_pose[1]))
         self.wind = getattr(sim, "wind", None)
+        self.yard = container_yard(sim.params, getattr(scenario, "containers", ()))
 
     @property
     def publishes(self) -> tuple:
         """Every topic this run's simulator advertises."""
         return (self.PUBLISHES + (self.SEA_PUBLISHES if self.waves is not None else ())
-                + (self.WIND_PUBLISHES if self.wind is not None else ()))
+                + (self.WIND_PUBLISHES if self.wind is not None else ())
+                + (self.CONTAINERS_PUBLISHES if self.yard is not None else ()))
 
     # -- what goes out ---------------------------------------------------------------
     def target_message(self) -> Message:
@@ -114,7 +122,10 @@ class SimTick:
         if repeat:
             return out
         if self.markers_every and tick % self.markers_every == 0 and wanted(T.MARKERS):
-            out.append((T.MARKERS, encode_marker_array(t, scene(sim))))
+            prims = scene(sim)
+            if self.yard is not None:
+                prims += container_boxes(self.yard, eta, sim.spreader_position)
+            out.append((T.MARKERS, encode_marker_array(t, prims)))
         if self.scenario.excitation and wanted(T.EXCITATION):
             w = self.scenario.ship_wrench(t)
             out.append((T.EXCITATION, encode_wrench_stamped(t, w[0:3], w[3:6])))
@@ -126,6 +137,8 @@ class SimTick:
         if self.wind is not None and wanted(T.WIND):
             vx, vy = self.wind.velocity(t)
             out.append((T.WIND, encode_vector3_stamped(t, (vx, vy, 0.0))))
+        if self.yard is not None and wanted(T.CONTAINER_POSES):
+            out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
         return out
 
     def watchdog_message(self, entries: Iterable[WatchdogEntry]) -> Message:
@@ -163,3 +176,12 @@ class SimTick:
                 out.append(f"command {i.kind} at t = {t:.2f} s: {i.message}")
         self._issue_kinds = kinds
         return out
+
+
+def container_yard(params, containers) -> ContainerYard | None:
+    """The :class:`~revolt_sim_node.model.containers.ContainerYard` of a scenario's
+    ``containers`` (items with ``id``, ``mass``, ``frame``, ``position``, ``yaw``), or None
+    without any (the run publishes no ``/containers/poses``)."""
+    if not containers:
+        return None
+    return ContainerYard.from_poses(params, [(c.id, c.mass, c.frame, (*c.position, c.yaw)) for c in containers])

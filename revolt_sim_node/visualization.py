@@ -150,3 +150,18 @@ def sea_surface(waves, x0: float, y0: float, t: float, *, n: int = SEA_GRID, hal
     v = np.stack([X, Y, waves.elevation_grid(xs, ys, t)], axis=-1)
     a, b, c, d = v[:-1, :-1], v[1:, :-1], v[1:, 1:], v[:-1, 1:]          # cell corners, counter-clockwise
     return Triangles(id_, "sea", np.stack([a, b, c, a, c, d], axis=2).reshape(-1, 3), SEA)
+
+
+# --- containers of the loading job (DESIGN §10; issue 13) -----------------------------------------
+CARGO = (0.80, 0.30, 0.15, 0.9)
+#: marker ids of the scenario's containers: from 100, in the order of its ``containers:`` (ns 'containers')
+CONTAINERS_ID = 100
+
+
+def container_boxes(yard, eta, spreader) -> list:
+    """A CUBE per container of ``yard`` (a :class:`~revolt_sim_node.model.containers.ContainerYard`)
+    at ship pose η, centred on the box (its bottom-face centre + half its height along its own z)."""
+    centres, quats = yard.world_poses(eta, spreader, centre=True)
+    size = tuple(float(v) for v in yard.size)
+    return [Box(CONTAINERS_ID + i, "containers", tuple(float(v) for v in c), tuple(float(v) for v in q), size, CARGO)
+            for i, (c, q) in enumerate(zip(centres, quats))]

@@ -44,7 +44,7 @@ def test_every_topic_of_each_tick_is_in_its_node_section():
         "winch_node": [s for s, _ in winch.INPUTS.values()] + [winch.WinchOutputs.COMMAND, *winch.WinchOutputs.DEBUG],
         "fsm_node": [s for s, _ in fsm.INPUTS.values()] + list(fsm.FsmOutputs.TOPICS),
         "revolt_sim_node": list(COMMAND_TOPICS.values()) + list(SimTick.PUBLISHES) + list(SimTick.SEA_PUBLISHES)
-        + list(SimTick.WIND_PUBLISHES),
+        + list(SimTick.WIND_PUBLISHES) + list(SimTick.CONTAINERS_PUBLISHES),
     }
     for node, specs in wanted.items():
         section = doc.split(f"### {node}\n", 1)[1].split("###", 1)[0].split("<!-- end", 1)[0]

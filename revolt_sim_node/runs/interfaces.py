@@ -53,6 +53,8 @@ def node_interfaces() -> dict[str, list[Row]]:
                        "while someone subscribes") for s in SimTick.SEA_PUBLISHES]
     sim_out += [Row(s, "out, optional, only in a run with wind (DESIGN §9): every tick k, stamped t_k, "
                        "while someone subscribes") for s in SimTick.WIND_PUBLISHES]
+    sim_out += [Row(s, "out, optional, only in a run whose scenario has containers (DESIGN §10): every tick k, "
+                       "stamped t_k, while someone subscribes") for s in SimTick.CONTAINERS_PUBLISHES]
     return {
         "crane_control_node": [Row(spec, PER_TICK_IN) for spec, _ in crane_io.INPUTS.values()]
         + [Row(T.LOADING_TARGET, TARGET_IN), Row(crane_io.CraneOutputs.COMMAND, ANSWER)]
