@@ -108,6 +108,7 @@ def _move(params):
     return along
 
 
+@pytest.mark.slow
 def test_pacing_keeps_its_bound_and_a_tighter_bound_takes_longer(params):
     """The plan's quasi-static peak stays within the bound (it is the bisection's test); a
     tighter bound needs a slower move; no plan ends before the pump's lower bound; a bound the
@@ -153,6 +154,7 @@ def test_bad_ballast_commands_are_held_or_clamped_and_reported(params):
     assert sim.ballast_flow > -params.ballast.pump_max_flow
 
 
+@pytest.mark.slow
 def test_the_simulated_ship_settles_at_the_ballasted_equilibrium(params):
     """Pump to starboard for 40 s, then hold: the free ship (thesis hydrostatics, crane over the
     stern) rolls to the static equilibrium of that transfer; the mean roll over the last 40 s of
