@@ -8,23 +8,60 @@ uses the same three.
 from __future__ import annotations
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_odometry, encode_ballast_pump_cmd
+from msgs_py.codecs import decode_fsm_status, decode_joint_state, decode_odometry, encode_ballast_pump_cmd
 from revolt_sim_node.model import ModelParams
 
 from .ballast_controller import BallastCommand, BallastControlParams, BallastController
 
 
+#: The job's phases whose leg is the move's place leg (the pump prepares for it from LOCK on).
+PLACE_PHASES = ("LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN")
+#: The phases after a set-down: the pump prepares for the next move's pick leg.
+NEXT_PHASES = ("UNLOCK", "HOIST_EMPTY")
+
+
 class BallastTick:
     """``list_limit`` (deg, the scenario's), ``final_transfer`` (kg: the plan's levelling
-    transfer of the move's end pose), ``load_mass`` (kg at the tip)."""
+    transfer of the move's end pose), ``load_mass`` (kg at the tip).  ``legs`` (a job): each
+    leg's (kind, levelling transfer of its end pose), in order; the tick then follows the job's
+    phase and hook load in ``/fsm/status`` (:meth:`leg_of`)."""
 
     def __init__(self, model_params: ModelParams, dt: float, params: BallastControlParams, *, list_limit: float,
-                 final_transfer: float, load_mass: float):
+                 final_transfer: float, load_mass: float, legs=None):
         self.controller = BallastController(model_params, params, list_limit=list_limit,
                                             final_transfer=final_transfer, load_mass=load_mass, dt=dt)
+        self.legs = None if legs is None else list(legs)
+        self.spreader_mass = model_params.spreader.mass
+        self.leg = 0
 
-    def tick(self, t: float, *, roll: float, joints, transfer: float) -> BallastCommand:
-        return self.controller.update(roll, joints, transfer)
+    def leg_of(self, state: str, move: int, hook_mass: float) -> int | None:
+        """The leg whose end the pump prepares for (None: the job is done, level where the crane is)."""
+        if state == "HOLD":
+            return self.leg
+        if state == "STANDBY":
+            return 0 if move == 0 and self.leg == 0 else None
+        if state in PLACE_PHASES or (state == "SWAY_COMPENSATION" and hook_mass > self.spreader_mass):
+            leg = 2 * move + 1
+        elif state in NEXT_PHASES:
+            leg = 2 * move + 2
+        else:
+            leg = 2 * move
+        return leg if leg < len(self.legs) else None
+
+    def tick(self, t: float, *, roll: float, joints, transfer: float, fsm=None) -> BallastCommand:
+        c = self.controller
+        if self.legs is not None and fsm is not None and fsm.job:
+            hook = float(fsm.job.get("hook_mass") or self.spreader_mass)
+            leg = self.leg_of(fsm.state, int(fsm.job.get("move") or 0), hook)
+            c.load_mass = hook
+            if leg is None:         # done: level the ship with the crane where it is
+                from control_common.anti_heel import clamp_transfer, crane_moments, levelling_transfer
+                c.final_transfer = clamp_transfer(c.model_params, levelling_transfer(
+                    c.model_params, crane_moments(c.model, joints, hook)))
+            else:
+                self.leg = leg
+                c.final_transfer = self.legs[leg][1]
+        return c.update(roll, joints, transfer)
 
 
 #: The tick's inputs, name -> (topic, decoder of its CDR bytes).
@@ -35,10 +72,14 @@ INPUTS = {
 }
 
 
+#: In a job: the FSM's status too (the job's phase, move and hook load).
+JOB_INPUTS = dict(INPUTS, fsm=(T.FSM_STATUS, decode_fsm_status))
+
+
 def tick_inputs(logic: BallastTick, t: float, inputs: dict) -> BallastCommand:
-    """:meth:`BallastTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s)."""
+    """:meth:`BallastTick.tick` from the decoded :data:`INPUTS` (a job: :data:`JOB_INPUTS`) of tick ``t`` (s)."""
     return logic.tick(t, roll=float(inputs["ship"].rpy[0]), joints=inputs["joints"].position,
-                      transfer=float(inputs["ballast"].position[0]))
+                      transfer=float(inputs["ballast"].position[0]), fsm=inputs.get("fsm"))
 
 
 class BallastOutputs:

@@ -132,7 +132,7 @@ class _Path:
 
 
 def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, duration: float, final: float, *,
-              dt: float, to_the_end: bool = True):
+              dt: float, to_the_end: bool = True, transfer0: float = 0.0):
     """The quasi-static list with the pump following ``law`` from rest at the design load
     (t = 0) and the crane at its start pose until ``start``, then moving over ``duration``, until
     the move is over and δ is within 1 % (≥ 1 kg) of ``final`` (``to_the_end`` false: only until
@@ -140,9 +140,9 @@ def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, dura
     is already known).  Returns (peak |φ|, δ at the move's start, time the simulation ended)."""
     b = params.ballast
     decay = math.exp(-dt / b.pump_time_constant)
-    transfer, flow, t, peak, pre, phi = 0.0, 0.0, 0.0, 0.0, None, None
-    tol = max(1.0, 0.01 * abs(final))
-    limit = start + duration + 4.0 * (abs(final) / b.pump_max_flow + 20.0 * b.pump_time_constant) + 60.0
+    transfer, flow, t, peak, pre, phi = transfer0, 0.0, 0.0, 0.0, None, None
+    tol = max(1.0, 0.01 * abs(final - transfer0))
+    limit = start + duration + 4.0 * (abs(final - transfer0) / b.pump_max_flow + 20.0 * b.pump_time_constant) + 60.0
     while t < limit:
         if pre is None and t >= start:
             pre = transfer
@@ -162,7 +162,8 @@ def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, dura
 
 
 def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: PumpLaw, *,
-              starts: int = 3, tolerance: float = 0.25, longest: float = 3600.0, dt: float = 0.25) -> MovePlan:
+              starts: int = 3, tolerance: float = 0.25, longest: float = 3600.0, dt: float = 0.25,
+              transfer0: float = 0.0) -> MovePlan:
     """The soonest end of a crane move whose first moments follow ``moments_along(s)``
     (s = t / duration ∈ [0, 1]: the move's path in normalised time, which its pace does not
     change) that keeps the quasi-static |φ| ≤ ``bound`` (rad) with the pump following ``law``
@@ -173,7 +174,9 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
     ``law``'s gate (≤ ``bound``) caps the list on the far side, so only the crane's side can
     exceed the bound, and a slower move only lowers that (the pump has longer): bisection
     applies.  Raises ``ValueError`` when no pace keeps the bound (the tanks cannot hold the
-    final pose within it, the gate is beyond it, or no move shorter than ``longest`` s does)."""
+    final pose within it, the gate is beyond it, or no move shorter than ``longest`` s does).
+    ``transfer0`` (kg): the tanks' transfer at t = 0 (a job's later legs start where the last
+    one left them); ``starts`` 1: the move starts at t = 0."""
     if not bound > 0.0:
         raise ValueError(f"list bound must be positive, got {bound!r} rad")
     if law.gate > bound:
@@ -187,12 +190,13 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
         raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
                          f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
     # the longest useful pre-heel: the pump alone, the crane at its start, until it stops at the gate
-    _, _, gate_time = _simulate(params, law, path, longest, 1.0, law.target(params, path.at(0.0), final), dt=dt)
+    _, _, gate_time = _simulate(params, law, path, longest, 1.0, law.target(params, path.at(0.0), final), dt=dt,
+                                transfer0=transfer0) if starts > 1 else (0.0, 0.0, 0.0)
     gate_time = min(gate_time, longest)
     best = None
     for start in np.linspace(0.0, gate_time, starts):
         def peak(duration, start=float(start)):
-            return _simulate(params, law, path, start, duration, final, dt=dt, to_the_end=False)[0]
+            return _simulate(params, law, path, start, duration, final, dt=dt, to_the_end=False, transfer0=transfer0)[0]
         lo = hi = float(unpaced_duration)
         if peak(lo) > bound:
             while peak(hi) > bound:
@@ -212,7 +216,7 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
     if best is None:
         raise ValueError(f"no move shorter than {longest:g} s keeps the list within {math.degrees(bound):.2f} deg")
     start, duration = best
-    worst, pre, settle = _simulate(params, law, path, start, duration, final, dt=dt)
+    worst, pre, settle = _simulate(params, law, path, start, duration, final, dt=dt, transfer0=transfer0)
     return MovePlan(bound=bound, start_time=start, pre_transfer=pre, final_transfer=final, duration=duration,
                     peak_list=worst, final_list=final_list, settle_time=settle)
 

@@ -45,7 +45,8 @@ class TransportParams:
 
 
 def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, iterations: int,
-                      slew_near: float | None = None, with_pose: bool = False, ballast_transfer: float = 0.0):
+                      slew_near: float | None = None, with_pose: bool = False, ballast_transfer: float = 0.0,
+                      payload_mass: float = 0.0, levelling: bool = False):
     """Joints (rad) that put the tip at a world point (m) once the ship has settled.
 
     ``model``: the :class:`ShipCraneModel` every equilibrium is solved on (or the
@@ -56,7 +57,10 @@ def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, itera
     of wire.  Start from the IK at ``eta`` and iterate IK ↔ equilibrium ``iterations`` times
     (a contraction, ~0.3x per iteration at the thesis container pose).  ``with_pose``:
     return (q, η) with the ship pose η the last IK was solved at.  ``ballast_transfer`` (kg to
-    port): the anti-heeling tanks' transfer the ship will have settled with.
+    port): the anti-heeling tanks' transfer the ship will have settled with; ``levelling``: the
+    tanks level the ship with the crane at each candidate pose (as far as they can: the transfer
+    of :func:`control_common.anti_heel.levelling_transfer`, clamped); ``payload_mass`` (kg): a
+    locked container hanging with the spreader.
     """
     if not isinstance(model, ShipCraneModel):
         model = ShipCraneModel(model)
@@ -64,7 +68,11 @@ def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, itera
     eta = np.asarray(eta, dtype=float).copy()
     q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     for _ in range(int(iterations)):
-        eq = static_equilibrium(model, q, wire_length, ballast_transfer=ballast_transfer)
+        if levelling:
+            from .anti_heel import clamp_transfer, crane_moments, levelling_transfer
+            moments = crane_moments(model, q, model.params.spreader.mass + payload_mass)
+            ballast_transfer = clamp_transfer(model.params, levelling_transfer(model.params, moments))
+        eq = static_equilibrium(model, q, wire_length, ballast_transfer=ballast_transfer, payload_mass=payload_mass)
         eta[2:5] = (eq.heave, eq.roll, eq.pitch)
         q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     return (q, eta) if with_pose else q
@@ -78,26 +86,29 @@ class TransportPlanner:
     """
 
     def __init__(self, model: ShipCraneModel, params: TransportParams, p2p: PointToPointConstraints, *,
-                 ballast_transfer: float = 0.0):
+                 ballast_transfer: float = 0.0, levelling: bool = False):
         """``ballast_transfer`` (kg to port): the anti-heeling tanks' transfer at the move's end
-        (the ``predicted`` IK's equilibrium has it; runs.profile's anti-heeling plan)."""
+        (the ``predicted`` IK's equilibrium has it; runs.profile's anti-heeling plan);
+        ``levelling``: instead, the tanks level the ship at the move's end (a job with ballast)."""
         self.model = model
         self.params = params
         self.p2p = p2p
         self.ballast_transfer = float(ballast_transfer)
+        self.levelling = bool(levelling)
 
     @property
     def duration(self) -> float:
         """s, the move's duration (the longest joint's t_f)."""
         return max(self.p2p.t_f)
 
-    def _ik(self, q_c, tip_target_world, eta, wire_length: float):
+    def _ik(self, q_c, tip_target_world, eta, wire_length: float, payload_mass: float = 0.0):
         q_c = np.asarray(q_c, dtype=float)
         n = int(self.params.heel_iterations) if self.params.ik_ship_pose == "predicted" else 0
         return ik_at_static_heel(self.model, tip_target_world, eta, wire_length, iterations=n,
-                                 slew_near=q_c[0], with_pose=True, ballast_transfer=self.ballast_transfer)
+                                 slew_near=q_c[0], with_pose=True, ballast_transfer=self.ballast_transfer,
+                                 payload_mass=payload_mass, levelling=self.levelling)
 
-    def final_joints(self, q_c, tip_target_world, eta, wire_length: float) -> np.ndarray:
+    def final_joints(self, q_c, tip_target_world, eta, wire_length: float, payload_mass: float = 0.0) -> np.ndarray:
         """IK of the world tip target (rad), at the ship pose chosen by ``transport.ik_ship_pose``.
 
         ``current``: at ``eta`` as it is now (thesis).  ``predicted``: at the static
@@ -105,15 +116,17 @@ class TransportPlanner:
         final pose and the spreader on ``wire_length`` m of wire, iterated with the IK.
         Raises ``UnreachableTarget``.
         """
-        return self._ik(q_c, tip_target_world, eta, wire_length)[0]
+        return self._ik(q_c, tip_target_world, eta, wire_length, payload_mass)[0]
 
-    def plan(self, q_c, tip_target_world, eta, wire_length: float) -> tuple[JointTrajectory, np.ndarray]:
+    def plan(self, q_c, tip_target_world, eta, wire_length: float, payload_mass: float = 0.0,
+             duration: float | None = None) -> tuple[JointTrajectory, np.ndarray]:
         """The move from joints ``q_c`` (rad) to the world tip target (m), ship at pose
         ``eta``, ``wire_length`` m of wire out: (joint trajectory, ship pose η_f the final
         IK was solved at).  Raises ``UnreachableTarget``."""
         q_c = np.asarray(q_c, dtype=float)
-        q_f, eta_f = self._ik(q_c, tip_target_world, eta, wire_length)
-        constraints = self.p2p.with_endpoints(q_i=q_c, q_f=q_f)
+        q_f, eta_f = self._ik(q_c, tip_target_world, eta, wire_length, payload_mass)
+        p2p = self.p2p if duration is None or duration <= self.duration else self.p2p.paced(duration / self.duration)
+        constraints = p2p.with_endpoints(q_i=q_c, q_f=q_f)
         if self.params.accelerations == "directed":
             constraints = constraints.directed()
         elif self.params.accelerations == "rest":

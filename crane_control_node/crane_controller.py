@@ -111,12 +111,13 @@ class CraneController:
         #: path): a low-pass of spreader − tip, None until it runs
         self.load_offset: np.ndarray | None = None
 
-    def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float) -> JointTrajectory:
+    def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float,
+                        payload_mass: float = 0.0, duration: float | None = None) -> JointTrajectory:
         """Plan the point-to-point move at sim time ``t`` (s) from joints ``q_c`` (rad) to the
         world tip target (m), ship at pose ``eta``, ``wire_length`` m of wire out (for the
         heel prediction).  Raises ``UnreachableTarget``."""
         self.trajectory = self.path = None      # an unreachable new target leaves no old plan behind
-        self.trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length)
+        self.trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length, payload_mass, duration)
         self.t_transport = float(t)
         if self.params.transport.path == "world":
             self.path = WorldPath(self.model, self.trajectory, t, eta, eta_f)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from msgs_py import topics as T
+from msgs_py.records import status_duration, status_payload, status_target
 from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
                             encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_sim_node.model import ModelParams, tip_in_world
@@ -53,6 +54,7 @@ class CraneTick:
         self.sway_compensation = bool(sway_compensation)
         self.station_keeping = bool(station_keeping)
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
+        self.spreader_mass = model_params.spreader.mass     # kg: the hook's own load (a job's status adds a box)
         self._transport_since = math.nan
         self.plan_error = ""       # why the last transport could not be planned ("" = planned)
 
@@ -61,7 +63,7 @@ class CraneTick:
         return self.controller.planner.duration
 
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
-             target) -> CraneTickOutput:
+             target, payload_mass: float = 0.0, duration: float | None = None) -> CraneTickOutput:
         eta = np.asarray(eta, float)
         q = np.asarray(q, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
@@ -72,7 +74,7 @@ class CraneTick:
         if enabled.get("transport") and since != self._transport_since:
             self._transport_since = since
             try:       # the FSM checks reach before it starts; this keeps the joints still if it could not
-                self.controller.start_transport(since, q, tip_sp, eta, self.wire_length)
+                self.controller.start_transport(since, q, tip_sp, eta, self.wire_length, payload_mass, duration)
                 self.plan_error = ""
             except UnreachableTarget as exc:
                 self.controller.trajectory = None
@@ -107,7 +109,8 @@ def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOu
     eta = np.concatenate([ship.position, ship.rpy])
     nu = np.concatenate([ship.linear, ship.angular])
     return logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
-                      q=inputs["joints"].position, spreader=inputs["spreader"], target=target)
+                      q=inputs["joints"].position, spreader=inputs["spreader"], target=status_target(fsm, target),
+                      payload_mass=status_payload(fsm, logic.spreader_mass), duration=status_duration(fsm))
 
 
 class CraneOutputs:

@@ -58,12 +58,13 @@ class FsmTick:
         self._target = None
         self._last = None          # (t, eta, q, wire_length) of the last tick, for RESUME
         self.faults: list[str] = []
+        self.payload_mass = 0.0    # kg locked under the spreader (the loading job, fsm_node.job)
 
     def _reach(self, target, eta, q, wire_length) -> list[str]:
         if self.planner is None or eta is None or q is None or wire_length is None:
             return []
         tip_sp = tip_setpoint_above(target, self.clearance)
-        return reach_faults(lambda: self.planner.final_joints(q, tip_sp, eta, wire_length),
+        return reach_faults(lambda: self.planner.final_joints(q, tip_sp, eta, wire_length, self.payload_mass),
                             self.model_params.actuators, self._tip_height)
 
     def tick(self, t: float, *, tip, spreader, wire_tension: float, target, eta=None, q=None,
@@ -77,7 +78,7 @@ class FsmTick:
                             "target": target, "ship pose": eta, "joint angles": q, "wire length": wire_length})
         found += list(faults)
         sp, g = self.model_params.spreader, self.model_params.environment.gravity
-        weight = sp.mass * g
+        weight = (sp.mass + self.payload_mass) * g
         if not found:
             found += plant_faults(fsm.state, self.safety, roll=None if eta is None else float(eta[3]),
                                   tension=float(wire_tension), weight=weight)
@@ -110,6 +111,12 @@ class FsmTick:
             else:
                 fsm.update(t, inputs)
         return self.decision()
+
+    def follow_target(self, target) -> None:
+        """The current target moves (a box on deck with the ship, fsm_node.job): take ``target``
+        (m) as the same target, not as a new one that would start an operation."""
+        if self._target is not None:
+            self._target = np.asarray(target, float)
 
     def resume(self) -> tuple[bool, str]:
         """RESUME at the last tick's time: refused while a fault persists; a transport to
@@ -170,7 +177,8 @@ class FsmOutputs:
         self.state = None        # the last state published on /fsm/state
 
     def messages(self, t: float, d: FsmDecision) -> list:
-        msgs = [(T.FSM_STATUS, encode_fsm_status(t, d.state, d.reason, d.since, d.enabled))]
+        msgs = [(T.FSM_STATUS, encode_fsm_status(t, d.state, d.reason, d.since, d.enabled,
+                                                 getattr(d, "job_values", None)))]
         if d.state != self.state:
             self.state = d.state
             level = "ERROR" if d.state in (State.HOLD.value, State.ABORTED.value) else "OK"

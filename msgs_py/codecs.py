@@ -30,6 +30,7 @@ No rclpy, no generated message classes: usable without a ROS graph.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Callable
 
@@ -39,7 +40,8 @@ from msgs_py import records as R
 from msgs_py.cdr import VAR, Reader, Var, Writer
 from msgs_py.errors import CodecError, ConversionError
 from msgs_py.timing import NS_PER_S, sec_nanosec
-from msgs_py.topics import BALLAST_JOINT, CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
+from msgs_py.topics import (BALLAST_JOINT, CRANE_JOINTS, SHIP_FRAME, TWISTLOCK_JOINT, TWISTLOCK_PHASES,
+                            TWISTLOCK_REQUESTS, WINCH_JOINT, WORLD_FRAME)
 from revolt_sim_node.model.rotations import quaternion_from_rpy
 
 _MAX_SHAPES = 64
@@ -195,6 +197,39 @@ def encode_ballast_pump_cmd(t: float, flow: float) -> bytes:
     return _ballast_flow(*sec_nanosec(t), float(flow))
 
 
+_twistlock_state = _joint_state_writer((TWISTLOCK_JOINT,), ("position", "velocity"))
+_twistlock_cmd = _joint_state_writer((TWISTLOCK_JOINT,), ("position",))
+
+
+def encode_twistlock_state(t: float, phase: str, container_index: int) -> bytes:
+    """``/spreader/twistlocks``: the interlock's phase (its code) and the engaged container's index (-1 none)."""
+    return _twistlock_state(*sec_nanosec(t), float(TWISTLOCK_PHASES.index(phase)), float(container_index))
+
+
+def decode_twistlock_state(data: bytes) -> tuple[str, int]:
+    """``/spreader/twistlocks`` bytes -> (phase, container index); ConversionError on a bad code."""
+    js = decode_joint_state(data, (TWISTLOCK_JOINT,))
+    code = float(js.position[0]) if len(js.position) else math.nan
+    if not (code in (0.0, 1.0, 2.0, 3.0)):
+        raise ConversionError(f"/spreader/twistlocks: phase code {code!r} is not one of 0, 1, 2, 3")
+    return TWISTLOCK_PHASES[int(code)], int(js.velocity[0]) if len(js.velocity) else -1
+
+
+def encode_twistlock_cmd(t: float, request: str | None) -> bytes:
+    """``/spreader/twistlock_cmd``: 1 lock, -1 unlock, 0 none."""
+    return _twistlock_cmd(*sec_nanosec(t), TWISTLOCK_REQUESTS[request])
+
+
+def decode_twistlock_cmd(data: bytes) -> str | None:
+    """``/spreader/twistlock_cmd`` bytes -> 'lock' | 'unlock' | None (ConversionError on another value)."""
+    js = decode_joint_state(data, (TWISTLOCK_JOINT,))
+    v = float(js.position[0]) if len(js.position) else 0.0
+    for request, code in TWISTLOCK_REQUESTS.items():
+        if v == code:
+            return request
+    raise ConversionError(f"/spreader/twistlock_cmd: {v!r} is not 1 (lock), -1 (unlock) or 0")
+
+
 def encode_winch_length_ref(t: float, length: float, rate: float) -> bytes:
     """``/winch/length_ref``: desired unstretched length δ_d (m) and its rate (m/s)."""
     return _winch_pair(*sec_nanosec(t), float(length), float(rate))
@@ -313,12 +348,15 @@ def encode_diagnostic_array(t: float, statuses: Iterable[R.StatusOut]) -> bytes:
     return _diagnostic_writer(statuses)(*sec_nanosec(t))
 
 
-def encode_fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool]) -> bytes:
+def encode_fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool],
+                      job: Mapping[str, str] | None = None) -> bytes:
     """``/fsm/status`` (:func:`msgs_py.records.fsm_status_diagnostics`) stamped ``t``; the
-    writer of each distinct decision is kept (a status changes only with the state)."""
-    key = (state, reason, repr(float(since)), tuple(bool(enabled.get(k, False)) for k in R.FSM_CONTROLLERS))
+    writer of each distinct decision is kept (a status changes only with the state);
+    ``job``: the loading job's values (a job run)."""
+    key = (state, reason, repr(float(since)), tuple(bool(enabled.get(k, False)) for k in R.FSM_CONTROLLERS),
+           None if not job else tuple(str(job.get(k, "")) for k in R.JOB_VALUES))
     pack = _fsm_statuses.get(key) or _fsm_statuses.get_or_make(
-        key, lambda: _diagnostic_writer(R.fsm_status_diagnostics(state, reason, since, enabled)))
+        key, lambda: _diagnostic_writer(R.fsm_status_diagnostics(state, reason, since, enabled, job)))
     return pack(*sec_nanosec(t))
 
 

@@ -142,20 +142,28 @@ class FsmStatus(NamedTuple):
     reason: str
     since: float      # s, when the state was entered
     enabled: dict     # controller name -> bool (transport, sway, station_keeping, wire_control)
+    job: dict = {}    # the loading job's values (JOB_VALUES), only in a job run: str -> str
 
 
+#: The loading job's values in ``/fsm/status`` (fsm_node.job; only in a run with a ``job:``):
+#: the leg's landing point (m, world), the wire length to haul in to (m, or ''), the hook's
+#: load (kg), the twistlock request ('lock' | 'unlock' | '') and the move (0-based).
+JOB_VALUES = ("target_x", "target_y", "target_z", "wire_target", "hook_mass", "twistlock", "move", "duration")
 #: The controllers an FSM status enables or disables, in the order of its values.
 FSM_CONTROLLERS = ("transport", "sway", "station_keeping", "wire_control")
 #: ``DiagnosticStatus.name`` of the one status of ``/fsm/status``.
 FSM_STATUS_NAME = "fsm"
 
 
-def fsm_status_diagnostics(state: str, reason: str, since: float, enabled: Mapping[str, bool]
-                           ) -> list[StatusOut]:
+def fsm_status_diagnostics(state: str, reason: str, since: float, enabled: Mapping[str, bool],
+                           job: Mapping[str, str] | None = None) -> list[StatusOut]:
     """The one status of ``/fsm/status``: level OK, name ``fsm``, message = state; values
-    reason, since (``repr`` of the float, s) and ``'1'``/``'0'`` per :data:`FSM_CONTROLLERS`."""
+    reason, since (``repr`` of the float, s) and ``'1'``/``'0'`` per :data:`FSM_CONTROLLERS`,
+    then (a job run) the :data:`JOB_VALUES`."""
     values = {"reason": str(reason), "since": repr(float(since))}
     values.update({k: "1" if enabled.get(k, False) else "0" for k in FSM_CONTROLLERS})
+    if job:
+        values.update({k: str(job.get(k, "")) for k in JOB_VALUES})
     return [("OK", FSM_STATUS_NAME, str(state), values)]
 
 
@@ -166,8 +174,37 @@ def fsm_status_record(t: float, statuses: Sequence[StatusIn]) -> FsmStatus:
         raise ConversionError(f"not an FSM status: {len(statuses)} statuses")
     _, message, pairs = statuses[0]
     values = dict(pairs)
+    job = {k: values[k] for k in JOB_VALUES if k in values}
     return FsmStatus(t, message, values.get("reason", ""),
-                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS})
+                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS}, job)
+
+
+def status_target(status: FsmStatus, fallback):
+    """The landing point the controllers aim at: the job's leg target in ``status`` (a job run),
+    else ``fallback`` (the latched ``/loading/target``)."""
+    job = status.job
+    if job and job.get("target_z"):
+        return np.array([float(job["target_x"]), float(job["target_y"]), float(job["target_z"])])
+    return fallback
+
+
+def status_payload(status: FsmStatus, spreader_mass: float) -> float:
+    """kg locked under the spreader: the job's hook load in ``status`` minus the spreader (0
+    outside a job)."""
+    v = status.job.get("hook_mass", "") if status.job else ""
+    return max(0.0, float(v) - spreader_mass) if v else 0.0
+
+
+def status_duration(status: FsmStatus) -> float | None:
+    """s, the job leg's transport duration (paced to the ballast pump), or None (the planner's)."""
+    v = status.job.get("duration", "") if status.job else ""
+    return float(v) if v else None
+
+
+def status_wire_target(status: FsmStatus) -> float | None:
+    """The wire length the job hauls in to (HOIST, HOIST_EMPTY), or None."""
+    v = status.job.get("wire_target", "") if status.job else ""
+    return float(v) if v else None
 
 
 # --- /revolt_sim/watchdog (simulator -> FSM) --------------------------------------------------

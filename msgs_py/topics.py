@@ -260,6 +260,27 @@ CONTAINER_POSES = TopicSpec(
     "only in a run whose scenario has containers")
 TOPICS[CONTAINER_POSES.name] = CONTAINER_POSES
 
+# --- the loading job (issue 13; only in a run whose scenario has a ``job:``) ---------------------
+#: Joint name of the twistlocks in their command and state.
+TWISTLOCK_JOINT = "twistlocks"
+#: ``/spreader/twistlocks`` position codes, in order (model/twistlocks.py's phases).
+TWISTLOCK_PHASES = ("UNLOCKED", "LOCKING", "LOCKED", "UNLOCKING")
+#: ``/spreader/twistlock_cmd`` position codes: request -> value.
+TWISTLOCK_REQUESTS = {"lock": 1.0, "unlock": -1.0, None: 0.0}
+TWISTLOCK_STATE = TopicSpec(
+    "/spreader/twistlocks", "sensor_msgs/msg/JointState", STATE, "revolt_sim_node",
+    "name twistlocks: position = the interlock's phase, 0 UNLOCKED, 1 LOCKING, 2 LOCKED, 3 UNLOCKING; "
+    "velocity = the index (in the scenario's containers:) of the container the pins engage, -1 none; "
+    "every tick, only in a job run")
+TWISTLOCK_CMD = TopicSpec(
+    "/spreader/twistlock_cmd", "sensor_msgs/msg/JointState", COMMAND, "fsm_node",
+    "name twistlocks: position = the request, 1 lock, -1 unlock, 0 none (the plant's interlock decides); "
+    "every tick, a lockstep input of the simulator in a job run")
+TOPICS[TWISTLOCK_STATE.name] = TWISTLOCK_STATE
+TOPICS[TWISTLOCK_CMD.name] = TWISTLOCK_CMD
+#: The job's phases on ``/fsm/state`` besides FSM_STATES (fsm_node.job).
+JOB_STATES: tuple[str, ...] = ("LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN", "UNLOCK", "HOIST_EMPTY")
+
 @dataclass(frozen=True)
 class ServiceSpec:
     """One service of the project: absolute name, ``pkg/srv/Type``, owner, meaning."""

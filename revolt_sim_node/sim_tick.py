@@ -30,11 +30,12 @@ from typing import Callable, Iterable
 from msgs_py import topics as T
 from msgs_py.codecs import (encode_ballast_state, encode_clock, encode_command_watchdog, encode_crane_joint_state,
                             encode_diagnostic_array, encode_marker_array, encode_odometry, encode_point_stamped,
-                            encode_pose_array, encode_vector3_stamped, encode_winch_state, encode_wrench_stamped)
+                            encode_pose_array, encode_twistlock_state, encode_vector3_stamped, encode_winch_state, encode_wrench_stamped)
 from msgs_py.records import WatchdogEntry
 
 from .model import Simulation
 from .model.containers import ContainerYard
+from .model.handling import LoadHandling
 from .visualization import container_boxes, scene
 
 #: ``(topic, serialized message)``: what a tick hands to its publishers or to a bag.
@@ -48,7 +49,8 @@ MARKERS_EVERY = 5
 NODE_NAME = "revolt_sim_node"
 #: The simulator's command inputs: lockstep input name -> topic (``ballast`` only in a run with
 #: anti-heeling ballast: :attr:`SimTick.command_inputs`).
-COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD, "ballast": T.BALLAST_PUMP_CMD}
+COMMAND_TOPICS = {"crane": T.JOINT_RATE_CMD, "winch": T.WINCH_SPEED_CMD, "ballast": T.BALLAST_PUMP_CMD,
+                  "twistlock": T.TWISTLOCK_CMD}
 #: The command inputs of every run.
 BASE_COMMAND_INPUTS = ("crane", "winch")
 #: The state topics of a tick, in the order they go out (the lockstep inputs of the others).
@@ -80,6 +82,8 @@ class SimTick:
     BALLAST_PUBLISHES = (T.BALLAST_STATE,)
     #: Published only in a run whose scenario has containers (DESIGN §10).
     CONTAINERS_PUBLISHES = (T.CONTAINER_POSES,)
+    #: Published only in a job run (a scenario with ``job:``): the twistlocks, an input of fsm_node.
+    JOB_PUBLISHES = (T.TWISTLOCK_STATE,)
 
     def __init__(self, sim: Simulation, scenario, *, markers_every: int = MARKERS_EVERY, clock_every: int = 1):
         if clock_every < 1:
@@ -95,6 +99,8 @@ class SimTick:
         self.wind = getattr(sim, "wind", None)
         self.ballast = getattr(sim, "ballast", None) is not None
         self.yard = container_yard(sim.params, getattr(scenario, "containers", ()))
+        # the loading job: the plant handles the containers (model/handling.py)
+        self.handling = LoadHandling(sim, self.yard) if getattr(scenario, "job", ()) and self.yard else None
 
     @property
     def publishes(self) -> tuple:
@@ -102,13 +108,15 @@ class SimTick:
         return (self.PUBLISHES + (self.SEA_PUBLISHES if self.waves is not None else ())
                 + (self.WIND_PUBLISHES if self.wind is not None else ())
                 + (self.BALLAST_PUBLISHES if self.ballast else ())
-                + (self.CONTAINERS_PUBLISHES if self.yard is not None else ()))
+                + (self.CONTAINERS_PUBLISHES if self.yard is not None else ())
+                + (self.JOB_PUBLISHES if self.handling is not None else ()))
 
     @property
     def command_inputs(self) -> tuple[str, ...]:
         """The command inputs of this run (:data:`COMMAND_TOPICS` keys): crane and winch, and
         the ballast pump's in a run with ballast."""
-        return BASE_COMMAND_INPUTS + (("ballast",) if self.ballast else ())
+        return BASE_COMMAND_INPUTS + (("ballast",) if self.ballast else ()) + (
+            ("twistlock",) if self.handling is not None else ())
 
     # -- what goes out ---------------------------------------------------------------
     def target_message(self) -> Message:
@@ -132,6 +140,11 @@ class SimTick:
                                               (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME)),
             (T.WINCH_STATE, encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension)),
         ]
+        if self.handling is not None:       # a job run: both are fsm_node's inputs every tick
+            out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
+            st = self.handling.state
+            out.append((T.TWISTLOCK_STATE, encode_twistlock_state(
+                t, st.phase, -1 if st.container is None else self.yard.ids.index(st.container))))
         if self.ballast:
             out.append((T.BALLAST_STATE, encode_ballast_state(t, sim.ballast_transfer, sim.ballast_flow,
                                                               sim.ballast_moment)))
@@ -153,7 +166,7 @@ class SimTick:
         if self.wind is not None and wanted(T.WIND):
             vx, vy = self.wind.velocity(t)
             out.append((T.WIND, encode_vector3_stamped(t, (vx, vy, 0.0))))
-        if self.yard is not None and wanted(T.CONTAINER_POSES):
+        if self.yard is not None and self.handling is None and wanted(T.CONTAINER_POSES):
             out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
         return out
 
@@ -175,13 +188,15 @@ class SimTick:
         return self.diagnostic("OK", "finished", values)
 
     # -- stepping --------------------------------------------------------------------
-    def step(self, joint_rates, winch_speed: float, ballast_flow: float = 0.0) -> list[str]:
+    def step(self, joint_rates, winch_speed: float, ballast_flow: float = 0.0, twistlock: str | None = None) -> list[str]:
         """Integrate one tick with the held commands through the actuator checks; returns
         the command issues that start this tick, as text for a WARN on ``/diagnostics``
         (:meth:`diagnostic`).  Raises :class:`~revolt_sim_node.model.SimulationDiverged`
         (the state stays at the last finite one)."""
         sim = self.sim
         t = sim.time
+        if self.handling is not None:      # the twistlocks and the surface under the load, for this tick
+            self.handling.update(t, twistlock)
         cmd = sim.step_checked(joint_rates, winch_speed, external=self.scenario.ship_wrench(t),
                                spreader_force=self.scenario.spreader_force(t), ballast_flow=ballast_flow)
         out = []

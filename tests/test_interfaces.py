@@ -45,7 +45,8 @@ def test_every_topic_of_each_tick_is_in_its_node_section():
         "winch_node": [s for s, _ in winch.INPUTS.values()] + [winch.WinchOutputs.COMMAND, *winch.WinchOutputs.DEBUG],
         "fsm_node": [s for s, _ in fsm.INPUTS.values()] + list(fsm.FsmOutputs.TOPICS),
         "revolt_sim_node": list(COMMAND_TOPICS.values()) + list(SimTick.PUBLISHES) + list(SimTick.SEA_PUBLISHES)
-        + list(SimTick.WIND_PUBLISHES) + list(SimTick.BALLAST_PUBLISHES) + list(SimTick.CONTAINERS_PUBLISHES),
+        + list(SimTick.WIND_PUBLISHES) + list(SimTick.BALLAST_PUBLISHES) + list(SimTick.CONTAINERS_PUBLISHES)
+        + list(SimTick.JOB_PUBLISHES),
         "ballast_node": [s for s, _ in ballast.INPUTS.values()] + [ballast.BallastOutputs.COMMAND],
     }
     for node, specs in wanted.items():

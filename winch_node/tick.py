@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from msgs_py import topics as T
+from msgs_py.records import status_target, status_wire_target
 from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_point_stamped, encode_point_stamped,
                             encode_vector3_stamped, encode_winch_length_error, encode_winch_length_ref,
                             encode_winch_speed_cmd)
@@ -39,9 +40,10 @@ class WinchTick:
         self.controller = WinchController(self.params, dt, heave_compensation=heave_compensation,
                                           static_stretch=sp.mass * g / model_params.wire.EA)
         self._enabled = False
+        self._wire_target: float | None = None
 
     def tick(self, t: float, *, wire_control: bool, wire_length: float, tip_z: float, target,
-             state: str = "") -> tuple[float, WinchCommand | None]:
+             state: str = "", wire_target: float | None = None) -> tuple[float, WinchCommand | None]:
         """Payout command (m/s) and the controller's details (None while holding).
 
         The controller (re)starts whenever the FSM switches wire control on.  After a
@@ -56,12 +58,15 @@ class WinchTick:
         if not finite or target is None or (not wire_control and not landed):
             self._enabled = False
             return 0.0, None
-        if not self._enabled:
+        if not self._enabled or wire_target != self._wire_target:
             self._enabled = True
+            self._wire_target = wire_target
             p = self.model_params
             top = float(np.asarray(target, float)[2])
             # target length from the tip height measured now (not the setpoint: the tip may sit off it)
-            if self.target_length is not None:
+            if wire_target is not None:          # the loading job's hoist (fsm_node.job)
+                c.start(wire_length, tip_z, wire_target)
+            elif self.target_length is not None:
                 c.start(wire_length, tip_z, self.target_length)
             else:
                 c.start(wire_length, tip_z, wire_length_to_set_down(tip_z, top, p.spreader.height, self.params.landing.slack))
@@ -83,7 +88,8 @@ def tick_inputs(logic: WinchTick, t: float, inputs: dict, target) -> tuple[float
     """:meth:`WinchTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s)."""
     fsm = inputs["fsm"]
     return logic.tick(t, wire_control=fsm.enabled["wire_control"], wire_length=float(inputs["winch"].position[0]),
-                      tip_z=float(inputs["tip"][2]), target=target, state=fsm.state)
+                      tip_z=float(inputs["tip"][2]), target=status_target(fsm, target), state=fsm.state,
+                      wire_target=status_wire_target(fsm))
 
 
 class WinchOutputs:

@@ -123,6 +123,9 @@ PARAMETERS = (
     ("water_density", 1),          # kg/m³, ρ_w
     ("current_coefficients", 3),   # -, (c_x, c_y, c_n) of the hull's underwater body
     ("underwater_areas", 3),       # A_Fc (m²), A_Lc (m²), z_c (m, body z of their centroid)
+    # the loading job (issue 13): where the contact surface is, what hangs below the spreader
+    ("contact_frame", 1),          # 0: container_top in the world (the quay); 1: in the ship's body frame (the deck)
+    ("payload_height", 1),         # m, a locked container's height below the spreader's bottom (0: empty)
 )
 
 
@@ -173,6 +176,8 @@ P_CLEN = PARAMETER_OFFSET["container_length"]
 P_CWID = PARAMETER_OFFSET["container_width"]
 P_CHGT = PARAMETER_OFFSET["container_height"]
 P_KC = PARAMETER_OFFSET["contact_stiffness"]
+P_CFRAME = PARAMETER_OFFSET["contact_frame"]
+P_PAYH = PARAMETER_OFFSET["payload_height"]
 P_ZC = PARAMETER_OFFSET["contact_damping_ratio"]
 P_MU = PARAMETER_OFFSET["contact_friction"]
 P_VEPS = PARAMETER_OFFSET["contact_friction_velocity"]
@@ -630,8 +635,16 @@ def spreader_air_drag(rs, vs, u, P):
 
 # ---------------------------------------------------------------- dynamics
 @jit
-def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P):
-    """Wire tension and unit vector, contact force; returns (tension, u, stretch, F_contact, dist)."""
+def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P, eta, R, v, w):
+    """Wire tension and unit vector, contact force; returns (tension, u, stretch, F_contact
+    (world), dist, F_reaction (body frame, on the ship), r_reaction (body frame, where)).
+
+    The contact surface is the top of ``container_top``'s box: in the world (the quay,
+    ``contact_frame`` 0: axis-aligned, fixed) or in the ship's body frame (a deck slot,
+    ``contact_frame`` 1: the box turns and moves with the hull; penetration, footprint and
+    the friction's slip velocity taken in the body axes, and the force's reaction acts on the
+    ship at the contact point).  The hanging body's bottom is the spreader's, lowered by a
+    locked container's ``payload_height``."""
     d = rs - rtip
     dist = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     u = d / dist if dist > 1e-12 else np.array([0.0, 0.0, -1.0])
@@ -645,9 +658,11 @@ def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P):
         if tension < 0.0:
             tension = 0.0
     Fc = np.zeros(3)
-    if P[P_CONTACT_ON] != 0.0:
+    Fr = np.zeros(3)
+    rc = np.zeros(3)
+    if P[P_CONTACT_ON] != 0.0 and P[P_CFRAME] == 0.0:
         top = P[P_CTOP + 2]
-        bottom = rs[2] - 0.5 * P[P_SHGT]
+        bottom = rs[2] - 0.5 * P[P_SHGT] - P[P_PAYH]
         pen = top - bottom
         if pen > 0.0 and pen < P[P_CHGT]:
             dx = abs(rs[0] - P[P_CTOP])
@@ -660,7 +675,27 @@ def _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P):
                     vt = math.sqrt(vs[0] * vs[0] + vs[1] * vs[1] + P[P_VEPS] * P[P_VEPS])
                     Fc[0] = -P[P_MU] * fn * vs[0] / vt
                     Fc[1] = -P[P_MU] * fn * vs[1] / vt
-    return tension, u, stretch, Fc, dist
+    elif P[P_CONTACT_ON] != 0.0:
+        cb = P[P_CTOP:P_CTOP + 3]
+        top_w = eta[0:3] + mv(R, cb)
+        db = mtv(R, rs - top_w)                       # the spreader from the top's centre, body axes
+        pen = 0.5 * P[P_SHGT] + P[P_PAYH] - db[2]
+        if pen > 0.0 and pen < P[P_CHGT]:
+            if abs(db[0]) < 0.5 * (P[P_SLEN] + P[P_CLEN]) and abs(db[1]) < 0.5 * (P[P_SWID] + P[P_CWID]):
+                rc[0] = cb[0] + db[0]
+                rc[1] = cb[1] + db[1]
+                rc[2] = cb[2]
+                vsurf = mv(R, v + cross(w, rc))           # the deck's point under the spreader, world
+                vrel = mtv(R, vs - vsurf)
+                cc = 2.0 * P[P_ZC] * math.sqrt(P[P_KC] * P[P_MS])
+                fn = P[P_KC] * pen - cc * vrel[2]
+                if fn > 0.0:
+                    vt = math.sqrt(vrel[0] * vrel[0] + vrel[1] * vrel[1] + P[P_VEPS] * P[P_VEPS])
+                    Fr[0] = P[P_MU] * fn * vrel[0] / vt       # on the ship: minus the spreader's
+                    Fr[1] = P[P_MU] * fn * vrel[1] / vt
+                    Fr[2] = -fn
+                    Fc = -mv(R, Fr)
+    return tension, u, stretch, Fc, dist, Fr, rc
 
 
 @jit
@@ -728,7 +763,7 @@ def _evaluate(x, u, P, dx, obs, stage):
     rtip = eta[0:3] + mv(R, tip)
     vtip = mv(R, v + cross(w, tip) + vr_tip)
 
-    tension, uw, stretch, Fc, dist = _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P)
+    tension, uw, stretch, Fc, dist, Fr, rc = _spreader_loads(rs, vs, rtip, vtip, L, Ldot, P, eta, R, v, w)
 
     # spreader
     Fs = -tension * uw + Fc
@@ -770,6 +805,9 @@ def _evaluate(x, u, P, dx, obs, stage):
         ftip = mtv(R, tension * uw)
         Fb += ftip
         Mb += cross(tip, ftip)
+        if P[P_CFRAME] != 0.0:            # the load on a deck slot bears on the hull there
+            Fb += Fr
+            Mb += cross(rc, Fr)
         Fext = np.empty(3)
         Mext = np.empty(3)
         for k in range(3):

@@ -72,6 +72,8 @@ def parameter_values(params: ModelParams, *, gravity: bool = True, hydrostatics:
         "water_density": 0.0 if current is None else params.environment.water_density,
         "current_coefficients": np.zeros(3) if current is None else cl.coefficients,
         "underwater_areas": np.zeros(3) if current is None else s.underwater_areas,
+        "contact_frame": 0.0,          # the quay's container (the Simulation moves it: set_contact_surface)
+        "payload_height": 0.0,         # nothing locked (Simulation.attach_payload)
     }
 
 

@@ -78,7 +78,8 @@ class Equilibrium:
 
 
 def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: float, *,
-                       with_spreader: bool = True, hydro=None, ballast_transfer: float = 0.0) -> Equilibrium:
+                       with_spreader: bool = True, hydro=None, ballast_transfer: float = 0.0,
+                       payload_mass: float = 0.0) -> Equilibrium:
     """Solve for the upright-free static pose: buoyancy + restoring = weights.
 
     ``model``: the :class:`ShipCraneModel` to solve on (its parameters and packed vector are
@@ -96,14 +97,16 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
 
     ``ballast_transfer`` (kg, thesis hydrostatics): water moved to the port wing tank
     (model/ballast.py): +δ at the port tank, −δ at the starboard one, in the first moments.
+    ``payload_mass`` (kg, thesis hydrostatics): a locked container hanging with the spreader.
     """
     from scipy.optimize import fsolve
 
     if not isinstance(model, ShipCraneModel):
         model = ShipCraneModel(model)
     if hydro is not None:
-        if ballast_transfer:
-            raise ValueError("static_equilibrium: a ballast transfer with the cummins hydrostatics is not implemented")
+        if ballast_transfer or payload_mass:
+            raise ValueError("static_equilibrium: a ballast transfer or a payload with the cummins hydrostatics "
+                             "is not implemented")
         return _cummins_equilibrium(model.params, hydro, q_c, wire_length, with_spreader)
     params = model.params
     g = params.environment.gravity
@@ -114,8 +117,8 @@ def static_equilibrium(model: ShipCraneModel | ModelParams, q_c, wire_length: fl
     first_moment = masses @ cogs
     total = masses.sum()
     if with_spreader:
-        first_moment = first_moment + params.spreader.mass * G[2]
-        total += params.spreader.mass
+        first_moment = first_moment + (params.spreader.mass + payload_mass) * G[2]
+        total += params.spreader.mass + payload_mass
     if ballast_transfer:
         b = params.ballast
         first_moment = first_moment + np.array([0.0, 2.0 * b.tank_y * float(ballast_transfer), 0.0])
@@ -318,6 +321,7 @@ class Simulation:
         self.physics_step = float(physics_step if physics_step is not None else self.params.simulation.physics_step)
         self.substeps = compute_substeps(self.control_period, self.physics_step)
         self.fixed_ship = bool(fixed_ship)
+        self._contact = bool(contact)
         self.gravity_on = bool(gravity)
         self.hydrostatics_on = bool(hydrostatics)
         # still air and water for the equilibria below; the run's wind and current packed after them
@@ -467,6 +471,59 @@ class Simulation:
         self.step(cmd.joint_rates, cmd.winch_speed, external=external, spreader_force=spreader_force,
                   ballast_flow=flow)
         return cmd
+
+    #: Where a contact surface may be: the world (the quay) or the ship's body frame (a deck slot).
+    CONTACT_FRAMES = ("world", "ship")
+
+    def set_contact_surface(self, top_centre, frame: str = "world", size=None) -> None:
+        """The box the hanging load lands on from the next tick: its top face's centre (m) in
+        the world (``world``: the quay, fixed) or in the ship's body frame (``ship``: a deck slot,
+        the top of a container on deck, moving with the hull, which carries the contact's
+        reaction); ``size``: its (length, width) m along the frame's x, y (default: model.yaml's
+        ``container``).  ``top_centre`` None: nothing under the load, no contact (a run built
+        with ``contact=False`` has none anyway)."""
+        if top_centre is None:
+            self._P[K.P_CONTACT_ON] = 0.0
+            return
+        if frame not in self.CONTACT_FRAMES:
+            raise ValueError(f"contact frame must be one of {', '.join(self.CONTACT_FRAMES)}, got {frame!r}")
+        top = finite_vector(top_centre, 3, "contact surface top_centre")
+        length, width = ((self.params.container.length, self.params.container.width) if size is None
+                         else finite_vector(size, 2, "contact surface size"))
+        self._P[K.P_CONTACT_ON] = float(self._contact)
+        self._P[K.P_CTOP:K.P_CTOP + 3] = top
+        self._P[K.P_CLEN] = length
+        self._P[K.P_CWID] = width
+        self._P[K.P_CFRAME] = 0.0 if frame == "world" else 1.0
+        if frame == "world":
+            self.params = self.params.replace(container__top_centre=tuple(float(v) for v in top))
+
+    @property
+    def contact_surface(self) -> tuple[np.ndarray, str]:
+        """(top centre, frame) of the box the hanging load lands on (:meth:`set_contact_surface`)."""
+        return self._P[K.P_CTOP:K.P_CTOP + 3].copy(), ("world" if self._P[K.P_CFRAME] == 0.0 else "ship")
+
+    def attach_payload(self, mass: float, height: float) -> None:
+        """A container locked under the spreader from the next tick: ``mass`` (kg) hangs with the
+        spreader's (at its point: the hook's load as one point mass on the wire, the container's
+        CoG 1.45 m below the spreader's left out of the pendulum's length, ~10 % of a 15 m wire),
+        and the load's bottom is ``height`` (m) below the spreader's."""
+        m = _scalar(mass, "payload mass")
+        h = _scalar(height, "payload height")
+        if not (m > 0.0 and h > 0.0):
+            raise ValueError(f"payload mass and height must be positive, got {m!r} kg, {h!r} m")
+        self._P[K.P_MS] = self.params.spreader.mass + m
+        self._P[K.P_PAYH] = h
+
+    def detach_payload(self) -> None:
+        """The spreader alone on the hook again (the container unlocked and left on its slot)."""
+        self._P[K.P_MS] = self.params.spreader.mass
+        self._P[K.P_PAYH] = 0.0
+
+    @property
+    def hook_mass(self) -> float:
+        """kg hanging on the wire: the spreader's, plus a locked container's."""
+        return float(self._P[K.P_MS])
 
     def move_container(self, top_centre) -> None:
         """Place the container's top centre at ``top_centre`` (world, m) from the next tick."""

@@ -24,9 +24,11 @@ from typing import Callable
 from control_common import linalg
 from ballast_node import tick as ballast_io
 from crane_control_node import tick as crane_io
+from fsm_node import job as job_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_point_stamped, decode_stamp_ns, encode_empty, encode_time
+from msgs_py.codecs import (decode_joint_state, decode_point_stamped, decode_stamp_ns, decode_twistlock_cmd, encode_empty,
+                            encode_time)
 from msgs_py.records import WatchdogEntry
 from msgs_py.timing import ns_to_seconds, seconds_to_ns
 from winch_node import tick as winch_io
@@ -83,7 +85,9 @@ class ClosedLoop:
         self.sim_tick = SimTick(self.sim, scenario)
         self.profile = profile or resolve_profile(scenario, mode)
         self.crane, self.winch, self.fsm = make_ticks(scenario, self.profile, p, self.dt)
-        self.crane_out, self.winch_out, self.fsm_out = crane_io.CraneOutputs(), winch_io.WinchOutputs(), fsm_io.FsmOutputs()
+        self.job = bool(scenario.job)
+        self.crane_out, self.winch_out = crane_io.CraneOutputs(), winch_io.WinchOutputs()
+        self.fsm_out = job_io.JobOutputs() if self.job else fsm_io.FsmOutputs()
         self.ballast = ballast_tick(scenario, self.profile, p, self.dt)     # None without ballast
         self.ballast_out = ballast_io.BallastOutputs()
         self.inputs = self.sim_tick.command_inputs
@@ -127,7 +131,10 @@ class ClosedLoop:
         self._emit(state)
         data = {spec.name: d for spec, d in state}
         t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
-        d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target)
+        if self.job:
+            d = job_io.job_tick_inputs(self.fsm, t, _decode(job_io.JOB_INPUTS, data))
+        else:
+            d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target)
         self.last_decision = d
         if tr is not None and (not tr.fsm_states or d.state != tr.fsm_states[-1]):
             tr.fsm_times.append(d.since)
@@ -144,8 +151,8 @@ class ClosedLoop:
         winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
         ballast_msgs = []
         if self.ballast is not None:
-            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(ballast_io.INPUTS,
-                                                                                                        data)))
+            inputs = ballast_io.JOB_INPUTS if self.ballast.legs is not None else ballast_io.INPUTS
+            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(inputs, data)))
         self._emit(crane_msgs + winch_msgs + ballast_msgs)
         if sim.tick >= self.completion.last_tick(self.period_ns):   # the last tick is answered: the simulator finishes
             self._emit([self.sim_tick.finished_message({name: 0 for name in self.inputs})])
@@ -156,7 +163,8 @@ class ClosedLoop:
         rates = decode_joint_state(crane_msgs[0][1], T.CRANE_JOINTS).velocity
         payout = decode_joint_state(winch_msgs[0][1], (T.WINCH_JOINT,)).velocity
         flow = decode_joint_state(ballast_msgs[0][1], (T.BALLAST_JOINT,)).velocity[0] if ballast_msgs else 0.0
-        for text in self.sim_tick.step(rates, float(payout[0]), float(flow)):
+        twistlock = next((decode_twistlock_cmd(b) for spec, b in fsm_msgs if spec is T.TWISTLOCK_CMD), None)
+        for text in self.sim_tick.step(rates, float(payout[0]), float(flow), twistlock):
             self._emit([self.sim_tick.diagnostic("WARN", text)])
         self.wall_time += time.perf_counter() - wall0
         return True

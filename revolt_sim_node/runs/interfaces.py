@@ -20,6 +20,7 @@ from crane_control_node import tick as crane_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
 from ballast_node import tick as ballast_io
+from fsm_node import job as job_io
 from winch_node import tick as winch_io
 
 from ..sim_tick import COMMAND_TOPICS, STATE_TOPICS, SimTick
@@ -56,6 +57,7 @@ def node_interfaces() -> dict[str, list[Row]]:
                        "while someone subscribes") for s in SimTick.WIND_PUBLISHES]
     sim_out += [Row(s, "out, every tick k, stamped t_k, only in a run with ballast (ballast_node's input)")
                 for s in SimTick.BALLAST_PUBLISHES]
+    sim_out += [Row(s, "out, every tick k, stamped t_k, only in a job run (fsm_node's input)") for s in SimTick.JOB_PUBLISHES]
     sim_out += [Row(s, "out, optional, only in a run whose scenario has containers (DESIGN §10): every tick k, "
                        "stamped t_k, while someone subscribes") for s in SimTick.CONTAINERS_PUBLISHES]
     return {
@@ -67,16 +69,21 @@ def node_interfaces() -> dict[str, list[Row]]:
         + [Row(T.LOADING_TARGET, TARGET_IN), Row(winch_io.WinchOutputs.COMMAND, ANSWER)]
         + [Row(s, DEBUG) for s in winch_io.WinchOutputs.DEBUG],
         "fsm_node": [Row(spec, PER_TICK_IN) for spec, _ in fsm_io.INPUTS.values()]
+        + [Row(spec, PER_TICK_IN + "; only in a job run") for name, (spec, _) in job_io.JOB_INPUTS.items()
+           if name not in fsm_io.INPUTS]
         + [Row(T.LOADING_TARGET, TARGET_IN),
            Row(T.WATCHDOG, "in, latched: a lost command input is a fault (HOLD)")]
         + [Row(s, ANSWER + "; the launcher reads it too" if s is T.FSM_STATUS else
                "out, latched, on every state change" if s is T.FSM_STATE else
                "out, on every state change (the reason) and service call")
-           for s in fsm_io.FsmOutputs.TOPICS],
+           for s in fsm_io.FsmOutputs.TOPICS]
+        + [Row(T.TWISTLOCK_CMD, ANSWER + "; only in a job run (the simulator's lockstep input)")],
         "ballast_node": [Row(spec, PER_TICK_IN) for spec, _ in ballast_io.INPUTS.values()]
+        + [Row(T.FSM_STATUS, PER_TICK_IN + "; only in a job with ballast (the job's phase)")]
         + [Row(ballast_io.BallastOutputs.COMMAND, ANSWER + "; only in a run whose scenario has ballast:")],
         "revolt_sim_node": [Row(s, "in, every tick: a command input, stamped t_k (the lockstep waits for it)"
-                                + ("; only in a run with ballast" if name == "ballast" else ""))
+                                + ("; only in a run with ballast" if name == "ballast" else
+                                   "; only in a job run" if name == "twistlock" else ""))
                             for name, s in COMMAND_TOPICS.items()]
         + [Row(T.LOADING_TARGET, "in, latched: moves the container"),
            Row(T.SIM_START, "in, latched: the start gate (parameter wait_for_start)"),

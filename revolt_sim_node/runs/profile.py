@@ -41,6 +41,7 @@ from crane_control_node.config import DEFAULT_CRANE_CONTROL_FILE, CraneControlPa
 from crane_control_node.tick import CraneTick
 from fsm_node.config import DEFAULT_FSM_FILE, load_fsm_files
 from fsm_node.fsm import FsmParams
+from fsm_node.job import JobTick, job_moves
 from fsm_node.safety import SafetyParams
 from fsm_node.tick import FsmTick
 from revolt_sim_node.model import ModelParams, ShipCraneModel, static_equilibrium
@@ -158,6 +159,68 @@ def anti_heel_path(scenario: Scenario, profile: ControllerProfile, model_params:
     return along, unpaced, final
 
 
+@dataclass(frozen=True)
+class JobLeg:
+    """One leg of a job with ballast, as the anti-heeling plan sees it."""
+    move: int                  # the job's move (0-based)
+    kind: str                  # pick | place
+    hook_mass: float           # kg on the wire while the crane moves (the spreader; + the container: place)
+    end_joints: tuple          # rad, the crane's pose at the leg's end (the IK above its target, the ship levelled)
+    final_transfer: float      # kg, the transfer that levels the ship there (clamped to the tanks)
+    plan: MovePlan             # the move paced to the pump from the last leg's transfer
+
+
+def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list[JobLeg]:
+    """Every leg of the scenario's ``job:`` (pick, place, per move) with its end pose, levelling
+    transfer and pace (:func:`control_common.anti_heel.pace_move` from the last leg's transfer, the
+    pump starting with the leg: the pre-heel it gets during LOCK and HOIST is left as margin);
+    the targets as at the start (a box on deck where the scenario puts it, the ship at its
+    start)."""
+    key = ("legs", id(scenario))
+    cached = _PLANS.get(key)
+    if cached is not None and cached[0] is scenario and cached[1] is profile and cached[2] is model_params:
+        return cached[3]
+    model = ShipCraneModel(model_params)
+    planner = TransportPlanner(model, profile.crane.transport, profile.p2p, levelling=True)
+    unpaced = planner.duration
+    eq = static_equilibrium(model, scenario.joints, scenario.wire_length)
+    eta = np.array([0.0, 0.0, eq.heave, 0.0, 0.0, 0.0])
+    ms, H = model_params.spreader.mass, model_params.containers.height_20ft
+    boxes = {c.id: c for c in scenario.containers}
+    limit = scenario.ballast.list_limit
+    law, bound = profile.ballast.law(limit), profile.ballast.plan_bound(limit)
+    q, transfer, legs = np.asarray(scenario.joints, float), 0.0, []
+    from revolt_sim_node.model.rotations import rot_zyx
+    R = rot_zyx(*eta[3:6])
+    for i, mv in enumerate(scenario.job):
+        box = boxes[mv.container]
+        pick = np.asarray(box.position, float)
+        pick_w = (eta[0:3] + R @ pick) if box.frame == "ship" else pick
+        place = np.asarray(mv.position, float)
+        place_w = (eta[0:3] + R @ place) if mv.frame == "ship" else place
+        for kind, bottom, load in (("pick", pick_w, 0.0), ("place", place_w, box.mass)):
+            tip = tip_setpoint_above(bottom + np.array([0.0, 0.0, H]), profile.crane.setpoint.tip_clearance)
+            trajectory, _ = planner.plan(q, tip, eta, scenario.wire_length, load)
+            end_q = trajectory.evaluate(unpaced)[0]
+            # the leg ends in a lift-off or a set-down, which changes the hook's load by the box's mass
+            # at once: the pump aims between the two levelling transfers, so the list jumps from −Δ/2
+            # to +Δ/2 of the jump Δ instead of from 0 to Δ (a 5 t box at 13-15 m: Δ ~ 6.5 deg)
+            before = levelling_transfer(model_params, crane_moments(model, end_q, ms + load))
+            after = levelling_transfer(model_params, crane_moments(model, end_q, ms + box.mass - load))
+            final = clamp_transfer(model_params, 0.5 * (before + after))
+
+            def along(s: float, trajectory=trajectory, load=load):
+                return crane_moments(model, trajectory.evaluate(s * unpaced)[0], ms + load)
+            try:
+                plan = pace_move(model_params, along, unpaced, bound, law, starts=1, transfer0=transfer)
+            except ValueError as exc:
+                raise ScenarioError(f"{scenario.source}: ballast: job move {i} ({mv.container}), {kind} leg: {exc}") from None
+            legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan))
+            q, transfer = end_q, final
+    _PLANS[key] = (scenario, profile, model_params, legs)
+    return legs
+
+
 def anti_heel_plan(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> MovePlan | None:
     """The anti-heeling plan of the scenario's transport (None without ``ballast``): the move of
     :func:`anti_heel_path` paced (``ballast.pacing: auto``) to the shortest duration the pump
@@ -165,7 +228,7 @@ def anti_heel_plan(scenario: Scenario, profile: ControllerProfile, model_params:
     (:func:`control_common.anti_heel.pace_move`); with ``pacing: none`` the thesis' pace and its
     peak.  Every node and the headless loop compute the same plan from the same inputs; a
     bound no pace keeps is a :class:`ScenarioError`."""
-    if scenario.ballast is None:
+    if scenario.ballast is None or scenario.job:
         return None
     cached = _PLANS.get(id(scenario))
     if cached is not None and cached[0] is scenario and cached[1] is profile and cached[2] is model_params:
@@ -195,6 +258,10 @@ def transport_planner(profile: ControllerProfile, model_params: ModelParams,
     ``scenario`` that has ballast, its IK solved at the levelled ship (the plan's final
     transfer) and (``pacing: auto``) its moves slowed to the anti-heeling plan."""
     planner = _unpaced_planner(profile, model_params)
+    if scenario is not None and scenario.ballast is not None and scenario.job:
+        # a job with ballast: every transport paced to the slowest leg's pace, the IK at the levelled ship
+        # (each leg's pace travels in /fsm/status: JobTick's leg_durations)
+        return TransportPlanner(planner.model, profile.crane.transport, profile.p2p, levelling=True)
     plan = anti_heel_plan(scenario, profile, model_params) if scenario is not None else None
     if plan is None:
         return planner
@@ -236,7 +303,13 @@ def fsm_tick(scenario: Scenario, profile: ControllerProfile, model_params: Model
 
 def ballast_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams,
                  dt: float) -> BallastTick | None:
-    """The anti-heeling controller's tick (None without ``ballast``)."""
+    """The anti-heeling controller's tick (None without ``ballast``); in a job, with the legs'
+    levelling transfers (it follows the job's phase in ``/fsm/status``)."""
+    if scenario.ballast is not None and scenario.job:
+        legs = job_legs(scenario, profile, model_params)
+        return BallastTick(model_params, dt, profile.ballast, list_limit=scenario.ballast.list_limit,
+                           final_transfer=legs[0].final_transfer, load_mass=model_params.spreader.mass,
+                           legs=[(leg.kind, leg.final_transfer) for leg in legs])
     plan = anti_heel_plan(scenario, profile, model_params)
     if plan is None:
         return None
@@ -244,8 +317,23 @@ def ballast_tick(scenario: Scenario, profile: ControllerProfile, model_params: M
                        final_transfer=plan.final_transfer, load_mass=model_params.spreader.mass)
 
 
+def supervisor_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams,
+                    planner: TransportPlanner | None = None):
+    """The FSM's tick, or in a job run (a scenario with ``job:``) the job's
+    (:class:`fsm_node.job.JobTick`) over it."""
+    fsm = fsm_tick(scenario, profile, model_params, planner)
+    if not scenario.job:
+        return fsm
+    moves = job_moves(scenario, [c.id for c in scenario.containers], model_params.containers.height_20ft)
+    durations = None
+    if scenario.ballast is not None and scenario.ballast.pacing == "auto":
+        durations = [leg.plan.duration for leg in job_legs(scenario, profile, model_params)]
+    return JobTick(fsm, moves, travel_length=scenario.wire_length, spreader_mass=model_params.spreader.mass,
+                   leg_durations=durations)
+
+
 def make_ticks(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float):
-    """(crane, winch, fsm) ticks of a headless run; crane and FSM share one planner."""
+    """(crane, winch, supervisor) ticks of a headless run; crane and FSM share one planner."""
     planner = transport_planner(profile, model_params, scenario)
     return (crane_tick(scenario, profile, model_params, dt, planner), winch_tick(scenario, profile, model_params, dt),
-            fsm_tick(scenario, profile, model_params, planner))
+            supervisor_tick(scenario, profile, model_params, planner))

@@ -1,0 +1,281 @@
+"""The loading job (pure): the supervisor's phases for every move of the scenario's ``job:``
+(issue 13; DESIGN §10).
+
+For each move — container C to its destination — the job runs two legs of the thesis' FSM
+(:class:`.tick.FsmTick`: transport, sway compensation, wire control down to touchdown) and the
+load handling between them:
+
+    CRANE_TRANSPORT → SWAY_COMPENSATION → WIRE_CONTROL   (pick leg: land on C's top)
+    → LOCK → HOIST
+    → TRANSPORT_LOADED → SWAY_COMPENSATION → SET_DOWN    (place leg: C's bottom onto its slot)
+    → UNLOCK → HOIST_EMPTY → the next move, or STANDBY when the job is done
+
+* A leg's target is where the spreader's bottom lands: C's top (pick; from ``/containers/poses``,
+  so a box on deck moves with the ship), or the destination's bottom-face centre raised by the
+  container's height (place; a destination in the ship's frame taken through the measured ship
+  pose).  The controllers get it in ``/fsm/status`` (values ``target_x/y/z``), with the wire
+  length to haul in to (``wire_target``, HOIST and HOIST_EMPTY) and the hook's load
+  (``hook_mass``).
+* LOCK and UNLOCK ask the plant's twistlocks (``/spreader/twistlock_cmd``) and wait for
+  ``/spreader/twistlocks`` to report LOCKED / UNLOCKED; the winch holds its landing reference
+  (slack wire) meanwhile.  ``lock_timeout`` s without it: HOLD with the interlock's last reason.
+* HOIST and HOIST_EMPTY haul the wire in to the job's travel length (the scenario's initial
+  wire length) and end within ``hoist_tolerance`` m of it.
+* HOLD from any phase keeps the twistlocks as they are (a locked container stays locked:
+  the plant never unlocks a hanging load anyway); RESUME continues the phase (a leg resumes
+  its FSM state, as without a job).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from msgs_py import topics as T
+from msgs_py.codecs import decode_pose_array, decode_twistlock_state, encode_twistlock_cmd
+from revolt_sim_node.model.rotations import rot_zyx
+
+from .fsm import State
+from .safety import non_finite, plant_faults
+from .tick import INPUTS, FsmDecision, FsmOutputs, FsmTick
+
+#: The job's own phases, published on /fsm/state besides the FSM's.
+LOCK, HOIST, TRANSPORT_LOADED, SET_DOWN, UNLOCK, HOIST_EMPTY = (
+    "LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN", "UNLOCK", "HOIST_EMPTY")
+JOB_STATES = (LOCK, HOIST, TRANSPORT_LOADED, SET_DOWN, UNLOCK, HOIST_EMPTY)
+PICK, PLACE = "pick", "place"
+
+
+@dataclass(frozen=True)
+class JobParams:
+    lock_timeout: float = 10.0       # s, LOCK / UNLOCK waiting for the twistlocks before HOLD
+    hoist_tolerance: float = 0.05    # m, HOIST ends this close to the travel wire length
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move: ``container`` (id, its index in ``/containers/poses``, mass kg, height m) to
+    the bottom-face centre ``position`` (m) in ``frame`` (ship | world)."""
+    container: str
+    index: int
+    mass: float
+    height: float
+    position: tuple
+    frame: str
+
+
+@dataclass(frozen=True)
+class JobDecision(FsmDecision):
+    target: tuple | None = None          # m, world: where the spreader's bottom lands this leg
+    wire_target: float | None = None     # m, HOIST / HOIST_EMPTY: the length to haul in to
+    hook_mass: float = 0.0               # kg, spreader + the locked container
+    twistlock: str | None = None         # "lock" | "unlock" | None: the request to the plant
+    move: int = 0                        # the move being done (0-based; len(job) when done)
+    duration: float | None = None        # s, the leg's transport duration (paced), None: the planner's
+
+    @property
+    def job_values(self) -> dict:
+        """The job's values of ``/fsm/status`` (:data:`msgs_py.records.JOB_VALUES`)."""
+        x, y, z = ("", "", "") if self.target is None else (repr(v) for v in self.target)
+        return {"target_x": x, "target_y": y, "target_z": z,
+                "wire_target": "" if self.wire_target is None else repr(float(self.wire_target)),
+                "hook_mass": repr(float(self.hook_mass)), "twistlock": self.twistlock or "", "move": str(self.move),
+                "duration": "" if self.duration is None else repr(float(self.duration))}
+
+
+class JobTick:
+    """The job's supervisor over an :class:`FsmTick` (``fsm``: built for this run) for
+    ``moves``; ``travel_length`` (m): the wire length the load travels on; ``spreader_mass`` (kg)."""
+
+    def __init__(self, fsm: FsmTick, moves: list[Move], *, travel_length: float, spreader_mass: float,
+                 params: JobParams = JobParams(), leg_durations=None):
+        """``leg_durations`` (s, pick and place of each move in order; a job with ballast): each
+        leg's transport duration, paced to the anti-heeling pump (runs.profile.job_legs); None:
+        the planner's own."""
+        self.fsm = fsm
+        self.leg_durations = None if leg_durations is None else [float(v) for v in leg_durations]
+        self.unpaced_duration = fsm.transport_duration
+        self.moves = list(moves)
+        self.travel_length = float(travel_length)
+        self.spreader_mass = float(spreader_mass)
+        self.params = params
+        self.index = 0                          # the move being made
+        self.leg = PICK
+        self.phase: str | None = None           # a job phase (LOCK, HOIST, UNLOCK, HOIST_EMPTY) or None in a leg
+        self.since = 0.0                        # s, when the job phase began
+        self.reason = "job: initial state"
+        self.held: tuple[str, str] | None = None    # (phase, reason) while held in a job phase
+        self.done = not self.moves
+        self.events: list[tuple[float, str]] = []
+        self.target: np.ndarray | None = None   # m, world: the leg's landing point, fixed when the leg starts
+        self._t = 0.0
+
+    # -- queries ---------------------------------------------------------------------------
+    @property
+    def loaded(self) -> bool:
+        """A container is (to be) on the hook: from HOIST until UNLOCK is done."""
+        return not self.done and (self.phase in (HOIST, UNLOCK) or (self.phase is None and self.leg == PLACE))
+
+    def hook_mass(self) -> float:
+        """kg on the wire: the spreader's, and the container's while loaded."""
+        return self.spreader_mass + (self.moves[self.index].mass if self.loaded else 0.0)
+
+    def leg_target(self, eta, poses) -> np.ndarray:
+        """Where the spreader's bottom lands in this leg (world, m): the picked box's top, or
+        its destination's bottom raised by its height."""
+        mv = self.moves[self.index]
+        if self.leg == PICK:
+            bottom = np.asarray(poses[mv.index], float)
+        else:
+            bottom = np.asarray(mv.position, float)
+            if mv.frame == "ship":
+                bottom = np.asarray(eta[0:3], float) + rot_zyx(eta[3], eta[4], eta[5]) @ bottom
+        return bottom + np.array([0.0, 0.0, mv.height])
+
+    # -- the tick --------------------------------------------------------------------------
+    def tick(self, t: float, *, tip, spreader, wire_tension: float, eta, q, wire_length: float,
+             poses, twistlocks: str, faults=()) -> JobDecision:
+        """One tick: the leg's FSM or the job's own phase; ``poses``: the containers' bottom-face
+        centres (world, m) in the order of ``containers:``; ``twistlocks``: the plant's state
+        (``UNLOCKED`` / ``LOCKING`` / ``LOCKED`` / ``UNLOCKING``, then the container's id)."""
+        self._t = t
+        fsm = self.fsm
+        fsm.payload_mass = self.hook_mass() - self.spreader_mass
+        if self.phase is None and not self.done:
+            if self.target is None:         # a new leg: its target, its pace
+                self.target = self.leg_target(eta, poses)
+                if self.leg_durations is not None:
+                    fsm.transport_duration = self.leg_durations[2 * self.index + (self.leg == PLACE)]
+            else:                           # the same leg: the target moves with the ship (a box on deck)
+                self.target = self.leg_target(eta, poses)
+                fsm.follow_target(self.target)
+            d = fsm.tick(t, tip=tip, spreader=spreader, wire_tension=wire_tension, target=self.target, eta=eta,
+                         q=q, wire_length=wire_length, faults=faults)
+            tr = fsm.fsm.transitions
+            if d.state == State.STANDBY.value and tr and tr[-1].source is State.WIRE_CONTROL and tr[-1].t == t:
+                self._go(t, LOCK if self.leg == PICK else UNLOCK, d.reason)     # touchdown: the load handling
+            else:
+                state = d.state
+                if self.leg == PLACE:
+                    state = {State.CRANE_TRANSPORT.value: TRANSPORT_LOADED,
+                             State.WIRE_CONTROL.value: SET_DOWN}.get(state, state)
+                return self._decision(state, d.reason, d.since, dict(d.enabled))
+        if self.done:
+            return self._decision(State.STANDBY.value, self.reason, self.since, _enabled(False, False))
+        return self._phase_tick(t, wire_tension, eta, wire_length, twistlocks.split()[0] if twistlocks else "", faults)
+
+    def _phase_tick(self, t, wire_tension, eta, wire_length, lock_phase, faults) -> JobDecision:
+        """LOCK, HOIST, UNLOCK, HOIST_EMPTY, and HOLD in them."""
+        p, fsm = self.params, self.fsm
+        found = list(faults) + non_finite({"wire tension": wire_tension, "wire length": wire_length, "ship pose": eta})
+        if not found:
+            found += plant_faults(State.WIRE_CONTROL, fsm.safety, roll=float(eta[3]), tension=float(wire_tension),
+                                  weight=self.hook_mass() * fsm.model_params.environment.gravity)
+        fsm.faults = found
+        if self.held is None and found:
+            self._hold(t, "; ".join(found))
+        ph = self.phase
+        if self.held is None:
+            if ph in (LOCK, UNLOCK):
+                want = "LOCKED" if ph == LOCK else "UNLOCKED"
+                if lock_phase == want:
+                    self._go(t, HOIST if ph == LOCK else HOIST_EMPTY, f"twistlocks {want.lower()}")
+                elif t - self.since > p.lock_timeout:
+                    self._hold(t, f"the twistlocks are {lock_phase or 'silent'}, not {want}, {p.lock_timeout:g} s "
+                                  f"after the request")
+            elif abs(wire_length - self.travel_length) <= p.hoist_tolerance:      # HOIST / HOIST_EMPTY done
+                box = self.moves[self.index].container
+                if ph == HOIST:
+                    self.leg, self.phase, self.target = PLACE, None, None
+                    self.events.append((t, f"hoisted {box}: wire {wire_length:.2f} m"))
+                else:
+                    self.index += 1
+                    self.leg, self.phase, self.target = PICK, None, None
+                    self.events.append((t, f"{box} moved"))
+                    if self.index >= len(self.moves):
+                        self.done, self.since = True, t
+                        self.reason = f"job done: all {len(self.moves)} moves made"
+                        self.events.append((t, self.reason))
+                        return self._decision(State.STANDBY.value, self.reason, t, _enabled(False, False))
+                # the next leg starts with the next tick (its target from that tick's measurements)
+                return self._decision(ph, "next leg", self.since, _enabled(True, False, hold_wire=True))
+        if self.held is not None:
+            return self._decision(State.HOLD.value, self.held[1], self.since, _enabled(False, False))
+        hauling = ph in (HOIST, HOIST_EMPTY)
+        return self._decision(ph, self.reason, self.since, _enabled(True, True),
+                              wire_target=self.travel_length if hauling else None)
+
+    def _go(self, t: float, phase: str, reason: str) -> None:
+        self.phase, self.since, self.reason = phase, t, reason
+        self.events.append((t, f"{phase}: {reason}"))
+
+    def _hold(self, t: float, why: str) -> None:
+        self.held = (self.phase, f"hold: {why}")
+        self.since = t
+        self.events.append((t, self.held[1]))
+
+    # -- requests --------------------------------------------------------------------------
+    def resume(self) -> tuple[bool, str]:
+        """RESUME: a leg's HOLD as the FSM's; a job phase's continues that phase."""
+        if self.held is None:
+            return self.fsm.resume()
+        if self.fsm.faults:
+            return False, "cannot resume, fault persists: " + "; ".join(self.fsm.faults)
+        phase, why = self.held
+        self.held = None
+        self._go(self._t, phase, f"resumed in {phase} after {why}")
+        return True, self.reason
+
+    def abort(self) -> tuple[bool, str]:
+        return self.fsm.abort()
+
+    def _decision(self, state: str, reason: str, since: float, enabled: dict, *,
+                  wire_target: float | None = None) -> JobDecision:
+        return JobDecision(state, reason, since, enabled,
+                           target=None if self.target is None else tuple(float(v) for v in self.target),
+                           wire_target=wire_target, hook_mass=self.hook_mass(),
+                           twistlock="lock" if state == LOCK else "unlock" if state == UNLOCK else None,
+                           move=self.index, duration=None if self.leg_durations is None else self.fsm.transport_duration)
+
+
+def _enabled(station_keeping: bool, wire_control: bool, *, hold_wire: bool = False) -> dict:
+    """The controllers of a job phase: no transport, no sway feedback; station keeping and wire
+    control as said (``hold_wire``: the winch off, holding its length)."""
+    return {"transport": False, "sway": False, "station_keeping": station_keeping,
+            "wire_control": wire_control and not hold_wire}
+
+
+# -- what the job's supervisor reads and publishes (one description: node and headless loop) -----
+
+#: The FSM's inputs and the job's: the containers' poses and the twistlocks' state.
+JOB_INPUTS = dict(INPUTS, containers=(T.CONTAINER_POSES, lambda data: decode_pose_array(data).positions),
+                  twistlocks=(T.TWISTLOCK_STATE, decode_twistlock_state))
+
+
+def job_tick_inputs(logic: JobTick, t: float, inputs: dict, faults=()) -> JobDecision:
+    """:meth:`JobTick.tick` from the decoded :data:`JOB_INPUTS` of tick ``t`` (s)."""
+    winch, ship = inputs["winch"], inputs["ship"]
+    phase, _ = inputs["twistlocks"]
+    return logic.tick(t, tip=inputs["tip"], spreader=inputs["spreader"],
+                      wire_tension=float(winch.effort[0]) if len(winch.effort) else float("nan"),
+                      eta=np.concatenate([ship.position, ship.rpy]), q=inputs["joints"].position,
+                      wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
+                      poses=inputs["containers"], twistlocks=phase, faults=list(faults))
+
+
+class JobOutputs(FsmOutputs):
+    """The FSM's messages with the job's values in ``/fsm/status``, and ``/spreader/twistlock_cmd``
+    stamped t_k every tick (a lockstep input of the simulator)."""
+
+    TOPICS = FsmOutputs.TOPICS + (T.TWISTLOCK_CMD,)
+
+    def messages(self, t: float, d: JobDecision) -> list:
+        return super().messages(t, d) + [(T.TWISTLOCK_CMD, encode_twistlock_cmd(t, d.twistlock))]
+
+
+def job_moves(scenario, yard_ids, heights: float) -> list[Move]:
+    """The scenario's ``job:`` as :class:`Move` s (containers by their index in ``containers:``)."""
+    by_id = {c.id: c for c in scenario.containers}
+    return [Move(m.container, list(yard_ids).index(m.container), by_id[m.container].mass, heights,
+                 tuple(m.position), m.frame) for m in scenario.job]

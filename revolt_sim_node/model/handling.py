@@ -1,0 +1,180 @@
+"""Load handling in the plant: what the hanging load lands on, the twistlocks, pick-up and
+set-down (issue 13; DESIGN §10).
+
+Each tick, before the plant integrates it, :meth:`LoadHandling.update`
+
+1. finds the surface under the hanging load (the spreader, or the spreader with a locked
+   container below it): the highest of the tops of the resting containers whose footprint
+   holds the load's centre, the ship's deck (the hull's Lpp × B, body z = 0) and the quay deck
+   (world y ≥ the quay edge) that is not above the load's bottom by more than ``REACH`` — and
+   gives it to the kernel's contact (:meth:`.simulation.Simulation.set_contact_surface`, in the
+   ship's body frame for a deck or a container on deck, so it moves with the hull, which
+   carries the reaction); nothing under it (over the water): no contact;
+2. senses what the twistlocks' interlock needs (the container under the spreader, the gap,
+   the offset along and across its axes, the yaw error, the wire tension, whether a locked
+   box stands on something) and steps the interlock (:mod:`.twistlocks`) with the tick's
+   request (``lock`` / ``unlock`` / None, from the supervisor);
+3. on LOCKED hangs the container on the hook (:meth:`~.containers.ContainerYard.attach`,
+   :meth:`~.simulation.Simulation.attach_payload`); on UNLOCKED after UNLOCKING leaves it on the
+   surface it stands on (:meth:`~.containers.ContainerYard.set_down`, in the ship's frame on the
+   deck or a deck stack, in the world on the quay) and takes it off the hook.
+
+The spreader has no yaw in this plant yet: its heading is the world's x axis (0 rad).  The
+kernel's contact box is axis-aligned in its frame: a surface turned by a quarter turn swaps
+its length and width; other headings are taken as their axis-aligned bounding box.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .containers import HOOK, SHIP, WORLD, ContainerYard
+from .rotations import rot_zyx
+from .twistlocks import LOCKED, LOCKING, UNLOCKED, UNLOCKING, TwistlockState, Twistlocks, Update, sense
+
+#: m: a surface counts as under the load while its top is at most this far above the load's
+#: bottom (a landing compresses the contact by mm; a box the load is beside, not above, is higher)
+REACH = 0.3
+DECK, QUAY, CONTAINER = "deck", "quay", "container"
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A surface under the hanging load."""
+    kind: str                  # deck | quay | container
+    container: str | None      # the container whose top it is (kind container)
+    frame: str                 # ship | world: the frame the kernel's contact box is in
+    top: np.ndarray            # m, the top face's centre in ``frame``
+    top_world: np.ndarray      # m, the same point in the world
+    yaw: float                 # rad, the box's heading in the world (0 for deck and quay)
+    size: tuple                # m, (length, width) of the contact box in ``frame``'s axes
+
+
+class LoadHandling:
+    """The containers of a run (``yard``) handled by ``sim``'s spreader; see the module docstring."""
+
+    def __init__(self, sim, yard: ContainerYard):
+        self.sim = sim
+        self.yard = yard
+        self.params = sim.params
+        self.interlock = Twistlocks(self.params.twistlocks)
+        self.state = TwistlockState()
+        self.surface: Surface | None = None
+        self.last = Update(self.state, "unlocked")
+        self.events: list[tuple[float, str]] = []     # (t, what happened): lifts and set-downs
+
+    # -- geometry ------------------------------------------------------------------------
+    @property
+    def hooked(self) -> str | None:
+        """The container on the hook (LOCKED or UNLOCKING), or None."""
+        return next((k.id for k in self.yard if k.support.kind == HOOK), None)
+
+    def load_bottom(self) -> np.ndarray:
+        """The hanging load's bottom-face centre (world, m): the spreader's, lowered by a locked box."""
+        sp = self.params.spreader
+        drop = 0.5 * sp.height + (self.yard.size[2] if self.hooked else 0.0)
+        return self.sim.spreader_position - np.array([0.0, 0.0, drop])
+
+    def surface_under(self) -> Surface | None:
+        """The highest surface under the load (module docstring, 1.), or None."""
+        sim, yard = self.sim, self.yard
+        eta = sim.ship_pose
+        R = rot_zyx(eta[3], eta[4], eta[5])
+        bottom = self.load_bottom()
+        L, W, _ = yard.size
+        best = None
+
+        def consider(s: Surface):
+            nonlocal best
+            if s.top_world[2] <= bottom[2] + REACH and (best is None or s.top_world[2] > best.top_world[2]):
+                best = s
+
+        body = R.T @ (bottom - eta[0:3])
+        ship = self.params.ship
+        if abs(body[0]) <= 0.5 * ship.length and abs(body[1]) <= 0.5 * ship.beam:
+            top = np.array([body[0], body[1], 0.0])
+            consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, 0.0, (L, W)))
+        c = self.params.containers
+        if bottom[1] >= c.quay_edge_y:
+            top = np.array([bottom[0], bottom[1], c.quay_deck_height])
+            consider(Surface(QUAY, None, WORLD, top, top.copy(), 0.0, (L, W)))
+        hooked = self.hooked
+        for k in yard:
+            if k.id == hooked:
+                continue
+            top_w, yaw = yard.top_centre(k.id, eta, sim.spreader_position)
+            ca, sa = math.cos(yaw), math.sin(yaw)
+            dx, dy = bottom[0] - top_w[0], bottom[1] - top_w[1]
+            if abs(ca * dx + sa * dy) > 0.5 * L or abs(-sa * dx + ca * dy) > 0.5 * W:
+                continue
+            frame = yard.root_frame(k.id)
+            if frame == SHIP:
+                top = R.T @ (top_w - eta[0:3])
+                heading = yaw - eta[5]
+            else:
+                top = np.asarray(top_w, float).copy()
+                heading = yaw
+            quarter = abs(math.sin(heading))
+            size = (abs(math.cos(heading)) * L + quarter * W, quarter * L + abs(math.cos(heading)) * W)
+            consider(Surface(CONTAINER, k.id, frame, top, np.asarray(top_w, float), yaw, size))
+        return best
+
+    # -- the tick ------------------------------------------------------------------------
+    def update(self, t: float, request: str | None) -> Update:
+        """Steps 1-3 of the module docstring for the tick starting at ``t`` (s)."""
+        sim, yard = self.sim, self.yard
+        eta = sim.ship_pose
+        surface = self.surface = self.surface_under()
+        bottom = self.load_bottom()
+        tol = self.params.containers.support_tolerance
+        p = self.params.twistlocks
+        if self.state.phase in (LOCKED, UNLOCKING):
+            cid = self.state.container
+            top_w, yaw = (surface.top_world, surface.yaw) if surface is not None else (bottom, 0.0)
+            # resting on it: within the tolerance above it, or pressed into it (the contact's
+            # compression under spreader + container is ~1.3 cm), not sunk through it
+            gap = math.inf if surface is None else bottom[2] - surface.top_world[2]
+            supported = -REACH <= gap <= tol
+            sensed = sense(p, cid, bottom, 0.0, top_w, yaw, sim.wire_tension, supported)
+        elif surface is not None and surface.kind == CONTAINER:
+            sensed = sense(p, surface.container, bottom, 0.0, surface.top_world, surface.yaw, sim.wire_tension, True)
+        else:
+            sensed = sense(p, None, bottom, 0.0, bottom, 0.0, sim.wire_tension, False)
+        before = self.state
+        upd = self.interlock.update(before, t, request, sensed)
+        self.state, self.last = upd.state, upd
+        if before.phase == LOCKING and upd.state.phase == LOCKED:
+            yard.attach(before.container, 0.0)
+            mass = yard.get(before.container).mass
+            sim.attach_payload(mass, yard.size[2])
+            self.events.append((t, f"locked and lifting {before.container} ({mass:.0f} kg)"))
+        elif before.phase == UNLOCKING and upd.state.phase == UNLOCKED:
+            cid = before.container
+            if surface.frame == SHIP:
+                R = rot_zyx(eta[3], eta[4], eta[5])
+                b = R.T @ (bottom - eta[0:3])
+                pose = (float(b[0]), float(b[1]), float(surface.top[2]), -float(eta[5]))
+            else:
+                pose = (float(bottom[0]), float(bottom[1]), float(surface.top_world[2]), 0.0)
+            yard.set_down(cid, surface.frame, pose)
+            sim.detach_payload()
+            self.events.append((t, f"set {cid} down on the {surface.kind}"
+                                   + (f" ({surface.container})" if surface.container else "")))
+        # the contact: the surface under what now hangs (found again after a lift-off or a set-down)
+        if upd.state.phase != before.phase and (upd.state.phase == LOCKED or upd.state.phase == UNLOCKED):
+            surface = self.surface = self.surface_under()
+        if surface is None:
+            sim.set_contact_surface(None)
+        else:
+            sim.set_contact_surface(surface.top, surface.frame, size=surface.size)
+        return upd
+
+    @property
+    def phase(self) -> str:
+        return self.state.phase
+
+
+__all__ = ["LoadHandling", "Surface", "REACH", "DECK", "QUAY", "CONTAINER", "LOCKED", "LOCKING", "UNLOCKED",
+           "UNLOCKING"]
