@@ -16,7 +16,9 @@ from revolt_sim_node.model import load_params
 from revolt_sim_node.runs.profile import ballast_tick, resolve_profile
 from revolt_sim_node.runs.scenario import load_scenario
 
-from .tick import INPUTS, BallastOutputs, tick_inputs
+from msgs_py.sync import StampSync
+
+from .tick import INPUTS, JOB_INPUTS, BallastOutputs, tick_inputs
 
 
 class BallastNode(LockstepNode):
@@ -33,7 +35,9 @@ class BallastNode(LockstepNode):
         profile = resolve_profile(scenario, g("mode") or None)
         self.logic = ballast_tick(scenario, profile, self.model, self.model.simulation.control_period)
         self.outputs = BallastOutputs()
-        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
+        inputs = JOB_INPUTS if self.logic.legs is not None else INPUTS    # a job: its phase too
+        self.sync = StampSync(tuple(inputs))
+        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in inputs.items()]
         self.advertise_all((BallastOutputs.COMMAND,) + BallastOutputs.DEBUG)
 
     def on_tick(self, t: float, inp: dict) -> None:

@@ -21,9 +21,11 @@ from msgs_py.ros.lockstep_node import LockstepNode
 from msgs_py.ros.runtime import node_main
 
 from revolt_sim_node.model import load_params, warm_up
-from revolt_sim_node.runs.profile import fsm_tick, resolve_profile
+from msgs_py.sync import StampSync
+from revolt_sim_node.runs.profile import resolve_profile, supervisor_tick
 from revolt_sim_node.runs.scenario import load_scenario
 
+from .job import JOB_INPUTS, JobOutputs, job_tick_inputs
 from .tick import INPUTS, FsmOutputs, tick_inputs
 
 
@@ -38,13 +40,16 @@ class FsmNode(LockstepNode):
         scenario = load_scenario(g("scenario"))
         model = load_params(g("model_params") or scenario.params_file)
         profile = resolve_profile(scenario, g("mode") or None, fsm_params_file=g("fsm_params") or None)
-        self.logic = fsm_tick(scenario, profile, model)
+        self.job = bool(scenario.job)      # a job run: the job's supervisor (fsm_node.job) over the FSM
+        self.logic = supervisor_tick(scenario, profile, model)
         warm_up(model, simulation=False)   # the planner's kinematics, compiled now and not in tick 0
         self.watchdog: dict[str, str] = {}     # lost command input -> reason
-        self.outputs = FsmOutputs()
-        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in INPUTS.items()]
+        self.outputs = JobOutputs() if self.job else FsmOutputs()
+        inputs = JOB_INPUTS if self.job else INPUTS
+        self.sync = StampSync(tuple(inputs))
+        self._subs = [self.input(spec, name, decode) for name, (spec, decode) in inputs.items()]
         self._subs.append(self.subscribe(T.WATCHDOG, self._on_watchdog))
-        self.advertise_all(FsmOutputs.TOPICS)
+        self.advertise_all(type(self.outputs).TOPICS)
         self._t = 0.0
         self._services = [
             self.create_service(service_class(T.FSM_RESUME), T.FSM_RESUME.name, lambda req, res: self._trigger(res, self.logic.resume)),
@@ -75,7 +80,10 @@ class FsmNode(LockstepNode):
     def on_tick(self, t: float, inp: dict) -> None:
         self._t = t
         before = self.outputs.state
-        d = tick_inputs(self.logic, t, inp, self.target, self.watchdog.values())
+        if self.job:
+            d = job_tick_inputs(self.logic, t, inp, self.watchdog.values())
+        else:
+            d = tick_inputs(self.logic, t, inp, self.target, self.watchdog.values())
         self.publish_all(self.outputs.messages(t, d))
         if d.state != before:
             self.get_logger().info(f"t = {t:.2f} s: {d.state} ({d.reason})")

@@ -42,7 +42,7 @@ import time
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns
+from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns, decode_twistlock_cmd
 from msgs_py.errors import MsgsError
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
@@ -74,7 +74,7 @@ WATCHDOG_TICKS = 10
 #: Wall time between "every command publisher matched" and tick 0 (s); see _try_start.
 START_SETTLE = 0.3
 #: Who each command input belongs to (for the reports).
-_OWNERS = {"crane": "crane_control_node", "winch": "winch_node", "ballast": "ballast_node"}
+_OWNERS = {"crane": "crane_control_node", "winch": "winch_node", "ballast": "ballast_node", "twistlock": "fsm_node"}
 
 
 class RevoltSimNode(Node):
@@ -133,6 +133,9 @@ class RevoltSimNode(Node):
         self.wall_end = math.nan
 
         self.tick = SimTick(self.sim, self.scenario, markers_every=int(g("markers_every")), clock_every=self.clock_every)
+        self.tick_handles_job = self.tick.handling is not None      # a job run: the twistlocks are an input
+        if "twistlock" in inputs and not self.tick_handles_job:
+            raise ValueError(f"lockstep_inputs: 'twistlock' but scenario {self.scenario.source} has no 'job:'")
         self.outlets = Outlets(self, self.tick.publishes)   # the one outbound path (msgs_py.ros.outlets)
         self.subs = {
             # raw: decoded by msgs_py.codecs (cheaper than rclpy's message objects)
@@ -141,6 +144,10 @@ class RevoltSimNode(Node):
             "winch": self.create_subscription(message_class(T.WINCH_SPEED_CMD), T.WINCH_SPEED_CMD.name,
                                               self._on_winch_cmd, qos_profile(T.WINCH_SPEED_CMD), raw=True),
         }
+        if self.tick_handles_job:
+            self.subs["twistlock"] = self.create_subscription(message_class(T.TWISTLOCK_CMD), T.TWISTLOCK_CMD.name,
+                                                              self._on_twistlock_cmd, qos_profile(T.TWISTLOCK_CMD),
+                                                              raw=True)
         if self.sim.ballast is not None:
             self.subs["ballast"] = self.create_subscription(message_class(T.BALLAST_PUMP_CMD), T.BALLAST_PUMP_CMD.name,
                                                             self._on_ballast_cmd, qos_profile(T.BALLAST_PUMP_CMD),
@@ -242,6 +249,13 @@ class RevoltSimNode(Node):
             return self._malformed("winch", exc)
         self._receive("winch", decode_stamp_ns(data), float(js.velocity[0]) if len(js.velocity) else math.nan)
 
+    def _on_twistlock_cmd(self, data: bytes) -> None:
+        try:
+            request = decode_twistlock_cmd(data)
+        except MsgsError as exc:
+            return self._malformed("twistlock", exc)
+        self._receive("twistlock", decode_stamp_ns(data), request)
+
     def _on_ballast_cmd(self, data: bytes) -> None:
         try:
             js = decode_joint_state(data, (T.BALLAST_JOINT,))
@@ -325,11 +339,12 @@ class RevoltSimNode(Node):
         rates = held.get("crane")
         winch = held.get("winch")
         flow = held.get("ballast")
+        twistlock = held.get("twistlock")            # None: no request (or the FSM is silent)
         rates = np.zeros(3) if rates is None else rates     # None: lost (or not yet sent): hold
         winch = 0.0 if winch is None else winch
         flow = 0.0 if flow is None else flow                # a silent ballast node: the pump stops
         try:
-            issues = self.tick.step(rates, winch, flow)
+            issues = self.tick.step(rates, winch, flow, twistlock)
         except SimulationDiverged as exc:
             self._diagnose("ERROR", f"simulation diverged, run stopped with the last finite state: {exc}")
             self.exit_code = 3

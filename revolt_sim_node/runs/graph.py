@@ -62,9 +62,14 @@ def node_parameters(args, scenario) -> dict:
         "winch_node": {"ros__parameters": dict(ctrl, **switches, **mode)},
         "fsm_node": {"ros__parameters": fsm},
     }
+    inputs = ["crane", "winch"]
     if scenario.ballast is not None:       # the pump's command is a lockstep input of the simulator
-        sim["lockstep_inputs"] = ["crane", "winch", "ballast"]
+        inputs.append("ballast")
         out["ballast_node"] = {"ros__parameters": dict(ctrl, **mode)}
+    if scenario.job and scenario.containers:     # so are the twistlocks' requests, from fsm_node
+        inputs.append("twistlock")
+    if len(inputs) > 2:
+        sim["lockstep_inputs"] = inputs
     return out
 
 

@@ -512,6 +512,8 @@ class GraphRun:
         print(f"bag: {bag}")
         if self.failure:
             return 1
+        if self.scenario.job:
+            return 0 if summary.job_done else 1
         return 0 if summary.landed or not self.scenario.expects_landing else 1
 
 

@@ -42,15 +42,31 @@ class RunSummary:
     sim_time: float = 0.0                             # s
     wall_time: float = math.nan                       # s
     final_state: str = ""
+    #: a job run (issue 13): per move (container, error along x, y (m, world), z (m), yaw (deg)), at the end
+    job_results: list = field(default_factory=list)
+    job_tolerance: tuple = (0.03, 1.0)                # m, deg: a container "ends on its target" within these
 
     @property
     def landed(self) -> bool:
         return math.isfinite(self.touchdown_time)
 
+    @property
+    def job_done(self) -> bool:
+        """A job run ended in STANDBY with every container within :attr:`job_tolerance` of its target."""
+        tol_xy, tol_yaw = self.job_tolerance
+        return bool(self.job_results) and self.final_state == "STANDBY" and all(
+            math.hypot(ex, ey) <= tol_xy and abs(ez) <= tol_xy and abs(eyaw) <= tol_yaw
+            for _, ex, ey, ez, eyaw in self.job_results)
+
     def lines(self) -> list[str]:
         rtf = self.sim_time / self.wall_time if self.wall_time and math.isfinite(self.wall_time) else math.nan
         out = ["phase start times [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in self.phase_start.items())]
-        if self.landed:
+        if self.job_results:
+            for cid, ex, ey, ez, eyaw in self.job_results:
+                out.append(f"{cid}: ends {100 * math.hypot(ex, ey):.2f} cm off its target (x {100 * ex:+.2f}, "
+                           f"y {100 * ey:+.2f}, z {100 * ez:+.2f} cm), yaw {eyaw:+.2f} deg")
+            out.append("job " + ("done" if self.job_done else "NOT done") + f": {len(self.job_results)} moves")
+        elif self.landed:
             out.append(f"touchdown at {self.touchdown_time:.2f} s; landing error {self.landing_error * 100:.1f} cm "
                        f"(horizontal {self.landing_error_xy * 100:.1f} cm); overshoot {self.overshoot * 100:.1f} cm; "
                        f"residual sway at touchdown {self.residual_sway * 100:.1f} cm; impact {self.impact_velocity:.2f} m/s")
@@ -130,14 +146,21 @@ class SummaryTap:
     Phase start times are the ``since`` of each new state on ``/fsm/status`` (the sim time
     the FSM entered it, independent of ``/clock``)."""
 
-    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name)
+    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name)
 
     def __init__(self):
         self._rows = {n: (array("d"), array("d")) for n in self.TOPICS[:3]}   # stamps; x, y, z per row
         self._fsm: list = []             # (t, since, state) of every status that changes the state
+        self._poses: list = []           # (t, bytes) of /containers/poses (a job's end state)
+        self._odom: list = []            # (t, bytes) of /revolt/odom alongside (a destination on deck)
 
     def put(self, topic: str, data: bytes) -> None:
         """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
+        if topic == T.CONTAINER_POSES.name:
+            self._poses = [data]
+            return
+        if topic == T.SHIP_ODOM.name:
+            self._odom = [data]
         if topic == T.FSM_STATUS.name:
             st = decode_fsm_status(data)
             if not self._fsm or st.state != self._fsm[-1][2]:
@@ -174,10 +197,42 @@ class SummaryTap:
                 fsm_times.append(since)
                 fsm_states.append(state)
         p = model_params
-        return summarize(t=t[keep], spreader=v_s[i_s][keep], tip=v_t[i_t][keep], roll=v_o[i_o][keep, 0],
+        s = summarize(t=t[keep], spreader=v_s[i_s][keep], tip=v_t[i_t][keep], roll=v_o[i_o][keep, 0],
                          fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
                          spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
                          wall_time=wall_time, gravity=p.environment.gravity)
+        if getattr(scenario, "job", ()) and self._poses and self._odom:
+            s.job_results = job_results(scenario, self._poses[0], self._odom[0])
+            s.touchdown_time = s.landing_error = s.landing_error_xy = math.nan   # the thesis' single landing: none
+        return s
+
+
+def job_results(scenario, poses: bytes, odom: bytes) -> list:
+    """Per move of ``scenario.job``: (container, error x, y, z (m, world), yaw error (deg)) of the
+    container's bottom-face centre and heading at the end (``poses``: the last
+    ``/containers/poses``; ``odom``: the last ``/revolt/odom``, for a destination on deck)."""
+    from msgs_py.codecs import decode_pose_array
+    from revolt_sim_node.model.rotations import rot_zyx
+
+    pa = decode_pose_array(poses)
+    ship = decode_odometry(odom)
+    eta = np.concatenate([ship.position, ship.rpy])
+    R = rot_zyx(*eta[3:6])
+    ids = [c.id for c in scenario.containers]
+    out = []
+    for mv in scenario.job:
+        i = ids.index(mv.container)
+        want = np.asarray(mv.position, float)
+        yaw_want = mv.yaw
+        if mv.frame == "ship":
+            want = eta[0:3] + R @ want
+            yaw_want = mv.yaw + eta[5]
+        x, y, z, w = pa.quaternions[i]
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        e = pa.positions[i] - want
+        eyaw = math.degrees(math.remainder(yaw - yaw_want, math.pi))       # a box is symmetric under a half turn
+        out.append((mv.container, float(e[0]), float(e[1]), float(e[2]), eyaw))
+    return out
 
 
 def summary_from_bag(bag, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
