@@ -451,10 +451,11 @@ class Clearance:
 
 def obstacle_pairs(obstacle_list: Sequence[Box]):
     """(element, box) pairs that must keep the clearance: every element from every obstacle,
-    except the base from the hull it is mounted on."""
+    except the links from the hull (the base stands on the deck, and the boom's capsule is always
+    h - r = 1.84 m above it: link–deck is a workspace restriction, :func:`self_distances`)."""
     for box in obstacle_list:
         for e in ELEMENTS:
-            if not (e == "base" and box.kind == "hull"):
+            if not (e in LINKS and box.kind == "hull"):
                 yield e, box
 
 

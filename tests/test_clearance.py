@@ -228,9 +228,12 @@ def test_pose_clearances_at_the_thesis_start():
     table = pose_clearances([math.pi, 0.663, -0.995], 5.0, LEVEL, obs, GEOM, Load.spreader(PARAMS))
     near = {(c.element, c.obstacle): c.distance for c in table}
     assert near[("load", "container D2")] == pytest.approx((4.5 - 2.438 / 2) - 2.4384 / 2, abs=1e-9)
+    # the links and the deck are a workspace restriction (self_distances), not an obstacle pair
+    assert not {("base", "hull"), ("boom", "hull"), ("jib", "hull")} & set(near)
+    assert ("load", "hull") in near and ("wire", "hull") in near
     # the boom's capsule over the deck: luff joint h = 3.2175 m minus the boom radius
-    assert near[("boom", "hull")] == pytest.approx(PARAMS.crane.h - CONFIG["links"].radii[1], abs=1e-9)
-    assert ("base", "hull") not in near          # the base is mounted on the deck
+    assert _self([math.pi, 0.663, -0.995])[("boom", "deck")] == pytest.approx(
+        PARAMS.crane.h - CONFIG["links"].radii[1], abs=1e-9)
     print(f"\nthesis start: closest {table[0].element}-{table[0].obstacle} {table[0].distance:.3f} m")
 
 
