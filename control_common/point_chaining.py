@@ -19,7 +19,7 @@ The plan (``chaining`` in ``clearance.yaml``):
    axis at one height); then move to the goal.  The carry height puts the load's bottom
    ``clearance + δ + carry_margin`` above the highest top of any obstacle within the crane's
    reach (the deck stacks, the quay's containers, the hull, a superstructure).  The carry reach
-   is tried at the start's and at the goal's reach, the shorter chain first.
+   is tried at the start's reach, then at the goal's; the first chain that is clear is returned.
 
 The ship pose η is held over the plan (the IK and the quay are world-frame): plan at the pose the
 ship will be in (the transport planner's ``predicted`` equilibrium) or check at both.
@@ -164,7 +164,9 @@ class ChainPlanner:
         :meth:`sample`'s (the guaranteed values allow for the motion between them); otherwise
         (e.g. a trajectory sampled in time) the sampled values are all that is known."""
         table = clearance_table(q, L, eta, obstacle_list, self.geometry, load)
-        hull = next(b for b in obstacle_list if b.kind == "hull")
+        hull = next((b for b in obstacle_list if b.kind == "hull"), None)
+        if hull is None:
+            raise ValueError("the obstacle list has no hull (clearance.obstacles adds it): the link-deck check needs it")
         selfd = self_distances(q, L, eta, self.geometry, load, hull)
         dm = self.cp.sample_spacing if margins else 0.0
         return PathCheck(table[0], selfd[0], 0.5 * dm, dm, len(L))
@@ -247,7 +249,7 @@ class ChainPlanner:
         if c.distance < self.cp.clearance:
             raise NoClearPath(f"{what} pose refused: the {c.element} is {c.distance:.3f} m from {c.obstacle} "
                               f"(clearance {self.cp.clearance} m)", c.element, c.obstacle, c.distance, self.cp.clearance)
-        if s.distance < self.cp.self_clearance or (self.cp.self_clearance == 0.0 and s.distance <= 0.0):
+        if s.distance <= 0.0 or s.distance < self.cp.self_clearance:      # distances are 0 at contact
             raise NoClearPath(f"{what} pose refused: self-collision, the {s.element} touches the {s.obstacle} "
                               f"({s.distance:.3f} m)", s.element, s.obstacle, s.distance, self.cp.self_clearance)
 
@@ -259,7 +261,7 @@ class ChainPlanner:
         reaches = [math.hypot(*fk[0, 0:2]), math.hypot(*fk[1, 0:2])]
         slew0 = start.q[0]
         slew_g = slew0 + math.remainder(goal.q[0] - slew0, 2.0 * math.pi)
-        for r in sorted(set(round(v, 6) for v in reaches), key=lambda v: abs(v - reaches[0]) + abs(v - reaches[1])):
+        for r in dict.fromkeys(round(v, 6) for v in reaches):         # the start's reach, then the goal's
             L_c = min(start.L, goal.L)
             z_top = self.highest_tip(slew0, r, eta)
             z_top_g = self.highest_tip(slew_g, r, eta)

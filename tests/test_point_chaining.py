@@ -135,19 +135,23 @@ def test_the_sampling_bounds_the_motion_between_samples():
         assert step <= PLANNER.cp.sample_spacing
 
 
-def test_a_locked_container_is_carried_clear_too(chained):
+def test_a_locked_container_is_carried_clear_too():
     """The spreader with a 20 ft box under it hangs 2.591 m deeper and stretches the wire more
-    (ε = m g / EA: 6500 kg against 1500 kg on 5 m, 0.390 m): the carry height rises by both."""
+    (ε = m g / EA, 6500 kg: 0.101): at the start's 21.03 m reach the crane cannot lift the tip that
+    much higher, so the chain hoists the wire for the slew.  The load's bottom then passes
+    clearance + sample_spacing + carry_margin = 1.6 m over the stack's top (1e-6 m: the tip's
+    height is bisected to 1 mm, the wire then set to match it exactly)."""
     boxed = Load.with_container(PARAMS)
     path = PLANNER.plan_to_tip(Q0, L0, TIP_GOAL, L0, LEVEL, OBSTACLES, boxed)
     q, L = played(path)
     c = PLANNER.check_samples(q, L, LEVEL, OBSTACLES, boxed, margins=False).closest
-    empty = chained
-    lift = PLANNER.geometry.body_points(np.array([path.waypoints[1].q, empty.waypoints[1].q]))[3][:, 2]
-    print(f"\nwith a container: {c.element}-{c.obstacle} {c.distance:.3f} m; carry tip {lift[0]:.2f} m vs {lift[1]:.2f} m empty")
+    carry = path.waypoints[1]
+    print(f"\nwith a container: {c.element}-{c.obstacle} {c.distance:.3f} m; wire hoisted {L0} -> {carry.L:.3f} m for the slew")
     assert c.distance >= 1.0
-    extra = 2.591 + L0 * (6500.0 - 1500.0) * 9.81 / PARAMS.wire.EA
-    assert lift[0] - lift[1] == pytest.approx(extra, abs=1e-6)   # same wire, same obstacle top: IK to 1 µm
+    assert PLANNER.chain.carry_wire_length_min <= carry.L < L0
+    centre, _, half = PLANNER.geometry.elements(np.array([carry.q]), [carry.L], LEVEL, boxed)["load"]
+    top_d3 = PARAMS.ship.deck_height + 3 * 2.591
+    assert centre[0, 2] - half[2] - top_d3 == pytest.approx(1.0 + 0.1 + 0.5, abs=1e-6)
 
 
 def test_an_unreachable_goal_is_refused_with_the_shortfall():
@@ -159,6 +163,14 @@ def test_an_unreachable_goal_is_refused_with_the_shortfall():
 def test_a_goal_outside_the_joint_ranges_is_refused():
     with pytest.raises(ValueError, match="goal pose refused: knuckle"):
         PLANNER.plan(Q0, L0, [math.pi / 2, 0.7, -3.0], L0, LEVEL, OBSTACLES, SPREADER)
+
+
+def test_a_self_colliding_goal_is_refused():
+    """The wire hauled to its 0.5 m minimum under a horizontal jib: the spreader's top 0.359 m below
+    the tip, inside the jib's 0.50 m capsule."""
+    with pytest.raises(NoClearPath, match="goal pose refused: self-collision, the load touches the jib") as e:
+        PLANNER.plan(Q0, L0, [math.pi / 2, 0.3, -0.3], 0.5, LEVEL, OBSTACLES, SPREADER)
+    assert e.value.clearance == 0.0
 
 
 def test_a_goal_at_the_quay_container_is_refused_with_the_clearance_found():
