@@ -89,6 +89,7 @@ class PathCheck:
     obstacle_margin: float   # m, subtracted from sampled obstacle distances
     self_margin: float       # m, subtracted from sampled self distances
     samples: int
+    tip_height: float = math.inf   # m, the lowest sampled tip above the deck plane (body z)
 
     @property
     def guaranteed(self) -> float:
@@ -169,10 +170,14 @@ class ChainPlanner:
             raise ValueError("the obstacle list has no hull (clearance.obstacles adds it): the link-deck check needs it")
         selfd = self_distances(q, L, eta, self.geometry, load, hull)
         dm = self.cp.sample_spacing if margins else 0.0
-        return PathCheck(table[0], selfd[0], 0.5 * dm, dm, len(L))
+        tip_z = float(self.geometry.body_points(np.atleast_2d(q))[3][:, 2].min())
+        return PathCheck(table[0], selfd[0], 0.5 * dm, dm, len(L), tip_z)
 
     def is_clear(self, check: PathCheck) -> bool:
-        return check.guaranteed >= self.cp.clearance and check.guaranteed_self >= self.cp.self_clearance
+        """Clear of every obstacle and of itself, and the tip no lower over the deck plane than the
+        plant allows (actuators.tip_deck_clearance; a point of the jib moves ≤ δ between samples)."""
+        tip_ok = check.tip_height - check.self_margin >= self.params.actuators.tip_deck_clearance
+        return check.guaranteed >= self.cp.clearance and check.guaranteed_self >= self.cp.self_clearance and tip_ok
 
     # -- timing ----------------------------------------------------------------------------
     def segment(self, a: Waypoint, b: Waypoint) -> Segment:
@@ -246,6 +251,9 @@ class ChainPlanner:
         chk = self.check_samples(np.asarray(wp.q, float)[None, :], np.array([wp.L]), eta, obstacle_list, load,
                                  margins=False)
         c, s = chk.closest, chk.closest_self
+        if chk.tip_height < self.params.actuators.tip_deck_clearance:
+            raise ValueError(f"{what} pose refused: the tip {chk.tip_height:.3f} m above the deck plane, below "
+                             f"actuators.tip_deck_clearance {self.params.actuators.tip_deck_clearance} m")
         if c.distance < self.cp.clearance:
             raise NoClearPath(f"{what} pose refused: the {c.element} is {c.distance:.3f} m from {c.obstacle} "
                               f"(clearance {self.cp.clearance} m)", c.element, c.obstacle, c.distance, self.cp.clearance)
@@ -313,7 +321,8 @@ class ChainPlanner:
             c, sc = chk.closest, chk.closest_self
             reasons.append(f"{kind}: the {c.element} comes {c.distance:.3f} m from {c.obstacle} (sampled; "
                            f"{self.cp.clearance + chk.obstacle_margin:.3f} m needed), self: {sc.element}–{sc.obstacle} "
-                           f"{sc.distance:.3f} m ({self.cp.self_clearance + chk.self_margin:.3f} m needed)")
+                           f"{sc.distance:.3f} m ({self.cp.self_clearance + chk.self_margin:.3f} m needed), "
+                           f"tip {chk.tip_height:.3f} m above the deck plane")
             if best is None or chk.guaranteed > best.guaranteed:
                 best = chk
         c = best.closest if best is not None else None

@@ -173,6 +173,15 @@ def test_a_self_colliding_goal_is_refused():
     assert e.value.clearance == 0.0
 
 
+def test_a_goal_below_the_plants_tip_deck_clearance_is_refused():
+    """Tip 0.6 m above the deck plane over the port side (clear of the hull there): the plant keeps
+    the tip >= 1 m above it (model.yaml actuators.tip_deck_clearance), so the planner does too."""
+    from control_common.inverse_kinematics import inverse_kinematics
+    q = inverse_kinematics([0.0, 20.0, 0.6], PARAMS.crane, slew_near=math.pi / 2)
+    with pytest.raises(ValueError, match=r"goal pose refused: the tip 0\.600 m above the deck plane"):
+        PLANNER.plan(Q0, L0, q, 0.5, LEVEL, obstacles(PARAMS, LEVEL, quay=False), SPREADER)
+
+
 def test_a_goal_at_the_quay_container_is_refused_with_the_clearance_found():
     """Tip 5.5 m above the quay box's top with 5 m of wire: the spreader's bottom 5.5 - 5.117 - 0.152
     = 0.231 m above it (hand computed)."""
