@@ -299,12 +299,15 @@ class ChainPlanner:
              load: Load) -> ChainedPath:
         """A clear chain from (q_start rad, L_start m) to (q_goal, L_goal) at ship pose η.
 
-        Raises ValueError for a goal (or start) outside the joint ranges, :class:`NoClearPath`
+        The goal's slew is taken as its equivalent (mod 2π) nearest the start's (the slew turns
+        the short way round).  Raises ValueError for a goal (or start) outside the joint ranges, :class:`NoClearPath`
         (a ValueError) for a goal or start within the clearance of an obstacle or in
         self-collision, and when no chain tried keeps the clearance (naming the closest pair)."""
         eta = np.asarray(eta, float)
         start = Waypoint(tuple(float(v) for v in q_start), float(L_start), "start")
-        goal = Waypoint(tuple(float(v) for v in q_goal), float(L_goal), "goal")
+        qg = [float(v) for v in q_goal]
+        qg[0] = start.q[0] + math.remainder(qg[0] - start.q[0], 2.0 * math.pi)   # the short way round
+        goal = Waypoint(tuple(qg), float(L_goal), "goal")
         self._check_end(start, "start", eta, obstacle_list, load)
         self._check_end(goal, "goal", eta, obstacle_list, load)
         best, reasons = None, []

@@ -217,6 +217,13 @@ def test_the_clearance_is_configurable(tmp_path, chained):
     assert chained.check.closest.distance < 2.0      # the default 1 m plan comes closer
 
 
+def test_the_slew_turns_the_short_way_round(chained):
+    """A goal given with its slew 2π off (the same pose) is planned to the same chain."""
+    goal = list(chained.waypoints[-1].q)
+    path = PLANNER.plan(Q0, L0, [goal[0] - 2 * math.pi, goal[1], goal[2]], L0, LEVEL, OBSTACLES, SPREADER)
+    np.testing.assert_allclose([w.q for w in path.waypoints], [w.q for w in chained.waypoints], atol=1e-12)
+
+
 def test_a_clear_direct_move_stays_one_segment():
     """Without the stack the straight quintic is clear and is kept as it is."""
     obs = obstacles(PARAMS, LEVEL, ContainerYard.from_poses(PARAMS, [("Q1", 5000.0, "world", (0.0, 20.0, 5.099, 0.0))]))
