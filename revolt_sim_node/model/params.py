@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .ballast import BallastParams
+from .spreader_yaw import SpreaderYawParams
 from ..parameters import ParameterError, build_dataclass, load_sections  # noqa: F401
 
 DEFAULT_MODEL_FILE = Path(__file__).resolve().parent.parent / "params" / "model.yaml"
@@ -295,6 +296,7 @@ class ModelParams:
     ballast: BallastParams
     containers: ContainersParams
     twistlocks: TwistlockParams
+    spreader_yaw: SpreaderYawParams
     source_files: tuple[str, ...] = ()
     provenance: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
 
@@ -333,6 +335,7 @@ _SECTIONS = {
     "ballast": BallastParams,
     "containers": ContainersParams,
     "twistlocks": TwistlockParams,
+    "spreader_yaw": SpreaderYawParams,
 }
 
 

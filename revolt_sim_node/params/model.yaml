@@ -248,3 +248,28 @@ twistlocks:
   yaw_tolerance: {value: 1.0, unit: deg, source: "issue 13: the spreader's yaw within +-1 deg of the container's, modulo a half turn (the four corner castings are symmetric under it); 1 deg turns a casting 3.15 m from the centre by 5.5 cm, the order of the aperture's clearance with the landing guides"}
   landed_tolerance: {value: 0.01, unit: m, source: "project choice: the landed sensors report contact when the spreader's bottom is within 1 cm of the container's top (the contact's resting penetration is 2.9 mm)"}
   slack_tension: {value: 1500.0, unit: N, source: "project choice: the wire is slack below ~10 % of the empty spreader's weight (1500 kg x 9.81 = 14.7 kN): the spreader rests on the container, not on the wire"}
+
+spreader_yaw:
+  # The spreader's yaw about the wire and its rotator (issue 13; revolt_sim_node/model/spreader_yaw.py;
+  # used only in a run with the rotator: Simulation(spreader_yaw=True)).  The spreader (and a locked
+  # container) is a rigid box turning about the vertical wire: I = m (a^2 + b^2) / 12 from
+  # spreader.mass/length/width (5388 kg m^2) plus the container's (20 ft, 5 t: 17 768 kg m^2).
+  # The actuator is a ROTATOR, not tugger wires.  The thesis (ch. 2.1, §9 'Model tugger wires to
+  # control rotations of spreader mechanism') names tugger wires; they are offshore practice (tag
+  # lines and tagline winches on the crane), while harbour cranes that work containers with a hook
+  # (mobile harbour cranes) hang the spreader on a hydraulic rotator, and knuckle-boom loader cranes
+  # carry rotators under the jib.  Chosen because (1) a rotator gives a pure torque about the wire:
+  # the yaw stays one degree of freedom decoupled from the pendulum, where a tugger's tension pulls
+  # the load sideways and fights the sway controller (the thesis' §9 already finds its sway and
+  # station-keeping loops competing); (2) tuggers are tension-only (two opposed pairs, pretensioned)
+  # and their lever arm changes with the wire length, the slew and the load's swing; (3) tuggers are
+  # fixed to the crane, which turns with the ship, so holding a world yaw while the ship yaws needs
+  # their lengths to follow; the rotator turns endlessly.  Against it: its reaction needs a hook
+  # block held in yaw by the jib head (assumed; a single-fall hook would spin), and it goes into the
+  # crane, not the deck (<= 2 kN m: not fed back to the ship, whose D66 is 1.6e7 N m s/rad).
+  swivel_stiffness: {value: 0.0, unit: N*m/rad, source: "issue 13: the hook has a swivel, the wire gives no torsional stiffness (a twisting multi-fall reeving would; set it to study one)"}
+  swivel_damping: {value: 20.0, unit: N*m*s/rad, source: "estimate: the swivel's thrust ball bearing drags with M = mu P d_m / 2 (SKF's friction coefficient mu ~ 0.0013 for thrust ball bearings; P = 14.7 kN empty to 64 kN with 5 t; d_m ~ 0.15 m): 1.4-6.2 N m, taken as viscous at 0.1-0.3 rad/s of rate relative to the hook"}
+  air_drag_coefficient: {value: 1.0, unit: "-", source: "the long faces of the spreader (6.096 x 0.3048 m) and of a container (6.058 x 2.591 m) moving broadside in yaw: a blunt rectangular block, 0.9-1.0 (Hoerner 1965, Fluid-Dynamic Drag, ch. 3; as wind_loads.spreader_drag_coefficients x, y); the air density is wind_loads.air_density"}
+  air_reference_rate: {value: 0.1, unit: rad/s, source: "project choice: the quadratic air torque rho C_d h L^4/64 psidot|psidot| is linearised by its secant at the rotator's working rate (a 30 deg turn peaks at 0.1-0.3 rad/s): c_air 0.81 N m s/rad (spreader) + 6.7 (a 20 ft container); at 0.3 rad/s the true torque is 3x the linear one, 6.7 N m with a container, 0.3 % of the rotator's limit"}
+  rotator_torque_max: {value: 2000.0, unit: N*m, source: "estimate (no maker's figure in the project's sources), sized for the 5 t safe working load: I = 23 156 kg m^2 accelerates at 0.086 rad/s^2, a 90 deg turn bang-bang in 8.5 s peaking at 0.37 rad/s (3.5 rpm); the empty spreader at 0.37 rad/s^2; of the order of the hydraulic rotators of loader cranes (a few kN m)"}
+  rotator_time_constant: {value: 0.3, unit: s, source: "estimate: a hydraulic rotator's torque (its motor's pressure) follows a proportional valve's command as a first-order lag: the valve's ~0.1 s step response plus the oil column's compliance; an electric drive would be faster"}
