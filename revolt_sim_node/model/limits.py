@@ -23,7 +23,7 @@ from .params import ActuatorParams
 
 JOINTS = ("slew", "luff", "knuckle")
 #: Issue kinds, in the order they are checked.
-KINDS = ("invalid", "rate_clamped", "joint_limit", "deck", "wire_limit")
+KINDS = ("invalid", "rate_clamped", "joint_limit", "deck", "wire_limit", "torque_clamped")
 
 
 class CommandIssue(NamedTuple):
@@ -71,6 +71,19 @@ def check_ballast_flow(value, max_flow: float) -> tuple[float, CommandIssue | No
         c = math.copysign(max_flow, v)
         return c, CommandIssue("rate_clamped", f"ballast pump command {v:.6g} kg/s beyond the pump's "
                                                f"{max_flow:.6g} kg/s; applied {c:.6g} kg/s")
+    return v, None
+
+
+def check_rotator_torque(value, max_torque: float) -> tuple[float, CommandIssue | None]:
+    """The spreader rotator's torque command (N m, about world +z) as the rotator applies it:
+    not one finite number -> 0 (``invalid``); beyond ±``max_torque`` -> clamped (``torque_clamped``)."""
+    v, why = _as_speed(value)
+    if v is None:
+        return 0.0, CommandIssue("invalid", why.replace("winch command", "rotator torque command") + "; rotator held at 0")
+    if abs(v) > max_torque:
+        c = math.copysign(max_torque, v)
+        return c, CommandIssue("torque_clamped", f"rotator torque command {v:.6g} N m beyond the rotator's "
+                                                 f"{max_torque:.6g} N m; applied {c:.6g} N m")
     return v, None
 
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import kernel as K
 from .ballast import BallastTanks, heeling_moment
-from .limits import CheckedCommand, check_ballast_flow, check_command
+from .limits import CheckedCommand, check_ballast_flow, check_command, check_rotator_torque
 from ..validation import finite_vector
 from .params import ModelParams, compute_substeps, load_params
 from .rotations import rot_zyx
@@ -290,6 +290,10 @@ class Simulation:
         initial pose (every line at its pretension there); without ``ship_pose`` that pose is
         the static equilibrium at the quay (:func:`moored_equilibrium`).  A built
         :class:`~.mooring.QuayMooring` is used as it is.  None / ``"none"``: no mooring.
+    rotator : bool
+        The spreader's yaw about the wire and its rotator (:mod:`.spreader_yaw`, model.yaml
+        ``spreader_yaw``): integrated after each tick, decoupled from the pendulum.  Off by
+        default: a run without it is what it was (the spreader has no yaw).
     """
 
     def __init__(self, params: ModelParams | None = None, *, joints=THESIS_START_JOINTS,
@@ -298,7 +302,7 @@ class Simulation:
                  fixed_ship: bool = False, gravity: bool = True, hydrostatics: bool = True,
                  contact: bool = True, control_period: float | None = None,
                  physics_step: float | None = None, hydrodynamics: str = "thesis", waves=None, hydro=None,
-                 mooring=None, wind=None, current=None, ballast: bool = False):
+                 mooring=None, wind=None, current=None, ballast: bool = False, rotator: bool = False):
         self.params = params if params is not None else load_params()
         if hydrodynamics not in HYDRODYNAMICS:
             raise ValueError(f"hydrodynamics must be one of {', '.join(HYDRODYNAMICS)}, got {hydrodynamics!r}")
@@ -391,10 +395,12 @@ class Simulation:
         self.ballast = BallastTanks(self.params.ballast) if ballast else None
         self._tick = 0
         self._obs = K.observe(self._x, self._u, self._P)
+        # the spreader's yaw and its rotator (model/spreader_yaw.py): only in a run with the rotator
+        self.yaw_plant = self._new_spreader_yaw() if rotator else None
 
     # -- stepping -----------------------------------------------------------------
     def step(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
-             spreader_force=None, ballast_flow: float = 0.0) -> None:
+             spreader_force=None, ballast_flow: float = 0.0, rotator_torque: float = 0.0) -> None:
         """Advance one control tick with the commands held.
 
         joint_rates : q̇_c command [slew, luff, knuckle], rad/s.
@@ -405,6 +411,8 @@ class Simulation:
         ballast_flow : the anti-heeling pump's flow command, kg/s to port (a run with
             ``ballast``; clamped to the pump's rating).  The tanks' heeling moment at the
             tick's mean transfer (trapezoid) is held over the tick with the external moment.
+        rotator_torque : the spreader rotator's torque command, N m about world +z (a run with
+            the ``rotator``; clamped to its limit; a non-zero one without a rotator raises).
 
         A wrongly shaped or non-finite command raises ``ValueError`` naming it and leaves
         the state untouched; a diverged integration raises :class:`SimulationDiverged`.
@@ -419,6 +427,7 @@ class Simulation:
         if u[K.U_LD] < 0.0 and self._x[K.X_L] + u[K.U_LD] * self.control_period <= 0.0:
             raise ValueError(f"winch_speed {u[K.U_LD]} m/s would reel the wire in to zero length "
                              f"(length {self._x[K.X_L]:.3f} m)")
+        rotator_cmd = self._rotator_command(rotator_torque)
         tanks = None
         if self.ballast is not None:
             flow = _scalar(ballast_flow, "ballast_flow")
@@ -440,6 +449,8 @@ class Simulation:
         self._obs = obs
         if tanks is not None:
             self.ballast = tanks
+        if self.yaw_plant is not None:
+            self._advance_spreader_yaw(rotator_cmd)
         self._tick += 1
 
     def check_command(self, joint_rates, winch_speed) -> CheckedCommand:
@@ -449,7 +460,7 @@ class Simulation:
                              tip_height=lambda q: float(self.model.crane_tip(q)[2]))
 
     def step_checked(self, joint_rates=(0.0, 0.0, 0.0), winch_speed: float = 0.0, external=None,
-                     spreader_force=None, ballast_flow=0.0) -> CheckedCommand:
+                     spreader_force=None, ballast_flow=0.0, rotator_torque=0.0) -> CheckedCommand:
         """Advance one tick with an untrusted command: :meth:`check_command`, then :meth:`step`.
 
         A bad command never raises (it is held at zero and reported in the returned
@@ -457,6 +468,8 @@ class Simulation:
         :meth:`step`.  :meth:`step` itself is the ideal actuator for verification.
         ``ballast_flow`` (kg/s, a run with ballast): non-finite or not one number is held at
         zero (``invalid``), beyond the pump's rating clamped (``rate_clamped``), each an issue.
+        ``rotator_torque`` (N m, a run with the rotator): likewise held at zero or clamped to the
+        rotator's limit (``torque_clamped``); ignored without a rotator.
         """
         cmd = self.check_command(joint_rates, winch_speed)
         flow = 0.0
@@ -464,8 +477,13 @@ class Simulation:
             flow, issue = check_ballast_flow(ballast_flow, self.ballast.params.pump_max_flow)
             if issue is not None:
                 cmd = cmd._replace(issues=cmd.issues + (issue,))
+        torque = 0.0
+        if self.yaw_plant is not None:
+            torque, issue = check_rotator_torque(rotator_torque, self.params.spreader_yaw.rotator_torque_max)
+            if issue is not None:
+                cmd = cmd._replace(issues=cmd.issues + (issue,))
         self.step(cmd.joint_rates, cmd.winch_speed, external=external, spreader_force=spreader_force,
-                  ballast_flow=flow)
+                  ballast_flow=flow, rotator_torque=torque)
         return cmd
 
     def move_container(self, top_centre) -> None:
@@ -553,6 +571,56 @@ class Simulation:
     def fluid_memory(self) -> np.ndarray:
         """ξ, the fluid memory's states (empty unless cummins)."""
         return self._x[K.NX:].copy()
+
+    # -- the spreader's yaw and its rotator (issue 13; model/spreader_yaw.py) ---------------
+    def _new_spreader_yaw(self):
+        """The yaw plant at the start: the spreader's yaw along the jib head's (its hook
+        block's) heading, at rest, the rotator's torque zero."""
+        from .spreader_yaw import SpreaderYaw, hook_yaw
+        hook = hook_yaw(self._x[K.X_ETA:K.X_ETA + 6], float(self._x[K.X_Q]))
+        return SpreaderYaw(self.params.spreader_yaw, self.params.spreader, self.params.wind_loads.air_density,
+                           self.control_period, yaw=hook, hook=hook)
+
+    def _rotator_command(self, rotator_torque) -> float:
+        """The rotator's torque command for :meth:`step` (N m), checked before anything moves."""
+        torque = _scalar(rotator_torque, "rotator_torque")
+        if self.yaw_plant is None and torque != 0.0:
+            raise ValueError(f"rotator_torque {torque} N m in a run without the rotator (Simulation(rotator=True))")
+        return torque
+
+    def _advance_spreader_yaw(self, torque: float) -> None:
+        """One tick of the yaw (exact for the held command, the hook block turning at the
+        tick's mean rate to the jib head's heading at the tick's end)."""
+        from .spreader_yaw import hook_yaw
+        self.yaw_plant.advance(torque, hook_yaw(self._x[K.X_ETA:K.X_ETA + 6], float(self._x[K.X_Q])))
+
+    def attach_yaw_payload(self, mass: float) -> float | None:
+        """A locked 20 ft container of ``mass`` (kg) now turns with the spreader: its box's
+        yaw inertia (returned, kg m²) adds to the spreader's.  None (and nothing) without the rotator."""
+        if self.yaw_plant is None:
+            return None
+        c = self.params.containers
+        return self.yaw_plant.attach_payload(float(mass), c.length_20ft, c.width_20ft, c.height_20ft)
+
+    def detach_yaw_payload(self) -> None:
+        """The container no longer turns with the spreader (nothing without the rotator)."""
+        if self.yaw_plant is not None:
+            self.yaw_plant.detach_payload()
+
+    @property
+    def spreader_yaw(self) -> float:
+        """The spreader's world yaw, rad (continuous, not wrapped); 0 without the rotator."""
+        return 0.0 if self.yaw_plant is None else self.yaw_plant.yaw
+
+    @property
+    def spreader_yaw_rate(self) -> float:
+        """rad/s about world +z; 0 without the rotator."""
+        return 0.0 if self.yaw_plant is None else self.yaw_plant.rate
+
+    @property
+    def rotator_torque(self) -> float:
+        """The rotator's torque on the spreader now, N m about world +z; 0 without the rotator."""
+        return 0.0 if self.yaw_plant is None else self.yaw_plant.torque
 
     # -- named accessors (copies) ---------------------------------------------------
     @property
