@@ -39,7 +39,7 @@ from msgs_py import records as R
 from msgs_py.cdr import VAR, Reader, Var, Writer
 from msgs_py.errors import CodecError, ConversionError
 from msgs_py.timing import NS_PER_S, sec_nanosec
-from msgs_py.topics import BALLAST_JOINT, CRANE_JOINTS, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
+from msgs_py.topics import BALLAST_JOINT, CRANE_JOINTS, ROTATOR_JOINT, SHIP_FRAME, WINCH_JOINT, WORLD_FRAME
 from revolt_sim_node.model.rotations import quaternion_from_rpy
 
 _MAX_SHAPES = 64
@@ -166,9 +166,30 @@ def encode_crane_joint_state(t: float, q, qd) -> bytes:
     return _crane_joint_state(*sec_nanosec(t), *_three(q, "q"), *_three(qd, "qd"))
 
 
-def encode_joint_rate_cmd(t: float, qd_cmd) -> bytes:
-    """``/crane/joint_rate_cmd``: commanded joint rates (rad/s) of slew, luff, knuckle."""
-    return _joint_rate_cmd(*sec_nanosec(t), *_three(qd_cmd, "qd_cmd"))
+_joint_rate_rotator_cmd = _joint_state_writer(CRANE_JOINTS + (ROTATOR_JOINT,), ("velocity", "effort"))
+
+
+def encode_joint_rate_cmd(t: float, qd_cmd, rotator_torque: float | None = None) -> bytes:
+    """``/crane/joint_rate_cmd``: commanded joint rates (rad/s) of slew, luff, knuckle.
+
+    ``rotator_torque`` (N m, only in a run with the spreader rotator): a fourth name
+    ``spreader_rotator`` whose effort is the torque command; its velocity entry and the crane
+    joints' efforts are 0 and mean nothing.  None: the three-joint message, byte for byte."""
+    if rotator_torque is None:
+        return _joint_rate_cmd(*sec_nanosec(t), *_three(qd_cmd, "qd_cmd"))
+    torque = float(rotator_torque)
+    return _joint_rate_rotator_cmd(*sec_nanosec(t), *_three(qd_cmd, "qd_cmd"), 0.0, 0.0, 0.0, 0.0, torque)
+
+
+def decode_rotator_torque(data: bytes) -> float | None:
+    """The rotator's torque command (N m) of a ``/crane/joint_rate_cmd``, or None if the
+    message has no ``spreader_rotator`` (a run without the rotator) or no effort for it
+    (CodecError if the message is no JointState)."""
+    js = decode_joint_state(data)
+    if ROTATOR_JOINT not in js.names:
+        return None
+    i = js.names.index(ROTATOR_JOINT)
+    return float(js.effort[i]) if js.effort.size > i else None
 
 
 def encode_winch_state(t: float, length: float, payout: float, tension: float) -> bytes:

@@ -28,6 +28,9 @@ from typing import Any
 CRANE_JOINTS: tuple[str, str, str] = ("slew", "luff", "knuckle")
 #: Joint name of the winch (position = unstretched wire length).
 WINCH_JOINT = "winch"
+#: The spreader rotator's name in ``/crane/joint_rate_cmd`` (effort = torque command), only in a
+#: run with the rotator (issue 13).
+ROTATOR_JOINT = "spreader_rotator"
 #: Inertial frame id and ship body frame id.
 WORLD_FRAME = "world"
 SHIP_FRAME = "revolt"
@@ -115,7 +118,9 @@ CRANE_TIP = TopicSpec("/crane/tip", "geometry_msgs/msg/PointStamped", STATE,
 SPREADER_ODOM = TopicSpec(
     "/spreader/odom", "nav_msgs/msg/Odometry", STATE, "revolt_sim_node",
     "spreader CoG position in world (m) and velocity (m/s, world axes: the spreader does not "
-    "rotate); child_frame_id 'spreader'")
+    "rotate); child_frame_id 'spreader'. In a run with the spreader rotator (issue 13): orientation = "
+    "the spreader's world yaw about +z (roll, pitch 0) and angular.z = its yaw rate (rad/s); the "
+    "linear velocity stays in world axes")
 WINCH_STATE = TopicSpec(
     "/winch/state", "sensor_msgs/msg/JointState", STATE, "revolt_sim_node",
     "name winch: position = unstretched wire length (m), velocity = payout (m/s), "
@@ -125,7 +130,10 @@ LOADING_TARGET = TopicSpec("/loading/target", "geometry_msgs/msg/PointStamped", 
 FSM_STATE = TopicSpec("/fsm/state", "std_msgs/msg/String", LATCHED, "fsm_node",
                       "current FSM state, one of FSM_STATES (published on change)")
 JOINT_RATE_CMD = TopicSpec("/crane/joint_rate_cmd", "sensor_msgs/msg/JointState", COMMAND,
-                           "crane_control_node", "velocity = commanded joint rates (rad/s)")
+                           "crane_control_node", "velocity = commanded joint rates (rad/s). In a run "
+                           "with the spreader rotator (issue 13) a fourth name spreader_rotator: its effort "
+                           "= the rotator's torque command (N m about world +z), its velocity 0 and the "
+                           "crane joints' efforts 0 (unused): the command stays one lockstep input")
 WINCH_SPEED_CMD = TopicSpec("/winch/speed_cmd", "sensor_msgs/msg/JointState", COMMAND,
                             "winch_node", "name winch, velocity = commanded payout (m/s)")
 MARKERS = TopicSpec("/visualization/markers", "visualization_msgs/msg/MarkerArray",

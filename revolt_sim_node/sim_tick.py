@@ -19,7 +19,9 @@ What is published when:
   when the run has wind (``sim.wind``: the wind at 10 m the plant holds over the tick),
   ``/containers/poses`` when the scenario has containers (``scenario.containers``, DESIGN §10:
   :attr:`SimTick.yard`, their world poses at the tick's ship pose; they are also drawn in
-  ``/visualization/markers``, ns ``containers``);
+  ``/visualization/markers``, ns ``containers``); in a run with the spreader rotator
+  (``sim.yaw_plant``, :attr:`SimTick.rotator`) ``/spreader/odom`` carries the spreader's world
+  yaw and yaw rate (otherwise identity and zero, the bytes of before);
 * on a command issue that starts (a clamp, a non-finite value, ...): a WARN on
   ``/diagnostics``; at the end: the ``finished`` diagnostic (sim-time facts only).
 """
@@ -95,6 +97,8 @@ class SimTick:
         self.wind = getattr(sim, "wind", None)
         self.ballast = getattr(sim, "ballast", None) is not None
         self.yard = container_yard(sim.params, getattr(scenario, "containers", ()))
+        #: the run has the spreader rotator (its yaw in /spreader/odom, its torque in /crane/joint_rate_cmd)
+        self.rotator = getattr(sim, "yaw_plant", None) is not None
 
     @property
     def publishes(self) -> tuple:
@@ -128,8 +132,7 @@ class SimTick:
             (T.SHIP_ODOM, encode_odometry(t, eta[0:3], eta[3:6], nu[0:3], nu[3:6])),
             (T.CRANE_JOINT_STATES, encode_crane_joint_state(t, sim.joint_angles, sim.joint_rates)),
             (T.CRANE_TIP, encode_point_stamped(t, sim.crane_tip)),
-            (T.SPREADER_ODOM, encode_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity,
-                                              (0.0, 0.0, 0.0), child_frame_id=T.SPREADER_FRAME)),
+            (T.SPREADER_ODOM, self._spreader_odometry(t)),
             (T.WINCH_STATE, encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension)),
         ]
         if self.ballast:
@@ -157,6 +160,16 @@ class SimTick:
             out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
         return out
 
+    def _spreader_odometry(self, t: float) -> bytes:
+        """``/spreader/odom``: without the rotator no orientation and no rate (the bytes of a run
+        without it); with it the spreader's world yaw and yaw rate (issue 13)."""
+        sim = self.sim
+        if not self.rotator:
+            return encode_odometry(t, sim.spreader_position, (0.0, 0.0, 0.0), sim.spreader_velocity, (0.0, 0.0, 0.0),
+                                   child_frame_id=T.SPREADER_FRAME)
+        return encode_odometry(t, sim.spreader_position, (0.0, 0.0, sim.spreader_yaw), sim.spreader_velocity,
+                               (0.0, 0.0, sim.spreader_yaw_rate), child_frame_id=T.SPREADER_FRAME)
+
     def watchdog_message(self, entries: Iterable[WatchdogEntry]) -> Message:
         """``/revolt_sim/watchdog``: every command input's state, stamped now."""
         return T.WATCHDOG, encode_command_watchdog(self.sim.time, entries)
@@ -175,15 +188,17 @@ class SimTick:
         return self.diagnostic("OK", "finished", values)
 
     # -- stepping --------------------------------------------------------------------
-    def step(self, joint_rates, winch_speed: float, ballast_flow: float = 0.0) -> list[str]:
-        """Integrate one tick with the held commands through the actuator checks; returns
+    def step(self, joint_rates, winch_speed: float, ballast_flow: float = 0.0, rotator_torque=None) -> list[str]:
+        """Integrate one tick with the held commands through the actuator checks (``rotator_torque``,
+        N m: the rotator's, decoded from ``/crane/joint_rate_cmd`` in a run with it; None = 0); returns
         the command issues that start this tick, as text for a WARN on ``/diagnostics``
         (:meth:`diagnostic`).  Raises :class:`~revolt_sim_node.model.SimulationDiverged`
         (the state stays at the last finite one)."""
         sim = self.sim
         t = sim.time
+        extra = {"rotator_torque": 0.0 if rotator_torque is None else rotator_torque} if self.rotator else {}
         cmd = sim.step_checked(joint_rates, winch_speed, external=self.scenario.ship_wrench(t),
-                               spreader_force=self.scenario.spreader_force(t), ballast_flow=ballast_flow)
+                               spreader_force=self.scenario.spreader_force(t), ballast_flow=ballast_flow, **extra)
         out = []
         kinds = {i.kind for i in cmd.issues}
         for i in cmd.issues:
