@@ -7,6 +7,7 @@ the same code on the same bytes.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -20,6 +21,7 @@ from revolt_sim_node.model.rotations import rot_zyx
 
 from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController
+from .spreader_yaw_control import SpreaderYawController, YawCommand, load_inertia, slot_world_yaw
 from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_above
 from control_common.transport import TransportPlanner
 
@@ -33,11 +35,14 @@ class CraneTickOutput:
     q_ref: np.ndarray | None         # point-to-point reference of this tick (rad, rad/s, rad/s²)
     qd_ref: np.ndarray | None
     qdd_ref: np.ndarray | None
+    rotator_torque: float | None = None   # N m, the spreader rotator's command (None: a run without it)
+    yaw: YawCommand | None = None         # the yaw controller's details (None: no rotator or no target)
 
 
 class CraneTick:
     def __init__(self, model_params: ModelParams, dt: float, params: CraneControlParams, planner: TransportPlanner, *,
-                 sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None):
+                 sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
+                 rotator=None):
         """``params``: the crane controller's parameters (the run's profile,
         :mod:`revolt_sim_node.runs.profile`); ``planner``: the transport planner (the FSM
         checks reach with the same one).  ``sway_compensation`` false removes the sway term
@@ -46,7 +51,13 @@ class CraneTick:
         enables keep running.  ``station_keeping`` false switches crane-tip station keeping
         off in every state (the crane standing still while the wire is controlled, §8.4).
         Whether the crane takes part in heave compensation is in ``params``
-        (``sway_control.ship_feedforward``, set by the run profile)."""
+        (``sway_control.ship_feedforward``, set by the run profile).
+
+        ``rotator`` (a run with the spreader rotator, issue 13): ``(slot_yaw rad, frame)`` of the
+        load's slot (``world`` or ``ship``); the tick then also commands the rotator's torque
+        (:mod:`.spreader_yaw_control`) in every FSM state but ABORTED, from the spreader's
+        measured yaw, for a load of :attr:`yaw_payload_mass` kg on the twistlocks (0: the empty
+        spreader; whoever locks a container sets it)."""
         self.params = params
         self.model = planner.model
         self.controller = CraneController(params, planner, dt)
@@ -55,13 +66,37 @@ class CraneTick:
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
         self._transport_since = math.nan
         self.plan_error = ""       # why the last transport could not be planned ("" = planned)
+        self.model_params = model_params
+        self.rotator = None if rotator is None else (float(rotator[0]), str(rotator[1]))
+        self.yaw_controller = None if rotator is None else SpreaderYawController.for_model(model_params)
+        self.yaw_payload_mass = 0.0   # kg, the container on the twistlocks (its box's inertia joins the spreader's)
 
     @property
     def transport_duration(self) -> float:
         return self.controller.planner.duration
 
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
-             target) -> CraneTickOutput:
+             target, spreader_yaw: float = 0.0, spreader_yaw_rate: float = 0.0) -> CraneTickOutput:
+        """``spreader_yaw`` (rad, world) and ``spreader_yaw_rate`` (rad/s): measured, read only
+        in a run with the rotator."""
+        out = self._crane(t, state=state, since=since, enabled=enabled, eta=eta, nu=nu, q=q, spreader=spreader,
+                          target=target)
+        if self.rotator is None:
+            return out
+        return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate)
+
+    def _with_rotator(self, out: CraneTickOutput, state: str, eta, nu, target, yaw: float,
+                      rate: float) -> CraneTickOutput:
+        """The tick's output with the rotator's torque: 0 without a target or in ABORTED."""
+        if target is None or state == "ABORTED":
+            return dataclasses.replace(out, rotator_torque=0.0)
+        ref, rate_ref = slot_world_yaw(self.rotator[0], self.rotator[1], eta, nu)
+        cmd = self.yaw_controller.update(ref, rate_ref, yaw, rate, load_inertia(self.model_params,
+                                                                              self.yaw_payload_mass))
+        return dataclasses.replace(out, rotator_torque=cmd.torque, yaw=cmd)
+
+    def _crane(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
+               target) -> CraneTickOutput:
         eta = np.asarray(eta, float)
         q = np.asarray(q, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
@@ -96,23 +131,25 @@ class CraneTick:
 INPUTS = {
     "ship": (T.SHIP_ODOM, decode_odometry),
     "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
-    "spreader": (T.SPREADER_ODOM, lambda data: decode_odometry(data).position),
+    "spreader": (T.SPREADER_ODOM, decode_odometry),
     "fsm": (T.FSM_STATUS, decode_fsm_status),
 }
 
 
 def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOutput:
     """:meth:`CraneTick.tick` from the decoded :data:`INPUTS` of tick ``t`` (s)."""
-    ship, fsm = inputs["ship"], inputs["fsm"]
+    ship, fsm, spreader = inputs["ship"], inputs["fsm"], inputs["spreader"]
     eta = np.concatenate([ship.position, ship.rpy])
     nu = np.concatenate([ship.linear, ship.angular])
     return logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
-                      q=inputs["joints"].position, spreader=inputs["spreader"], target=target)
+                      q=inputs["joints"].position, spreader=spreader.position, target=target,
+                      spreader_yaw=float(spreader.rpy[2]), spreader_yaw_rate=float(spreader.angular[2]))
 
 
 class CraneOutputs:
     """What ``crane_control_node`` publishes for each tick's output, as (topic, CDR bytes):
-    ``/crane/joint_rate_cmd`` always; the setpoints and errors (``/crane_control/*``) when
+    ``/crane/joint_rate_cmd`` always (with the rotator's torque as a fourth name in a run with
+    the rotator); the setpoints and errors (``/crane_control/*``) when
     the tick has them and ``wanted(topic)`` (the node: someone subscribes); the
     point-to-point goal once per planned move."""
 
@@ -124,7 +161,7 @@ class CraneOutputs:
         self._trajectory = None
 
     def messages(self, t: float, out: CraneTickOutput, trajectory, wanted=lambda spec: True) -> list:
-        msgs = [(T.JOINT_RATE_CMD, encode_joint_rate_cmd(t, out.joint_rates))]
+        msgs = [(T.JOINT_RATE_CMD, encode_joint_rate_cmd(t, out.joint_rates, out.rotator_torque))]
         if out.tip_setpoint is not None and wanted(T.TIP_SETPOINT):
             msgs.append((T.TIP_SETPOINT, encode_point_stamped(t, out.tip_setpoint)))
         cmd = out.command.tip if out.command is not None else None

@@ -42,7 +42,7 @@ import time
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_stamp_ns, decode_time_ns
+from msgs_py.codecs import decode_joint_state, decode_rotator_torque, decode_stamp_ns, decode_time_ns
 from msgs_py.errors import MsgsError
 from msgs_py.records import WatchdogEntry
 from msgs_py.ros import message_class, messages, qos_profile
@@ -107,7 +107,7 @@ class RevoltSimNode(Node):
                               waves=self.scenario.wave_field(params.environment.gravity),
                               hydrodynamics=self.scenario.hydrodynamics, mooring=self.scenario.mooring,
                               wind=self.scenario.wind_field(), current=self.scenario.current,
-                              ballast=self.scenario.ballast is not None)
+                              ballast=self.scenario.ballast is not None, rotator=self.scenario.rotator is not None)
         self.realtime = bool(g("realtime"))
         inputs = tuple(g("lockstep_inputs"))
         unknown = set(inputs) - set(COMMAND_TOPICS)
@@ -231,9 +231,11 @@ class RevoltSimNode(Node):
     def _on_crane_cmd(self, data: bytes) -> None:
         try:
             js = decode_joint_state(data, T.CRANE_JOINTS)
+            torque = decode_rotator_torque(data) if self.tick.rotator else None
         except MsgsError as exc:
             return self._malformed("crane", exc)
-        self._receive("crane", decode_stamp_ns(data), js.velocity)
+        # a run with the rotator holds (rates, its torque: None if the command has none) as the crane's command
+        self._receive("crane", decode_stamp_ns(data), (js.velocity, torque) if self.tick.rotator else js.velocity)
 
     def _on_winch_cmd(self, data: bytes) -> None:
         try:
@@ -325,11 +327,14 @@ class RevoltSimNode(Node):
         rates = held.get("crane")
         winch = held.get("winch")
         flow = held.get("ballast")
+        torque = None
+        if self.tick.rotator and rates is not None:
+            rates, torque = rates
         rates = np.zeros(3) if rates is None else rates     # None: lost (or not yet sent): hold
         winch = 0.0 if winch is None else winch
         flow = 0.0 if flow is None else flow                # a silent ballast node: the pump stops
         try:
-            issues = self.tick.step(rates, winch, flow)
+            issues = self.tick.step(rates, winch, flow, rotator_torque=torque)
         except SimulationDiverged as exc:
             self._diagnose("ERROR", f"simulation diverged, run stopped with the last finite state: {exc}")
             self.exit_code = 3

@@ -26,7 +26,8 @@ from ballast_node import tick as ballast_io
 from crane_control_node import tick as crane_io
 from fsm_node import tick as fsm_io
 from msgs_py import topics as T
-from msgs_py.codecs import decode_joint_state, decode_point_stamped, decode_stamp_ns, encode_empty, encode_time
+from msgs_py.codecs import (decode_joint_state, decode_point_stamped, decode_rotator_torque, decode_stamp_ns, encode_empty,
+                            encode_time)
 from msgs_py.records import WatchdogEntry
 from msgs_py.timing import ns_to_seconds, seconds_to_ns
 from winch_node import tick as winch_io
@@ -77,7 +78,7 @@ class ClosedLoop:
         self.sim = Simulation(p, joints=scenario.joints, wire_length=scenario.wire_length,
                               waves=scenario.wave_field(p.environment.gravity), hydrodynamics=scenario.hydrodynamics,
                               mooring=scenario.mooring, wind=scenario.wind_field(), current=scenario.current,
-                              ballast=scenario.ballast is not None)
+                              ballast=scenario.ballast is not None, rotator=scenario.rotator is not None)
         self.dt = self.sim.control_period
         self.period_ns = seconds_to_ns(self.dt)
         self.sim_tick = SimTick(self.sim, scenario)
@@ -156,7 +157,8 @@ class ClosedLoop:
         rates = decode_joint_state(crane_msgs[0][1], T.CRANE_JOINTS).velocity
         payout = decode_joint_state(winch_msgs[0][1], (T.WINCH_JOINT,)).velocity
         flow = decode_joint_state(ballast_msgs[0][1], (T.BALLAST_JOINT,)).velocity[0] if ballast_msgs else 0.0
-        for text in self.sim_tick.step(rates, float(payout[0]), float(flow)):
+        torque = decode_rotator_torque(crane_msgs[0][1]) if self.sim_tick.rotator else None
+        for text in self.sim_tick.step(rates, float(payout[0]), float(flow), rotator_torque=torque):
             self._emit([self.sim_tick.diagnostic("WARN", text)])
         self.wall_time += time.perf_counter() - wall0
         return True

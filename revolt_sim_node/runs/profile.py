@@ -217,7 +217,8 @@ def crane_tick(scenario: Scenario, profile: ControllerProfile, model_params: Mod
                planner: TransportPlanner | None = None) -> CraneTick:
     return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params, scenario),
                      sway_compensation=profile.sway_compensation, station_keeping=profile.station_keeping,
-                     wire_length=scenario.wire_length)
+                     wire_length=scenario.wire_length,
+                     rotator=None if scenario.rotator is None else (scenario.rotator.slot_yaw, scenario.rotator.frame))
 
 
 def winch_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float) -> WinchTick:

@@ -72,6 +72,12 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
         a support and clear of the others, each moved one liftable (within the crane's safe
         working load, nothing on top of it) and within the crane's reach at its pick-up and its
         destination, each destination free and supported when the move comes.
+    rotator: optional (issue 13): the spreader's yaw about the wire and its rotator are in the run
+        (``Simulation(rotator=True)``; the crane controller turns the load onto its slot's yaw,
+        crane_control_node/spreader_yaw_control.py).  ``true``: the slot's yaw is the first job
+        move's destination yaw (its frame), or 0 deg in the world without a job; a mapping
+        ``{slot_yaw: deg, frame: world | ship}`` gives it (a ship slot turns with the ship).
+        Absent, ``none`` or false: no rotator, the run is what it was.
 """
 from __future__ import annotations
 
@@ -132,6 +138,15 @@ class BallastSpec:
 
 
 BALLAST_PACING = ("auto", "none")
+#: ``rotator: {frame: ...}``: the frames a slot's yaw may be given in.
+ROTATOR_FRAMES = ("world", "ship")
+
+
+@dataclass(frozen=True)
+class RotatorSpec:
+    """The scenario's ``rotator:`` block: the load's slot yaw the rotator aligns it with."""
+    slot_yaw: float = 0.0      # rad (the file says degrees)
+    frame: str = "world"       # one of ROTATOR_FRAMES
 
 
 @dataclass(frozen=True)
@@ -165,6 +180,7 @@ class Scenario:
     ballast: "BallastSpec | None" = None  # anti-heeling ballast (issue 13); None = none
     containers: tuple = ()               # DESIGN §10: ContainerSpec, in the file's order
     job: tuple = ()                      # DESIGN §10: JobMove, in order
+    rotator: "RotatorSpec | None" = None  # the spreader's yaw and its rotator (issue 13); None = none
 
     def wind_field(self) -> WindField | None:
         """The seeded realisation of :attr:`wind`, or None in still air."""
@@ -271,6 +287,7 @@ _TOP_KEYS = {"name", "description", "thesis", "duration", "initial", "target", "
              "station_keeping", "excitation", "params", "controller", "choices", "sea_state", "hydrodynamics",
              "start_time", "mooring", "wind", "current", "ballast"}
 _TOP_KEYS |= {"containers", "job"}       # DESIGN §10 (containers_and_job)
+_TOP_KEYS |= {"rotator"}                 # issue 13 (rotator_value)
 
 
 def _environment_value(cls, block, path):
@@ -313,6 +330,23 @@ def ballast_value(block, path) -> BallastSpec | None:
         raise ScenarioError(f"{path}: ballast: 'list_limit' must be below 45 deg, got {limit!r}")
     pacing = _choice(block, "pacing", f"{path}: ballast", BALLAST_PACING, "auto")
     return BallastSpec(list_limit=limit, pacing=pacing)
+
+
+def rotator_value(block, path, job=()) -> RotatorSpec | None:
+    """The scenario's :class:`RotatorSpec` from its ``rotator`` block (see the module
+    docstring); ``job``: the scenario's moves (``true`` takes the first one's yaw)."""
+    if block is None or block is False or block == "none":
+        return None
+    if block is True:
+        return RotatorSpec(job[0].yaw, job[0].frame) if job else RotatorSpec()
+    if not isinstance(block, dict):
+        raise ScenarioError(f"{path}: 'rotator' must be none, true or a mapping {{slot_yaw: DEG, frame: "
+                            f"{'|'.join(ROTATOR_FRAMES)}}}, got {block!r}")
+    unknown = sorted(set(map(str, block)) - {"slot_yaw", "frame"})
+    if unknown:
+        raise ScenarioError(f"{path}: rotator: unknown key(s) {', '.join(unknown)} (known: frame, slot_yaw)")
+    yaw = _num(block, "slot_yaw", f"{path}: rotator", default=0.0)
+    return RotatorSpec(math.radians(yaw), _choice(block, "frame", f"{path}: rotator", ROTATOR_FRAMES, "world"))
 
 
 def sea_state_value(block, path, overrides: dict | None = None) -> SeaState | None:
@@ -557,6 +591,7 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
         ballast=ballast_value(d.get("ballast"), path),
         containers=containers,
         job=job,
+        rotator=rotator_value(d.get("rotator"), path, job),
     )
 
 
