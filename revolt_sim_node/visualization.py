@@ -103,7 +103,8 @@ def scene(sim) -> list:
         Box(0, "hull", tuple(hull_centre), q_ship, (p.ship.length, p.ship.beam, p.ship.depth), HULL),
         Lines(1, "crane", (base, world["luff_joint"], world["knuckle"], world["tip"]), 0.6, CRANE),
         Lines(2, "wire", (world["tip"], (sp[0], sp[1], sp[2] + 0.5 * p.spreader.height)), 0.05, WIRE),
-        Box(3, "spreader", tuple(sp), (0.0, 0.0, 0.0, 1.0), (p.spreader.length, p.spreader.width, p.spreader.height), SPREADER),
+        Box(3, "spreader", tuple(sp), _spreader_orientation(sim), (p.spreader.length, p.spreader.width, p.spreader.height),
+            SPREADER),
         Box(4, "container", container_centre, (0.0, 0.0, 0.0, 1.0), (ct.length, ct.width, ct.height), CONTAINER),
     ]
     waves = getattr(sim, "waves", None)
@@ -156,6 +157,14 @@ def sea_surface(waves, x0: float, y0: float, t: float, *, n: int = SEA_GRID, hal
 CARGO = (0.80, 0.30, 0.15, 0.9)
 #: marker ids of the scenario's containers: from 100, in the order of its ``containers:`` (ns 'containers')
 CONTAINERS_ID = 100
+
+
+def _spreader_orientation(sim) -> tuple:
+    """The spreader box's quaternion: its yaw in a run with the rotator (issue 13), else identity."""
+    if getattr(sim, "yaw_plant", None) is None:
+        return (0.0, 0.0, 0.0, 1.0)
+    half = 0.5 * sim.spreader_yaw
+    return (0.0, 0.0, math.sin(half), math.cos(half))
 
 
 def container_boxes(yard, eta, spreader) -> list:

@@ -290,3 +290,8 @@ def test_the_simulation_holds_the_world_yaw_through_the_messages():
     print(f"step of 30 deg in the Simulation settles within 1 deg {t_s:.2f} s after the controller starts")
     assert 0.0 < t_s < 6.0
     assert abs(sim.rotator_torque) <= sim.params.spreader_yaw.rotator_torque_max
+    # the markers draw the spreader's box at its yaw (identity without the rotator)
+    from revolt_sim_node.visualization import scene
+    box = next(b for b in scene(sim) if b.ns == "spreader")
+    assert box.quaternion == pytest.approx((0.0, 0.0, math.sin(0.5 * sim.spreader_yaw), math.cos(0.5 * sim.spreader_yaw)))
+    assert next(b for b in scene(plain) if b.ns == "spreader").quaternion == (0.0, 0.0, 0.0, 1.0)

@@ -2,9 +2,10 @@
 closed loop and the node graph.
 
 The yaw is decoupled from the pendulum, so a run with the rotator must publish, byte for byte,
-what the same run without it publishes on every topic but the two that carry the yaw
-(``/spreader/odom``'s orientation and angular rate, ``/crane/joint_rate_cmd``'s fourth name),
-and on those two the shared fields must be equal too.
+what the same run without it publishes on every topic but the three that carry the yaw
+(``/spreader/odom``'s orientation and angular rate, ``/crane/joint_rate_cmd``'s fourth name,
+the spreader's box in ``/visualization/markers``), and on the first two the shared fields must
+be equal too.
 """
 import json
 import math
@@ -58,7 +59,7 @@ def test_a_rotator_run_changes_nothing_but_the_yaw(tmp_path):
     run(load_scenario("sway_y"), mode="improved", bag=plain)
     _, _, sim = run(load_scenario(str(with_rotator(tmp_path, "sway_y"))), mode="improved", bag=rot)
     a, b = digests(plain), digests(rot)
-    yaw_topics = {T.SPREADER_ODOM.name, T.JOINT_RATE_CMD.name}
+    yaw_topics = {T.SPREADER_ODOM.name, T.JOINT_RATE_CMD.name, T.MARKERS.name}
     assert sorted(t for t in set(a) | set(b) if a.get(t) != b.get(t)) == sorted(yaw_topics)
     ref = json.loads(REFERENCE.read_text())
     if ref["machine"] == machine():
