@@ -236,6 +236,23 @@ def test_a_run_without_the_rotator_is_what_it_was():
     assert decode_joint_state(data, T.CRANE_JOINTS).velocity.tolist() == [0.1, 0.2, 0.3]
 
 
+def test_an_untrusted_torque_command_is_held_or_clamped():
+    """step_checked: a non-finite or non-scalar torque is held at 0 (``invalid``), one beyond the
+    limit clamped (``torque_clamped``); step() itself refuses a bad one before anything moves."""
+    sim = Simulation(rotator=True)
+    limit = sim.params.spreader_yaw.rotator_torque_max
+    for value, kind, applied in ((float("nan"), "invalid", 0.0), ([1.0, 2.0], "invalid", 0.0),
+                                 (3.0 * limit, "torque_clamped", limit), (-3.0 * limit, "torque_clamped", -limit)):
+        before = sim.rotator_torque
+        cmd = sim.step_checked(rotator_torque=value)
+        assert [i.kind for i in cmd.issues] == [kind]
+        lag = math.exp(-DT / sim.params.spreader_yaw.rotator_time_constant)
+        assert sim.rotator_torque == pytest.approx(applied + (before - applied) * lag, rel=1e-9, abs=1e-9)
+    with pytest.raises(ValueError, match="rotator_torque"):
+        sim.step(rotator_torque=float("inf"))
+    assert sim.tick == 4
+
+
 def test_the_simulation_holds_the_world_yaw_through_the_messages():
     """Simulation(rotator=True), the ship yawing at 0.02 rad/s: free for 4 s the spreader keeps its
     world yaw (within the swivel-drag bound of the plant test, (c_b / I) ∫ |ψ_h − ψ_h(0)| dt from
