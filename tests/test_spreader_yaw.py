@@ -79,6 +79,12 @@ def test_yaw_inertia_of_the_spreader_and_a_container():
         y.attach_payload(5000.0, *SIZE_20FT)
     y.detach_payload()
     assert y.inertia == pytest.approx(spreader, rel=1e-12)
+    # a turning spreader picking up a still box shares its angular momentum: I r is conserved
+    y.rate = 0.1
+    y.attach_payload(5000.0, *SIZE_20FT)
+    assert y.inertia * y.rate == pytest.approx(spreader * 0.1, rel=1e-12)
+    y.detach_payload()
+    assert y.rate == pytest.approx(0.1 * spreader / (spreader + container), rel=1e-12)
 
 
 def test_the_exact_tick_agrees_with_a_fine_rk4():

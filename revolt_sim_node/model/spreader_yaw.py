@@ -136,20 +136,24 @@ class SpreaderYaw:
 
     def attach_payload(self, mass: float, length: float, width: float, height: float) -> float:
         """A container of ``mass`` (kg) and box ``length`` × ``width`` × ``height`` (m), centred
-        under the spreader, now turns with it; returns its I_zz (kg m²).  The rate is kept
-        (the twistlocks lock a landed, still spreader; a moving one would share its momentum)."""
+        under the spreader, now turns with it; returns its I_zz (kg m²).  The container is taken
+        at rest, so the yaw's angular momentum is shared: the rate falls by I_spreader / I_total
+        (the twistlocks lock a landed, still spreader: nothing changes then)."""
         if not (math.isfinite(mass) and mass > 0.0):
             raise ValueError(f"payload mass must be a positive number, got {mass!r}")
         if self.payload_inertia:
             raise ValueError("a payload is already attached: detach it first")
+        before = self.inertia
         self.payload_inertia = box_yaw_inertia(mass, length, width)
+        self.rate *= before / self.inertia
         self._payload_air = air_yaw_damping(length, height, self.air_density, self.params.air_drag_coefficient,
                                             self.params.air_reference_rate)
         self._discrete = None
         return self.payload_inertia
 
     def detach_payload(self) -> None:
-        """The payload no longer turns with the spreader."""
+        """The payload no longer turns with the spreader (which keeps its rate; the container
+        takes its own share of the momentum with it)."""
         self.payload_inertia = 0.0
         self._payload_air = 0.0
         self._discrete = None
