@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow      # a 160 s plant run (~1.1 s)
+
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, warm_up
 from revolt_sim_node.model.containers import ContainerYard
 from revolt_sim_node.model.handling import LoadHandling

@@ -225,6 +225,7 @@ def test_big_endian_cdr_is_read_too():
         decode_stamp_ns(b"\x00\x02\x00\x00" + bytes(12))
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(times, st.lists(st.floats(-0.3, 0.3), min_size=6, max_size=6), st.floats(5.0, 30.0))
 def test_marker_array_bytes_are_the_canonical_message(t, offsets, wire_length):

@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow      # planning and sampling whole paths: ~4.4 s in all (make test runs it)
+
 from control_common.clearance import BodyBox, Load, load_clearance_params, obstacles
 from control_common.inverse_kinematics import UnreachableTarget
 from control_common.point_chaining import ChainPlanner, NoClearPath, Waypoint

@@ -136,6 +136,7 @@ def test_a_case_that_raises_is_recorded_with_its_message_and_the_others_finish(s
                                                                               "landed", "landed"]
 
 
+@pytest.mark.slow
 def test_a_diverging_run_is_recorded_as_diverged_with_its_message(tmp_path):
     """wire_lowering with a 1e14 N heave force: the integration blows up at once."""
     spec = SweepSpec("wire_lowering", (("excitation.0.amplitude", (3.15e8, 1e14)), ("duration", (2,))), 1, 0)

@@ -71,6 +71,7 @@ def from_locked(seq):
     return run(seq, TwistlockState(LOCKED, 0.0, "C1"))
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(steps, st.booleans())
 def test_a_hanging_load_is_never_unlocked(seq, start_locked):
@@ -87,6 +88,7 @@ def test_a_hanging_load_is_never_unlocked(seq, start_locked):
             assert u.state.phase == LOCKED
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(steps)
 def test_never_locking_when_misaligned(seq):
@@ -97,6 +99,7 @@ def test_never_locking_when_misaligned(seq):
             assert request == LOCK and aligned(s)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(steps)
 def test_locked_only_after_lock_time_of_continuous_good_conditions(seq):

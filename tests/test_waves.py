@@ -80,6 +80,7 @@ def _hs_of_record(field: WaveField, x: float = 0.0, y: float = 0.0, duration: fl
     return 4.0 * float(np.std(z))
 
 
+@pytest.mark.slow
 def test_realised_hs_of_a_30_minute_record_is_within_3_percent():
     """Hs = 4√m0 of a 30-min record at 20 ms at a point within 3 % of the spectrum's.
 
