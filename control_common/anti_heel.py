@@ -163,7 +163,7 @@ def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, dura
 
 def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: PumpLaw, *,
               starts: int = 3, tolerance: float = 0.25, longest: float = 3600.0, dt: float = 0.25,
-              transfer0: float = 0.0) -> MovePlan:
+              transfer0: float = 0.0, final_transfer: float | None = None) -> MovePlan:
     """The soonest end of a crane move whose first moments follow ``moments_along(s)``
     (s = t / duration ∈ [0, 1]: the move's path in normalised time, which its pace does not
     change) that keeps the quasi-static |φ| ≤ ``bound`` (rad) with the pump following ``law``
@@ -176,7 +176,8 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
     applies.  Raises ``ValueError`` when no pace keeps the bound (the tanks cannot hold the
     final pose within it, the gate is beyond it, or no move shorter than ``longest`` s does).
     ``transfer0`` (kg): the tanks' transfer at t = 0 (a job's later legs start where the last
-    one left them); ``starts`` 1: the move starts at t = 0."""
+    one left them); ``starts`` 1: the move starts at t = 0; ``final_transfer`` (kg): where the
+    pump goes (default: the transfer that levels the final pose)."""
     if not bound > 0.0:
         raise ValueError(f"list bound must be positive, got {bound!r} rad")
     if law.gate > bound:
@@ -184,7 +185,7 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
                          f"({math.degrees(bound):.2f} deg)")
     path = _Path(moments_along)
     end = path.at(1.0)
-    final = clamp_transfer(params, levelling_transfer(params, end))
+    final = clamp_transfer(params, levelling_transfer(params, end) if final_transfer is None else final_transfer)
     final_list = list_angle(params, end, final)
     if abs(final_list) > bound:
         raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "

@@ -33,7 +33,8 @@ from pathlib import Path
 
 from ballast_node.ballast_controller import BallastControlParams, load_ballast_params
 from ballast_node.tick import BallastTick
-from control_common.anti_heel import MovePlan, clamp_transfer, crane_moments, levelling_transfer, pace_move
+from control_common.anti_heel import (MovePlan, clamp_transfer, crane_moments, levelling_transfer, list_angle,
+                                      pace_move)
 from control_common.inverse_kinematics import tip_setpoint_above
 from control_common.trajectory import PointToPointConstraints, load_point_to_point_tables
 from control_common.transport import TransportPlanner
@@ -211,8 +212,16 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
 
             def along(s: float, trajectory=trajectory, load=load):
                 return crane_moments(model, trajectory.evaluate(s * unpaced)[0], ms + load)
+            # the jump itself must stay within the bound: the list just after the lift-off / set-down
+            jump = list_angle(model_params, crane_moments(model, end_q, ms + box.mass - load), final)
+            if abs(jump) > bound:
+                raise ScenarioError(
+                    f"{scenario.source}: ballast: job move {i} ({mv.container}): the {'lift-off' if kind == 'pick' else 'set-down'} "
+                    f"changes the list by {math.degrees(2 * abs(jump)):.1f} deg at once, more than the "
+                    f"±{math.degrees(bound):.2f} deg the tanks can straddle: put the slot nearer the slew axis")
             try:
-                plan = pace_move(model_params, along, unpaced, bound, law, starts=1, transfer0=transfer)
+                plan = pace_move(model_params, along, unpaced, bound, law, starts=1, transfer0=transfer,
+                                 final_transfer=final)
             except ValueError as exc:
                 raise ScenarioError(f"{scenario.source}: ballast: job move {i} ({mv.container}), {kind} leg: {exc}") from None
             legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan))

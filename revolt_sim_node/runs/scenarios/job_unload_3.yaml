@@ -24,9 +24,9 @@ containers:                # bottom-face centres; yaw deg
   - {id: C2, mass: 5000.0, pose: [-17.0, 0.0, 0.0, 0.0], frame: ship}
   - {id: C3, mass: 5000.0, pose: [10.0, 0.0, 0.0, 0.0], frame: ship}
 job:
-  # quay slots at y = 13 m (1.5 m behind the quay edge at 8.05 m + half a box): a 5 t box set down
-  # 13-15 m from the slew axis changes the list by ~6.5 deg at once, within the +-5 deg the
-  # ballast can straddle; at the thesis' y = 20 m it would be 9 deg
-  - {container: C1, to: [-7.0, 13.0, 5.099, 0.0], frame: world}
-  - {container: C2, to: [0.0, 13.0, 5.099, 0.0], frame: world}
-  - {container: C3, to: [7.0, 13.0, 5.099, 0.0], frame: world}
+  # quay slots at y = 10.5 m (1.2 m behind the quay edge at 8.05 m + half a box): a 5 t box set
+  # down 10.5-12.6 m from the slew axis changes the list by ~7 deg at once, within the +-4.5 deg
+  # the ballast can straddle; at the thesis' y = 20 m it would be ~13 deg
+  - {container: C1, to: [-7.0, 10.5, 5.099, 0.0], frame: world}
+  - {container: C2, to: [0.0, 10.5, 5.099, 0.0], frame: world}
+  - {container: C3, to: [7.0, 10.5, 5.099, 0.0], frame: world}

@@ -1,0 +1,29 @@
+# Issue 13: the whole loading job, loading three containers from the quay onto the ship's deck.
+name: job_load_3
+thesis: "§9.0.1 further work: more FSM states to automate more of a loading operation"
+description: >
+  The reverse of job_unload_3: three 5 t 20 ft containers stand on the quay 10.5 m from the
+  ship's centreline; the job lands the spreader on each, locks it, hoists, carries it to its
+  deck slot fore or aft of the crane pedestal, sets it down, unlocks and hoists empty, then goes
+  for the next.  Calm water, the ship free (no mooring, as the thesis' integrated case); the
+  anti-heeling ballast keeps the list within 5 deg and paces the crane's transports.
+duration: 900.0            # s
+initial:
+  joints: [3.141592653589793, 0.663, -0.995]   # rad; Table 8 q_i (slew pi = over the stern)
+  wire_length: 5.0                             # m; the wire every load travels on (HOIST hauls back to it)
+target: [0.0, 20.0, 7.69]  # m, world; unused by the job (each leg's target comes from the job), kept for the tools
+fsm_start: CRANE_TRANSPORT
+sway_compensation: true
+heave_compensation: true
+excitation: []
+ballast:                   # the anti-heeling tanks keep the list within 5 deg (a 5 t box at 20 m lists the ship ~24 deg)
+  list_limit: 5.0
+  pacing: auto
+containers:                # bottom-face centres; yaw deg.  The quay's slots as job_unload_3 leaves them
+  - {id: C1, mass: 5000.0, pose: [-7.0, 10.5, 5.099, 0.0], frame: world}
+  - {id: C2, mass: 5000.0, pose: [0.0, 10.5, 5.099, 0.0], frame: world}
+  - {id: C3, mass: 5000.0, pose: [7.0, 10.5, 5.099, 0.0], frame: world}
+job:                       # onto the deck slots job_unload_3 takes them from (the ship's frame: they move with it)
+  - {container: C1, to: [-10.0, 0.0, 0.0, 0.0], frame: ship}
+  - {container: C2, to: [-17.0, 0.0, 0.0, 0.0], frame: ship}
+  - {container: C3, to: [10.0, 0.0, 0.0, 0.0], frame: ship}

@@ -1,0 +1,140 @@
+"""The whole loading job (issue 13): job_unload_3 headless end to end, a HOLD with a locked
+container, RESUME, and the job's refusals before anything moves."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from revolt_sim_node.runs.closed_loop import ClosedLoop
+from revolt_sim_node.runs.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+
+pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
+
+#: The issue's acceptance per container and per job.
+LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
+
+
+def _run(scenario, hook=None):
+    """Step a headless loop; per tick (t, state, list deg, tension N, hook mass kg, spreader vz m/s,
+    twistlocks); ``hook(loop)`` may act between ticks."""
+    loop = ClosedLoop(scenario)
+    rows = []
+    while loop.step():
+        s = loop.sim
+        rows.append((s.time, loop.last_decision.state, math.degrees(s.ship_pose[3]), s.wire_tension, s.hook_mass,
+                     float(s.spreader_velocity[2]), loop.sim_tick.handling.state.phase))
+        if hook is not None:
+            hook(loop)
+    return loop, rows
+
+
+def _set_down_impacts(rows):
+    """The load's downward speed (m/s) over the tick before each landing of a leg (the FSM's
+    touchdown: WIRE_CONTROL → LOCK, SET_DOWN → UNLOCK), as the single run's impact is measured."""
+    out = []
+    for k in range(1, len(rows)):
+        if (rows[k - 1][1], rows[k][1]) in (("WIRE_CONTROL", "LOCK"), ("SET_DOWN", "UNLOCK")):
+            # the tick in which the load met the surface: the last downward speed before it stopped
+            j = k - 1
+            while j > 0 and rows[j][5] > -0.01:
+                j -= 1
+            out.append((rows[k][1], -rows[j][5]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def unload():
+    return _run(load_scenario("job_unload_3"))
+
+
+def test_job_unload_3_moves_every_container_onto_its_target_within_the_issues_bounds(unload):
+    loop, rows = unload
+    s = loop.summary()
+    impacts = _set_down_impacts(rows)
+    rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
+    ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
+    done = [t for t, e in loop.fsm.events if e.endswith(" moved")]
+    cycles = np.diff([0.0] + done)
+    print("\n".join(s.lines()))
+    print(f"impacts {[(k, round(v, 3)) for k, v in impacts]} m/s; peak tension / static load {ratio:.3f}; peak list "
+          f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s)")
+    assert s.job_done
+    for cid, ex, ey, ez, eyaw in s.job_results:
+        assert math.hypot(ex, ey) <= LANDING_MAX and abs(eyaw) <= YAW_MAX, cid
+    assert len(impacts) == 6 and max(v for _, v in impacts) <= IMPACT_MAX
+    assert ratio <= TENSION_FACTOR_MAX
+    assert np.abs(rows_a[:, 1]).max() <= LIST_MAX
+
+
+def _one_move(tmp_path) -> Path:
+    text = (SCENARIO_DIR / "job_unload_3.yaml").read_text()
+    head, job = text.split("\njob:\n")
+    first = [line for line in job.splitlines() if "container: C1" in line]
+    path = tmp_path / "one.yaml"
+    path.write_text(head + "\njob:\n" + first[0] + "\n")
+    return path
+
+
+def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still_and_resume_completes(tmp_path):
+    """HOLD 20 s into TRANSPORT_LOADED: the twistlocks stay LOCKED, the joints stop (every rate
+    below 1e-3 rad/s from 1 s after the hold: the command is zero, the plant's joints are velocity
+    sources), the container hangs; RESUME after 10 s and the job completes."""
+    state = {"held_at": None, "resumed": False, "rates": []}
+
+    def hook(loop):
+        t, d = loop.sim.time, loop.last_decision
+        if d.state == "TRANSPORT_LOADED" and state["held_at"] is None and t - d.since > 20.0:
+            loop.fsm.fsm.fsm.request_hold(t, "operator hold (test)")
+            state["held_at"] = t
+        if state["held_at"] is not None and not state["resumed"]:
+            if t - state["held_at"] > 1.0:
+                state["rates"].append((np.abs(loop.sim.joint_rates).max(), loop.sim_tick.handling.state.phase,
+                                       loop.sim.hook_mass))
+            if t - state["held_at"] > 10.0:
+                ok, why = loop.fsm.resume()
+                assert ok, why
+                state["resumed"] = True
+    loop, rows = _run(load_scenario(str(_one_move(tmp_path))), hook)
+    assert state["held_at"] is not None and state["resumed"]
+    assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
+    s = loop.summary()
+    print("\n".join(s.lines()))
+    assert s.job_done
+
+
+@pytest.mark.parametrize("edit, words", [
+    (("container: C1, to:", "container: C9, to:"), "C9"),
+    (("to: [-7.0, 10.5, 5.099, 0.0], frame: world", "to: [-17.0, 0.0, 0.0, 0.0], frame: ship"), "C2"),
+    (("{id: C1, mass: 5000.0", "{id: C1, mass: 9000.0"), "9000"),
+    (("to: [-7.0, 10.5, 5.099, 0.0]", "to: [-7.0, 40.0, 5.099, 0.0]"), "reach"),
+])
+def test_a_bad_job_is_refused_before_anything_moves_with_the_reason(tmp_path, edit, words):
+    path = _one_move(tmp_path)
+    path.write_text(path.read_text().replace(*edit))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(str(path))
+    print(exc.value)
+    assert words in str(exc.value) and str(path) in str(exc.value)
+
+
+def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
+    """The job's plumbing in the graph (the twistlocks' request a lockstep input of the simulator,
+    the FSM and the ballast node on the job's inputs): one move in-process gives the job's
+    summary lines the headless loop gives (the same tick of every phase, the same end poses)."""
+    import subprocess
+    import sys
+
+    from revolt_sim_node.runs.closed_loop import run
+    path = _one_move(tmp_path)
+    bag = tmp_path / "one.mcap"
+    out = subprocess.run([sys.executable, "-m", "revolt_sim_node.runs.launcher", "--in-process", "--quiet",
+                          "--scenario", str(path), "--bag", str(bag)], capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stdout + out.stderr
+    headless, _, _ = run(load_scenario(str(path)))
+    want = [line for line in headless.lines() if line.startswith(("phase start", "C1", "job"))]
+    print("\n".join(want))
+    for line in want:
+        assert line in out.stdout, (line, out.stdout)
