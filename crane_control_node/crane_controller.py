@@ -124,7 +124,8 @@ class CraneController:
         return self.trajectory
 
     def update(self, t: float, *, q_c, R, tip, spreader, tip_setpoint, transport: bool, sway: bool,
-               station_keeping: bool, ship_twist=None, sway_damping: bool = True) -> CraneCommand:
+               station_keeping: bool, ship_twist=None, sway_damping: bool = True,
+               setpoint_velocity=None) -> CraneCommand:
         """Joint-rate command for sim time ``t`` (s) from the FSM's enable flags and the
         measurements: joints q_c (rad), R = R_world_body, and in the world frame the tip,
         the spreader CoG and the tip setpoint (m).  ``ship_twist`` ν (body frame, m/s and
@@ -132,6 +133,8 @@ class CraneController:
         ``on`` or ``horizontal``.  ``sway_damping`` false (``--no-sway-comp``) keeps the sway
         term at zero while the FSM's ``sway`` flag still runs the rest of that phase's
         feedback (station keeping, the ship feed-forward): the switch removes the damping only.
+        ``setpoint_velocity`` (m/s, world): the setpoint's own motion off the transport path (a
+        job's target on deck moves with the ship), fed forward; None = a still setpoint.
 
         Path ``joint`` (thesis): q̇_ref while transporting, then (RJ)⁺(u_sway + u_sk − v_ship).
         Path ``world`` (improved): while the move runs (and after it, should the transport
@@ -154,6 +157,8 @@ class CraneController:
         if transport and self.trajectory is not None:
             _, qd_tr, _ = self.trajectory.evaluate(max(0.0, t - self.t_transport))
         p_sp, v_ff, d_ref = np.asarray(tip_setpoint, dtype=float), zero, None
+        if setpoint_velocity is not None:
+            v_ff = np.asarray(setpoint_velocity, dtype=float)
         if on_path:
             p_sp, v_ff, a_path = self.path.sample(t)
             ell = max(float(np.linalg.norm(np.asarray(spreader, dtype=float) - tip)),

@@ -68,6 +68,10 @@ class CraneTick:
         self.spreader_mass = model_params.spreader.mass     # kg: the hook's own load (a job's status adds a box)
         self._transport_since = math.nan
         self.plan_error = ""       # why the last transport could not be planned ("" = planned)
+        self.dt = float(dt)
+        self._last_target = None   # the last tick's target (a job's moves with the ship)
+        #: m: a target that moved more than this in one tick is a new one (a job's next leg), not a moving one
+        self.target_jump = 0.5
         self.model_params = model_params
         self.rotator = None if rotator is None else (float(rotator[0]), str(rotator[1]))
         self.yaw_controller = None if rotator is None else SpreaderYawController.for_model(model_params)
@@ -99,6 +103,17 @@ class CraneTick:
                                                                               self.yaw_payload_mass))
         return dataclasses.replace(out, rotator_torque=cmd.torque, yaw=cmd)
 
+    def _target_rate(self, target) -> np.ndarray | None:
+        """m/s, world: the target's motion since the last tick (a job's box or slot on deck rides
+        the ship), None for a still or new one (the latched /loading/target never moves)."""
+        last, self._last_target = self._last_target, np.asarray(target, float).copy()
+        if last is None:
+            return None
+        step = self._last_target - last
+        if not step.any() or float(np.linalg.norm(step)) > self.target_jump:
+            return None
+        return step / self.dt
+
     def _crane(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
                target, payload_mass: float = 0.0, duration: float | None = None) -> CraneTickOutput:
         eta = np.asarray(eta, float)
@@ -120,7 +135,7 @@ class CraneTick:
                                      transport=bool(enabled.get("transport")),
                                      sway=bool(enabled.get("sway")), sway_damping=self.sway_compensation,
                                      station_keeping=bool(enabled.get("station_keeping")) and self.station_keeping,
-                                     ship_twist=np.asarray(nu, float))
+                                     ship_twist=np.asarray(nu, float), setpoint_velocity=self._target_rate(target))
         q_ref = qd_ref = qdd_ref = None
         if self.controller.trajectory is not None:
             q_ref, qd_ref, qdd_ref = self.controller.trajectory.evaluate(max(0.0, t - self.controller.t_transport))

@@ -51,6 +51,9 @@ PICK, PLACE = "pick", "place"
 class JobParams:
     lock_timeout: float = 10.0       # s, LOCK / UNLOCK waiting for the twistlocks before HOLD
     hoist_tolerance: float = 0.05    # m, HOIST ends this close to the travel wire length
+    align_tolerance: float = 0.01    # m, the load is lowered only once its centre is this close to the target
+                                     #   horizontally (the twistlocks need ±2 cm, a set-down the issue's 3 cm)
+    align_timeout: float = 60.0      # s, lowering begins anyway after this long aligning (the reason says so)
 
 
 @dataclass(frozen=True)
@@ -108,7 +111,8 @@ class JobTick:
         self.held: tuple[str, str] | None = None    # (phase, reason) while held in a job phase
         self.done = not self.moves
         self.events: list[tuple[float, str]] = []
-        self.target: np.ndarray | None = None   # m, world: the leg's landing point, fixed when the leg starts
+        self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
+        self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
         self._t = 0.0
 
     # -- queries ---------------------------------------------------------------------------
@@ -145,6 +149,7 @@ class JobTick:
         if self.phase is None and not self.done:
             if self.target is None:         # a new leg: its target, its pace
                 self.target = self.leg_target(eta, poses)
+                self._aligned_since = None
                 if self.leg_durations is not None:
                     fsm.transport_duration = self.leg_durations[2 * self.index + (self.leg == PLACE)]
             else:                           # the same leg: the target moves with the ship (a box on deck)
@@ -157,13 +162,36 @@ class JobTick:
                 self._go(t, LOCK if self.leg == PICK else UNLOCK, d.reason)     # touchdown: the load handling
             else:
                 state = d.state
+                enabled, reason = dict(d.enabled), d.reason
+                if d.state == State.WIRE_CONTROL.value:
+                    enabled, reason = self._align(t, spreader, enabled, reason)
                 if self.leg == PLACE:
                     state = {State.CRANE_TRANSPORT.value: TRANSPORT_LOADED,
                              State.WIRE_CONTROL.value: SET_DOWN}.get(state, state)
-                return self._decision(state, d.reason, d.since, dict(d.enabled))
+                return self._decision(state, reason, d.since, enabled)
         if self.done:
             return self._decision(State.STANDBY.value, self.reason, self.since, _enabled(False, False))
         return self._phase_tick(t, wire_tension, eta, wire_length, twistlocks.split()[0] if twistlocks else "", faults)
+
+    def _align(self, t: float, spreader, enabled: dict, reason: str) -> tuple[dict, str]:
+        """Before the leg's lowering: hold the wire (sway damping and station keeping on) until the
+        load's centre is within ``align_tolerance`` of the target horizontally; then lower (latched
+        for the leg).  After ``align_timeout`` s it lowers anyway, saying so."""
+        if self._aligned_since is None:
+            self._aligned_since = (t, False)
+        start, done = self._aligned_since
+        if done:
+            return enabled, reason
+        off = float(np.hypot(*(np.asarray(spreader, float)[0:2] - self.target[0:2])))
+        p = self.params
+        if off <= p.align_tolerance or t - start >= p.align_timeout:
+            self._aligned_since = (start, True)
+            why = (f"aligned: the load {100 * off:.1f} cm from the target" if off <= p.align_tolerance else
+                   f"lowering after {p.align_timeout:g} s aligning, the load {100 * off:.1f} cm from the target")
+            self.events.append((t, why))
+            return enabled, f"{reason}; {why}"
+        return (dict(enabled, wire_control=False, sway=True, station_keeping=True),
+                f"{reason}; aligning: the load {100 * off:.1f} cm from the target (limit {100 * p.align_tolerance:.0f} cm)")
 
     def _phase_tick(self, t, wire_tension, eta, wire_length, lock_phase, faults) -> JobDecision:
         """LOCK, HOIST, UNLOCK, HOIST_EMPTY, and HOLD in them."""
