@@ -61,30 +61,32 @@ def _as_speed(value) -> tuple[float | None, str]:
     return v, ""
 
 
+def _check_limited(value, limit: float, *, what: str, unit: str, held: str, clamped: str,
+                   ) -> tuple[float, CommandIssue | None]:
+    """A one-number actuator command as the actuator applies it: not one finite number -> 0
+    (``invalid``, "``held`` held at 0"); beyond ±``limit`` -> clamped (issue kind ``clamped``)."""
+    v, why = _as_speed(value)
+    if v is None:
+        return 0.0, CommandIssue("invalid", why.replace("winch command", what) + f"; {held} held at 0")
+    if abs(v) > limit:
+        c = math.copysign(limit, v)
+        return c, CommandIssue(clamped, f"{what} {v:.6g} {unit} beyond the {held}'s {limit:.6g} {unit}; "
+                                        f"applied {c:.6g} {unit}")
+    return v, None
+
+
 def check_ballast_flow(value, max_flow: float) -> tuple[float, CommandIssue | None]:
     """The anti-heeling pump's command (kg/s, + to port) as the pump applies it: not one
     finite number -> 0 (``invalid``); beyond ±``max_flow`` -> clamped (``rate_clamped``)."""
-    v, why = _as_speed(value)
-    if v is None:
-        return 0.0, CommandIssue("invalid", why.replace("winch command", "ballast pump command") + "; pump held at 0")
-    if abs(v) > max_flow:
-        c = math.copysign(max_flow, v)
-        return c, CommandIssue("rate_clamped", f"ballast pump command {v:.6g} kg/s beyond the pump's "
-                                               f"{max_flow:.6g} kg/s; applied {c:.6g} kg/s")
-    return v, None
+    return _check_limited(value, max_flow, what="ballast pump command", unit="kg/s", held="pump",
+                          clamped="rate_clamped")
 
 
 def check_rotator_torque(value, max_torque: float) -> tuple[float, CommandIssue | None]:
     """The spreader rotator's torque command (N m, about world +z) as the rotator applies it:
     not one finite number -> 0 (``invalid``); beyond ±``max_torque`` -> clamped (``torque_clamped``)."""
-    v, why = _as_speed(value)
-    if v is None:
-        return 0.0, CommandIssue("invalid", why.replace("winch command", "rotator torque command") + "; rotator held at 0")
-    if abs(v) > max_torque:
-        c = math.copysign(max_torque, v)
-        return c, CommandIssue("torque_clamped", f"rotator torque command {v:.6g} N m beyond the rotator's "
-                                                 f"{max_torque:.6g} N m; applied {c:.6g} N m")
-    return v, None
+    return _check_limited(value, max_torque, what="rotator torque command", unit="N m", held="rotator",
+                          clamped="torque_clamped")
 
 
 def joint_limit_violations(q, limits: ActuatorParams, tip_height: Callable[[np.ndarray], float]) -> list[str]:
