@@ -54,6 +54,7 @@ class JobParams:
     align_tolerance: float = 0.01    # m, the load is lowered only once its centre is this close to the target
                                      #   horizontally (the twistlocks need ±2 cm, a set-down the issue's 3 cm)
     align_timeout: float = 60.0      # s, lowering begins anyway after this long aligning (the reason says so)
+    align_speed: float = 0.005       # m/s, ... and moving relative to it no faster than this (a swing about it has settled)
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,7 @@ class JobTick:
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
+        self._last_offset = None                # (t, load − target xy) of the last tick aligning
         self._t = 0.0
 
     # -- queries ---------------------------------------------------------------------------
@@ -179,12 +181,16 @@ class JobTick:
         for the leg).  After ``align_timeout`` s it lowers anyway, saying so."""
         if self._aligned_since is None:
             self._aligned_since = (t, False)
+            self._last_offset = None
         start, done = self._aligned_since
         if done:
             return enabled, reason
-        off = float(np.hypot(*(np.asarray(spreader, float)[0:2] - self.target[0:2])))
+        d = np.asarray(spreader, float)[0:2] - self.target[0:2]
+        off = float(np.hypot(*d))
+        last, self._last_offset = self._last_offset, (t, d)
+        speed = math.inf if last is None or t <= last[0] else float(np.hypot(*(d - last[1]))) / (t - last[0])
         p = self.params
-        if off <= p.align_tolerance or t - start >= p.align_timeout:
+        if (off <= p.align_tolerance and speed <= p.align_speed) or t - start >= p.align_timeout:
             self._aligned_since = (start, True)
             why = (f"aligned: the load {100 * off:.1f} cm from the target" if off <= p.align_tolerance else
                    f"lowering after {p.align_timeout:g} s aligning, the load {100 * off:.1f} cm from the target")

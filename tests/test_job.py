@@ -45,13 +45,12 @@ def _set_down_impacts(rows):
     return out
 
 
-@pytest.fixture(scope="module")
-def unload():
-    return _run(load_scenario("job_unload_3"))
-
-
-def test_job_unload_3_moves_every_container_onto_its_target_within_the_issues_bounds(unload):
-    loop, rows = unload
+@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
+def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(name):
+    """The issue's acceptance per container (within 3 cm and 1 deg of its target, impact <= 0.2
+    m/s, peak tension <= 1.5 x the static load) and per job (the list within +-5 deg), headless
+    (the graph runs the same ticks: the one-move test below)."""
+    loop, rows = _run(load_scenario(name))
     s = loop.summary()
     impacts = _set_down_impacts(rows)
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
@@ -85,7 +84,7 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     state = {"held_at": None, "resumed": False, "rates": []}
 
     def hook(loop):
-        t, d = loop.sim.time, loop.last_decision
+        t, d = loop.fsm.fsm._last[0], loop.last_decision     # the tick's time as the FSM read it
         if d.state == "TRANSPORT_LOADED" and state["held_at"] is None and t - d.since > 20.0:
             loop.fsm.fsm.fsm.request_hold(t, "operator hold (test)")
             state["held_at"] = t
