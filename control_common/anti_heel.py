@@ -222,14 +222,15 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
                     peak_list=worst, final_list=final_list, settle_time=settle)
 
 
-def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float) -> float:
+def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float,
+                     transfer0: float = 0.0) -> float:
     """A lower bound (s) on the end of any move of ``moments_along`` within |φ| ≤ ``bound``,
     whatever the control: the crane no faster than ``unpaced_duration``, and by the move's end
-    the pump (at full flow through its lag from the design load) must have moved at least the
-    water that holds the end pose at the bound."""
+    the pump (at full flow through its lag from ``transfer0`` kg, at rest) must have moved at
+    least the water that holds the end pose at the bound."""
     end = moments_along(1.0)
-    free = list_angle(params, end, 0.0)
-    need = transfer_for_list(params, end, math.copysign(bound, free)) if abs(free) > bound else 0.0
+    free = list_angle(params, end, transfer0)
+    need = transfer_for_list(params, end, math.copysign(bound, free)) - transfer0 if abs(free) > bound else 0.0
     b = params.ballast
     return max(float(unpaced_duration), _time_to_pump(abs(need), b.pump_max_flow, b.pump_time_constant))
 

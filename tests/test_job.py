@@ -57,9 +57,15 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
     done = [t for t, e in loop.fsm.events if e.endswith(" moved")]
     cycles = np.diff([0.0] + done)
+    from revolt_sim_node.runs.profile import job_legs
+    legs = job_legs(loop.scenario, loop.profile, loop.model_params)
+    slack = sum(leg.plan.duration - leg.shortest for leg in legs) / len(done)     # s a move the pacing adds
+    shortest = cycles.mean() - slack
     print("\n".join(s.lines()))
     print(f"impacts {[(k, round(v, 3)) for k, v in impacts]} m/s; peak tension / static load {ratio:.3f}; peak list "
-          f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s)")
+          f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
+          f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
+          f"bound) {shortest:.1f} s: ours {100 * (cycles.mean() / shortest - 1):+.1f} %")
     assert s.job_done
     for cid, ex, ey, ez, eyaw in s.job_results:
         assert math.hypot(ex, ey) <= LANDING_MAX and abs(eyaw) <= YAW_MAX, cid
@@ -137,3 +143,34 @@ def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
     print("\n".join(want))
     for line in want:
         assert line in out.stdout, (line, out.stdout)
+
+
+def test_a_controller_lost_mid_hoist_holds_with_the_box_locked_and_resume_continues_the_hoist(tmp_path):
+    """The supervisor's side of a dead controller in HOIST (the simulator's watchdog reports the
+    lost input as a fault, as it does for a killed winch_node): HOLD naming it, every controller
+    off, no twistlock request (the plant keeps a hanging box locked whatever is asked: the
+    interlock's property tests); RESUME is refused while the fault stands and, once it is gone,
+    continues the HOIST."""
+    from fsm_node.job import HOIST
+    from revolt_sim_node.runs.closed_loop import scenario_model_params
+    from revolt_sim_node.runs.profile import resolve_profile, supervisor_tick
+
+    sc = load_scenario(str(_one_move(tmp_path)))
+    p = scenario_model_params(sc)
+    job = supervisor_tick(sc, resolve_profile(sc), p)
+    job.phase, job.since, job.target = HOIST, 40.0, np.array([-10.0, 0.0, 9.95])
+    kw = dict(tip=np.array([-10.0, 0.0, 25.0]), spreader=np.array([-10.0, 0.0, 12.0]), wire_tension=63765.0,
+              eta=np.array([0.0, 0.0, 7.36, 0.0, 0.0, 0.0]), q=np.array(sc.joints), wire_length=8.0,
+              poses=np.zeros((3, 3)), twistlocks="LOCKED")
+    lost = ["winch commands (/winch/speed_cmd) stopped at t = 40.50 s, the simulator holds the actuators"]
+    d = job.tick(40.52, faults=lost, **kw)
+    assert d.state == "HOLD" and "winch commands" in d.reason
+    assert not any(d.enabled.values()) and d.twistlock is None and d.hook_mass == pytest.approx(6500.0)
+    assert job.tick(40.54, faults=lost, **kw).state == "HOLD"
+    ok, why = job.resume()
+    assert not ok and "fault persists" in why
+    job.tick(40.56, **kw)                      # the node is back: its fault is gone
+    ok, why = job.resume()
+    assert ok, why
+    d = job.tick(40.58, **kw)
+    assert d.state == HOIST and d.wire_target == pytest.approx(sc.wire_length) and d.enabled["wire_control"]

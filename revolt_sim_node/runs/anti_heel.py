@@ -83,6 +83,30 @@ def report(scenario, limits=DEFAULT_LIMITS, mode: str | None = None) -> str:
     return "\n".join(out)
 
 
+def job_report(scenario, mode: str | None = None) -> str:
+    """A job with ballast: per leg the paced transport against the pump's lower bound for the
+    list limit (:func:`control_common.anti_heel.pump_limited_end`), and their sums per move."""
+    from .profile import job_legs
+    params = scenario_model_params(scenario)
+    profile = resolve_profile(scenario, mode)
+    legs = job_legs(scenario, profile, params)
+    limit = scenario.ballast.list_limit
+    out = [f"anti-heeling plan of '{scenario.name}' (±{limit:g} deg; the pump's lower bound for ±{limit:g} deg, "
+           f"no control can move faster)", "",
+           "| move | leg | hook [t] | transport paced [s] | pump's lower bound [s] | transfer at the end [t] |",
+           "|---|---|---|---|---|---|"]
+    for leg in legs:
+        out.append(f"| {leg.move} | {leg.kind} | {leg.hook_mass / 1000.0:.1f} | {leg.plan.duration:.1f} | "
+                   f"{leg.shortest:.1f} | {leg.final_transfer / 1000.0:+.2f} |")
+    paced = sum(leg.plan.duration for leg in legs)
+    bound = sum(leg.shortest for leg in legs)
+    out += ["", f"transports of the whole job: paced {paced:.1f} s, the pump's lower bound {bound:.1f} s "
+                f"({100.0 * (paced / bound - 1.0):+.1f} %); per move {paced / len(scenario.job):.1f} s against "
+                f"{bound / len(scenario.job):.1f} s (the rest of a cycle, sway, lowering, locks and hoists, is the "
+                f"same either way)"]
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m revolt_sim_node.runs.anti_heel", description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="integrated_ballast", help="scenario name or YAML path")
@@ -98,6 +122,9 @@ def main(argv=None) -> int:
     except ScenarioError as exc:
         print(f"anti_heel: {exc}", file=sys.stderr)
         return 2
+    if scenario.job and scenario.ballast is not None:
+        print(job_report(scenario, args.controller))
+        return 0
     print(report(scenario, args.limits, args.controller))
     return 0
 

@@ -34,7 +34,7 @@ from pathlib import Path
 from ballast_node.ballast_controller import BallastControlParams, load_ballast_params
 from ballast_node.tick import BallastTick
 from control_common.anti_heel import (MovePlan, clamp_transfer, crane_moments, levelling_transfer, list_angle,
-                                      pace_move)
+                                      pace_move, pump_limited_end)
 from control_common.inverse_kinematics import tip_setpoint_above
 from control_common.trajectory import PointToPointConstraints, load_point_to_point_tables
 from control_common.transport import TransportPlanner
@@ -169,6 +169,7 @@ class JobLeg:
     end_joints: tuple          # rad, the crane's pose at the leg's end (the IK above its target, the ship levelled)
     final_transfer: float      # kg, the transfer that levels the ship there (clamped to the tanks)
     plan: MovePlan             # the move paced to the pump from the last leg's transfer
+    shortest: float            # s, the pump's lower bound on this leg's transport for the list limit itself
 
 
 def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list[JobLeg]:
@@ -224,7 +225,8 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
                                  final_transfer=final)
             except ValueError as exc:
                 raise ScenarioError(f"{scenario.source}: ballast: job move {i} ({mv.container}), {kind} leg: {exc}") from None
-            legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan))
+            shortest = pump_limited_end(model_params, along, unpaced, math.radians(limit), transfer0=transfer)
+            legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan, shortest))
             q, transfer = end_q, final
     _PLANS[key] = (scenario, profile, model_params, legs)
     return legs
