@@ -21,6 +21,15 @@ from msgs_py import topics as T
 from msgs_py.codecs import encode_point_stamped
 
 
+def stamp_ns(data: bytes) -> int:
+    """The Header stamp of a message (ns), 0 when it has none or it is 0 (both logged at the last /clock)."""
+    from msgs_py.codecs import decode_stamp_ns
+    try:
+        return decode_stamp_ns(data)
+    except Exception:
+        return 0
+
+
 
 def wait_for(done, timeout_s: float = 30.0) -> bool:
     deadline = time.monotonic() + timeout_s
@@ -161,12 +170,11 @@ def test_multi_process_bag_is_the_in_process_bag(tmp_path):
 
     a, b = ({t: once(m) for t, m in topic_messages(bags[k]).items()} for k in ("multi", "single"))
     assert set(a) == set(b)
-    stampless = {T.FSM_STATE.name, T.SIM_START.name, T.LOADING_TARGET.name}
+    stampless = {T.FSM_STATE.name, T.SIM_START.name}
     for topic in a:
-        if topic in stampless:
-            assert [d for _, d in a[topic]] == [d for _, d in b[topic]], topic
-        else:
-            assert a[topic] == b[topic], topic
+        assert [d for _, d in a[topic]] == [d for _, d in b[topic]], topic
+        if topic not in stampless:      # a stamp of 0 is logged as stamp-less (bags.recording): the target, a move planned at t = 0
+            assert [lt for (lt, d) in a[topic] if stamp_ns(d)] == [lt for (lt, d) in b[topic] if stamp_ns(d)], topic
     assert len(a[T.CLOCK_TOPIC.name]) == 601
     assert len(a[T.TIP_SETPOINT.name]) == 601         # a topic only the bag takes: streamed, not DDS
 

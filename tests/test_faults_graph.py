@@ -30,6 +30,15 @@ DT = 0.02                 # s, control period
 HOLD_WITHIN = 0.5         # s of sim time (issue 6): joints stopped and HOLD after a controller dies
 
 
+def stamp_ns(data: bytes) -> int:
+    """The Header stamp of a message (ns), 0 when it has none or it is 0 (both logged at the last /clock)."""
+    from msgs_py.codecs import decode_stamp_ns
+    try:
+        return decode_stamp_ns(data)
+    except Exception:
+        return 0
+
+
 def launch(tmp_path: Path, domain: int | None, *extra: str, name: str = "run"):
     bag, run_dir = tmp_path / f"{name}.mcap", tmp_path / f"{name}-dir"
     argv = [sys.executable, "-m", "revolt_sim_node.runs.launcher", "--bag", str(bag), "--run-dir", str(run_dir), *extra]
@@ -205,10 +214,9 @@ def test_clock_every_changes_only_clock_and_stampless_log_times(tmp_path):
     n_ticks = int(round(2.0 / DT)) + 1
     assert len(a[T.CLOCK_TOPIC.name]) == n_ticks
     assert b[T.CLOCK_TOPIC.name] == a[T.CLOCK_TOPIC.name][::5]
-    stampless = {T.FSM_STATE.name, T.SIM_START.name, T.LOADING_TARGET.name}   # the target is stamped 0
+    stampless = {T.FSM_STATE.name, T.SIM_START.name}
     for topic in set(a) - {T.CLOCK_TOPIC.name}:
-        if topic in stampless:
-            assert [d for _, d in a[topic]] == [d for _, d in b[topic]], topic
-        else:
-            assert a[topic] == b[topic], topic
+        assert [d for _, d in a[topic]] == [d for _, d in b[topic]], topic
+        if topic not in stampless:      # a stamp of 0 is logged as stamp-less (bags.recording): the target, a move planned at t = 0
+            assert [lt for (lt, d) in a[topic] if stamp_ns(d)] == [lt for (lt, d) in b[topic] if stamp_ns(d)], topic
     assert finish(launch(tmp_path, None, "--clock-every", "0", name="bad")[0])[0] == 2
