@@ -11,13 +11,17 @@ from msgs_py import topics as T
 from msgs_py.codecs import decode_fsm_status, decode_joint_state, decode_odometry, encode_ballast_pump_cmd
 from revolt_sim_node.model import ModelParams
 
+from control_common.anti_heel import clamp_transfer, crane_moments, levelling_transfer
+
 from .ballast_controller import BallastCommand, BallastControlParams, BallastController
+
+_LOCK, _HOIST, _TRANSPORT_LOADED, _SET_DOWN, _UNLOCK, _HOIST_EMPTY = T.JOB_STATES
 
 
 #: The job's phases whose leg is the move's place leg (the pump prepares for it from LOCK on).
-PLACE_PHASES = ("LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN")
+PLACE_PHASES = (_LOCK, _HOIST, _TRANSPORT_LOADED, _SET_DOWN)
 #: The phases after a set-down: the pump prepares for the next move's pick leg.
-NEXT_PHASES = ("UNLOCK", "HOIST_EMPTY")
+NEXT_PHASES = (_UNLOCK, _HOIST_EMPTY)
 
 
 class BallastTick:
@@ -55,7 +59,6 @@ class BallastTick:
             leg = self.leg_of(fsm.state, int(fsm.job.get("move") or 0), hook)
             c.load_mass = hook
             if leg is None:         # done: level the ship with the crane where it is
-                from control_common.anti_heel import clamp_transfer, crane_moments, levelling_transfer
                 c.final_transfer = clamp_transfer(c.model_params, levelling_transfer(
                     c.model_params, crane_moments(c.model, joints, hook)))
             else:

@@ -18,6 +18,7 @@ import numpy as np
 
 from revolt_sim_node.model import ShipCraneModel, static_equilibrium
 
+from .anti_heel import clamp_transfer, crane_moments, levelling_transfer
 from .inverse_kinematics import inverse_kinematics, world_to_body
 from .trajectory import JointTrajectory, PointToPointConstraints
 
@@ -69,7 +70,6 @@ def ik_at_static_heel(model, tip_target_world, eta, wire_length: float, *, itera
     q = inverse_kinematics(world_to_body(tip_target_world, eta), crane, slew_near=slew_near)
     for _ in range(int(iterations)):
         if levelling:
-            from .anti_heel import clamp_transfer, crane_moments, levelling_transfer
             moments = crane_moments(model, q, model.params.spreader.mass + payload_mass)
             ballast_transfer = clamp_transfer(model.params, levelling_transfer(model.params, moments))
         eq = static_equilibrium(model, q, wire_length, ballast_transfer=ballast_transfer, payload_mass=payload_mass)

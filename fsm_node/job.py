@@ -40,10 +40,9 @@ from .fsm import State
 from .safety import non_finite, plant_faults
 from .tick import INPUTS, FsmDecision, FsmOutputs, FsmTick
 
-#: The job's own phases, published on /fsm/state besides the FSM's.
-LOCK, HOIST, TRANSPORT_LOADED, SET_DOWN, UNLOCK, HOIST_EMPTY = (
-    "LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN", "UNLOCK", "HOIST_EMPTY")
-JOB_STATES = (LOCK, HOIST, TRANSPORT_LOADED, SET_DOWN, UNLOCK, HOIST_EMPTY)
+#: The job's own phases, published on /fsm/state besides the FSM's (the names: msgs_py.topics).
+JOB_STATES = T.JOB_STATES
+LOCK, HOIST, TRANSPORT_LOADED, SET_DOWN, UNLOCK, HOIST_EMPTY = JOB_STATES
 PICK, PLACE = "pick", "place"
 
 

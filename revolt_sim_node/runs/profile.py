@@ -46,6 +46,7 @@ from fsm_node.job import JobTick, job_moves
 from fsm_node.safety import SafetyParams
 from fsm_node.tick import FsmTick
 from revolt_sim_node.model import ModelParams, ShipCraneModel, static_equilibrium
+from revolt_sim_node.model.rotations import rot_zyx
 from winch_node.tick import WinchTick
 from winch_node.winch_controller import DEFAULT_WINCH_FILE, WinchControlParams, load_winch_params
 
@@ -192,7 +193,6 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
     limit = scenario.ballast.list_limit
     law, bound = profile.ballast.law(limit), profile.ballast.plan_bound(limit)
     q, transfer, legs = np.asarray(scenario.joints, float), 0.0, []
-    from revolt_sim_node.model.rotations import rot_zyx
     R = rot_zyx(*eta[3:6])
     for i, mv in enumerate(scenario.job):
         box = boxes[mv.container]
@@ -228,7 +228,7 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
             shortest = pump_limited_end(model_params, along, unpaced, math.radians(limit), transfer0=transfer)
             legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan, shortest))
             q, transfer = end_q, final
-    _PLANS[key] = (scenario, profile, model_params, legs)
+    _remember(key, (scenario, profile, model_params, legs))
     return legs
 
 
@@ -254,13 +254,20 @@ def anti_heel_plan(scenario: Scenario, profile: ControllerProfile, model_params:
             plan = pace_move(model_params, along, unpaced, profile.ballast.plan_bound(limit), law)
     except ValueError as exc:
         raise ScenarioError(f"{scenario.source}: ballast: {exc}") from None
-    _PLANS[id(scenario)] = (scenario, profile, model_params, plan)
+    _remember(id(scenario), (scenario, profile, model_params, plan))
     return plan
 
 
-#: anti_heel_plan's last result per scenario object (the crane's and the FSM's ticks ask for it
-#: twice in one process)
-_PLANS: dict[int, tuple] = {}
+#: anti_heel_plan's and job_legs' results per scenario object (the crane's, the FSM's and the
+#: ballast's ticks ask for them in one process); kept small: a sweep makes a scenario a run
+_PLANS: dict = {}
+_MAX_PLANS = 8
+
+
+def _remember(key, entry) -> None:
+    if len(_PLANS) >= _MAX_PLANS:
+        _PLANS.clear()
+    _PLANS[key] = entry
 
 
 def transport_planner(profile: ControllerProfile, model_params: ModelParams,
