@@ -538,13 +538,17 @@ class Reader:
     Per data shape (length, byte order, the values of the length fields met on the way) the
     first read walks the layout and compiles one ``struct`` format and one function that
     checks the length fields and builds the result; later reads of data of the same length
-    and byte order replay it while the length fields match.  Malformed data raises
+    and byte order replay the first of the plans kept for that length whose length fields
+    match (several shapes of one length: one type on several topics).  Malformed data raises
     :class:`~msgs_py.errors.CodecError`.
     """
 
     __slots__ = ("type_name", "wanted", "_fields", "_plans")
 
-    _MAX_PLANS = 64
+    _MAX_PLANS = 64                 # data lengths kept
+    _MAX_SHAPES_PER_LENGTH = 8      # shapes kept per length: messages of one type on several topics
+                                    # (JointState of one joint with position only / velocity only)
+                                    # can have one length and different length fields
 
     def __init__(self, type_name: str, wanted: Sequence[str]) -> None:
         self.type_name = normalize_type_name(type_name)
@@ -555,23 +559,28 @@ class Reader:
             raise CdrError(f"{self.type_name}: no field(s) {unknown}")
         picked = [i for i, f in enumerate(fields) if any(_under(f.path, w) for w in self.wanted)]
         self._fields = fields[:max(picked) + 1] if picked else ()
-        self._plans: dict[tuple[int, bytes], Any] = {}
+        self._plans: dict[tuple[int, bytes], list] = {}
 
     def read(self, data: Union[bytes, bytearray, memoryview]) -> tuple:
         """The wanted values of ``data`` (CDR with its 4-byte encapsulation header)."""
         if not isinstance(data, bytes):
             data = bytes(data)
         key = (len(data), data[:2])
-        plan = self._plans.get(key)
+        plans = self._plans.get(key)
         try:
-            if plan is not None:
-                out = plan(data)
-                if out is not None:
-                    return out
+            if plans is not None:
+                for plan in plans:
+                    out = plan(data)
+                    if out is not None:
+                        return out
             plan = self._compile(data)
-            if len(self._plans) >= self._MAX_PLANS:
-                self._plans.clear()
-            self._plans[key] = plan
+            if plans is None:
+                if len(self._plans) >= self._MAX_PLANS:
+                    self._plans.clear()
+                plans = self._plans[key] = []
+            elif len(plans) >= self._MAX_SHAPES_PER_LENGTH:
+                plans.pop(0)
+            plans.append(plan)
             return plan(data)
         except UnicodeDecodeError as exc:
             raise CodecError(f"{self.type_name}: a string is not UTF-8 ({exc})") from None

@@ -143,6 +143,24 @@ def test_replayed_plans_check_every_length_field():
         assert decode_joint_state(b, ["bc"]).position.tolist() == [2.0]
 
 
+def test_two_shapes_of_one_length_are_compiled_once_each(monkeypatch):
+    """One type on two topics with one length and different length fields (a joint's position
+    only / velocity only): alternating reads replay both plans, they do not recompile each
+    time (that thrash cost a job run 20 % of its time)."""
+    from msgs_py import cdr
+    compiles = []
+    compile_ = cdr.Reader._compile
+    monkeypatch.setattr(cdr.Reader, "_compile", lambda self, data: compiles.append(1) or compile_(self, data))
+    reader = cdr.Reader("sensor_msgs/msg/JointState", ("name", "position", "velocity"))
+    a = serialize_message(messages.joint_state(0.0, ["j"], [1.0]))
+    b = serialize_message(messages.joint_state(0.0, ["j"], [], [2.0]))
+    assert len(a) == len(b)
+    for _ in range(10):
+        assert reader.read(a)[1:] == ((1.0,), ())
+        assert reader.read(b)[1:] == ((), (2.0,))
+    assert len(compiles) == 2
+
+
 def test_strings_that_are_not_utf8_raise_codec_error():
     raw = bytearray(messages.serialize(messages.point_stamped(1.0, [1, 2, 3], frame_id="wxyz")))
     at = raw.index(b"wxyz")
