@@ -64,9 +64,11 @@ def heeling_moment(transfer: float, eta, params: BallastParams, gravity: float) 
     """M_b (world, N m, about the body origin) of a transfer δ = ``transfer`` kg to port at
     ship pose ``eta`` (see the module docstring)."""
     R = rot_zyx(float(eta[3]), float(eta[4]), float(eta[5]))
-    lever = R[:, 1] * params.arm                       # R [0, 2 y_t, 0]ᵀ
-    weight = np.array([0.0, 0.0, -transfer * gravity])
-    return np.cross(lever, weight)
+    ax, ay, az = (R[:, 1] * params.arm).tolist()       # the lever R [0, 2 y_t, 0]ᵀ
+    w = -transfer * gravity                            # the weight [0, 0, w]ᵀ
+    # lever × weight, written out term by term as numpy's cross product computes it (the same
+    # floats, signed zeros included); np.cross costs ~60 µs a call, twice a tick
+    return np.array([ay * w - az * 0.0, az * 0.0 - ax * w, ax * 0.0 - ay * 0.0])
 
 
 class BallastTanks:
