@@ -62,6 +62,16 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     slack = sum(leg.plan.duration - leg.shortest for leg in legs) / len(done)     # s a move the pacing adds
     shortest = cycles.mean() - slack
     print("\n".join(s.lines()))
+    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
+    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
+    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
+    # LOCKED: the slack wire of the LOCK phase between carries less than either)
+    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
+    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
+    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
+    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
+    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
+    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
     print(f"impacts {[(k, round(v, 3)) for k, v in impacts]} m/s; peak tension / static load {ratio:.3f}; peak list "
           f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
           f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
@@ -107,6 +117,16 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
     print("\n".join(s.lines()))
+    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
+    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
+    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
+    # LOCKED: the slack wire of the LOCK phase between carries less than either)
+    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
+    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
+    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
+    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
+    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
+    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
     assert s.job_done
 
 

@@ -15,6 +15,27 @@ Definitions (the thesis, §8.5, reports these by eye from its figures):
 * residual sway: largest horizontal spreader–tip offset over the last pendulum period before
   touchdown (m) — the thesis' "still oscillates in x and y";
 * peak and final roll (deg), sim and wall time (s).
+
+A job run (issue 13: ``job:`` in the scenario) has no single landing; per move (:class:`MoveMetrics`):
+
+* the container's end error x, y, z (m, world) and yaw (deg) against its target, from the last
+  ``/containers/poses`` (:func:`job_results`);
+* the move's window: from the job's start (its first state after STANDBY) or the previous move's
+  end to the first ``/fsm/status`` naming the next move (or the job's end); its length is the
+  **cycle time**, and the time in each state within it are the **phase times**;
+* the **impacts** (m/s) of the pick landing (``WIRE_CONTROL`` → ``LOCK``) and of the set-down
+  (``SET_DOWN`` → ``UNLOCK``): the load's downward world speed (``/spreader/odom``) at the last
+  sample before the FSM's touchdown at which it still moved down faster than ``STOPPED``
+  (1 cm/s; the load stands still on its surface from contact until the slack wire tells the
+  FSM), the single run's impact walked back over the ticks the touchdown test takes;
+* the **peak wire tension** (N, ``/winch/state`` effort) and the peak of tension / (hook load ×
+  g), the hook load from the status' ``hook_mass`` at each tick (the dynamic factor of the lift).
+
+Per job: the job's time (start to the last move's end) and the winch's work on the wire from
+``/winch/state``: **hoisting** ∫ max(0, −T·v) dt (the drum hauls in against the tension: the
+motor delivers it) and **lowering** ∫ max(0, T·v) dt (paying out under load: the drive brakes
+it, an electric drive can regenerate it), v the payout rate (m/s), T the tension (N); mechanical
+work at the drum, before the drive's losses (the project models no motor).
 """
 from __future__ import annotations
 
@@ -25,7 +46,29 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_fsm_status, decode_odometry, decode_point_stamped
+from msgs_py.codecs import decode_fsm_status, decode_joint_state, decode_odometry, decode_point_stamped
+
+
+#: m/s, the load counts as moving down while faster than this (the impacts' walk back).
+STOPPED = 0.01
+
+
+@dataclass
+class MoveMetrics:
+    """One move of a job (see the module docstring)."""
+    container: str
+    error: tuple                      # m, m, m (world x, y, z) and deg (yaw) at the end
+    start: float                      # s
+    end: float                        # s, nan if the move did not end
+    phase_times: dict                 # state -> s within the move (summed over visits)
+    pick_impact: float = math.nan     # m/s, downward at the pick landing
+    set_down_impact: float = math.nan # m/s, downward at the set-down
+    peak_tension: float = math.nan    # N
+    peak_load_factor: float = math.nan  # -, peak tension / (hook load × g)
+
+    @property
+    def cycle_time(self) -> float:
+        return self.end - self.start
 
 
 @dataclass
@@ -45,6 +88,11 @@ class RunSummary:
     #: a job run (issue 13): per move (container, error along x, y (m, world), z (m), yaw (deg)), at the end
     job_results: list = field(default_factory=list)
     job_tolerance: tuple = (0.03, 1.0)                # m, deg: a container "ends on its target" within these
+    job_moves: list = field(default_factory=list)     # MoveMetrics per move (a job run)
+    job_time: float = math.nan                        # s, the job's start to its last move's end
+    winch_energy_hoist: float = math.nan              # J, work of the drum hauling in under tension
+    winch_energy_lower: float = math.nan              # J, work absorbed paying out under tension
+    peak_tension: float = math.nan                    # N, over the run
 
     @property
     def landed(self) -> bool:
@@ -65,7 +113,16 @@ class RunSummary:
             for cid, ex, ey, ez, eyaw in self.job_results:
                 out.append(f"{cid}: ends {100 * math.hypot(ex, ey):.2f} cm off its target (x {100 * ex:+.2f}, "
                            f"y {100 * ey:+.2f}, z {100 * ez:+.2f} cm), yaw {eyaw:+.2f} deg")
-            out.append("job " + ("done" if self.job_done else "NOT done") + f": {len(self.job_results)} moves")
+            for m in self.job_moves:
+                phases = ", ".join(f"{k} {v:.1f}" for k, v in m.phase_times.items())
+                out.append(f"{m.container}: cycle {m.cycle_time:.1f} s; impacts pick {m.pick_impact:.3f}, set-down "
+                           f"{m.set_down_impact:.3f} m/s; peak tension {m.peak_tension / 1e3:.1f} kN "
+                           f"({m.peak_load_factor:.2f} x the hook load); phases [s]: {phases}")
+            done = [m.cycle_time for m in self.job_moves if math.isfinite(m.end)]
+            out.append("job " + ("done" if self.job_done else "NOT done") + f": {len(self.job_results)} moves"
+                       + (f" in {self.job_time:.1f} s, mean cycle {sum(done) / len(done):.1f} s" if done else "")
+                       + f"; winch work hoisting {self.winch_energy_hoist / 1e6:.2f} MJ, lowering "
+                         f"{self.winch_energy_lower / 1e6:.2f} MJ")
         elif self.landed:
             out.append(f"touchdown at {self.touchdown_time:.2f} s; landing error {self.landing_error * 100:.1f} cm "
                        f"(horizontal {self.landing_error_xy * 100:.1f} cm); overshoot {self.overshoot * 100:.1f} cm; "
@@ -146,13 +203,18 @@ class SummaryTap:
     Phase start times are the ``since`` of each new state on ``/fsm/status`` (the sim time
     the FSM entered it, independent of ``/clock``)."""
 
-    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name)
+    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name,
+              T.WINCH_STATE.name)
 
     def __init__(self):
         self._rows = {n: (array("d"), array("d")) for n in self.TOPICS[:3]}   # stamps; x, y, z per row
         self._fsm: list = []             # (t, since, state) of every status that changes the state
         self._poses: list = []           # (t, bytes) of /containers/poses (a job's end state)
         self._odom: list = []            # (t, bytes) of /revolt/odom alongside (a destination on deck)
+        self._spreader_vz = array("d")   # m/s, world, per /spreader/odom row
+        self._winch = (array("d"), array("d"), array("d"))     # stamps; payout m/s; tension N
+        self._job: list = []             # (t, since, state, move) of every status that changes either (a job)
+        self._hook = (array("d"), array("d"))                  # stamps; the status' hook load kg (a job)
 
     def put(self, topic: str, data: bytes) -> None:
         """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
@@ -165,9 +227,23 @@ class SummaryTap:
             st = decode_fsm_status(data)
             if not self._fsm or st.state != self._fsm[-1][2]:
                 self._fsm.append((st.t, st.since, st.state))
+            if st.job:
+                move = int(st.job.get("move") or 0)
+                if not self._job or (st.state, move) != self._job[-1][2:]:
+                    self._job.append((st.t, st.since, st.state, move))
+                if st.job.get("hook_mass"):
+                    self._hook[0].append(st.t)
+                    self._hook[1].append(float(st.job["hook_mass"]))
+        elif topic == T.WINCH_STATE.name:
+            w = decode_joint_state(data)
+            if len(w.velocity) and len(w.effort):
+                self._winch[0].append(w.t)
+                self._winch[1].append(float(w.velocity[0]))
+                self._winch[2].append(float(w.effort[0]))
         elif topic == T.SPREADER_ODOM.name:
             o = decode_odometry(data)
             self._put(topic, o.t, o.position)
+            self._spreader_vz.append(float(o.linear[2]))
         elif topic == T.SHIP_ODOM.name:
             o = decode_odometry(data)
             self._put(topic, o.t, o.rpy)
@@ -201,10 +277,85 @@ class SummaryTap:
                          fsm_times=fsm_times, fsm_states=fsm_states, container_top=scenario.target,
                          spreader_height=p.spreader.height, container_size=(p.container.length, p.container.width),
                          wall_time=wall_time, gravity=p.environment.gravity)
+        t_w, v_w, f_w = (_floats(a) for a in self._winch)
+        kw = t_w <= (end_time if end_time is not None else math.inf) + 1e-9
+        if kw.any():
+            s.peak_tension = float(f_w[kw].max())
         if getattr(scenario, "job", ()) and self._poses and self._odom:
             s.job_results = job_results(scenario, self._poses[0], self._odom[0])
             s.touchdown_time = s.landing_error = s.landing_error_xy = math.nan   # the thesis' single landing: none
+            s.winch_energy_hoist, s.winch_energy_lower = winch_work(t_w[kw], v_w[kw], f_w[kw])
+            changes = [c for c in self._job if end_time is None or c[0] <= end_time + 1e-9]
+            s.job_moves = move_metrics(scenario, s.job_results, changes, (t_s, _floats(self._spreader_vz)),
+                                       (t_w[kw], f_w[kw]), tuple(_floats(a) for a in self._hook),
+                                       p.environment.gravity)
+            ends = [m.end for m in s.job_moves]
+            if s.job_moves and all(math.isfinite(e) for e in ends):
+                s.job_time = ends[-1] - s.job_moves[0].start
         return s
+
+
+def _floats(a: array) -> np.ndarray:
+    return np.frombuffer(a.tobytes(), float)
+
+
+def winch_work(t, payout, tension) -> tuple[float, float]:
+    """(hoisting, lowering) work (J) of the drum on the wire over samples ``t`` (s) of the
+    payout rate v (m/s, + paying out) and the tension T (N): ∫ max(0, −T v) dt and ∫ max(0,
+    T v) dt, each sample's power held over the interval to the next (the plant's zero-order
+    hold of the winch command)."""
+    t, v, f = (np.asarray(a, float) for a in (t, payout, tension))
+    if len(t) < 2:
+        return 0.0, 0.0
+    power = (-f * v)[:-1]
+    dt = np.diff(t)
+    return float(np.sum(np.maximum(power, 0.0) * dt)), float(np.sum(np.maximum(-power, 0.0) * dt))
+
+
+def _impact(t_vz, t_from: float, t_touch: float) -> float:
+    """m/s: the load's downward speed at the last sample of the lowering (``t_from`` to the
+    touchdown ``t_touch``, s) at which it still moved down faster than :data:`STOPPED` (see the
+    module docstring); 0 if it never did."""
+    t, vz = t_vz
+    k = int(np.searchsorted(t, t_touch, side="right")) - 1
+    while k >= 0 and t[k] >= t_from and vz[k] > -STOPPED:
+        k -= 1
+    return float(-vz[k]) if k >= 0 and t[k] >= t_from else 0.0
+
+
+def move_metrics(scenario, results, changes, spreader_vz, winch, hook, gravity: float) -> list:
+    """:class:`MoveMetrics` per move of ``scenario.job`` from the job's status changes
+    (``changes``: (t, since, state, move)), the spreader's vertical speed (stamps, m/s), the
+    wire tension (stamps, N) and the status' hook load (stamps, kg)."""
+    start = next((since for _, since, state, _ in changes if state != "STANDBY"), math.nan)
+    out = []
+    t_w, f_w = winch
+    t_h, m_h = hook
+    for i, (cid, ex, ey, ez, eyaw) in enumerate(results):
+        nxt = next((c for c in changes if c[3] > i), None)
+        end = nxt[0] if nxt is not None else math.nan
+        # the move's states (a state begun in the previous move, its last tick naming this move, is that move's)
+        in_move = [c for c in changes if c[3] == i and c[2] != "STANDBY" and not c[1] < start]
+        phases: dict = {}
+        pick = set_down = math.nan
+        for k, (t_c, since, state, _) in enumerate(in_move):
+            stop = in_move[k + 1][1] if k + 1 < len(in_move) else end
+            phases[state] = phases.get(state, 0.0) + (stop - since)
+            prev = in_move[k - 1] if k else (None, None, None, None)
+            if (prev[2], state) == ("WIRE_CONTROL", "LOCK"):
+                pick = _impact(spreader_vz, prev[1], since)
+            elif (prev[2], state) == ("SET_DOWN", "UNLOCK"):
+                set_down = _impact(spreader_vz, prev[1], since)
+        m = MoveMetrics(cid, (ex, ey, ez, eyaw), start, end, phases, pick, set_down)
+        w = (t_w >= start) & (t_w <= (end if math.isfinite(end) else math.inf))
+        if w.any():
+            m.peak_tension = float(f_w[w].max())
+            if len(t_h):
+                load = m_h[np.clip(np.searchsorted(t_h, t_w[w], side="right") - 1, 0, len(t_h) - 1)] * gravity
+                m.peak_load_factor = float((f_w[w] / load).max())
+        out.append(m)
+        start = end
+    return out
 
 
 def job_results(scenario, poses: bytes, odom: bytes) -> list:
