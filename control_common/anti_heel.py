@@ -223,16 +223,33 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
 
 
 def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float,
-                     transfer0: float = 0.0) -> float:
-    """A lower bound (s) on the end of any move of ``moments_along`` within |φ| ≤ ``bound``,
-    whatever the control: the crane no faster than ``unpaced_duration``, and by the move's end
-    the pump (at full flow through its lag from ``transfer0`` kg, at rest) must have moved at
-    least the water that holds the end pose at the bound."""
-    end = moments_along(1.0)
-    free = list_angle(params, end, transfer0)
-    need = transfer_for_list(params, end, math.copysign(bound, free)) - transfer0 if abs(free) > bound else 0.0
+                     transfer0: float = 0.0, n: int = 401) -> float:
+    """A lower bound (s) on the end of any move along the path of ``moments_along`` (its
+    geometry; any timing of it, pauses included) within |φ| ≤ ``bound``, whatever the pump's
+    control: the crane no faster than ``unpaced_duration``, and the pump, at full flow through
+    its lag from rest at ``transfer0`` kg, no sooner done than it has moved the least water that
+    keeps the list within the bound all along the path.
+
+    That least water is the total variation of the *play* (backlash) of the corridor: at each
+    point s of the path the transfers that keep |φ| ≤ bound form an interval [lo(s), hi(s)]
+    (:func:`transfer_for_list` at ∓bound, within the tanks); the play stays put while it is
+    inside and is pushed to the nearer edge when it leaves, which is the least variation of any
+    transfer that stays inside (Krasnosel'skii & Pokrovskii 1989, the play operator); on ``n``
+    points of s.  A path whose first moments swing the list one way then the other (a slew from
+    the quay that first reaches out over it) needs water both ways; the end pose alone (the
+    water that holds it at the bound) is the least of it.  Each reversal costs the pump's lag
+    again, which this leaves out: it stays a lower bound."""
     b = params.ballast
-    return max(float(unpaced_duration), _time_to_pump(abs(need), b.pump_max_flow, b.pump_time_constant))
+    lim = b.transfer_limit
+    transfer, moved = float(transfer0), 0.0
+    for i in range(n):
+        m = moments_along(i / (n - 1))
+        lo, hi = sorted((transfer_for_list(params, m, -bound), transfer_for_list(params, m, bound)))
+        lo, hi = max(lo, -lim), min(hi, lim)
+        pushed = min(max(transfer, lo), hi) if lo <= hi else (lo if transfer < lo else hi)
+        moved += abs(pushed - transfer)
+        transfer = pushed
+    return max(float(unpaced_duration), _time_to_pump(moved, b.pump_max_flow, b.pump_time_constant))
 
 
 def transfer_for_list(params: ModelParams, moments: CraneMoments, phi: float) -> float:

@@ -108,6 +108,30 @@ def _move(params):
     return along
 
 
+def test_the_pumps_lower_bound_counts_the_water_a_path_needs_both_ways(params):
+    """A path whose first moment Y swings by A and back (Z fixed): the corridor of transfers
+    within ±b is [c − k, c + k] around the levelling transfer c = −Y/a (a = 2 y_t; k from the
+    balance at ±b, the same for every s as Z is fixed).  From level, with A/a = 4k the least
+    water is A/a − k out to the swing's edge and A/a − 2k back into the end's corridor: 5k in
+    all, which the bound pumps at full flow through the lag (to 1e-6 relative: the bisection of
+    the pump's time; the swing's peak is one of the 401 points).  The end pose alone (the
+    bound before the swing was counted) asks no water at all."""
+    a = 2.0 * params.ballast.tank_y
+    b, Z0, Y0 = math.radians(5.0), 2.0e5, 1.0e4
+    k = transfer_for_list(params, CraneMoments(0.0, Z0), -b)       # the corridor's half-width (kg), Y = 0
+    assert k > 0.0
+    A = 4.0 * k * a
+
+    def along(s):
+        return CraneMoments(Y0 + A * math.sin(math.pi * s), Z0)
+    level = -Y0 / a
+    assert levelling_transfer(params, along(0.0)) == pytest.approx(level, rel=1e-12)
+    t = pump_limited_end(params, along, 15.0, b, transfer0=level)
+    Q, tau = params.ballast.pump_max_flow, params.ballast.pump_time_constant
+    assert pumped(Q, tau, t) == pytest.approx(5.0 * k, rel=1e-6)
+    assert pump_limited_end(params, lambda s: along(0.0), 15.0, b, transfer0=level) == 15.0
+
+
 @pytest.mark.slow
 def test_pacing_keeps_its_bound_and_a_tighter_bound_takes_longer(params):
     """The plan's quasi-static peak stays within the bound (it is the bisection's test); a

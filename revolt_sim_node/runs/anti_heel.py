@@ -75,7 +75,8 @@ def report(scenario, limits=DEFAULT_LIMITS, mode: str | None = None) -> str:
     limit = (scenario.ballast or BallastSpec()).list_limit
     own = next((r for r in rows if r.limit == limit and r.plan), None)
     line = (f"no control ends the transport before {ideal:.1f} s within ±{limit:g} deg (the pump's lower bound: "
-            f"the water that holds the end pose at the bound, pumped at full flow from t = 0)")
+            f"the least water that keeps the list within the bound all along the path, pumped at full flow from "
+            f"t = 0)")
     if own is not None:
         line += f"; the job's pacing (the ±{limit:g} deg row) ends it at {own.cycle:.1f} s, " \
                 f"{100.0 * (own.cycle / ideal - 1.0):+.1f} %"
