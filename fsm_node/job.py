@@ -59,13 +59,15 @@ class JobParams:
 @dataclass(frozen=True)
 class Move:
     """One move: ``container`` (id, its index in ``/containers/poses``, mass kg, height m) to
-    the bottom-face centre ``position`` (m) in ``frame`` (ship | world)."""
+    the bottom-face centre ``position`` (m) in ``frame`` (ship | world); ``pick_frame``: the
+    frame it rests in when the move begins (its ``containers:`` frame, or its last move's)."""
     container: str
     index: int
     mass: float
     height: float
     position: tuple
     frame: str
+    pick_frame: str = "world"
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,7 @@ class JobTick:
         self.done = not self.moves
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
+        self._target_body: np.ndarray | None = None   # m, ship frame: the same point, for a leg on deck
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
         self._last_offset = None                # (t, load − target xy) of the last tick aligning
         self._t = 0.0
@@ -128,15 +131,29 @@ class JobTick:
 
     def leg_target(self, eta, poses) -> np.ndarray:
         """Where the spreader's bottom lands in this leg (world, m): the picked box's top, or
-        its destination's bottom raised by its height."""
+        its destination's bottom raised by its height.  For a leg on deck it also keeps the point
+        in the ship's frame: the job's own phases after the landing (LOCK, HOIST, UNLOCK,
+        HOIST_EMPTY) hold the crane over it as the deck moves (:meth:`_follow_deck`)."""
         mv = self.moves[self.index]
+        R = rot_zyx(eta[3], eta[4], eta[5])
         if self.leg == PICK:
             bottom = np.asarray(poses[mv.index], float)
         else:
             bottom = np.asarray(mv.position, float)
             if mv.frame == "ship":
-                bottom = np.asarray(eta[0:3], float) + rot_zyx(eta[3], eta[4], eta[5]) @ bottom
-        return bottom + np.array([0.0, 0.0, mv.height])
+                bottom = np.asarray(eta[0:3], float) + R @ bottom
+        target = bottom + np.array([0.0, 0.0, mv.height])
+        on_deck = (mv.pick_frame if self.leg == PICK else mv.frame) == "ship"
+        self._target_body = R.T @ (target - np.asarray(eta[0:3], float)) if on_deck else None
+        return target
+
+    def _follow_deck(self, eta) -> None:
+        """A landing point on deck moves with the ship: after the leg (the load landed, locked
+        or unlocking, or hoisting off it) the target is the same point of the deck, so the
+        crane's station keeping holds the tip over it, not still in the world while the deck
+        rolls under a load that is locked to it (that dragged a box 1.3 cm across the deck)."""
+        if self._target_body is not None:
+            self.target = np.asarray(eta[0:3], float) + rot_zyx(eta[3], eta[4], eta[5]) @ self._target_body
 
     # -- the tick --------------------------------------------------------------------------
     def tick(self, t: float, *, tip, spreader, wire_tension: float, eta, q, wire_length: float,
@@ -201,6 +218,7 @@ class JobTick:
     def _phase_tick(self, t, wire_tension, eta, wire_length, lock_phase, faults) -> JobDecision:
         """LOCK, HOIST, UNLOCK, HOIST_EMPTY, and HOLD in them."""
         p, fsm = self.params, self.fsm
+        self._follow_deck(eta)
         found = list(faults) + non_finite({"wire tension": wire_tension, "wire length": wire_length, "ship pose": eta})
         if not found:
             found += plant_faults(State.WIRE_CONTROL, fsm.safety, roll=float(eta[3]), tension=float(wire_tension),
@@ -310,5 +328,10 @@ class JobOutputs(FsmOutputs):
 def job_moves(scenario, yard_ids, heights: float) -> list[Move]:
     """The scenario's ``job:`` as :class:`Move` s (containers by their index in ``containers:``)."""
     by_id = {c.id: c for c in scenario.containers}
-    return [Move(m.container, list(yard_ids).index(m.container), by_id[m.container].mass, heights,
-                 tuple(m.position), m.frame) for m in scenario.job]
+    frames = {c.id: c.frame for c in scenario.containers}
+    out = []
+    for m in scenario.job:
+        out.append(Move(m.container, list(yard_ids).index(m.container), by_id[m.container].mass, heights,
+                        tuple(m.position), m.frame, frames[m.container]))
+        frames[m.container] = m.frame
+    return out
