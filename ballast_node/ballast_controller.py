@@ -1,7 +1,10 @@
 """The anti-heeling ballast controller (pure): one pump command per tick from the crane's
 joints, the tanks' transfer and the measured list (issue 13).
 
-The law is :class:`control_common.anti_heel.PumpLaw` — pump towards ``final_transfer`` (the
+Through a job leg's transport (and its hoist before it) the pump follows the leg's planned
+transfer schedule (:class:`control_common.anti_heel.ScheduleLaw`, planned by
+:func:`~control_common.anti_heel.schedule_move` along the leg's path).  Otherwise the law is
+:class:`control_common.anti_heel.PumpLaw` — pump towards ``final_transfer`` (the
 transfer that levels the ship with the crane at the end of its planned move), never past the
 transfer that lists the ship to the gate on the far side with the crane where it is now —
 plus a guard on the measured list: beyond ``list_limit − guard_margin`` (low-passed) no flow
@@ -15,7 +18,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from control_common.anti_heel import PumpLaw, crane_moments
+from control_common.anti_heel import PumpLaw, ScheduleLaw, TransferSchedule, crane_moments
 from revolt_sim_node.model import ModelParams, ShipCraneModel
 from revolt_sim_node.parameters import load_dataclasses
 
@@ -30,9 +33,18 @@ class BallastControlParams:
     gain: float                        # 1/s
     guard_margin: float                # deg, the measured-list guard at list_limit − guard_margin
     list_filter_time_constant: float   # s
+    schedule_flow_fraction: float      # -, of the pump's rating, the most a job leg's schedule asks for
+    schedule_pre_time: float           # s, a job leg's schedule begins this long before its transport
+    schedule_gain: float               # 1/s, feedback on the schedule's transfer error
 
     def __post_init__(self):
-        for name in ("gate_margin", "plan_margin", "gain", "guard_margin", "list_filter_time_constant"):
+        if not 0.0 < self.schedule_flow_fraction <= 1.0:
+            raise ValueError(f"ballast_control.schedule_flow_fraction must be in (0, 1], got "
+                             f"{self.schedule_flow_fraction!r}")
+        if not (math.isfinite(self.schedule_pre_time) and self.schedule_pre_time >= 0.0):
+            raise ValueError(f"ballast_control.schedule_pre_time must be >= 0 s, got {self.schedule_pre_time!r}")
+        for name in ("gate_margin", "plan_margin", "gain", "guard_margin", "list_filter_time_constant",
+                     "schedule_gain"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
                 raise ValueError(f"ballast_control.{name} must be a positive number, got {v!r}")
@@ -47,6 +59,10 @@ class BallastControlParams:
             raise ValueError(f"ballast list_limit {list_limit} deg leaves no gate inside it "
                              f"(gate_margin {self.gate_margin} deg)")
         return PumpLaw(gate=math.radians(gate), gain=self.gain)
+
+    def schedule_law(self, model_params: ModelParams) -> ScheduleLaw:
+        """A job leg's law: its schedule's flow, previewed by the pump's lag, plus feedback."""
+        return ScheduleLaw(gain=self.schedule_gain, preview=model_params.ballast.pump_time_constant)
 
     def plan_bound(self, list_limit: float) -> float:
         """rad, the list the transport planner paces the move to."""
@@ -76,21 +92,29 @@ class BallastController:
         self.model = ShipCraneModel(model_params)
         self.params = params
         self.law = params.law(list_limit)
+        self.schedule_law = params.schedule_law(model_params)
         self.guard = math.radians(list_limit - params.guard_margin)
         self.final_transfer = float(final_transfer)
         self.load_mass = float(load_mass)
         self.alpha = 1.0 - math.exp(-dt / params.list_filter_time_constant)
         self.list_filtered: float | None = None     # rad
 
-    def update(self, roll: float, joints, transfer: float) -> BallastCommand:
-        """One tick: ``roll`` (rad, measured), crane ``joints`` (rad), the tanks' ``transfer`` (kg)."""
+    def update(self, roll: float, joints, transfer: float, schedule: TransferSchedule | None = None,
+               t: float = math.nan) -> BallastCommand:
+        """One tick: ``roll`` (rad, measured), crane ``joints`` (rad), the tanks' ``transfer`` (kg);
+        with a job leg's ``schedule`` and the time ``t`` (s) from its transport's start, while
+        ``t`` is within the schedule, :class:`ScheduleLaw` on it; else the go-to-target law."""
         if not (math.isfinite(roll) and math.isfinite(transfer) and all(math.isfinite(v) for v in joints)):
             return BallastCommand(0.0, math.nan, False)           # hold the pump on a bad measurement
         phi = self.list_filtered = roll if self.list_filtered is None else \
             self.list_filtered + self.alpha * (roll - self.list_filtered)
-        now = crane_moments(self.model, joints, self.load_mass)
-        target = self.law.target(self.model_params, now, self.final_transfer)
-        flow = self.law.command(self.model_params, transfer, target)
+        if schedule is not None and t <= schedule.end:
+            target = schedule.at(t)
+            flow = self.schedule_law.command(self.model_params, schedule, t, transfer)
+        else:
+            now = crane_moments(self.model, joints, self.load_mass)
+            target = self.law.target(self.model_params, now, self.final_transfer)
+            flow = self.law.command(self.model_params, transfer, target)
         # flow to port (+) lists the ship to port (φ −): it deepens a list φ < 0, and vice versa
         guarded = abs(phi) > self.guard and flow * phi < 0.0
         return BallastCommand(0.0 if guarded else flow, target, guarded)

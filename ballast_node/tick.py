@@ -7,6 +7,8 @@ uses the same three.
 """
 from __future__ import annotations
 
+import math
+
 from msgs_py import topics as T
 from msgs_py.codecs import decode_fsm_status, decode_joint_state, decode_odometry, encode_ballast_pump_cmd
 from revolt_sim_node.model import ModelParams
@@ -22,13 +24,36 @@ _LOCK, _HOIST, _TRANSPORT_LOADED, _SET_DOWN, _UNLOCK, _HOIST_EMPTY = T.JOB_STATE
 PLACE_PHASES = (_LOCK, _HOIST, _TRANSPORT_LOADED, _SET_DOWN)
 #: The phases after a set-down: the pump prepares for the next move's pick leg.
 NEXT_PHASES = (_UNLOCK, _HOIST_EMPTY)
+#: A leg's transport (pick leg, place leg), the hoist before it (its schedule may begin there)
+#: and the phases before the hoist (the schedule's first value).
+TRANSPORTS = ("CRANE_TRANSPORT", _TRANSPORT_LOADED)
+HOISTS = (_HOIST, _HOIST_EMPTY)
+WAITS = ("STANDBY", _LOCK, _UNLOCK)
+
+
+def schedule_time(state: str, since: float, t: float, schedule, transport_since: float | None = None) -> float:
+    """s on a leg's transfer schedule at tick ``t`` (s) in ``state`` entered at ``since``: from
+    the transport's start in it and in the sway damping after it (``transport_since``: when the
+    leg's transport began), from the schedule's start (``schedule.start`` ≤ 0 s) in the hoist
+    before it, the start before that; ``inf`` after that and in HOLD (the go-to-target law then:
+    in HOLD the crane stands where the schedule cannot know)."""
+    if state in TRANSPORTS:
+        return t - since
+    if state == "SWAY_COMPENSATION" and transport_since is not None:
+        return t - transport_since
+    if state in HOISTS:
+        return min(0.0, schedule.start + (t - since))
+    if state in WAITS:
+        return schedule.start
+    return math.inf
 
 
 class BallastTick:
     """``list_limit`` (deg, the scenario's), ``final_transfer`` (kg: the plan's levelling
     transfer of the move's end pose), ``load_mass`` (kg at the tip).  ``legs`` (a job): each
-    leg's (kind, levelling transfer of its end pose), in order; the tick then follows the job's
-    phase and hook load in ``/fsm/status`` (:meth:`leg_of`)."""
+    leg's (kind, levelling transfer of its end pose, transfer schedule or None), in order; the
+    tick then follows the job's phase, its start and the hook load in ``/fsm/status``
+    (:meth:`leg_of`, :func:`schedule_time`)."""
 
     def __init__(self, model_params: ModelParams, dt: float, params: BallastControlParams, *, list_limit: float,
                  final_transfer: float, load_mass: float, legs=None):
@@ -37,6 +62,7 @@ class BallastTick:
         self.legs = None if legs is None else list(legs)
         self.spreader_mass = model_params.spreader.mass
         self.leg = 0
+        self.transport_since: float | None = None   # s, when the leg's transport began (its schedule's 0)
 
     def leg_of(self, state: str, move: int, hook_mass: float) -> int | None:
         """The leg whose end the pump prepares for (None: the job is done, level where the crane is)."""
@@ -48,12 +74,15 @@ class BallastTick:
             leg = 2 * move + 1
         elif state in NEXT_PHASES:
             leg = 2 * move + 2
+            if state == _HOIST_EMPTY and leg == self.leg + 2:     # a move's last tick names the next move
+                leg = self.leg
         else:
             leg = 2 * move
         return leg if leg < len(self.legs) else None
 
     def tick(self, t: float, *, roll: float, joints, transfer: float, fsm=None) -> BallastCommand:
         c = self.controller
+        schedule, at = None, math.nan
         if self.legs is not None and fsm is not None and fsm.job:
             hook = float(fsm.job.get("hook_mass") or self.spreader_mass)
             leg = self.leg_of(fsm.state, int(fsm.job.get("move") or 0), hook)
@@ -62,9 +91,15 @@ class BallastTick:
                 c.final_transfer = clamp_transfer(c.model_params, levelling_transfer(
                     c.model_params, crane_moments(c.model, joints, hook)))
             else:
+                if leg != self.leg:
+                    self.transport_since = None
                 self.leg = leg
-                c.final_transfer = self.legs[leg][1]
-        return c.update(roll, joints, transfer)
+                _, c.final_transfer, schedule = self.legs[leg]
+                if fsm.state in TRANSPORTS:
+                    self.transport_since = fsm.since
+                if schedule is not None:
+                    at = schedule_time(fsm.state, fsm.since, t, schedule, self.transport_since)
+        return c.update(roll, joints, transfer, schedule, at)
 
 
 #: The tick's inputs, name -> (topic, decoder of its CDR bytes).

@@ -106,6 +106,7 @@ class MovePlan:
     peak_list: float          # rad, the largest quasi-static |φ| from t = 0 until the pump has finished
     final_list: float         # rad, φ once the pump has reached final_transfer
     settle_time: float        # s from t = 0 until the pump is within 1 % (≥ 1 kg) of final_transfer
+    schedule: "TransferSchedule | None" = None   # the transfer the pump follows through the move (schedule_move)
 
     @property
     def end_time(self) -> float:
@@ -222,8 +223,168 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
                     peak_list=worst, final_list=final_list, settle_time=settle)
 
 
+@dataclass(frozen=True)
+class TransferSchedule:
+    """δ*(t), the transfer the pump follows through a move (:func:`schedule_move`): kg at
+    t_k = start + k · step, t from the move's start (s; ``start`` ≤ 0: the pump may begin
+    before the crane, which stands at the move's start meanwhile), linear between; before
+    the first point its value, after the last the last."""
+    start: float               # s (≤ 0)
+    step: float                # s
+    transfers: tuple           # kg
+
+    @property
+    def end(self) -> float:
+        return self.start + self.step * (len(self.transfers) - 1)
+
+    def at(self, t: float) -> float:
+        v = self.transfers
+        x = min(len(v) - 1.0, max(0.0, (t - self.start) / self.step))
+        i = min(int(x), len(v) - 2)
+        return v[i] + (x - i) * (v[i + 1] - v[i])
+
+    def rate(self, t: float) -> float:
+        """kg/s, the slope at ``t`` (0 before and after the schedule)."""
+        if not self.start <= t < self.end:
+            return 0.0
+        v = self.transfers
+        i = min(int((t - self.start) / self.step), len(v) - 2)
+        return (v[i + 1] - v[i]) / self.step
+
+
+@dataclass(frozen=True)
+class ScheduleLaw:
+    """The ballast controller's law through a scheduled move: the flow the schedule asks for
+    ``preview`` s ahead (the pump's lag: a first-order lag passes a command on about one time
+    constant late) plus ``gain`` (1/s) × the transfer's error, within the pump's rating."""
+    gain: float          # 1/s
+    preview: float       # s
+
+    def command(self, params: ModelParams, schedule: TransferSchedule, t: float, transfer: float) -> float:
+        q = params.ballast.pump_max_flow
+        u = schedule.rate(t + self.preview) + self.gain * (schedule.at(t) - transfer)
+        return min(q, max(-q, u))
+
+
+def _corridor(params: ModelParams, path: "_Path", bound: float, pre: int) -> list[tuple[float, float]]:
+    """The transfers (kg) within the tanks that keep |φ| ≤ ``bound``: ``pre`` points at the
+    path's start (the crane waiting there), then one per point of ``path``."""
+    lim = params.ballast.transfer_limit
+    out = []
+    for i in range(path.n):
+        m = path.at(i / (path.n - 1))
+        lo, hi = sorted((transfer_for_list(params, m, -bound), transfer_for_list(params, m, bound)))
+        out.append((max(lo, -lim), min(hi, lim)))
+    return out[:1] * pre + out
+
+
+def _schedule(corridor, step: float, transfer0: float, final: float, flow: float, *,
+              exact_end: bool = False) -> tuple | None:
+    """The transfers through ``corridor`` (kg, one point every ``step`` s) from ``transfer0``
+    at no more than ``flow`` kg/s, ending as near ``final`` as it can (``exact_end``: at it, or
+    None), as level as it can on the way (None if there is none): the sets reachable from
+    ``transfer0`` point by point, then
+    backwards from the end each point as near the corridor's centre (the levelling transfer) as
+    the reachable set and the step to the next point allow.  Every such choice is nonempty, so
+    a corridor the forward pass crosses always gets a schedule."""
+    dv = flow * step
+    reach, a, b = [], transfer0, transfer0
+    for lo, hi in corridor:
+        a, b = max(lo, a - dv), min(hi, b + dv)
+        if a > b:
+            return None
+        reach.append((a, b))
+    if exact_end and not reach[-1][0] <= final <= reach[-1][1]:
+        return None
+    v = [min(max(final, reach[-1][0]), reach[-1][1])]
+    for (a, b), (lo, hi) in zip(reversed(reach[:-1]), reversed(corridor[:-1])):
+        v.append(min(max(0.5 * (lo + hi), max(a, v[-1] - dv)), min(b, v[-1] + dv)))
+    return tuple(reversed(v))
+
+
+def _simulate_schedule(params: ModelParams, law: ScheduleLaw, path: "_Path", duration: float,
+                       schedule: TransferSchedule, transfer0: float, *, dt: float, after: float) -> float:
+    """Peak quasi-static |φ| (rad) with the pump (from rest, through its lag, at ``transfer0``
+    when the schedule starts) following ``law`` on ``schedule``, the crane at the path's start
+    until t = 0, along it over ``duration`` s and at its end ``after`` s more."""
+    b = params.ballast
+    decay = math.exp(-dt / b.pump_time_constant)
+    transfer, flow, t, peak, phi = transfer0, 0.0, schedule.start, 0.0, None
+    while t < max(duration, schedule.end) + after:
+        qc = law.command(params, schedule, t, transfer)
+        new_flow = qc + (flow - qc) * decay
+        transfer = clamp_transfer(params, transfer + 0.5 * (flow + new_flow) * dt)
+        flow = new_flow
+        t += dt
+        phi = list_angle(params, path.at(max(0.0, t) / duration), transfer, phi)
+        peak = max(peak, abs(phi))
+    return peak
+
+
+def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: ScheduleLaw, *,
+                  flow_fraction: float, pre_time: float = 0.0, settle: bool = False, transfer0: float = 0.0,
+                  final_transfer: float | None = None, tolerance: float = 0.25, longest: float = 3600.0,
+                  dt: float = 0.25) -> MovePlan:
+    """The shortest uniformly paced move of ``moments_along`` whose list stays within ``bound``
+    (rad) with the pump following a transfer schedule (:func:`_schedule`, planned at
+    ``flow_fraction`` of the pump's rating: the rest is the feedback's room) through
+    :class:`ScheduleLaw` from ``pre_time`` s before the move (the crane still at its start: a
+    job's hoist), checked with the pump's lag (quasi-static list, bisection on the duration to
+    ``tolerance`` s).  ``settle``: the schedule must be at ``final_transfer`` when the move
+    ends (a leg that lands on deck: the deck must not still be listing while the load is set on
+    it — a load locked to the spreader and resting on a listing deck creeps down it).  Unlike :func:`pace_move`'s law, which pumps towards the end pose's
+    transfer from the start, the schedule knows the path: a move that first lists the ship the
+    other way gets the water it needs first.  ``final_transfer`` (kg, default the end pose's
+    levelling one): where the schedule ends as near as it can (a lift-off's or set-down's
+    midpoint).  ValueError when no move shorter than ``longest`` s keeps the bound."""
+    if not 0.0 < flow_fraction <= 1.0:
+        raise ValueError(f"flow_fraction must be in (0, 1], got {flow_fraction!r}")
+    if not (math.isfinite(pre_time) and pre_time >= 0.0):
+        raise ValueError(f"pre_time must be a non-negative number of seconds, got {pre_time!r}")
+    path = _Path(moments_along)
+    end = path.at(1.0)
+    final = clamp_transfer(params, levelling_transfer(params, end) if final_transfer is None else final_transfer)
+    final_list = list_angle(params, end, final)
+    if abs(final_list) > bound:
+        raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
+                         f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
+    flow = flow_fraction * params.ballast.pump_max_flow
+    after = 3.0 * params.ballast.pump_time_constant
+
+    def plan(duration: float) -> TransferSchedule | None:
+        step = duration / (path.n - 1)
+        pre = int(round(pre_time / step))
+        v = _schedule(_corridor(params, path, bound, pre), step, transfer0, final, flow, exact_end=settle)
+        if v is None:
+            return None
+        sch = TransferSchedule(-pre * step, step, v)
+        if _simulate_schedule(params, law, path, duration, sch, transfer0, dt=dt, after=after) > bound:
+            return None
+        return sch
+
+    lo = hi = float(unpaced_duration)
+    best = plan(hi)
+    if best is None:
+        while best is None:
+            lo, hi = hi, 2.0 * hi
+            if hi > longest:
+                raise ValueError(f"no move shorter than {longest:g} s keeps the list within "
+                                 f"{math.degrees(bound):.2f} deg")
+            best = plan(hi)
+        while hi - lo > tolerance:
+            mid = 0.5 * (lo + hi)
+            sch = plan(mid)
+            if sch is None:
+                lo = mid
+            else:
+                hi, best = mid, sch
+    peak = _simulate_schedule(params, law, path, hi, best, transfer0, dt=dt, after=after)
+    return MovePlan(bound=bound, start_time=0.0, pre_transfer=float(best.at(0.0)), final_transfer=final, duration=hi,
+                    peak_list=peak, final_list=final_list, settle_time=math.nan, schedule=best)
+
+
 def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float,
-                     transfer0: float = 0.0, n: int = 401) -> float:
+                     transfer0: float = 0.0, n: int = 401, pre_time: float = 0.0) -> float:
     """A lower bound (s) on the end of any move along the path of ``moments_along`` (its
     geometry; any timing of it, pauses included) within |φ| ≤ ``bound``, whatever the pump's
     control: the crane no faster than ``unpaced_duration``, and the pump, at full flow through
@@ -238,7 +399,8 @@ def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float
     points of s.  A path whose first moments swing the list one way then the other (a slew from
     the quay that first reaches out over it) needs water both ways; the end pose alone (the
     water that holds it at the bound) is the least of it.  Each reversal costs the pump's lag
-    again, which this leaves out: it stays a lower bound."""
+    again, which this leaves out: it stays a lower bound.  ``pre_time`` (s): the pump may begin
+    that long before the crane (a job's hoist before its leg), which the bound subtracts."""
     b = params.ballast
     lim = b.transfer_limit
     transfer, moved = float(transfer0), 0.0
@@ -249,7 +411,7 @@ def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float
         pushed = min(max(transfer, lo), hi) if lo <= hi else (lo if transfer < lo else hi)
         moved += abs(pushed - transfer)
         transfer = pushed
-    return max(float(unpaced_duration), _time_to_pump(moved, b.pump_max_flow, b.pump_time_constant))
+    return max(float(unpaced_duration), _time_to_pump(moved, b.pump_max_flow, b.pump_time_constant) - pre_time)
 
 
 def transfer_for_list(params: ModelParams, moments: CraneMoments, phi: float) -> float:

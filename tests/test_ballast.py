@@ -132,6 +132,73 @@ def test_the_pumps_lower_bound_counts_the_water_a_path_needs_both_ways(params):
     assert pump_limited_end(params, lambda s: along(0.0), 15.0, b, transfer0=level) == 15.0
 
 
+def test_a_transfer_schedule_keeps_its_corridor_and_the_pumps_rate():
+    """Random corridors (a drifting band, 5 seeds): the schedule, when there is one, stays in
+    the corridor, steps no more than flow × step, starts within one step of the tanks'
+    transfer and ends as near the wanted transfer as the corridor allows (exact: the checks
+    are the construction's own inequalities, to 1e-9 kg of round-off); a band the pump cannot
+    follow has none."""
+    from control_common.anti_heel import _schedule
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        centre = np.cumsum(rng.normal(0.0, 40.0, 300))
+        corridor = [(c - 800.0, c + 800.0) for c in centre]
+        v = _schedule(corridor, 0.25, 0.0, centre[-1] + 500.0, 129.0)
+        assert v is not None
+        assert all(lo - 1e-9 <= x <= hi + 1e-9 for x, (lo, hi) in zip(v, corridor))
+        assert np.abs(np.diff(v)).max() <= 129.0 * 0.25 + 1e-9
+        assert abs(v[0]) <= 129.0 * 0.25 + 1e-9
+        assert v[-1] == pytest.approx(centre[-1] + 500.0, abs=1e-9)
+    jump = [(-100.0, 100.0)] * 10 + [(5000.0, 6000.0)] * 10      # 5 t in 2.5 s: 2 t/s, not 129 kg/s
+    assert _schedule(jump, 0.25, 0.0, 5500.0, 129.0) is None
+
+
+def test_a_scheduled_move_keeps_its_bound_and_beats_the_go_to_target_law_on_a_swing(params):
+    """On the swing of the test above (the list one way, then the other): the scheduled plan's
+    simulated peak (with the pump's lag) stays within the bound, it is no shorter than the
+    pump's lower bound, and it is shorter than the go-to-target law's pace, which pumps towards
+    the end pose's transfer (here: level) from the start and so not at all against the swing."""
+    from control_common.anti_heel import ScheduleLaw, schedule_move
+    a = 2.0 * params.ballast.tank_y
+    b, Z0, Y0 = math.radians(5.0), 2.0e5, 1.0e4
+    k = transfer_for_list(params, CraneMoments(0.0, Z0), -b)
+
+    def along(s):
+        return CraneMoments(Y0 + 4.0 * k * a * math.sin(math.pi * s), Z0)
+    level = -Y0 / a
+    law = ScheduleLaw(gain=0.2, preview=params.ballast.pump_time_constant)
+    plan = schedule_move(params, along, 15.0, b, law, flow_fraction=0.95, transfer0=level)
+    assert plan.peak_list <= b
+    assert plan.duration >= pump_limited_end(params, along, 15.0, b, transfer0=level)
+    assert plan.schedule.start == 0.0 and plan.schedule.at(plan.duration) == pytest.approx(level, abs=1.0)
+    paced = pace_move(params, along, 15.0, b, PumpLaw(gate=b - math.radians(1.0), gain=0.1), starts=1,
+                      transfer0=level)
+    print(f"\nswing of {4 * k / 1000:.1f} t and back: scheduled {plan.duration:.1f} s, go-to-target "
+          f"{paced.duration:.1f} s, the pump's lower bound "
+          f"{pump_limited_end(params, along, 15.0, b, transfer0=level):.1f} s")
+    assert plan.duration < paced.duration
+    early = schedule_move(params, along, 15.0, b, law, flow_fraction=0.95, transfer0=level, pre_time=10.0)
+    assert early.schedule.start == pytest.approx(-10.0, abs=early.schedule.step) and early.duration < plan.duration
+
+
+def test_the_ballast_tick_times_a_legs_schedule_from_its_hoist_and_transport():
+    """The job's phases onto the schedule's time: the start before the hoist, the pre-time run
+    down in the hoist (held at 0 if the hoist lasts longer), the transport from its start, and
+    the go-to-target law (inf) after it and in HOLD."""
+    from ballast_node.tick import schedule_time
+    from control_common.anti_heel import TransferSchedule
+    sch = TransferSchedule(-10.0, 0.25, tuple(range(201)))
+    assert schedule_time("LOCK", 50.0, 53.0, sch) == -10.0
+    assert schedule_time("HOIST", 50.0, 54.0, sch) == -6.0
+    assert schedule_time("HOIST", 50.0, 75.0, sch) == 0.0
+    assert schedule_time("TRANSPORT_LOADED", 80.0, 92.5, sch) == 12.5
+    assert schedule_time("CRANE_TRANSPORT", 80.0, 80.0, sch) == 0.0
+    for state in ("SWAY_COMPENSATION", "SET_DOWN", "WIRE_CONTROL", "HOLD"):
+        assert schedule_time(state, 80.0, 100.0, sch) == math.inf
+    assert sch.end == 40.0 and sch.at(-20.0) == 0.0 and sch.at(50.0) == 200.0 and sch.rate(0.1) == 4.0
+    assert sch.rate(40.0) == 0.0 and sch.rate(-10.5) == 0.0
+
+
 @pytest.mark.slow
 def test_pacing_keeps_its_bound_and_a_tighter_bound_takes_longer(params):
     """The plan's quasi-static peak stays within the bound (it is the bisection's test); a

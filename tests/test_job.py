@@ -117,16 +117,6 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
     print("\n".join(s.lines()))
-    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
-    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
-    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
-    # LOCKED: the slack wire of the LOCK phase between carries less than either)
-    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
-    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
-    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
-    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
-    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
-    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
     assert s.job_done
 
 

@@ -34,7 +34,7 @@ from pathlib import Path
 from ballast_node.ballast_controller import BallastControlParams, load_ballast_params
 from ballast_node.tick import BallastTick
 from control_common.anti_heel import (MovePlan, clamp_transfer, crane_moments, levelling_transfer, list_angle,
-                                      pace_move, pump_limited_end)
+                                      pace_move, pump_limited_end, schedule_move)
 from control_common.inverse_kinematics import tip_setpoint_above
 from control_common.trajectory import PointToPointConstraints, load_point_to_point_tables
 from control_common.transport import TransportPlanner
@@ -175,8 +175,9 @@ class JobLeg:
 
 def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list[JobLeg]:
     """Every leg of the scenario's ``job:`` (pick, place, per move) with its end pose, levelling
-    transfer and pace (:func:`control_common.anti_heel.pace_move` from the last leg's transfer, the
-    pump starting with the leg: the pre-heel it gets during LOCK and HOIST is left as margin);
+    transfer, pace and the pump's transfer schedule (:func:`control_common.anti_heel.schedule_move`
+    from the last leg's transfer; the schedule begins ``schedule_pre_time`` s before the leg, in
+    the hoist before it, except for the job's first leg);
     the targets as at the start (a box on deck where the scenario puts it, the ship at its
     start)."""
     key = ("legs", id(scenario))
@@ -191,7 +192,7 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
     ms, H = model_params.spreader.mass, model_params.containers.height_20ft
     boxes = {c.id: c for c in scenario.containers}
     limit = scenario.ballast.list_limit
-    law, bound = profile.ballast.law(limit), profile.ballast.plan_bound(limit)
+    schedule_law, bound = profile.ballast.schedule_law(model_params), profile.ballast.plan_bound(limit)
     q, transfer, legs = np.asarray(scenario.joints, float), 0.0, []
     R = rot_zyx(*eta[3:6])
     for i, mv in enumerate(scenario.job):
@@ -220,12 +221,18 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
                     f"{scenario.source}: ballast: job move {i} ({mv.container}): the {'lift-off' if kind == 'pick' else 'set-down'} "
                     f"changes the list by {math.degrees(2 * abs(jump)):.1f} deg at once, more than the "
                     f"±{math.degrees(bound):.2f} deg the tanks can straddle: put the slot nearer the slew axis")
+            # the pump's schedule begins in the hoist before the leg (none before the job's first), and a
+            # leg that lands on deck has the pump done when the crane arrives (a load set on a listing deck creeps)
+            pre = 0.0 if not legs else profile.ballast.schedule_pre_time
+            on_deck = (box.frame if kind == "pick" else mv.frame) == "ship"
             try:
-                plan = pace_move(model_params, along, unpaced, bound, law, starts=1, transfer0=transfer,
-                                 final_transfer=final)
+                plan = schedule_move(model_params, along, unpaced, bound, schedule_law, transfer0=transfer,
+                                     final_transfer=final, pre_time=pre, settle=on_deck,
+                                     flow_fraction=profile.ballast.schedule_flow_fraction)
             except ValueError as exc:
                 raise ScenarioError(f"{scenario.source}: ballast: job move {i} ({mv.container}), {kind} leg: {exc}") from None
-            shortest = pump_limited_end(model_params, along, unpaced, math.radians(limit), transfer0=transfer)
+            shortest = pump_limited_end(model_params, along, unpaced, math.radians(limit), transfer0=transfer,
+                                        pre_time=pre)
             legs.append(JobLeg(i, kind, ms + load, tuple(float(v) for v in end_q), final, plan, shortest))
             q, transfer = end_q, final
     _remember(key, (scenario, profile, model_params, legs))
@@ -328,7 +335,7 @@ def ballast_tick(scenario: Scenario, profile: ControllerProfile, model_params: M
         legs = job_legs(scenario, profile, model_params)
         return BallastTick(model_params, dt, profile.ballast, list_limit=scenario.ballast.list_limit,
                            final_transfer=legs[0].final_transfer, load_mass=model_params.spreader.mass,
-                           legs=[(leg.kind, leg.final_transfer) for leg in legs])
+                           legs=[(leg.kind, leg.final_transfer, leg.plan.schedule) for leg in legs])
     plan = anti_heel_plan(scenario, profile, model_params)
     if plan is None:
         return None
