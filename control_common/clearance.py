@@ -320,11 +320,12 @@ def _boxes_overlap(T, C, ha, hb):
 
 def box_box_distance(centre, R, half, box: Box):
     """Distance (m) between boxes A (centres (..., 3), rotations (..., 3, 3) world ← A, half
-    extents (3,)) and ``box`` (0 when they overlap)."""
+    extents (3,)) and ``box`` (0 when they overlap).  ``box`` may be batched too (centre (..., 3),
+    R (..., 3, 3), one half extent: an obstacle that moves, sampled with A)."""
     centre, R = np.asarray(centre, float), np.asarray(R, float)
     half = np.asarray(half, float)
     T = _to_box(centre, box.centre, box.R)                       # A's centre in B
-    C = np.einsum("ji,...jk->...ik", box.R, R)                    # A's axes in B (columns)
+    C = np.einsum("...ji,...jk->...ik", box.R, R)                 # A's axes in B (columns)
     over = _boxes_overlap(T, C, half, box.half)
     va = T[..., None, :] + np.einsum("vk,...ik->...vi", _unit_vertices(half), C)   # A's vertices in B
     d_va = _local_point_box(va, box.half).min(axis=-1)
@@ -480,7 +481,12 @@ def self_distances(q, L, eta, geometry: CraneGeometry, load: Load, hull: Box) ->
     * ``load`` – ``base`` / ``boom`` / ``jib``: the load box from each capsule;
     * ``boom`` / ``jib`` – ``deck``: each capsule from the hull box (link–deck).
     """
-    els = geometry.elements(q, L, eta, load)
+    return self_pairs(geometry.elements(q, L, eta, load), geometry, hull)
+
+
+def self_pairs(els: dict, geometry: CraneGeometry, hull: Box) -> list[Clearance]:
+    """:func:`self_distances` of elements ``els`` (:meth:`CraneGeometry.elements` or
+    :func:`sampled_elements`; ``hull`` may be batched with them), closest first."""
     rb, rj, r0 = geometry.radius["boom"], geometry.radius["jib"], geometry.radius["base"]
     knuckle, tip = els["jib"][0], els["jib"][1]
     luff = els["boom"][0]
@@ -507,3 +513,121 @@ def pose_clearances(q, L, eta, obstacle_list: Sequence[Box], geometry: CraneGeom
     """Distance (m) of each element of one crane pose q (rad), wire length L (m), ship pose η from
     each obstacle, closest first."""
     return clearance_table(np.asarray(q, float)[None, :], np.array([float(L)]), eta, obstacle_list, geometry, load)
+
+
+# ----------------------------------------------------------------------------- a run, sampled
+# The clearance a run kept, from its measured signals (joint states, ship and spreader odometry,
+# the crane tip, the containers' poses): the same for a live run and a bag.  Every obstacle may
+# move from sample to sample (a box on deck rides the ship): a Box whose centre is (n, 3) and
+# whose R is (n, 3, 3), one row per sample.
+
+def rotations_zyx(rpy) -> np.ndarray:
+    """(n, 3, 3) R_world_body = Rz(ψ) Ry(θ) Rx(φ) of the rows [φ, θ, ψ] (rad) of ``rpy`` (n, 3)."""
+    rpy = np.atleast_2d(np.asarray(rpy, float))
+    cf, sf = np.cos(rpy[:, 0]), np.sin(rpy[:, 0])
+    ct, st = np.cos(rpy[:, 1]), np.sin(rpy[:, 1])
+    cp, sp = np.cos(rpy[:, 2]), np.sin(rpy[:, 2])
+    return np.stack([np.stack([cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st], -1),
+                     np.stack([sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf], -1),
+                     np.stack([-st, ct * sf, ct * cf], -1)], axis=-2)
+
+
+def quaternion_rotations(quat) -> np.ndarray:
+    """(..., 3, 3) rotations of the quaternions [x, y, z, w] (..., 4) (normalised first)."""
+    quat = np.asarray(quat, float)
+    x, y, z, w = np.moveaxis(quat / np.linalg.norm(quat, axis=-1, keepdims=True), -1, 0)
+    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], axis=-2)
+
+
+def hull_boxes(params: ModelParams, eta) -> Box:
+    """:func:`hull_box` at every ship pose η (n, 6): one batched box."""
+    eta = np.atleast_2d(np.asarray(eta, float))
+    s = params.ship
+    R = rotations_zyx(eta[:, 3:6])
+    return Box("hull", eta[:, 0:3] + R @ np.array([0.0, 0.0, -0.5 * s.depth]), R,
+               np.array([0.5 * s.length, 0.5 * s.beam, 0.5 * s.depth]), kind="hull")
+
+
+def sampled_load(params: ModelParams, *, locked: bool, container_mass: float | None = None) -> Load:
+    """The load the spreader carries in a run: the spreader, or (``locked``) the spreader with a
+    20 ft container under it (:meth:`Load.with_container`: its box encloses both, conservative
+    by the spreader's 1.9 cm overhang at each end of the container)."""
+    return Load.with_container(params, container_mass) if locked else Load.spreader(params)
+
+
+def sampled_elements(geometry: CraneGeometry, eta, q, tip, spreader, spreader_yaw, load: Load) -> dict:
+    """World geometry of a run's samples (one row each), as :meth:`CraneGeometry.elements` gives
+    it for planned poses, but measured: the links from the joints q (n, 3) rad and the ship poses
+    η (n, 6); the wire from the measured tip (n, 3) m to the top of the spreader, whose centre
+    (n, 3) m and world yaw (n,) rad are measured (its swing included); the load box hangs from
+    the spreader's top (``load``: the spreader, or the spreader and its container)."""
+    eta = np.atleast_2d(np.asarray(eta, float))
+    q = np.atleast_2d(np.asarray(q, float))
+    R = rotations_zyx(eta[:, 3:6])
+    p = eta[:, 0:3]
+    foot, luff, knuckle, _ = (p + np.einsum("nij,nj->ni", R, x) for x in geometry.body_points(q))
+    tip = np.atleast_2d(np.asarray(tip, float))
+    top = np.atleast_2d(np.asarray(spreader, float)) + np.array([0.0, 0.0, 0.5 * load.spreader_height])
+    centre = top - np.array([0.0, 0.0, 0.5 * load.height])
+    yaw = np.atleast_1d(np.asarray(spreader_yaw, float))
+    Rz = rotations_zyx(np.stack([np.zeros_like(yaw), np.zeros_like(yaw), yaw], axis=-1))
+    return {"base": (foot, luff, geometry.radius["base"]), "boom": (luff, knuckle, geometry.radius["boom"]),
+            "jib": (knuckle, tip, geometry.radius["jib"]), "wire": (tip, top, geometry.radius["wire"]),
+            "load": (centre, Rz, 0.5 * np.array([load.length, load.width, load.height]))}
+
+
+def take(box: Box, index) -> Box:
+    """The samples ``index`` of a batched box (a box of one pose is every sample's)."""
+    if np.ndim(box.centre) == 1:
+        return box
+    return Box(box.name, box.centre[index], box.R[index], box.half, box.kind)
+
+
+def take_elements(els: dict, index) -> dict:
+    """The samples ``index`` of :func:`sampled_elements` ' geometry (each element is (a, b,
+    radius) or (centre, R, half): the first two batched)."""
+    return {e: (g[0][index], g[1][index], g[2]) for e, g in els.items()}
+
+
+#: samples evaluated at once by :func:`closest_sample` (box–box distances hold (n, 12, 12, 3) arrays)
+_CHUNK = 512
+
+
+def closest_sample(element: str, geom, box: Box) -> tuple[float, int]:
+    """(distance m, sample index) of the sample of ``element`` nearest ``box`` (both may be batched
+    over the same samples; (inf, -1) for no samples).  Exact: the samples are evaluated in the
+    order of a lower bound — the distance of the element's centre (the load box's, a capsule's
+    midpoint) from the box minus the element's reach from it (the box's half diagonal; half the
+    segment plus the radius) — and only until that bound exceeds the nearest distance found."""
+    if element == "load":
+        centre, R, half = geom
+        reach = float(np.linalg.norm(half))
+        ext = np.einsum("...ij,j->...i", np.abs(R), half)            # the load's world AABB half extents
+        lo, hi = centre - ext, centre + ext
+    else:
+        a, b, r = (np.asarray(v, float) for v in geom)
+        centre = 0.5 * (a + b)
+        reach = 0.5 * np.sqrt(_dot(b - a, b - a)) + r
+        lo, hi = np.minimum(a, b) - r, np.maximum(a, b) + r
+    centre = np.atleast_2d(centre)
+    # the larger of two lower bounds: the centre's distance less the reach, and the gap between
+    # the element's and the box's world-axis-aligned bounding boxes
+    ext_b = np.einsum("...ij,j->...i", np.abs(box.R), box.half)
+    gap = np.maximum(np.maximum(box.centre - ext_b - hi, lo - box.centre - ext_b), 0.0)
+    lb = np.maximum(np.atleast_1d(point_box_distance(centre, box)) - reach, np.sqrt(_dot(gap, gap)))
+    lb = np.broadcast_to(lb, (len(centre),))
+    order = np.argsort(lb, kind="stable")
+    best, best_i = math.inf, -1
+    chunk = _CHUNK if element == "load" else 16 * _CHUNK     # a capsule-box pair costs ~1/12 of a box-box one
+    for k in range(0, len(order), chunk):
+        idx = order[k:k + chunk]
+        if lb[idx[0]] >= best:
+            break
+        sub = (geom[0][idx], geom[1][idx], geom[2])
+        d = np.atleast_1d(element_obstacle_distance(element, sub, take(box, idx)))
+        j = int(np.argmin(d))
+        if d[j] < best:
+            best, best_i = float(d[j]), int(idx[j])
+    return best, best_i

@@ -2,6 +2,7 @@
 container, RESUME, and the job's refusals before anything moves."""
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -45,13 +46,19 @@ def _set_down_impacts(rows):
     return out
 
 
+@functools.lru_cache(maxsize=2)
+def _job(name):
+    """One headless run of a whole job, shared by the tests below (~40-80 s each)."""
+    loop, rows = _run(load_scenario(name))
+    return loop, rows, loop.summary()
+
+
 @pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
 def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(name):
     """The issue's acceptance per container (within 3 cm and 1 deg of its target, impact <= 0.2
     m/s, peak tension <= 1.5 x the static load) and per job (the list within +-5 deg), headless
     (the graph runs the same ticks: the one-move test below)."""
-    loop, rows = _run(load_scenario(name))
-    s = loop.summary()
+    loop, rows, s = _job(name)
     impacts = _set_down_impacts(rows)
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
     ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
@@ -72,6 +79,30 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     assert len(impacts) == 6 and max(v for _, v in impacts) <= IMPACT_MAX
     assert ratio <= TENSION_FACTOR_MAX
     assert np.abs(rows_a[:, 1]).max() <= LIST_MAX
+
+
+@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
+def test_the_job_keeps_its_clearance_from_every_obstacle_and_from_itself(name):
+    """The issue's "paths that clear obstacles" and "no collision (minimum clearance printed)",
+    measured at every tick from the run's signals (runs.clearance_report): in the transports
+    (every phase but the landing ones) the load, the wire and the links keep clearance.yaml's 1 m
+    from every resting container, the quay and the hull with its deck; in the landing phases
+    (WIRE_CONTROL, LOCK, HOIST, SET_DOWN, UNLOCK, HOIST_EMPTY: vertical over the slot) the target
+    and its support are exempt and nothing else is touched (the slot's neighbour stands at the
+    layout's 0.94 m gap, so 1 m cannot hold there); link-link, load-link and link-deck pairs never
+    touch.  Tolerance: none on the bound; the sampled minimum less the allowance for the motion
+    between ticks (half the largest step of any point, printed) must keep it."""
+    from control_common.clearance import load_clearance_params
+    _, _, s = _job(name)
+    c = s.clearance
+    print("\n".join(c.lines()))
+    required = load_clearance_params()["clearance"].clearance
+    assert required == 1.0                       # the issue's figure
+    assert c.samples >= len(_job(name)[1])       # every tick checked (the last one too)
+    assert c.transport.distance - c.allowance >= required, c.transport
+    assert c.landing.distance - c.allowance > 0.0, c.landing
+    assert c.self_pair.distance - c.step > c.self_required, c.self_pair
+    assert c.transport_ok and c.no_contact
 
 
 def _one_move(tmp_path) -> Path:
@@ -139,7 +170,7 @@ def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
                           "--scenario", str(path), "--bag", str(bag)], capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stdout + out.stderr
     headless, _, _ = run(load_scenario(str(path)))
-    want = [line for line in headless.lines() if line.startswith(("phase start", "C1", "job"))]
+    want = [line for line in headless.lines() if line.startswith(("phase start", "C1", "job", "clearance"))]
     print("\n".join(want))
     for line in want:
         assert line in out.stdout, (line, out.stdout)

@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_fsm_status, decode_odometry, decode_point_stamped
+from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, decode_point_stamped,
+                            decode_pose_array, decode_stamp_ns, decode_twistlock_state)
 
 
 @dataclass
@@ -45,6 +46,8 @@ class RunSummary:
     #: a job run (issue 13): per move (container, error along x, y (m, world), z (m), yaw (deg)), at the end
     job_results: list = field(default_factory=list)
     job_tolerance: tuple = (0.03, 1.0)                # m, deg: a container "ends on its target" within these
+    #: a job run: the minimum clearances (runs.clearance_report.JobClearance), None otherwise
+    clearance: object = None
 
     @property
     def landed(self) -> bool:
@@ -66,6 +69,8 @@ class RunSummary:
                 out.append(f"{cid}: ends {100 * math.hypot(ex, ey):.2f} cm off its target (x {100 * ex:+.2f}, "
                            f"y {100 * ey:+.2f}, z {100 * ez:+.2f} cm), yaw {eyaw:+.2f} deg")
             out.append("job " + ("done" if self.job_done else "NOT done") + f": {len(self.job_results)} moves")
+            if self.clearance is not None:
+                out += self.clearance.lines()
         elif self.landed:
             out.append(f"touchdown at {self.touchdown_time:.2f} s; landing error {self.landing_error * 100:.1f} cm "
                        f"(horizontal {self.landing_error_xy * 100:.1f} cm); overshoot {self.overshoot * 100:.1f} cm; "
@@ -146,18 +151,24 @@ class SummaryTap:
     Phase start times are the ``since`` of each new state on ``/fsm/status`` (the sim time
     the FSM entered it, independent of ``/clock``)."""
 
-    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name)
+    TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name,
+              T.CRANE_JOINT_STATES.name, T.TWISTLOCK_STATE.name)
 
     def __init__(self):
         self._rows = {n: (array("d"), array("d")) for n in self.TOPICS[:3]}   # stamps; x, y, z per row
         self._fsm: list = []             # (t, since, state) of every status that changes the state
         self._poses: list = []           # (t, bytes) of /containers/poses (a job's end state)
         self._odom: list = []            # (t, bytes) of /revolt/odom alongside (a destination on deck)
+        # a job's clearance (runs.clearance_report): per tick, stamps and values
+        self._series = {k: (array("d"), array("d")) for k in ("ship", "yaw", "joints", "poses", "locks", "fsm")}
+        self._state_names: dict = {}     # FSM state name -> its code in the "fsm" series
 
     def put(self, topic: str, data: bytes) -> None:
         """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
         if topic == T.CONTAINER_POSES.name:
             self._poses = [data]
+            pa = decode_pose_array(data)
+            self._series_put("poses", pa.t, np.hstack([pa.positions, pa.quaternions]).ravel())
             return
         if topic == T.SHIP_ODOM.name:
             self._odom = [data]
@@ -165,15 +176,68 @@ class SummaryTap:
             st = decode_fsm_status(data)
             if not self._fsm or st.state != self._fsm[-1][2]:
                 self._fsm.append((st.t, st.since, st.state))
+            code = self._state_names.setdefault(st.state, len(self._state_names))
+            self._series_put("fsm", st.t, (code, float(st.job.get("move") or -1)))
         elif topic == T.SPREADER_ODOM.name:
             o = decode_odometry(data)
             self._put(topic, o.t, o.position)
+            self._series_put("yaw", o.t, (o.rpy[2],))
         elif topic == T.SHIP_ODOM.name:
             o = decode_odometry(data)
             self._put(topic, o.t, o.rpy)
+            self._series_put("ship", o.t, (*o.position, *o.rpy))
         elif topic == T.CRANE_TIP.name:
             p = decode_point_stamped(data)
             self._put(topic, p.t, p.xyz)
+        elif topic == T.CRANE_JOINT_STATES.name:
+            js = decode_joint_state(data, T.CRANE_JOINTS)
+            self._series_put("joints", js.t, js.position)
+        elif topic == T.TWISTLOCK_STATE.name:
+            phase, index = decode_twistlock_state(data)
+            hooked = index if phase in ("LOCKED", "UNLOCKING") else -1
+            self._series_put("locks", decode_stamp_ns(data) / 1e9, (float(hooked),))
+
+    def _series_put(self, key: str, t: float, values) -> None:
+        stamps, rows = self._series[key]
+        stamps.append(t)
+        rows.extend(values)
+
+    def _series_arrays(self, key: str, width: int):
+        stamps, rows = self._series[key]
+        return np.frombuffer(stamps.tobytes(), float), np.frombuffer(rows.tobytes(), float).reshape(-1, width)
+
+    def job_clearance(self, scenario, model_params, *, end_time=None):
+        """The clearances of a job run (:func:`revolt_sim_node.runs.clearance_report.job_clearance`),
+        from every tick that has all the signals, up to ``end_time`` (s); None when the run has no
+        container poses."""
+        from .clearance_report import job_clearance
+
+        n_c = len(getattr(scenario, "containers", ()) or ())
+        if not n_c or not len(self._series["poses"][0]):
+            return None
+        width = {"ship": 6, "yaw": 1, "joints": 3, "poses": 7 * n_c, "locks": 1, "fsm": 2}
+        series = {k: self._series_arrays(k, w) for k, w in width.items()}
+        series["tip"] = (np.frombuffer(self._rows[T.CRANE_TIP.name][0].tobytes(), float),
+                         np.frombuffer(self._rows[T.CRANE_TIP.name][1].tobytes(), float).reshape(-1, 3))
+        series["spreader"] = (np.frombuffer(self._rows[T.SPREADER_ODOM.name][0].tobytes(), float),
+                              np.frombuffer(self._rows[T.SPREADER_ODOM.name][1].tobytes(), float).reshape(-1, 3))
+        t = None
+        for stamps, _ in series.values():
+            t = stamps if t is None else np.intersect1d(t, stamps)
+        t = t[t <= (end_time if end_time is not None else math.inf) + 1e-9]
+        rows = {}
+        for k, (stamps, values) in series.items():
+            # the first message of each stamp (a start-up repeat of a tick's state is dropped)
+            u, first = np.unique(stamps, return_index=True)
+            rows[k] = values[first[np.searchsorted(u, t)]]
+        names = {code: name for name, code in self._state_names.items()}
+        poses = rows["poses"].reshape(len(t), n_c, 7)
+        return job_clearance(t=t, states=[names[int(c)] for c in rows["fsm"][:, 0]], moves=rows["fsm"][:, 1].astype(int),
+                             eta=rows["ship"], q=rows["joints"], tip=rows["tip"], spreader=rows["spreader"],
+                             spreader_yaw=rows["yaw"][:, 0], container_positions=poses[:, :, 0:3],
+                             container_quaternions=poses[:, :, 3:7], hooked=rows["locks"][:, 0].astype(int),
+                             container_ids=[c.id for c in scenario.containers], job=scenario.job,
+                             model_params=model_params)
 
     def _put(self, topic: str, t: float, xyz) -> None:
         stamps, values = self._rows[topic]
@@ -203,6 +267,7 @@ class SummaryTap:
                          wall_time=wall_time, gravity=p.environment.gravity)
         if getattr(scenario, "job", ()) and self._poses and self._odom:
             s.job_results = job_results(scenario, self._poses[0], self._odom[0])
+            s.clearance = self.job_clearance(scenario, model_params, end_time=end_time)
             s.touchdown_time = s.landing_error = s.landing_error_xy = math.nan   # the thesis' single landing: none
         return s
 
