@@ -18,7 +18,8 @@ What is published when:
   state (``sim.waves``: ζ at the probe, the ship's initial midship x, y), ``/environment/wind``
   when the run has wind (``sim.wind``: the wind at 10 m the plant holds over the tick),
   ``/containers/poses`` when the scenario has containers (``scenario.containers``, DESIGN §10:
-  :attr:`SimTick.yard`, their world poses at the tick's ship pose; they are also drawn in
+  :attr:`SimTick.yard`, their world poses at the tick's ship pose, a box on the hook at the
+  spreader's yaw; they are also drawn in
   ``/visualization/markers``, ns ``containers``); in a run with the spreader rotator
   (``sim.yaw_plant``, :attr:`SimTick.rotator`) ``/spreader/odom`` carries the spreader's world
   yaw and yaw rate (otherwise identity and zero, the bytes of before);
@@ -144,7 +145,7 @@ class SimTick:
             (T.WINCH_STATE, encode_winch_state(t, sim.wire_length, sim.winch_speed, sim.wire_tension)),
         ]
         if self.handling is not None:       # a job run: both are fsm_node's inputs every tick
-            out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
+            out.append((T.CONTAINER_POSES, self._container_poses(t, eta)))
             st = self.handling.state
             out.append((T.TWISTLOCK_STATE, encode_twistlock_state(
                 t, st.phase, -1 if st.container is None else self.yard.ids.index(st.container))))
@@ -156,7 +157,7 @@ class SimTick:
         if self.markers_every and tick % self.markers_every == 0 and wanted(T.MARKERS):
             prims = scene(sim)
             if self.yard is not None:
-                prims += container_boxes(self.yard, eta, sim.spreader_position)
+                prims += container_boxes(self.yard, eta, sim.spreader_position, sim.spreader_yaw)
             out.append((T.MARKERS, encode_marker_array(t, prims)))
         if self.scenario.excitation and wanted(T.EXCITATION):
             w = self.scenario.ship_wrench(t)
@@ -170,8 +171,13 @@ class SimTick:
             vx, vy = self.wind.velocity(t)
             out.append((T.WIND, encode_vector3_stamped(t, (vx, vy, 0.0))))
         if self.yard is not None and self.handling is None and wanted(T.CONTAINER_POSES):
-            out.append((T.CONTAINER_POSES, encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position))))
+            out.append((T.CONTAINER_POSES, self._container_poses(t, eta)))
         return out
+
+    def _container_poses(self, t: float, eta) -> bytes:
+        """``/containers/poses``: every container's world pose (a box on the hook at the spreader's yaw)."""
+        sim = self.sim
+        return encode_pose_array(t, *self.yard.world_poses(eta, sim.spreader_position, spreader_yaw=sim.spreader_yaw))
 
     def _spreader_odometry(self, t: float) -> bytes:
         """``/spreader/odom``: without the rotator no orientation and no rate (the bytes of a run

@@ -167,10 +167,11 @@ def _spreader_orientation(sim) -> tuple:
     return (0.0, 0.0, math.sin(half), math.cos(half))
 
 
-def container_boxes(yard, eta, spreader) -> list:
+def container_boxes(yard, eta, spreader, spreader_yaw: float = 0.0) -> list:
     """A CUBE per container of ``yard`` (a :class:`~revolt_sim_node.model.containers.ContainerYard`)
-    at ship pose η, centred on the box (its bottom-face centre + half its height along its own z)."""
-    centres, quats = yard.world_poses(eta, spreader, centre=True)
+    at ship pose η, centred on the box (its bottom-face centre + half its height along its own z);
+    a box on the hook turns with the spreader's world yaw ``spreader_yaw`` (rad)."""
+    centres, quats = yard.world_poses(eta, spreader, centre=True, spreader_yaw=spreader_yaw)
     size = tuple(float(v) for v in yard.size)
     return [Box(CONTAINERS_ID + i, "containers", tuple(float(v) for v in c), tuple(float(v) for v in q), size, CARGO)
             for i, (c, q) in enumerate(zip(centres, quats))]

@@ -8,7 +8,9 @@ A container's pose is its bottom-face centre and its yaw (DESIGN §10).  Its sup
 * ``world``: a pose in the world frame (on the quay), fixed;
 * ``stacked``: on top of another container, a pose relative to that one's bottom-face frame
   (x along its length, z up): it follows the container below;
-* ``hook``: under the spreader, its top face against the spreader's bottom, yaw in the world.
+* ``hook``: under the spreader, its top face against the spreader's bottom, turning with it: its
+  world yaw is the spreader's plus the yaw it was locked at relative to the spreader (the
+  spreader's world yaw is 0 in a run without the rotator, model/spreader_yaw.py).
 
 :class:`ContainerYard` holds every container (in the scenario's order), gives their world
 poses for a ship pose η (position + quaternion (x, y, z, w), each container's yaw composed
@@ -49,7 +51,7 @@ class Support:
 
     ``pose`` (x, y, z m, yaw rad): ship / world: the bottom-face centre and yaw in that
     frame; stacked: relative to the bottom-face frame of ``on`` (z = that box's height);
-    hook: (0, 0, 0, yaw in the world)."""
+    hook: (0, 0, 0, yaw relative to the spreader's)."""
     kind: str
     pose: tuple = (0.0, 0.0, 0.0, 0.0)
     on: str | None = None
@@ -66,9 +68,12 @@ def _yaw_quaternion(yaw: float) -> tuple:
     return quaternion_from_rpy(0.0, 0.0, yaw)
 
 
-def _wrap(a: float) -> float:
+def wrap_angle(a: float) -> float:
     """An angle in (-π, π]."""
     return -math.remainder(-a, 2.0 * math.pi)
+
+
+_wrap = wrap_angle
 
 
 def footprint_penetration(a, b, half_a, half_b) -> float:
@@ -199,8 +204,9 @@ class ContainerYard:
 
     # -- moves (the lead's next step: pick and set down) -----------------------------------
     def attach(self, cid: str, yaw: float) -> None:
-        """``cid`` goes on the hook with world yaw ``yaw`` (rad); refused while another box
-        stands on it or something is already on the hook."""
+        """``cid`` goes on the hook at yaw ``yaw`` (rad) relative to the spreader's (its world yaw
+        is then the spreader's plus ``yaw``, turning with it); refused while another box stands
+        on it or something is already on the hook."""
         self.get(cid)
         above = self.stacked_on(cid)
         if above:
@@ -230,9 +236,11 @@ class ContainerYard:
         return Support(STACKED, (c * dx + s * dy, -s * dx + c * dy, self.size[2], _wrap(pose[3] - yaw)), below)
 
     # -- world poses ---------------------------------------------------------------------
-    def world_pose(self, cid: str, eta, spreader=None) -> tuple[np.ndarray, tuple]:
+    def world_pose(self, cid: str, eta, spreader=None, spreader_yaw: float = 0.0) -> tuple[np.ndarray, tuple]:
         """(bottom-face centre (3,) m, quaternion (x, y, z, w)) of ``cid`` in the world at ship
-        pose η (m, rad); ``spreader``: the spreader CoG (world, m), needed for a box on the hook."""
+        pose η (m, rad); ``spreader``: the spreader CoG (world, m), needed for a box on the hook;
+        ``spreader_yaw``: the spreader's world yaw (rad; 0 without the rotator), which a box on
+        the hook turns with."""
         s = self.get(cid).support
         if s.kind == SHIP:
             eta = np.asarray(eta, float)
@@ -246,26 +254,29 @@ class ContainerYard:
                 raise ContainerError(f"container {cid!r} is on the hook: its world pose needs the spreader's position")
             bottom = np.asarray(spreader, float) - np.array(
                 [0.0, 0.0, 0.5 * self.params.spreader.height + self.size[2]])
-            return bottom, _yaw_quaternion(s.pose[3])
-        p, q = self.world_pose(s.on, eta, spreader)
+            # (a zero spreader yaw adds nothing, not even to a signed zero: a run without the rotator is as it was)
+            return bottom, _yaw_quaternion(float(spreader_yaw) + s.pose[3] if spreader_yaw else s.pose[3])
+        p, q = self.world_pose(s.on, eta, spreader, spreader_yaw)
         return p + quaternion_to_matrix(q) @ np.asarray(s.pose[0:3], float), quaternion_multiply(
             q, _yaw_quaternion(s.pose[3]))
 
-    def world_poses(self, eta, spreader=None, *, centre: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def world_poses(self, eta, spreader=None, *, centre: bool = False,
+                    spreader_yaw: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Every container in order: positions (n, 3) m (bottom-face centres, or the box
-        centres with ``centre``) and quaternions (n, 4) (x, y, z, w), world."""
+        centres with ``centre``) and quaternions (n, 4) (x, y, z, w), world (``spreader``,
+        ``spreader_yaw``: as :meth:`world_pose`)."""
         n = len(self._items)
         pos, quat = np.zeros((n, 3)), np.zeros((n, 4))
         up = np.array([0.0, 0.0, 0.5 * self.size[2]])
         for i, cid in enumerate(self._items):
-            p, q = self.world_pose(cid, eta, spreader)
+            p, q = self.world_pose(cid, eta, spreader, spreader_yaw)
             pos[i] = p + quaternion_to_matrix(q) @ up if centre else p
             quat[i] = q
         return pos, quat
 
-    def top_centre(self, cid: str, eta, spreader=None) -> tuple[np.ndarray, float]:
+    def top_centre(self, cid: str, eta, spreader=None, spreader_yaw: float = 0.0) -> tuple[np.ndarray, float]:
         """(top-face centre (3,) m, heading of the box's x axis rad), world: where a spreader lands."""
-        p, q = self.world_pose(cid, eta, spreader)
+        p, q = self.world_pose(cid, eta, spreader, spreader_yaw)
         R = quaternion_to_matrix(q)
         return p + R @ np.array([0.0, 0.0, self.size[2]]), math.atan2(R[1, 0], R[0, 0])
 
@@ -335,7 +346,7 @@ class ContainerYard:
         a, b = self.half
         return [(x + c * u - s * v, y + s * u + c * v) for u, v in ((a, b), (-a, b), (-a, -b), (a, -b))]
 
-    def is_supported(self, cid: str, eta, spreader=None) -> bool:
+    def is_supported(self, cid: str, eta, spreader=None, spreader_yaw: float = 0.0) -> bool:
         """Whether ``cid`` (resting or on the hook) has its bottom on a support: deck, quay or
         another container's top (the twistlocks' unlock condition)."""
         s = self.get(cid).support
@@ -343,7 +354,7 @@ class ContainerYard:
             return True
         if s.kind in FRAMES:
             return self.support_of_slot(s.kind, s.pose, eta, exclude=(cid,)) is not None
-        p, q = self.world_pose(cid, eta, spreader)
+        p, q = self.world_pose(cid, eta, spreader, spreader_yaw)
         R = quaternion_to_matrix(q)
         pose = (float(p[0]), float(p[1]), float(p[2]), math.atan2(R[1, 0], R[0, 0]))
         return self.support_of_slot(WORLD, pose, eta, exclude=(cid,)) is not None

@@ -15,12 +15,21 @@ Each tick, before the plant integrates it, :meth:`LoadHandling.update`
    box stands on something) and steps the interlock (:mod:`.twistlocks`) with the tick's
    request (``lock`` / ``unlock`` / None, from the supervisor);
 3. on LOCKED hangs the container on the hook (:meth:`~.containers.ContainerYard.attach`,
-   :meth:`~.simulation.Simulation.attach_payload`); on UNLOCKED after UNLOCKING leaves it on the
-   surface it stands on (:meth:`~.containers.ContainerYard.set_down`, in the ship's frame on the
-   deck or a deck stack, in the world on the quay) and takes it off the hook.
+   :meth:`~.simulation.Simulation.attach_payload`, and in a run with the rotator
+   :meth:`~.simulation.Simulation.attach_yaw_payload`: its box's yaw inertia joins the
+   spreader's); on UNLOCKED after UNLOCKING leaves it on the surface it stands on
+   (:meth:`~.containers.ContainerYard.set_down`, in the ship's frame on the deck or a deck stack,
+   in the world on the quay, at the yaw it hung at) and takes it off the hook (and its inertia
+   off the yaw plant).
 
-The spreader has no yaw in this plant yet: its heading is the world's x axis (0 rad).  The
-kernel's contact box is axis-aligned in its frame: a surface turned by a quarter turn swaps
+**The spreader's yaw.**  In a run with the rotator (``sim.yaw_plant``, model/spreader_yaw.py) the
+spreader turns about the wire: the twistlocks sense its actual world yaw against the corner
+castings' (the ±1° rule), a locked box hangs at the yaw it was locked at relative to the
+spreader (the measured misalignment, ≤ 1°) and turns with it, and it is set down at the yaw it
+hangs at.  Without the rotator the plant has no spreader yaw: its heading is the world's x
+axis (0 rad), and a locked box hangs squared to it (yaw 0 in the world), as before.
+
+The kernel's contact box is axis-aligned in its frame: a surface turned by a quarter turn swaps
 its length and width; other headings are taken as their axis-aligned bounding box.
 """
 from __future__ import annotations
@@ -30,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .containers import HOOK, SHIP, WORLD, ContainerYard
+from .containers import HOOK, SHIP, WORLD, ContainerError, ContainerYard, wrap_angle as _wrap
 from .rotations import rot_zyx
 from .twistlocks import LOCKED, LOCKING, UNLOCKED, UNLOCKING, TwistlockState, Twistlocks, Update, sense
 
@@ -71,6 +80,14 @@ class LoadHandling:
         """The container on the hook (LOCKED or UNLOCKING), or None."""
         return next((k.id for k in self.yard if k.support.kind == HOOK), None)
 
+    def hooked_yaw(self) -> float:
+        """rad, world: the heading of the box on the hook, the spreader's yaw plus the yaw it was
+        locked at relative to it (unwrapped); ContainerError without one."""
+        cid = self.hooked
+        if cid is None:
+            raise ContainerError("no container on the hook")
+        return self.sim.spreader_yaw + self.yard.get(cid).support.pose[3]
+
     def load_bottom(self) -> np.ndarray:
         """The hanging load's bottom-face centre (world, m): the spreader's, lowered by a locked box."""
         sp = self.params.spreader
@@ -104,7 +121,7 @@ class LoadHandling:
         for k in yard:
             if k.id == hooked:
                 continue
-            top_w, yaw = yard.top_centre(k.id, eta, sim.spreader_position)
+            top_w, yaw = yard.top_centre(k.id, eta, sim.spreader_position, sim.spreader_yaw)
             ca, sa = math.cos(yaw), math.sin(yaw)
             dx, dy = bottom[0] - top_w[0], bottom[1] - top_w[1]
             if abs(ca * dx + sa * dy) > 0.5 * L or abs(-sa * dx + ca * dy) > 0.5 * W:
@@ -130,6 +147,7 @@ class LoadHandling:
         bottom = self.load_bottom()
         tol = self.params.containers.support_tolerance
         p = self.params.twistlocks
+        spreader_yaw = sim.spreader_yaw         # rad, world (0 without the rotator)
         if self.state.phase in (LOCKED, UNLOCKING):
             cid = self.state.container
             top_w, yaw = (surface.top_world, surface.yaw) if surface is not None else (bottom, 0.0)
@@ -137,29 +155,39 @@ class LoadHandling:
             # compression under spreader + container is ~1.3 cm), not sunk through it
             gap = math.inf if surface is None else bottom[2] - surface.top_world[2]
             supported = -REACH <= gap <= tol
-            sensed = sense(p, cid, bottom, 0.0, top_w, yaw, sim.wire_tension, supported)
+            sensed = sense(p, cid, bottom, spreader_yaw, top_w, yaw, sim.wire_tension, supported)
         elif surface is not None and surface.kind == CONTAINER:
-            sensed = sense(p, surface.container, bottom, 0.0, surface.top_world, surface.yaw, sim.wire_tension, True)
+            sensed = sense(p, surface.container, bottom, spreader_yaw, surface.top_world, surface.yaw, sim.wire_tension,
+                           True)
         else:
-            sensed = sense(p, None, bottom, 0.0, bottom, 0.0, sim.wire_tension, False)
+            sensed = sense(p, None, bottom, spreader_yaw, bottom, 0.0, sim.wire_tension, False)
         before = self.state
         upd = self.interlock.update(before, t, request, sensed)
         self.state, self.last = upd.state, upd
         if before.phase == LOCKING and upd.state.phase == LOCKED:
-            yard.attach(before.container, 0.0)
-            mass = yard.get(before.container).mass
+            cid = before.container
+            # the box's yaw relative to the spreader's as it locks (the rotator's run: the measured
+            # misalignment; without it the box hangs squared to the spreader's fixed heading)
+            offset = 0.0
+            if sim.yaw_plant is not None:
+                offset = _wrap(yard.top_centre(cid, eta, sim.spreader_position)[1] - spreader_yaw)
+            yard.attach(cid, offset)
+            mass = yard.get(cid).mass
             sim.attach_payload(mass, yard.size[2])
-            self.events.append((t, f"locked and lifting {before.container} ({mass:.0f} kg)"))
+            sim.attach_yaw_payload(mass)
+            self.events.append((t, f"locked and lifting {cid} ({mass:.0f} kg)"))
         elif before.phase == UNLOCKING and upd.state.phase == UNLOCKED:
             cid = before.container
+            yaw = self.hooked_yaw()              # rad, world: the box is set down at the yaw it hangs at
             if surface.frame == SHIP:
                 R = rot_zyx(eta[3], eta[4], eta[5])
                 b = R.T @ (bottom - eta[0:3])
-                pose = (float(b[0]), float(b[1]), float(surface.top[2]), -float(eta[5]))
+                pose = (float(b[0]), float(b[1]), float(surface.top[2]), _wrap(yaw - float(eta[5])))
             else:
-                pose = (float(bottom[0]), float(bottom[1]), float(surface.top_world[2]), 0.0)
+                pose = (float(bottom[0]), float(bottom[1]), float(surface.top_world[2]), _wrap(yaw))
             yard.set_down(cid, surface.frame, pose)
             sim.detach_payload()
+            sim.detach_yaw_payload()
             self.events.append((t, f"set {cid} down on the {surface.kind}"
                                    + (f" ({surface.container})" if surface.container else "")))
         # the contact: the surface under what now hangs (found again after a lift-off or a set-down)
