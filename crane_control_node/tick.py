@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.records import status_duration, status_payload, status_target
+from msgs_py.records import status_duration, status_payload, status_slot, status_target
 from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
                             encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_sim_node.model import ModelParams, tip_in_world
@@ -58,7 +58,9 @@ class CraneTick:
         load's slot (``world`` or ``ship``); the tick then also commands the rotator's torque
         (:mod:`.spreader_yaw_control`) in every FSM state but ABORTED, from the spreader's
         measured yaw, for a load of :attr:`yaw_payload_mass` kg on the twistlocks (0: the empty
-        spreader; whoever locks a container sets it)."""
+        spreader; whoever locks a container sets it).  In a job run the job's ``/fsm/status``
+        takes over both, leg by leg: its slot yaw (``slot``, :func:`msgs_py.records.status_slot`)
+        and its locked box (``payload_mass``); ``rotator`` is then the slot only between legs."""
         self.params = params
         self.model = planner.model
         self.controller = CraneController(params, planner, dt)
@@ -83,24 +85,26 @@ class CraneTick:
 
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
              target, payload_mass: float = 0.0, duration: float | None = None, spreader_yaw: float = 0.0,
-             spreader_yaw_rate: float = 0.0) -> CraneTickOutput:
+             spreader_yaw_rate: float = 0.0, slot=None) -> CraneTickOutput:
         """``spreader_yaw`` (rad, world) and ``spreader_yaw_rate`` (rad/s): measured, read only
         in a run with the rotator; ``payload_mass`` (kg) and ``duration`` (s): a job's locked box and
-        its leg's paced transport, from ``/fsm/status``."""
+        its leg's paced transport, from ``/fsm/status``; ``slot`` ((yaw rad, frame) or None): a job
+        leg's slot yaw, from ``/fsm/status``, instead of the scenario's ``rotator``."""
         out = self._crane(t, state=state, since=since, enabled=enabled, eta=eta, nu=nu, q=q, spreader=spreader,
                           target=target, payload_mass=payload_mass, duration=duration)
         if self.rotator is None:
             return out
-        return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate)
+        return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate,
+                                  slot if slot is not None else self.rotator, payload_mass or self.yaw_payload_mass)
 
     def _with_rotator(self, out: CraneTickOutput, state: str, eta, nu, target, yaw: float,
-                      rate: float) -> CraneTickOutput:
-        """The tick's output with the rotator's torque: 0 without a target or in ABORTED."""
+                      rate: float, slot, payload_mass: float) -> CraneTickOutput:
+        """The tick's output with the rotator's torque toward ``slot`` (yaw rad, frame) for a load
+        of ``payload_mass`` kg on the twistlocks: 0 without a target or in ABORTED."""
         if target is None or state == "ABORTED":
             return dataclasses.replace(out, rotator_torque=0.0)
-        ref, rate_ref = slot_world_yaw(self.rotator[0], self.rotator[1], eta, nu)
-        cmd = self.yaw_controller.update(ref, rate_ref, yaw, rate, load_inertia(self.model_params,
-                                                                              self.yaw_payload_mass))
+        ref, rate_ref = slot_world_yaw(slot[0], slot[1], eta, nu)
+        cmd = self.yaw_controller.update(ref, rate_ref, yaw, rate, load_inertia(self.model_params, payload_mass))
         return dataclasses.replace(out, rotator_torque=cmd.torque, yaw=cmd)
 
     def _target_rate(self, target) -> np.ndarray | None:
@@ -163,7 +167,8 @@ def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOu
     return logic.tick(t, state=fsm.state, since=fsm.since, enabled=fsm.enabled, eta=eta, nu=nu,
                       q=inputs["joints"].position, spreader=spreader.position, target=status_target(fsm, target),
                       payload_mass=status_payload(fsm, logic.spreader_mass), duration=status_duration(fsm),
-                      spreader_yaw=float(spreader.rpy[2]), spreader_yaw_rate=float(spreader.angular[2]))
+                      spreader_yaw=float(spreader.rpy[2]), spreader_yaw_rate=float(spreader.angular[2]),
+                      slot=status_slot(fsm))
 
 
 class CraneOutputs:

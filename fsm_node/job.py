@@ -16,6 +16,13 @@ load handling between them:
   pose).  The controllers get it in ``/fsm/status`` (values ``target_x/y/z``), with the wire
   length to haul in to (``wire_target``, HOIST and HOIST_EMPTY) and the hook's load
   (``hook_mass``).
+* A leg's slot yaw (values ``slot_yaw``, rad, and ``slot_frame``): the yaw the load is to have,
+  for the spreader rotator's controller (issue 13; a run without the rotator ignores it).  Pick
+  leg: the picked container's own yaw, from ``/containers/poses`` when the leg starts, in the
+  frame it rests in (``ship`` for a box on deck, which turns with the ship, ``world`` on the
+  quay); place leg: the destination's yaw in its frame.  It is latched for the leg and the job
+  phases after it (LOCK, HOIST, or UNLOCK, HOIST_EMPTY): the picked box, once locked, turns with
+  the spreader, so its live yaw would be no reference.
 * LOCK and UNLOCK ask the plant's twistlocks (``/spreader/twistlock_cmd``) and wait for
   ``/spreader/twistlocks`` to report LOCKED / UNLOCKED; the winch holds its landing reference
   (slack wire) meanwhile.  ``lock_timeout`` s without it: HOLD with the interlock's last reason.
@@ -34,7 +41,7 @@ import numpy as np
 
 from msgs_py import topics as T
 from msgs_py.codecs import decode_pose_array, decode_twistlock_state, encode_twistlock_cmd
-from revolt_sim_node.model.rotations import rot_zyx
+from revolt_sim_node.model.rotations import quaternion_to_matrix, rot_zyx
 
 from .fsm import State
 from .safety import non_finite, plant_faults
@@ -59,13 +66,17 @@ class JobParams:
 @dataclass(frozen=True)
 class Move:
     """One move: ``container`` (id, its index in ``/containers/poses``, mass kg, height m) to
-    the bottom-face centre ``position`` (m) in ``frame`` (ship | world)."""
+    the bottom-face centre ``position`` (m) and ``yaw`` (rad) in ``frame`` (ship | world), from
+    where it rests in ``pick_frame`` (ship | world: the frame its stack stands in when the move
+    comes)."""
     container: str
     index: int
     mass: float
     height: float
     position: tuple
     frame: str
+    yaw: float = 0.0
+    pick_frame: str = "world"
 
 
 @dataclass(frozen=True)
@@ -76,6 +87,7 @@ class JobDecision(FsmDecision):
     twistlock: str | None = None         # "lock" | "unlock" | None: the request to the plant
     move: int = 0                        # the move being done (0-based; len(job) when done)
     duration: float | None = None        # s, the leg's transport duration (paced), None: the planner's
+    slot: tuple | None = None            # (yaw rad, frame world | ship): the leg's slot yaw, None: no leg
 
     @property
     def job_values(self) -> dict:
@@ -84,7 +96,9 @@ class JobDecision(FsmDecision):
         return {"target_x": x, "target_y": y, "target_z": z,
                 "wire_target": "" if self.wire_target is None else repr(float(self.wire_target)),
                 "hook_mass": repr(float(self.hook_mass)), "twistlock": self.twistlock or "", "move": str(self.move),
-                "duration": "" if self.duration is None else repr(float(self.duration))}
+                "duration": "" if self.duration is None else repr(float(self.duration)),
+                "slot_yaw": "" if self.slot is None else repr(float(self.slot[0])),
+                "slot_frame": "" if self.slot is None else str(self.slot[1])}
 
 
 class JobTick:
@@ -112,6 +126,7 @@ class JobTick:
         self.done = not self.moves
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
+        self.slot: tuple | None = None          # (yaw rad, frame): the leg's slot yaw (latched for the leg)
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
         self._last_offset = None                # (t, load − target xy) of the last tick aligning
         self._t = 0.0
@@ -138,11 +153,26 @@ class JobTick:
                 bottom = np.asarray(eta[0:3], float) + rot_zyx(eta[3], eta[4], eta[5]) @ bottom
         return bottom + np.array([0.0, 0.0, mv.height])
 
+    def leg_slot(self, eta, quaternions) -> tuple | None:
+        """(yaw rad, frame) the load is to have in this leg (module docstring): the destination's,
+        or the picked container's in the frame it rests in, from its world quaternion (x, y, z, w)
+        in ``quaternions`` (None: not measured, no slot)."""
+        mv = self.moves[self.index]
+        if self.leg == PLACE:
+            return float(mv.yaw), mv.frame
+        if quaternions is None:
+            return None
+        axis = quaternion_to_matrix(quaternions[mv.index])[:, 0]      # the box's x axis, world
+        if mv.pick_frame == "ship":
+            axis = rot_zyx(eta[3], eta[4], eta[5]).T @ axis          # ... in the ship's frame (exact for a deck box)
+        return math.atan2(float(axis[1]), float(axis[0])), mv.pick_frame
+
     # -- the tick --------------------------------------------------------------------------
     def tick(self, t: float, *, tip, spreader, wire_tension: float, eta, q, wire_length: float,
-             poses, twistlocks: str, faults=()) -> JobDecision:
+             poses, twistlocks: str, faults=(), quaternions=None) -> JobDecision:
         """One tick: the leg's FSM or the job's own phase; ``poses``: the containers' bottom-face
-        centres (world, m) in the order of ``containers:``; ``twistlocks``: the plant's state
+        centres (world, m) in the order of ``containers:``, ``quaternions`` their orientations
+        (x, y, z, w; None: the pick leg has no slot yaw); ``twistlocks``: the plant's state
         (``UNLOCKED`` / ``LOCKING`` / ``LOCKED`` / ``UNLOCKING``, then the container's id)."""
         self._t = t
         fsm = self.fsm
@@ -150,6 +180,7 @@ class JobTick:
         if self.phase is None and not self.done:
             if self.target is None:         # a new leg: its target, its pace
                 self.target = self.leg_target(eta, poses)
+                self.slot = self.leg_slot(eta, quaternions)
                 self._aligned_since = None
                 if self.leg_durations is not None:
                     fsm.transport_duration = self.leg_durations[2 * self.index + (self.leg == PLACE)]
@@ -219,6 +250,7 @@ class JobTick:
                                   f"after the request")
             elif abs(wire_length - self.travel_length) <= p.hoist_tolerance:      # HOIST / HOIST_EMPTY done
                 box = self.moves[self.index].container
+                self.slot = None
                 if ph == HOIST:
                     self.leg, self.phase, self.target = PLACE, None, None
                     self.events.append((t, f"hoisted {box}: wire {wire_length:.2f} m"))
@@ -269,7 +301,8 @@ class JobTick:
                            target=None if self.target is None else tuple(float(v) for v in self.target),
                            wire_target=wire_target, hook_mass=self.hook_mass(),
                            twistlock="lock" if state == LOCK else "unlock" if state == UNLOCK else None,
-                           move=self.index, duration=None if self.leg_durations is None else self.fsm.transport_duration)
+                           move=self.index, duration=None if self.leg_durations is None else self.fsm.transport_duration,
+                           slot=self.slot)
 
 
 def _enabled(station_keeping: bool, wire_control: bool, *, hold_wire: bool = False) -> dict:
@@ -282,19 +315,20 @@ def _enabled(station_keeping: bool, wire_control: bool, *, hold_wire: bool = Fal
 # -- what the job's supervisor reads and publishes (one description: node and headless loop) -----
 
 #: The FSM's inputs and the job's: the containers' poses and the twistlocks' state.
-JOB_INPUTS = dict(INPUTS, containers=(T.CONTAINER_POSES, lambda data: decode_pose_array(data).positions),
+JOB_INPUTS = dict(INPUTS, containers=(T.CONTAINER_POSES, decode_pose_array),
                   twistlocks=(T.TWISTLOCK_STATE, decode_twistlock_state))
 
 
 def job_tick_inputs(logic: JobTick, t: float, inputs: dict, faults=()) -> JobDecision:
     """:meth:`JobTick.tick` from the decoded :data:`JOB_INPUTS` of tick ``t`` (s)."""
-    winch, ship = inputs["winch"], inputs["ship"]
+    winch, ship, containers = inputs["winch"], inputs["ship"], inputs["containers"]
     phase, _ = inputs["twistlocks"]
     return logic.tick(t, tip=inputs["tip"], spreader=inputs["spreader"],
                       wire_tension=float(winch.effort[0]) if len(winch.effort) else float("nan"),
                       eta=np.concatenate([ship.position, ship.rpy]), q=inputs["joints"].position,
                       wire_length=float(winch.position[0]) if len(winch.position) else float("nan"),
-                      poses=inputs["containers"], twistlocks=phase, faults=list(faults))
+                      poses=containers.positions, quaternions=containers.quaternions, twistlocks=phase,
+                      faults=list(faults))
 
 
 class JobOutputs(FsmOutputs):
@@ -308,7 +342,13 @@ class JobOutputs(FsmOutputs):
 
 
 def job_moves(scenario, yard_ids, heights: float) -> list[Move]:
-    """The scenario's ``job:`` as :class:`Move` s (containers by their index in ``containers:``)."""
+    """The scenario's ``job:`` as :class:`Move` s (containers by their index in ``containers:``;
+    each picked in the frame it rests in then: its ``containers:`` frame, or its last move's)."""
     by_id = {c.id: c for c in scenario.containers}
-    return [Move(m.container, list(yard_ids).index(m.container), by_id[m.container].mass, heights,
-                 tuple(m.position), m.frame) for m in scenario.job]
+    resting = {c.id: c.frame for c in scenario.containers}
+    moves = []
+    for m in scenario.job:
+        moves.append(Move(m.container, list(yard_ids).index(m.container), by_id[m.container].mass, heights,
+                          tuple(m.position), m.frame, float(m.yaw), resting[m.container]))
+        resting[m.container] = m.frame
+    return moves

@@ -147,8 +147,13 @@ class FsmStatus(NamedTuple):
 
 #: The loading job's values in ``/fsm/status`` (fsm_node.job; only in a run with a ``job:``):
 #: the leg's landing point (m, world), the wire length to haul in to (m, or ''), the hook's
-#: load (kg), the twistlock request ('lock' | 'unlock' | '') and the move (0-based).
-JOB_VALUES = ("target_x", "target_y", "target_z", "wire_target", "hook_mass", "twistlock", "move", "duration")
+#: load (kg), the twistlock request ('lock' | 'unlock' | ''), the move (0-based), the leg's
+#: paced transport (s, or ''), and the yaw the load is to have for the leg: ``slot_yaw``
+#: (rad, ``repr`` of the float) in ``slot_frame`` ('world' | 'ship'; both '' without a leg) —
+#: the picked container's for the pick leg, the destination slot's for the place leg (the
+#: spreader rotator's reference, issue 13).
+JOB_VALUES = ("target_x", "target_y", "target_z", "wire_target", "hook_mass", "twistlock", "move", "duration",
+              "slot_yaw", "slot_frame")
 #: The controllers an FSM status enables or disables, in the order of its values.
 FSM_CONTROLLERS = ("transport", "sway", "station_keeping", "wire_control")
 #: ``DiagnosticStatus.name`` of the one status of ``/fsm/status``.
@@ -199,6 +204,15 @@ def status_duration(status: FsmStatus) -> float | None:
     """s, the job leg's transport duration (paced to the ballast pump), or None (the planner's)."""
     v = status.job.get("duration", "") if status.job else ""
     return float(v) if v else None
+
+
+def status_slot(status: FsmStatus) -> tuple[float, str] | None:
+    """(yaw rad, frame 'world' | 'ship'): the yaw the job's leg aligns the load with, or None
+    (no job, or between legs)."""
+    job = status.job
+    if not job or not job.get("slot_yaw") or not job.get("slot_frame"):
+        return None
+    return float(job["slot_yaw"]), job["slot_frame"]
 
 
 def status_wire_target(status: FsmStatus) -> float | None:

@@ -77,6 +77,9 @@ thesis case study sets up; the plant parameters stay in ``params/model.yaml``.  
         crane_control_node/spreader_yaw_control.py).  ``true``: the slot's yaw is the first job
         move's destination yaw (its frame), or 0 deg in the world without a job; a mapping
         ``{slot_yaw: deg, frame: world | ship}`` gives it (a ship slot turns with the ship).
+        In a job run each leg's slot yaw comes from the job instead (fsm_node/job.py: the
+        picked container's yaw, then its destination's), and a locked container's yaw inertia
+        joins the spreader's; write ``rotator: true`` there.
         Absent, ``none`` or false: no rotator, the run is what it was.
 """
 from __future__ import annotations
