@@ -1,5 +1,6 @@
-"""The whole loading job (issue 13): job_unload_3 headless end to end, a HOLD with a locked
-container, RESUME, and the job's refusals before anything moves."""
+"""The whole loading job (issue 13): job_unload_3, job_load_3 and a job with yawed slots
+(tests/data/job_yawed_slots.yaml) headless end to end with the spreader rotator, a HOLD with a
+locked container, RESUME, and the job's refusals before anything moves."""
 from __future__ import annotations
 
 import math
@@ -15,6 +16,8 @@ pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
 #: The issue's acceptance per container and per job.
 LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
+#: Boxes and slots 5-10 deg off the ship's axis (the rotator turns the spreader onto each).
+YAWED = str(Path(__file__).resolve().parent / "data" / "job_yawed_slots.yaml")
 
 
 def _run(scenario, hook=None):
@@ -45,12 +48,27 @@ def _set_down_impacts(rows):
     return out
 
 
-@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
+def _lock_offsets(store):
+    """A ``_run`` hook: the yaw (deg) each box was locked at relative to the spreader (modulo a
+    half turn: the twistlocks' ±1° rule on the spreader's actual yaw), by container."""
+    def hook(loop):
+        h = loop.sim_tick.handling
+        cid = h.hooked
+        if cid is not None and cid not in store:
+            store[cid] = math.degrees(math.remainder(h.yard.get(cid).support.pose[3], math.pi))
+    return hook
+
+
+@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3", YAWED], ids=["job_unload_3", "job_load_3", "yawed"])
 def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(name):
     """The issue's acceptance per container (within 3 cm and 1 deg of its target, impact <= 0.2
     m/s, peak tension <= 1.5 x the static load) and per job (the list within +-5 deg), headless
-    (the graph runs the same ticks: the one-move test below)."""
-    loop, rows = _run(load_scenario(name))
+    (the graph runs the same ticks: the one-move test below), with the spreader rotator turning
+    each load onto its slot's yaw (``yawed``: boxes and slots 5-10 deg off the ship's axis, in the
+    world and in the ship's frame); each box locked within the twistlocks' 1 deg of the spreader."""
+    offsets = {}
+    loop, rows = _run(load_scenario(name), _lock_offsets(offsets))
+    assert loop.sim.yaw_plant is not None                          # the rotator is in the run
     s = loop.summary()
     impacts = _set_down_impacts(rows)
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
@@ -76,12 +94,38 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
           f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
           f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
           f"bound) {shortest:.1f} s: ours {100 * (cycles.mean() / shortest - 1):+.1f} %")
+    print("per box: " + "; ".join(f"{cid} {100 * math.hypot(ex, ey):.2f} cm, yaw {eyaw:+.4f} deg off its slot, "
+                                   f"locked {offsets.get(cid, math.nan):+.4f} deg off the spreader"
+                                   for cid, ex, ey, ez, eyaw in s.job_results))
     assert s.job_done
     for cid, ex, ey, ez, eyaw in s.job_results:
         assert math.hypot(ex, ey) <= LANDING_MAX and abs(eyaw) <= YAW_MAX, cid
-    assert len(impacts) == 6 and max(v for _, v in impacts) <= IMPACT_MAX
+        assert abs(offsets[cid]) <= YAW_MAX, cid
+    assert len(impacts) == 2 * len(loop.scenario.job) and max(v for _, v in impacts) <= IMPACT_MAX
     assert ratio <= TENSION_FACTOR_MAX
     assert np.abs(rows_a[:, 1]).max() <= LIST_MAX
+
+
+def test_without_the_rotator_the_yawed_job_is_held_at_its_first_lock(tmp_path):
+    """The same yawed job without ``rotator:``: the spreader (no yaw: the world's x axis) lands on
+    C1, turned 6 deg on deck, and the twistlocks refuse it for the yaw (the ±1° rule on the
+    spreader's yaw against the corner castings); the job holds after its lock timeout with the
+    box still on deck, unlocked."""
+    path = tmp_path / "no_rotator.yaml"
+    path.write_text(Path(YAWED).read_text().replace("\nrotator: true\n", "\n"))
+    sc = load_scenario(str(path))
+    assert sc.rotator is None
+    loop = ClosedLoop(sc)
+    h = loop.sim_tick.handling
+    refusals = []
+    while loop.step() and loop.last_decision.state != "HOLD" and loop.sim.time < 120.0:
+        if h.last.refused:
+            refusals.append(h.last.reason)
+    print(f"\nt = {loop.sim.time:.2f} s: {loop.last_decision.state}: {loop.last_decision.reason}; "
+          f"the interlock: {refusals[-1] if refusals else None}")
+    assert loop.last_decision.state == "HOLD" and "twistlocks are UNLOCKED, not LOCKED" in loop.last_decision.reason
+    assert refusals and all("lock refused" in r and "yaw is 6." in r for r in refusals)
+    assert h.hooked is None
 
 
 def _one_move(tmp_path) -> Path:

@@ -19,6 +19,8 @@ excitation: []
 ballast:                   # the anti-heeling tanks keep the list within 5 deg (a 5 t box at 20 m lists the ship ~24 deg)
   list_limit: 5.0
   pacing: auto
+rotator: true              # the spreader rotator (issue 13) turns each load onto its leg's slot yaw: the picked box's,
+                           #   then its destination's (a deck slot's in the ship's frame, turning with the ship)
 containers:                # bottom-face centres; yaw deg.  The quay's slots as job_unload_3 leaves them
   - {id: C1, mass: 5000.0, pose: [-7.0, 10.5, 5.099, 0.0], frame: world}
   - {id: C2, mass: 5000.0, pose: [0.0, 10.5, 5.099, 0.0], frame: world}

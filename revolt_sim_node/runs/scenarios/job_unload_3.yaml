@@ -19,6 +19,8 @@ excitation: []
 ballast:                   # the anti-heeling tanks keep the list within 5 deg (a 5 t box at 20 m lists the ship ~24 deg)
   list_limit: 5.0
   pacing: auto
+rotator: true              # the spreader rotator (issue 13) turns each load onto its leg's slot yaw: the picked box's,
+                           #   then its destination's (a deck slot's in the ship's frame, turning with the ship)
 containers:                # bottom-face centres; yaw deg
   - {id: C1, mass: 5000.0, pose: [-10.0, 0.0, 0.0, 0.0], frame: ship}
   - {id: C2, mass: 5000.0, pose: [-17.0, 0.0, 0.0, 0.0], frame: ship}
