@@ -161,6 +161,11 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
     print("\n".join(s.lines()))
+    # the plant's series the summary's metrics are checked against (as in the acceptance test)
+    impacts = _set_down_impacts(rows)
+    rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
+    ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
+    done = [t for t, e in loop.fsm.events if e.endswith(" moved")]
     # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
     # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
     # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
