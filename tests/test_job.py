@@ -1,5 +1,6 @@
-"""The whole loading job (issue 13): job_unload_3 headless end to end, a HOLD with a locked
-container, RESUME, and the job's refusals before anything moves."""
+"""The whole loading job (issue 13): job_unload_3, job_load_3 and a job with yawed slots
+(tests/data/job_yawed_slots.yaml) headless end to end with the spreader rotator, a HOLD with a
+locked container, RESUME, and the job's refusals before anything moves."""
 from __future__ import annotations
 
 import functools
@@ -16,6 +17,8 @@ pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
 #: The issue's acceptance per container and per job.
 LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
+#: Boxes and slots 5-10 deg off the ship's axis (the rotator turns the spreader onto each).
+YAWED = str(Path(__file__).resolve().parent / "data" / "job_yawed_slots.yaml")
 
 
 def _run(scenario, hook=None):
@@ -46,19 +49,35 @@ def _set_down_impacts(rows):
     return out
 
 
-@functools.lru_cache(maxsize=2)
+def _lock_offsets(store):
+    """A ``_run`` hook: the yaw (deg) each box was locked at relative to the spreader (modulo a
+    half turn: the twistlocks' ±1° rule on the spreader's actual yaw), by container."""
+    def hook(loop):
+        h = loop.sim_tick.handling
+        cid = h.hooked
+        if cid is not None and cid not in store:
+            store[cid] = math.degrees(math.remainder(h.yard.get(cid).support.pose[3], math.pi))
+    return hook
+
+
+@functools.lru_cache(maxsize=3)
 def _job(name):
-    """One headless run of a whole job, shared by the tests below (~40-80 s each)."""
-    loop, rows = _run(load_scenario(name))
-    return loop, rows, loop.summary()
+    """One headless run of a whole job (~40-80 s), shared by the tests below: the loop, its rows,
+    its summary and the yaw each box was locked at (:func:`_lock_offsets`)."""
+    offsets = {}
+    loop, rows = _run(load_scenario(name), _lock_offsets(offsets))
+    return loop, rows, loop.summary(), offsets
 
 
-@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
+@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3", YAWED], ids=["job_unload_3", "job_load_3", "yawed"])
 def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(name):
     """The issue's acceptance per container (within 3 cm and 1 deg of its target, impact <= 0.2
     m/s, peak tension <= 1.5 x the static load) and per job (the list within +-5 deg), headless
-    (the graph runs the same ticks: the one-move test below)."""
-    loop, rows, s = _job(name)
+    (the graph runs the same ticks: the one-move test below), with the spreader rotator turning
+    each load onto its slot's yaw (``yawed``: boxes and slots 5-10 deg off the ship's axis, in the
+    world and in the ship's frame); each box locked within the twistlocks' 1 deg of the spreader."""
+    loop, rows, s, offsets = _job(name)
+    assert loop.sim.yaw_plant is not None                          # the rotator is in the run
     impacts = _set_down_impacts(rows)
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
     ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
@@ -83,10 +102,14 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
           f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
           f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
           f"bound) {shortest:.1f} s: ours {100 * (cycles.mean() / shortest - 1):+.1f} %")
+    print("per box: " + "; ".join(f"{cid} {100 * math.hypot(ex, ey):.2f} cm, yaw {eyaw:+.4f} deg off its slot, "
+                                   f"locked {offsets.get(cid, math.nan):+.4f} deg off the spreader"
+                                   for cid, ex, ey, ez, eyaw in s.job_results))
     assert s.job_done
     for cid, ex, ey, ez, eyaw in s.job_results:
         assert math.hypot(ex, ey) <= LANDING_MAX and abs(eyaw) <= YAW_MAX, cid
-    assert len(impacts) == 6 and max(v for _, v in impacts) <= IMPACT_MAX
+        assert abs(offsets[cid]) <= YAW_MAX, cid
+    assert len(impacts) == 2 * len(loop.scenario.job) and max(v for _, v in impacts) <= IMPACT_MAX
     assert ratio <= TENSION_FACTOR_MAX
     assert np.abs(rows_a[:, 1]).max() <= LIST_MAX
 
@@ -103,7 +126,7 @@ def test_the_job_keeps_its_clearance_from_every_obstacle_and_from_itself(name):
     touch.  Tolerance: none on the bound; the sampled minimum less the allowance for the motion
     between ticks (half the largest step of any point, printed) must keep it."""
     from control_common.clearance import load_clearance_params
-    _, _, s = _job(name)
+    _, _, s, _ = _job(name)
     c = s.clearance
     print("\n".join(c.lines()))
     required = load_clearance_params()["clearance"].clearance
@@ -113,6 +136,28 @@ def test_the_job_keeps_its_clearance_from_every_obstacle_and_from_itself(name):
     assert c.landing.distance - c.allowance > 0.0, c.landing
     assert c.self_pair.distance - c.step > c.self_required, c.self_pair
     assert c.transport_ok and c.no_contact
+
+
+def test_without_the_rotator_the_yawed_job_is_held_at_its_first_lock(tmp_path):
+    """The same yawed job without ``rotator:``: the spreader (no yaw: the world's x axis) lands on
+    C1, turned 6 deg on deck, and the twistlocks refuse it for the yaw (the ±1° rule on the
+    spreader's yaw against the corner castings); the job holds after its lock timeout with the
+    box still on deck, unlocked."""
+    path = tmp_path / "no_rotator.yaml"
+    path.write_text(Path(YAWED).read_text().replace("\nrotator: true\n", "\n"))
+    sc = load_scenario(str(path))
+    assert sc.rotator is None
+    loop = ClosedLoop(sc)
+    h = loop.sim_tick.handling
+    refusals = []
+    while loop.step() and loop.last_decision.state != "HOLD" and loop.sim.time < 120.0:
+        if h.last.refused:
+            refusals.append(h.last.reason)
+    print(f"\nt = {loop.sim.time:.2f} s: {loop.last_decision.state}: {loop.last_decision.reason}; "
+          f"the interlock: {refusals[-1] if refusals else None}")
+    assert loop.last_decision.state == "HOLD" and "twistlocks are UNLOCKED, not LOCKED" in loop.last_decision.reason
+    assert refusals and all("lock refused" in r and "yaw is 6." in r for r in refusals)
+    assert h.hooked is None
 
 
 def _one_move(tmp_path) -> Path:
@@ -148,6 +193,21 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
     print("\n".join(s.lines()))
+    # the plant's series the summary's metrics are checked against (as in the acceptance test)
+    impacts = _set_down_impacts(rows)
+    rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
+    ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
+    done = [t for t, e in loop.fsm.events if e.endswith(" moved")]
+    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
+    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
+    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
+    # LOCKED: the slack wire of the LOCK phase between carries less than either)
+    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
+    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
+    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
+    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
+    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
+    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
     assert s.job_done
 
 
