@@ -226,6 +226,8 @@ def main(argv=None) -> int:
     summary, _, _ = run(sc, mode=args.controller, settle=args.settle, bag=args.bag)
     for line in summary.lines():
         print(line)
+    if sc.job:                  # a job run: done, every box on its target (no single landing)
+        return 0 if summary.job_done else 1
     return 0 if summary.landed or not sc.expects_landing else 1
 
 

@@ -4,7 +4,9 @@
 whose inputs the bag holds; nothing comes from a simulator's or controller's internal state,
 so any bag (``loading_run``, ``loading_reproduce`` or a headless run) can be re-evaluated:
 
-    python -m revolt_sim_node.runs.metrics BAG [BAG ...]
+    python -m revolt_sim_node.runs.metrics BAG [BAG ...] [--scenario NAME]
+
+(``--scenario``: also the run summary, per container for a job run: :mod:`.summary`.)
 
 Only plant parameters (g, spreader and container size, ship depth and draught) come from
 ``params/model.yaml``.  Definitions (units in the key names' entries of :data:`UNITS`):
@@ -332,17 +334,37 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m revolt_sim_node.runs.metrics",
                                  description="Case-study metrics (thesis ch. 8) of recorded bags.")
     ap.add_argument("bags", nargs="+", type=Path)
+    ap.add_argument("--scenario", default=None,
+                    help="also print the run summary of the scenario the bags ran (name or YAML path): for a "
+                         "job, per container its landing error, impacts, peak tension, cycle and phase times, "
+                         "and per job its time, list, clearance and the winch's work")
     args = ap.parse_args(argv)
     from bags.errors import BagError
+    scenario = None
+    if args.scenario is not None:
+        from .closed_loop import scenario_model_params
+        from .scenario import ScenarioError, load_scenario
+        try:
+            scenario = load_scenario(args.scenario)
+        except ScenarioError as exc:
+            print(f"metrics: --scenario: {exc}", file=sys.stderr)
+            return 2
     for b in args.bags:
         try:
             m = bag_metrics(b)
+            if scenario is not None:
+                from .summary import summary_from_bag
+                summary = summary_from_bag(b, scenario, scenario_model_params(scenario))
         except (BagError, OSError) as exc:
             print(f"metrics: {b}: {exc}", file=sys.stderr)
             return 2
         print(b)
         for k, v in m.items():
             print(f"  {k:32s} {v:12.4f} {UNITS.get(k, '')}")
+        if scenario is not None:
+            print(f"  run summary ({scenario.name}):")
+            for line in summary.lines():
+                print(f"    {line}")
     return 0
 
 
