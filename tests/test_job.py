@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from revolt_sim_node.runs.closed_loop import ClosedLoop
-from revolt_sim_node.runs.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+from revolt_sim_node.runs.scenario import ScenarioError, load_scenario
+
+from helpers.jobs import one_move
 
 pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
@@ -160,15 +162,6 @@ def test_without_the_rotator_the_yawed_job_is_held_at_its_first_lock(tmp_path):
     assert h.hooked is None
 
 
-def _one_move(tmp_path) -> Path:
-    text = (SCENARIO_DIR / "job_unload_3.yaml").read_text()
-    head, job = text.split("\njob:\n")
-    first = [line for line in job.splitlines() if "container: C1" in line]
-    path = tmp_path / "one.yaml"
-    path.write_text(head + "\njob:\n" + first[0] + "\n")
-    return path
-
-
 def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still_and_resume_completes(tmp_path):
     """HOLD 20 s into TRANSPORT_LOADED: the twistlocks stay LOCKED, the joints stop (every rate
     below 1e-3 rad/s from 1 s after the hold: the command is zero, the plant's joints are velocity
@@ -188,7 +181,7 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
                 ok, why = loop.fsm.resume()
                 assert ok, why
                 state["resumed"] = True
-    loop, rows = _run(load_scenario(str(_one_move(tmp_path))), hook)
+    loop, rows = _run(load_scenario(str(one_move(tmp_path))), hook)
     assert state["held_at"] is not None and state["resumed"]
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
@@ -218,7 +211,7 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     (("to: [-7.0, 10.5, 5.099, 0.0]", "to: [-7.0, 40.0, 5.099, 0.0]"), "reach"),
 ])
 def test_a_bad_job_is_refused_before_anything_moves_with_the_reason(tmp_path, edit, words):
-    path = _one_move(tmp_path)
+    path = one_move(tmp_path)
     path.write_text(path.read_text().replace(*edit))
     with pytest.raises(ScenarioError) as exc:
         load_scenario(str(path))
@@ -234,7 +227,7 @@ def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
     import sys
 
     from revolt_sim_node.runs.closed_loop import run
-    path = _one_move(tmp_path)
+    path = one_move(tmp_path)
     bag = tmp_path / "one.mcap"
     out = subprocess.run([sys.executable, "-m", "revolt_sim_node.runs.launcher", "--in-process", "--quiet",
                           "--scenario", str(path), "--bag", str(bag)], capture_output=True, text=True, timeout=900)
@@ -256,7 +249,7 @@ def test_a_controller_lost_mid_hoist_holds_with_the_box_locked_and_resume_contin
     from revolt_sim_node.runs.closed_loop import scenario_model_params
     from revolt_sim_node.runs.profile import resolve_profile, supervisor_tick
 
-    sc = load_scenario(str(_one_move(tmp_path)))
+    sc = load_scenario(str(one_move(tmp_path)))
     p = scenario_model_params(sc)
     job = supervisor_tick(sc, resolve_profile(sc), p)
     job.phase, job.since, job.target = HOIST, 40.0, np.array([-10.0, 0.0, 9.95])

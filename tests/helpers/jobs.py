@@ -1,0 +1,17 @@
+"""Loading-job scenarios for tests (issue 13)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from revolt_sim_node.runs.scenario import SCENARIO_DIR
+
+
+def one_move(tmp_path: Path) -> Path:
+    """``job_unload_3`` reduced to its first move (container C1 from the deck to the quay), as a
+    scenario file in ``tmp_path``; the three containers stay in the world."""
+    text = (SCENARIO_DIR / "job_unload_3.yaml").read_text()
+    head, job = text.split("\njob:\n")
+    first = [line for line in job.splitlines() if "container: C1" in line]
+    path = tmp_path / "one.yaml"
+    path.write_text(head + "\njob:\n" + first[0] + "\n")
+    return path
