@@ -166,17 +166,23 @@ class Recorder:
             taken.append(name)
         return taken
 
-    def poll_streams(self) -> list[tuple[str, str, list[str]]]:
+    def poll_streams(self, respawning: Iterable[str] = ()) -> list[tuple[str, str, list[str]]]:
         """Take the writer's stream events (``listen=``): a node's stream attached (its topics'
         DDS copies are no longer recorded) or ended (they are again, subscribed anew if
-        :meth:`drop_streamed` had dropped them).  Returns the events."""
+        :meth:`drop_streamed` had dropped them).  A node in ``respawning`` comes back with a
+        stream of its own (``loading_run --respawn``: the same environment): when its stream
+        ends its topics stay with the streams, so its new process's DDS copies, which may arrive
+        before its new stream's attach event, are not recorded twice.  Returns the events."""
         if not self._remote or self.session.listen is None:
             return []
         events = self.session.stream_events()
+        respawning = set(respawning)
         for kind, node, topics in events:
             if kind == "stream":
                 self.streams[node] = topics
                 self._streamed.update(topics)
+            elif node in respawning:
+                self.streams.pop(node, None)
             else:
                 self.streams.pop(node, None)
                 self._streamed.difference_update(topics)

@@ -247,3 +247,49 @@ def test_a_stream_with_no_topics_does_not_hold_the_merge(tmp_path):
         s.close()
     session.close()
     assert session.counters()[T.CRANE_TIP.name].received == 100
+
+
+@pytest.mark.parametrize("respawning", [False, True])
+def test_an_ended_stream_hands_its_topics_back_to_dds_unless_its_node_respawns(tmp_path, ros_context, respawning):
+    """The launcher's recorder when a node's stream ends (its process died): the node's topics are
+    subscribed on DDS again (a node restarted by hand publishes there), unless the node respawns
+    (``loading_run --respawn``): its new process streams again, and the DDS copies of its first
+    messages, arriving before the new stream's attach event, were recorded twice (measured: four
+    ticks of /crane/joint_rate_cmd doubled in a respawn run).  Either way every tick of both
+    processes is in the bag once, in order."""
+    from rclpy.node import Node
+
+    from bags.recorder import Recorder
+
+    node = Node("recorder_under_test", context=ros_context)
+    address = new_address()
+    bag = tmp_path / "run.mcap"
+    rec = Recorder(node, bag, topics=[T.TIP_SETPOINT], writer="process", listen=address)
+    respawn = ("crane_control_node",) if respawning else ()
+
+    def streaming() -> set:
+        rec.poll_streams(respawning=respawn)
+        return set(rec.streams)
+
+    def subscribed() -> bool:
+        return any(s.topic_name == T.TIP_SETPOINT.name for s in node.subscriptions)
+
+    try:
+        assert wait_for(rec.ready)
+        for ticks in (range(0, 10), range(10, 20)):       # the first process, then its replacement
+            out = FakeOutlets("crane_control_node", (T.TIP_SETPOINT,))
+            stream = BagStream(address)
+            stream.attach(out)
+            assert wait_for(lambda: streaming() == {"crane_control_node"})
+            if ticks.start == 0:
+                assert rec.drop_streamed() == [T.TIP_SETPOINT.name]      # the start gate
+            assert not subscribed() or not respawning
+            for k in ticks:
+                out.publish([(T.TIP_SETPOINT, _tip(0.02 * k))])
+            stream.close()                                # the process dies
+            assert wait_for(lambda: streaming() == set())
+            assert subscribed() is not respawning
+    finally:
+        rec.close()
+        node.destroy_node()
+    assert [d for _, d in topic_messages(bag)[T.TIP_SETPOINT.name]] == [_tip(0.02 * k) for k in range(20)]
