@@ -18,6 +18,12 @@ SEA_STATE_PARAMETERS = {"hs": "wave_hs", "tp": "wave_tp", "heading": "wave_headi
 NODES = ("revolt_sim_node", "crane_control_node", "winch_node", "fsm_node")
 #: Every node a run may have: ``ballast_node`` only in a run whose scenario has ``ballast:`` (:func:`run_nodes`).
 ALL_NODES = NODES + ("ballast_node",)
+#: The nodes ``loading_run --respawn`` may restart: the controllers whose loss the simulator's
+#: watchdog holds and whose restart the FSM's RESUME re-plans for from the measured state (the crane
+#: re-plans its transport from the joints, the winch restarts from the measured wire length).  Not
+#: the simulator (it is the plant's state) nor fsm_node (it holds the operation's progress: a fresh
+#: one would start the job again), nor ballast_node (its restart mid-job is not checked by a test).
+RESPAWNABLE = ("crane_control_node", "winch_node")
 MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
            "winch_node": "winch_node.node", "fsm_node": "fsm_node.node", "ballast_node": "ballast_node.node"}
 #: Each node's class, ``module:Class`` (``--in-process`` constructs them in one process).

@@ -15,6 +15,13 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   (``python -m <module> --ros-args --params-file RUN_DIR/params.yaml`` with the run's
   ``ROS_DOMAIN_ID``; every child's pid is in ``RUN_DIR/<node>.pid``) and the operation
   resumed with ``/fsm/resume``;
+* ``--respawn NODE`` (repeatable; crane_control_node, winch_node) restarts NODE
+  ``--respawn-delay`` s after it dies, as ROS 2 launch's ``respawn`` does: the same command line
+  and environment, so the new process streams to the bag like the first (with the default
+  recorder and no ``--foxglove``; a node restarted by hand publishes over DDS, and the recorder
+  hears it only once discovery has matched it: seconds of its messages can be missing from the
+  bag); the FSM stays in HOLD until ``/fsm/resume``; the death is reported and the run exits
+  non-zero as without it;
 * ``--recorder process`` records in a ``bag_record`` child: if it dies the simulation goes
   on and the bag's completed chunks are recovered at the end (``<bag>-recovered.mcap``);
 * ``--without NODE`` (repeatable) does not start NODE: the run waits up to
@@ -46,7 +53,7 @@ import yaml
 from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEFAULT_FOXGLOVE_PORT
 from msgs_py import ros_env
 from ..lockstep import START_TIMEOUT
-from .graph import ALL_NODES, node_parameters
+from .graph import ALL_NODES, RESPAWNABLE, node_parameters
 from .scenario import ScenarioError, add_sea_state_arguments, add_switch_arguments, scenario_from_args
 
 def build_parser() -> argparse.ArgumentParser:
@@ -67,6 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="ROS domain id (default: a random one reserved against other runs on this machine)")
     ap.add_argument("--keep-going", action="store_true",
                     help="a dead node is reported but the run goes on (restart it and call /fsm/resume)")
+    ap.add_argument("--respawn", action="append", default=[], choices=RESPAWNABLE, metavar="NODE",
+                    help="restart NODE when it dies (repeatable; one of " + ", ".join(RESPAWNABLE) +
+                         "), then call /fsm/resume; the run still exits non-zero")
+    ap.add_argument("--respawn-delay", type=float, default=1.0, metavar="S",
+                    help="wall seconds between a node's death and its restart (--respawn; default 1)")
     ap.add_argument("--recorder", choices=("in-process", "process"), default="in-process",
                     help="record on the launcher's monitor node (default) or in a bag_record child process")
     ap.add_argument("--command-timeout", type=float, default=None,
@@ -109,6 +121,17 @@ def main(argv=None) -> int:
     if args.clock_every is not None and args.clock_every < 1:
         print(f"loading_run: --clock-every must be >= 1 tick, got {args.clock_every}", file=sys.stderr)
         return 2
+    if args.respawn and args.in_process:
+        print("loading_run: --respawn restarts node processes; --in-process has none", file=sys.stderr)
+        return 2
+    if set(args.respawn) & set(args.without):
+        print(f"loading_run: --respawn of a node the run does not start (--without): "
+              f"{', '.join(sorted(set(args.respawn) & set(args.without)))}", file=sys.stderr)
+        return 2
+    if not (args.respawn_delay >= 0.0 and args.respawn_delay < float("inf")):
+        print(f"loading_run: --respawn-delay must be a non-negative number of seconds, got {args.respawn_delay}",
+              file=sys.stderr)
+        return 2
     lock = None
     if args.domain_id is None:       # reserved for this process's life (see ros_env.reserve_domain_id)
         args.domain_id, lock = ros_env.reserve_domain_id()
@@ -149,7 +172,7 @@ def main(argv=None) -> int:
                        keep_going=args.keep_going, recorder_process=args.recorder == "process",
                        external=tuple(dict.fromkeys(args.without)),
                        start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout,
-                       live=live)
+                       live=live, respawn=tuple(dict.fromkeys(args.respawn)), respawn_delay=args.respawn_delay)
         run.timing["main"] = entered
         return run.run()
     finally:

@@ -130,11 +130,23 @@ class Child:
 
     def __init__(self, name: str, argv: list[str], run_dir: Path, env: dict):
         self.name = name
+        self.argv, self.env, self.run_dir = list(argv), env, Path(run_dir)
         self.log_path = run_dir / f"{name}.log"
         self._log = open(self.log_path, "wb")
-        self.proc = subprocess.Popen(argv, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+        self._spawn()
+
+    def _spawn(self) -> None:
+        self.proc = subprocess.Popen(self.argv, env=self.env, stdout=self._log, stderr=subprocess.STDOUT,
                                      start_new_session=True, preexec_fn=_die_with_parent)
-        (run_dir / f"{name}.pid").write_text(f"{self.proc.pid}\n")
+        (self.run_dir / f"{self.name}.pid").write_text(f"{self.proc.pid}\n")
+
+    def restart(self) -> None:
+        """Start the (exited) process again, as first started: the same argv and environment (a
+        node's stream to the bag writer included: nothing it publishes is lost to discovery),
+        its log appended to, its pid file rewritten."""
+        self._log.write(f"\n--- {self.name} restarted by loading_run (--respawn) ---\n".encode())
+        self._log.flush()
+        self._spawn()
 
     @classmethod
     def node(cls, name: str, module: str, params_file: Path, run_dir: Path, env: dict) -> "Child":
@@ -177,6 +189,9 @@ class GraphRun:
     simulator's start wait and watchdog take it from there: docs/interfaces.md).
     ``live``: a :class:`bags.live.LiveServer` (``--foxglove``) that serves every topic as the
     recorder receives it (its taps), or from its own subscriptions when no recorder is here.
+    ``respawn``: nodes (of :data:`~.graph.RESPAWNABLE`) started again ``respawn_delay`` wall s
+    after they exit, as ROS 2 launch's ``respawn``/``respawn_delay`` (:meth:`Child.restart`); the
+    death is still reported and the run still exits non-zero.
     """
 
     #: Wall time between "every gate topic matched" and opening the start gate (s): let
@@ -187,7 +202,7 @@ class GraphRun:
 
     def __init__(self, *, scenario, params, params_file, run_dir, env, in_process, bag, settle, say,
                  keep_going: bool = False, recorder_process: bool = False, external=(), start_timeout: float = 10.0,
-                 live=None):
+                 live=None, respawn=(), respawn_delay: float = 1.0):
         self.scenario, self.params, self.params_file = scenario, params, params_file
         self.run_dir, self.env, self.in_process = Path(run_dir), env, bool(in_process)
         self.bag = None if bag is None else Path(bag)
@@ -197,6 +212,9 @@ class GraphRun:
         self.start_timeout = float(start_timeout)
         self._external_late = False       # the gate opened without an external node's topics
         self.live = live                  # a bags.live.LiveServer to feed (--foxglove), or None
+        self.respawn, self.respawn_delay = tuple(respawn), float(respawn_delay)
+        self.respawned: dict[str, list[str]] = {}    # node -> the reports of its deaths it was restarted after
+        self._respawn_at: dict[str, float] = {}      # node -> time.monotonic() its restart is due
         self.children: list[Child] = []
         self.nodes: list = []
         self.recorder = None
@@ -290,7 +308,7 @@ class GraphRun:
             if not self.recorder.ready():
                 return False
             if self._streaming:
-                self.recorder.poll_streams()
+                self.recorder.poll_streams(respawning=self.respawn)
                 return all(n in self.recorder.streams for n in self._ours)
             return True
         if not (self.bag is not None and self.recorder_process):
@@ -347,8 +365,8 @@ class GraphRun:
         monitor = self.monitor
         if not self.started:
             self._try_open_gate(now)
-        elif self._streaming:    # a stream that ended (its node died): the topics back on DDS
-            self.recorder.poll_streams()
+        elif self._streaming:    # a stream that ended (its node died): the topics back on DDS, unless it respawns
+            self.recorder.poll_streams(respawning=self.respawn)
         self.reason = self.reason or monitor.done()
         for c in self.children:
             code = c.poll()
@@ -364,11 +382,22 @@ class GraphRun:
             if c.name == RECORDER:
                 print(f"loading_run: {self.dead[c.name]}\nloading_run: the simulation goes on; the bag's completed "
                       f"chunks will be recovered", file=sys.stderr, flush=True)
+            elif c.name in self.respawn:
+                self._respawn_at[c.name] = now + self.respawn_delay
+                print(f"loading_run: {self.dead[c.name]}\nloading_run: --respawn: restarting it in "
+                      f"{self.respawn_delay:g} s (then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
             elif self.keep_going:
                 print(f"loading_run: {self.dead[c.name]}\nloading_run: --keep-going: the run goes on (restart the "
                       f"node, then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
             else:
                 self.failure = self.dead[c.name]
+        for c in self.children:
+            if c.name in self._respawn_at and now >= self._respawn_at[c.name]:
+                del self._respawn_at[c.name]
+                self.respawned.setdefault(c.name, []).append(self.dead.pop(c.name))
+                c.restart()
+                print(f"loading_run: {c.name} restarted at sim time {monitor.last_t:.2f} s (pid {c.proc.pid})",
+                      file=sys.stderr, flush=True)
         if monitor.last_t != self._progress[0]:
             self._progress = (monitor.last_t, now)
         elif now - self._progress[1] > self.STALL_LIMIT:
@@ -481,8 +510,9 @@ class GraphRun:
         from bags.reader import BagReader, recover
 
         monitor, bag, wall = self.monitor, self.bag, self.wall_time
-        if not self.failure and self.dead:
-            self.failure = "; ".join(r.splitlines()[0] for r in self.dead.values())
+        if not self.failure and (self.dead or self.respawned):
+            self.failure = "; ".join([r.splitlines()[0] for r in self.dead.values()] +
+                                     [r.splitlines()[0] + " (respawned)" for rs in self.respawned.values() for r in rs])
         if self.failure:
             print(f"loading_run: FAILED: {self.failure}", file=sys.stderr)
         self.say(f"run ended: {self.reason or 'failure'}")
