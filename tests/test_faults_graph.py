@@ -1,6 +1,7 @@
 """Faults in the running node graph (issue 6 acceptance): a controller killed mid-transport,
-a killed recorder, two runs at once.  Each test drives ``loading_run`` as a child process on
-its own reserved domain and listens to the graph from the test's private context."""
+a killed recorder, two runs at once; and issue 13's: a controller killed mid-hoist with a
+container on the hook.  Each test drives ``loading_run`` as a child process on its own
+reserved domain and listens to the graph from the test's private context."""
 from __future__ import annotations
 
 import os
@@ -22,6 +23,7 @@ from msgs_py import topics as T
 from msgs_py.ros import message_class, messages, qos_profile, service_class
 from msgs_py.ros.runtime import make_executor
 
+from helpers.jobs import one_move
 from helpers.ros import spin_until
 
 pytestmark = pytest.mark.slow   # every test drives loading_run as a multi-process graph
@@ -220,3 +222,184 @@ def test_clock_every_changes_only_clock_and_stampless_log_times(tmp_path):
         if topic not in stampless:      # a stamp of 0 is logged as stamp-less (bags.recording): the target, a move planned at t = 0
             assert [lt for (lt, d) in a[topic] if stamp_ns(d)] == [lt for (lt, d) in b[topic] if stamp_ns(d)], topic
     assert finish(launch(tmp_path, None, "--clock-every", "0", name="bad")[0])[0] == 2
+
+
+
+# -- issue 13: a controller killed mid-hoist, with a container on the hook -----------------------
+
+#: s of sim time into HOIST at which the controller is killed: in job_unload_3's first move the
+#: box leaves the deck ~2 s into HOIST (the wire's 1.1 m static stretch taken up first), and
+#: at 3 s it hangs ~1.5 m clear with the winch hauling in at ~1.6 m/s (checked from the bag below)
+KILL_INTO_HOIST = 3.0
+#: s of sim time the graph stays held at least before RESUME is asked for (the respawned node
+#: back or not: RESUME is retried until the simulator hears it)
+HELD = 10.0
+#: wall s between the kill and the respawn (loading_run --respawn-delay): the RESUME asked right
+#: after the HOLD is refused while the node is dead
+RESPAWN_DELAY = 2.0
+
+
+def _stamped(bag: Path, spec) -> list:
+    """(stamp s, message) of every message of ``spec`` in the bag, in log order."""
+    return [(messages.time_to_seconds(m.header.stamp), m) for m in bag_series(bag, spec.name)]
+
+
+def _between(series, t0: float, t1: float) -> list:
+    return [m for t, m in series if t0 <= t <= t1]
+
+
+@pytest.mark.parametrize("node, lost, who", [("crane_control_node", T.JOINT_RATE_CMD, "crane"),
+                                             ("winch_node", T.WINCH_SPEED_CMD, "winch")])
+def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_and_resume_completes_the_job(
+        tmp_path, ros_context, domain_id, node, lost, who):
+    """Issue 13's fault acceptance with a real dead process: job_unload_3's first move through the
+    multi-process graph, ``node`` SIGKILLed KILL_INTO_HOIST s into HOIST (container C1 locked
+    and hanging, the winch hauling in).  The simulator's watchdog holds the dead controller's
+    actuators and the FSM holds, naming its command topic; while held the twistlocks stay
+    LOCKED on C1, the box stays on the hook (rigidly under the spreader, the wire taut and
+    not paying out, the hook carrying spreader + box), the crane is still and no unlock is
+    asked for.  The node respawned by the launcher and RESUME continue the HOIST, and the job
+    completes."""
+    from revolt_sim_node.model import load_params
+    from revolt_sim_node.runs.scenario import load_scenario
+    from revolt_sim_node.runs.summary import summary_from_bag
+
+    path = one_move(tmp_path)
+    scenario = load_scenario(str(path))
+    model = load_params(scenario.params_file)
+    box = next(c for c in scenario.containers if c.id == "C1")
+    box_index = [c.id for c in scenario.containers].index("C1")
+    hook_mass = model.spreader.mass + box.mass                  # kg, spreader + C1
+    # --command-timeout 1: the one tick that waits for the dead node waits 1 s of wall time, not 2
+    proc, bag, run_dir = launch(tmp_path, domain_id, "--scenario", str(path), "--respawn", node, "--respawn-delay",
+                                str(RESPAWN_DELAY), "--command-timeout", "1.0")
+    lis = Listener(ros_context)
+    try:
+        assert lis.until(lambda: lis.state == "HOIST" or proc.poll() is not None, 300), f"no HOIST (state {lis.state})"
+        t_hoist_seen = lis.t
+        assert lis.until(lambda: lis.t >= t_hoist_seen + KILL_INTO_HOIST or lis.state != "HOIST", 120)
+        assert lis.state == "HOIST", f"HOIST ended before the kill ({lis.state} at t = {lis.t:.2f} s)"
+        os.kill(int((run_dir / f"{node}.pid").read_text()), signal.SIGKILL)
+        assert lis.until(lambda: lis.state == "HOLD", 60), f"no HOLD after the kill (state {lis.state})"
+        t_hold_seen = lis.t
+        refused = lis.call_resume()        # the node is dead (its respawn RESPAWN_DELAY s away): its fault stands
+        assert lis.until(lambda: lis.t >= t_hold_seen + HELD or proc.poll() is not None, 120)
+        replies = []
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:         # refused until the simulator hears the respawned node
+            reply = lis.call_resume()
+            replies.append(reply)
+            if reply is not None and reply.success:
+                break
+            lis.until(lambda: False, 0.5)
+        assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
+        code, out, err = finish(proc, timeout=600)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    print(out, err)
+    assert refused is not None and not refused.success
+    assert "fault persists" in refused.message and lost.name in refused.message, refused.message
+    # the launcher names the dead node, respawns it and exits non-zero; the bag is complete
+    assert code == 1 and f"node '{node}' exited with code -9" in err and f"{node} restarted at sim time" in err, err
+    assert BagReader(bag).summary().complete
+
+    status = [messages.fsm_status_to_numpy(s) for s in bag_series(bag, T.FSM_STATUS.name)]
+    cmds = [t for t, _ in _stamped(bag, lost)]
+    gap = int(np.argmax(np.diff(cmds)))
+    t_dead, t_back = cmds[gap], cmds[gap + 1]          # the killed node's last command, the new one's first
+    at = {s.t: s for s in status}
+    hoist = next(s for s in status if s.state == "HOIST")
+    assert at[t_dead].state == "HOIST"
+    hold = next(s for s in status if s.t > t_dead and s.state == "HOLD")
+    t_resume = next(s.t for s in status if s.t > hold.t and s.state != "HOLD")
+    t_unlock = next(s.t for s in status if s.t > t_resume and s.state == "UNLOCK")
+    assert at[t_resume].state == "HOIST", at[t_resume]          # RESUME continues the phase
+
+    # the HOLD names the lost controller's command topic, within issue 6's 0.5 s of its last command
+    assert f"{who} commands ({lost.name}) stopped" in hold.reason, hold.reason
+    assert 0.0 < hold.t - t_dead <= HOLD_WITHIN
+    held = [s for s in status if hold.t <= s.t < t_resume]
+    assert {s.state for s in held} == {"HOLD"}
+    # the FSM's hook load stays spreader + box (exactly: the job's bookkeeping) and it asks nothing of the locks
+    assert {float(s.job["hook_mass"]) for s in held} == {hook_mass} and {s.job["twistlock"] for s in held} == {""}
+
+    # the box was hanging clear of the deck when the controller died (it had risen since HOIST began)
+    poses = _stamped(bag, T.CONTAINER_POSES)
+    z_box = {t: m.poses[box_index].position.z for t, m in poses}
+    assert z_box[t_dead] - z_box[hoist.t] > 0.5
+
+    # from the kill to the set-down: locked on C1, no unlock request, the box rigidly on the hook
+    # (its bottom exactly the spreader's half height + its own height below the spreader's CoG:
+    # 1e-9 m is float64 rounding of ~10 m positions; a box that slipped would be metres off)
+    locked = T.TWISTLOCK_PHASES.index("LOCKED")
+    locks = _between(_stamped(bag, T.TWISTLOCK_STATE), t_dead, t_unlock - DT)
+    assert locks and all(m.position[0] == locked and m.velocity[0] == box_index for m in locks)
+    requests = _between(_stamped(bag, T.TWISTLOCK_CMD), t_dead, t_unlock - DT)
+    assert requests and T.TWISTLOCK_REQUESTS["unlock"] not in {m.position[0] for m in requests}
+    spreader = {t: messages.odometry_to_numpy(m).position for t, m in _stamped(bag, T.SPREADER_ODOM)}
+    hang = np.array([0.0, 0.0, 0.5 * model.spreader.height + model.containers.height_20ft])
+    offsets = np.array([spreader[t] - np.array([m.poses[box_index].position.x, m.poses[box_index].position.y,
+                                                m.poses[box_index].position.z])
+                        for t, m in poses if t_dead <= t < t_unlock])
+    np.testing.assert_allclose(offsets, np.tile(hang, (len(offsets), 1)), rtol=0, atol=1e-9)
+
+    # while held the box never sinks faster than the wire could pay it out (the winch's 2 m/s
+    # limit: a box in free fall passes it 0.2 s after letting go); the wire stays taut
+    # (the box hangs on it) and does not pay out
+    t_z = np.array([(t, z_box[t]) for t, _ in poses if t_dead <= t <= t_resume])
+    sink = -np.diff(t_z[:, 1]) / np.diff(t_z[:, 0])
+    assert sink.max() < model.actuators.winch_speed_max
+    # nor does it end up lower than it hung at the kill, but for what the crane tip sank with the
+    # ship meanwhile (measured 3.6 cm as the ballast works on the list): the wire only got
+    # shorter (0.3 m hauled in over the watchdog's ten ticks), and the load's rebound when the
+    # winch stopped, damped by the wire (zeta 1 on the spreader's mass, ~0.5 with the box: an
+    # undershoot of ~16 % of its ~0.6 m overshoot), stays above that
+    tip_z = np.array([messages.point_to_numpy(m).xyz[2] for t, m in _stamped(bag, T.CRANE_TIP)
+                      if t_dead <= t <= t_resume])
+    tip_sink = max(0.0, tip_z[0] - tip_z.min())
+    assert t_z[:, 1].min() >= t_z[0, 1] - tip_sink
+    winch = np.array([(t, m.position[0], m.velocity[0], m.effort[0]) for t, m in _stamped(bag, T.WINCH_STATE)
+                      if t_dead <= t <= t_resume])
+    assert winch[:, 3].min() > 0.0
+    assert winch[:, 1].max() <= winch[0, 1]                     # never longer than when the node died
+    still = winch[winch[:, 0] >= hold.t + DT]
+    # the winch is a velocity source: held (by the simulator or the winch controller in HOLD), its
+    # payout is 0.0 exactly from the tick after the HOLD, and the unstretched length does not change
+    assert np.all(still[:, 2] == 0.0) and np.all(still[:, 1] == still[0, 1])
+    # the hook carries spreader + box: the tension's mean over the hold's last 4 s (two periods of
+    # the load's ~2 s bounce on the wire) within 2 % of their weight
+    tail = winch[winch[:, 0] >= t_resume - 4.0]
+    weight = hook_mass * model.environment.gravity
+    assert abs(tail[:, 3].mean() / weight - 1.0) < 0.02
+
+    # the crane is still: the joints are velocity sources and the held command is 0.0 exactly
+    # (the simulator's hold of a lost crane input, or the crane controller's output in HOLD),
+    # so every rate is exactly 0 from the tick after the HOLD until RESUME
+    joints = _between(_stamped(bag, T.CRANE_JOINT_STATES), hold.t + DT, t_resume)
+    assert joints and not any(np.any(np.array(j.velocity)) for j in joints)
+
+    # nothing of the respawned node is lost to discovery (it streams to the bag as the first did):
+    # its commands are in the bag from one the simulator revived its input with, every tick to the end
+    watchdog = [(t, e) for t, m in _stamped(bag, T.WATCHDOG) for e in messages.command_watchdog_to_numpy(m)]
+    t_revived = next(e.since for t, e in watchdog if t > t_dead and e.name == who and not e.lost)
+    assert hold.t < t_back <= t_revived + 1e-9 < t_resume
+    back = np.array([t for t in cmds if t >= t_back])
+    assert np.allclose(np.diff(back), DT)
+
+    # RESUME completed the job: C1 on its slot within the issue's 3 cm and 1 deg
+    after = [s.state for i, s in enumerate(status) if s.t >= t_resume and status[i - 1].state != s.state]
+    assert after == ["HOIST", "TRANSPORT_LOADED", "SWAY_COMPENSATION", "SET_DOWN", "UNLOCK", "HOIST_EMPTY", "STANDBY"]
+    summary = summary_from_bag(bag, scenario, model)
+    print("\n".join(summary.lines()))
+    assert summary.job_done, summary.lines()
+    print(f"{node} killed: last command at t = {t_dead:.2f} s ({t_dead - hoist.t:.2f} s into HOIST, the box "
+          f"{z_box[t_dead] - z_box[hoist.t]:.2f} m up); HOLD at {hold.t:.2f} s (+{hold.t - t_dead:.2f} s): "
+          f"'{hold.reason}'; held until RESUME at {t_resume:.2f} s; box sank at most {sink.max():.3f} m/s, "
+          f"{t_z[0, 1] - t_z[:, 1].min():.3f} m below its height at the kill (the tip sank {tip_sink:.3f} m); "
+          f"box height {t_z[0, 1]:.3f} m at the kill, {t_z[-1, 1]:.3f} m at RESUME; wire tension "
+          f"{winch[:, 3].min():.0f}-{winch[:, 3].max():.0f} N, last 4 s mean {tail[:, 3].mean() / weight:.4f} "
+          f"(std {tail[:, 3].std():.1f} N) x the hook's weight; max joint rate from the tick after HOLD "
+          f"{max(np.abs(np.array(j.velocity)).max() for j in joints):.1e} rad/s; "
+          f"respawned node's first command at {t_back:.2f} s, its input revived at {t_revived:.2f} s")
+
