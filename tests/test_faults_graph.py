@@ -351,7 +351,7 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     sink = -np.diff(t_z[:, 1]) / np.diff(t_z[:, 0])
     assert sink.max() < model.actuators.winch_speed_max
     # nor does it end up lower than it hung at the kill, but for what the crane tip sank with the
-    # ship meanwhile (measured 3.6 cm as the ballast works on the list): the wire only got
+    # ship meanwhile (measured 1-4 cm as the ballast works on the list): the wire only got
     # shorter (0.3 m hauled in over the watchdog's ten ticks), and the load's rebound when the
     # winch stopped, damped by the wire (zeta 1 on the spreader's mass, ~0.5 with the box: an
     # undershoot of ~16 % of its ~0.6 m overshoot), stays above that
