@@ -596,6 +596,7 @@ def test_the_generator_is_not_on_the_simulation_path():
     assert OMEGA.shape == (30,) and HEADING.shape == (24,)
 
 
+@pytest.mark.slow          # ~2-3 s: make test-fast stays under 90 s
 def test_the_stored_fluid_memory_is_the_fit_of_the_stored_data(db):
     """Runs load the fit stored in the file (no 2.5-20 s fit per process); it must be the fit of
     that very data, so a regenerated database cannot run with a stale memory: a fresh fit's

@@ -447,6 +447,7 @@ def test_bad_input_is_one_clear_error_before_any_run(argv, message, tmp_path, ca
     assert not out.exists()      # nothing was set up, nothing ran
 
 
+@pytest.mark.slow          # ~2-3 s: make test-fast stays under 90 s
 def test_an_unreachable_scheduler_is_one_clear_error_naming_it(tmp_path, capsys, scenario_file):
     address = f"tcp://127.0.0.1:{_free_port()}"      # nobody listens there
     out = tmp_path / "never"

@@ -128,6 +128,7 @@ def _heave_amplitude(t, z, period=10.0):
     return float(np.ptp(z[w]) / 2.0)
 
 
+@pytest.mark.slow          # ~2-3 s: make test-fast stays under 90 s
 def test_no_heave_comp_leaves_the_spreader_on_the_uncompensated_plant():
     """Acceptance: wire_lowering, improved mode, --no-heave-comp: the spreader heaves
     >= 0.45 m (the uncompensated plant; the crane's feed-forward used to hold it to 3.4 mm)."""
@@ -137,6 +138,7 @@ def test_no_heave_comp_leaves_the_spreader_on_the_uncompensated_plant():
     assert _heave_amplitude(t, tip[:, 2]) >= 0.45                 # the crane no longer holds the tip
 
 
+@pytest.mark.slow          # ~2-3 s: make test-fast stays under 90 s
 def test_no_sway_comp_leaves_the_crane_s_heave_compensation_on():
     """--no-sway-comp in wire_lowering (improved: the FSM runs the sway term while lowering)
     removes the damping only: the crane's ship feed-forward still holds the tip."""
@@ -146,6 +148,7 @@ def test_no_sway_comp_leaves_the_crane_s_heave_compensation_on():
     assert len(sway) > 2000 and not np.any(sway)
 
 
+@pytest.mark.slow          # ~2-3 s: make test-fast stays under 90 s
 def test_no_sway_comp_damps_no_sway_in_any_state():
     """Improved integrated with --no-sway-comp: the sway command is zero in the transport
     (sway_in_transport), the sway phase and the lowering (sway_in_wire_control), and the
