@@ -162,6 +162,18 @@ def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, dura
     return peak, (transfer if pre is None else pre), t
 
 
+def _end_transfer(params: ModelParams, path: "_Path", bound: float, final_transfer: float | None):
+    """(δ the move ends at (kg: ``final_transfer``, default the end pose's levelling one, within
+    the tanks), the list it leaves at the end pose); ValueError if that list is beyond ``bound``."""
+    end = path.at(1.0)
+    final = clamp_transfer(params, levelling_transfer(params, end) if final_transfer is None else final_transfer)
+    final_list = list_angle(params, end, final)
+    if abs(final_list) > bound:
+        raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
+                         f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
+    return final, final_list
+
+
 def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: PumpLaw, *,
               starts: int = 3, tolerance: float = 0.25, longest: float = 3600.0, dt: float = 0.25,
               transfer0: float = 0.0, final_transfer: float | None = None) -> MovePlan:
@@ -185,12 +197,7 @@ def pace_move(params: ModelParams, moments_along, unpaced_duration: float, bound
         raise ValueError(f"the pump's gate ({math.degrees(law.gate):.2f} deg) is beyond the list bound "
                          f"({math.degrees(bound):.2f} deg)")
     path = _Path(moments_along)
-    end = path.at(1.0)
-    final = clamp_transfer(params, levelling_transfer(params, end) if final_transfer is None else final_transfer)
-    final_list = list_angle(params, end, final)
-    if abs(final_list) > bound:
-        raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
-                         f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
+    final, final_list = _end_transfer(params, path, bound, final_transfer)
     # the longest useful pre-heel: the pump alone, the crane at its start, until it stops at the gate
     _, _, gate_time = _simulate(params, law, path, longest, 1.0, law.target(params, path.at(0.0), final), dt=dt,
                                 transfer0=transfer0) if starts > 1 else (0.0, 0.0, 0.0)
@@ -342,12 +349,7 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
     if not (math.isfinite(pre_time) and pre_time >= 0.0):
         raise ValueError(f"pre_time must be a non-negative number of seconds, got {pre_time!r}")
     path = _Path(moments_along)
-    end = path.at(1.0)
-    final = clamp_transfer(params, levelling_transfer(params, end) if final_transfer is None else final_transfer)
-    final_list = list_angle(params, end, final)
-    if abs(final_list) > bound:
-        raise ValueError(f"the tanks cannot hold the crane's final pose within {math.degrees(bound):.2f} deg "
-                         f"(at the tanks' limit it lists {math.degrees(final_list):.2f} deg)")
+    final, final_list = _end_transfer(params, path, bound, final_transfer)
     flow = flow_fraction * params.ballast.pump_max_flow
     after = 3.0 * params.ballast.pump_time_constant
 

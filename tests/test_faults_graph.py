@@ -88,6 +88,19 @@ class Listener:
         return fut.result() if fut.done() else None
 
 
+
+def _resume_until_accepted(lis, seconds: float) -> list:
+    """RESUME every 0.5 s until it is accepted or ``seconds`` (wall) pass; the replies (None: no answer)."""
+    replies = []
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        reply = lis.call_resume()
+        replies.append(reply)
+        if reply is not None and reply.success:
+            break
+        lis.until(lambda: False, 0.5)
+    return replies
+
 def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_context, domain_id):
     proc, bag, run_dir = launch(tmp_path, domain_id, "--keep-going", "--duration", "200",
                                 "--command-timeout", "1.0")
@@ -102,14 +115,7 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
         restarted = subprocess.Popen([sys.executable, "-m", "crane_control_node.node", "--ros-args", "--params-file",
                                       str(run_dir / "params.yaml")], env=ros_env.isolated_ros_env(domain_id),
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        replies = []
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline:         # refused until the simulator hears the new node
-            reply = lis.call_resume()
-            replies.append(reply)
-            if reply is not None and reply.success:
-                break
-            lis.until(lambda: False, 0.5)
+        replies = _resume_until_accepted(lis, 90)      # refused until the simulator hears the new node
         assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
         assert any(r is not None and not r.success and "crane commands" in r.message for r in replies[:-1]), \
             "RESUME must be refused while the crane's commands are missing"
@@ -284,14 +290,7 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
         t_hold_seen = lis.t
         refused = lis.call_resume()        # the node is dead (its respawn RESPAWN_DELAY s away): its fault stands
         assert lis.until(lambda: lis.t >= t_hold_seen + HELD or proc.poll() is not None, 120)
-        replies = []
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:         # refused until the simulator hears the respawned node
-            reply = lis.call_resume()
-            replies.append(reply)
-            if reply is not None and reply.success:
-                break
-            lis.until(lambda: False, 0.5)
+        replies = _resume_until_accepted(lis, 120)     # refused until the simulator hears the respawned node
         assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
         code, out, err = finish(proc, timeout=600)
     finally:

@@ -51,6 +51,20 @@ def _set_down_impacts(rows):
     return out
 
 
+def _summary_is_the_plants(s, impacts, ratio, done) -> None:
+    """The summary's per-move metrics (from the topics, as a bag gives them) against the plant's
+    own series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown), the
+    same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
+    LOCKED: the slack wire of the LOCK phase between carries less than either), the job's time to
+    the tick's 20 ms."""
+    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
+    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
+    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
+    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
+    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
+    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
+
+
 def _lock_offsets(store):
     """A ``_run`` hook: the yaw (deg) each box was locked at relative to the spreader (modulo a
     half turn: the twistlocks' ±1° rule on the spreader's actual yaw), by container."""
@@ -90,16 +104,7 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     slack = sum(leg.plan.duration - leg.shortest for leg in legs) / len(done)     # s a move the pacing adds
     shortest = cycles.mean() - slack
     print("\n".join(s.lines()))
-    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
-    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
-    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
-    # LOCKED: the slack wire of the LOCK phase between carries less than either)
-    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
-    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
-    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
-    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
-    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
-    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
+    _summary_is_the_plants(s, impacts, ratio, done)
     print(f"impacts {[(k, round(v, 3)) for k, v in impacts]} m/s; peak tension / static load {ratio:.3f}; peak list "
           f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
           f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
@@ -191,16 +196,7 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
     ratio = max(rows_a[rows_a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(rows_a[:, 3]))
     done = [t for t, e in loop.fsm.events if e.endswith(" moved")]
-    # the summary's per-move metrics (from the topics, as a bag gives them) against the plant's own
-    # series: the same impacts to 1 mm/s (one tick's sample either side of the touchdown) and the
-    # same peak tension factor to 1 % (the status names the box's mass from HOIST on, the plant from
-    # LOCKED: the slack wire of the LOCK phase between carries less than either)
-    assert [m.container for m in s.job_moves] == [r[0] for r in s.job_results]
-    from_summary = sorted(v for m in s.job_moves for v in (m.pick_impact, m.set_down_impact))
-    assert from_summary == pytest.approx(sorted(v for _, v in impacts), abs=1e-3)
-    assert max(m.peak_load_factor for m in s.job_moves) == pytest.approx(ratio, rel=0.01)
-    assert s.job_time == pytest.approx(done[-1] - s.job_moves[0].start, abs=0.05)
-    assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
+    _summary_is_the_plants(s, impacts, ratio, done)
     assert s.job_done
 
 
