@@ -243,6 +243,8 @@ HELD = 10.0
 #: wall s between the kill and the respawn (loading_run --respawn-delay): the RESUME asked right
 #: after the HOLD is refused while the node is dead
 RESPAWN_DELAY = 2.0
+#: s of sim time of the loaded transport after RESUME that end the run (the job goes on: enough)
+CARRIED = 5.0
 
 
 def _stamped(bag: Path, spec) -> list:
@@ -256,7 +258,7 @@ def _between(series, t0: float, t1: float) -> list:
 
 @pytest.mark.parametrize("node, lost, who", [("crane_control_node", T.JOINT_RATE_CMD, "crane"),
                                              ("winch_node", T.WINCH_SPEED_CMD, "winch")])
-def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_and_resume_completes_the_job(
+def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_and_resume_continues_the_job(
         tmp_path, ros_context, domain_id, node, lost, who):
     """Issue 13's fault acceptance with a real dead process: job_unload_3's first move through the
     multi-process graph, ``node`` SIGKILLed KILL_INTO_HOIST s into HOIST (container C1 locked
@@ -264,11 +266,11 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     actuators and the FSM holds, naming its command topic; while held the twistlocks stay
     LOCKED on C1, the box stays on the hook (rigidly under the spreader, the wire taut and
     not paying out, the hook carrying spreader + box), the crane is still and no unlock is
-    asked for.  The node respawned by the launcher and RESUME continue the HOIST, and the job
-    completes."""
+    asked for.  The node respawned by the launcher and RESUME continue the HOIST and the job goes
+    on into its loaded transport, ``CARRIED`` s of which end the run (Ctrl-C: the bag is kept);
+    that RESUME then completes a job is tests/test_job.py's HOLD test (headless, the same ticks)."""
     from revolt_sim_node.model import load_params
     from revolt_sim_node.runs.scenario import load_scenario
-    from revolt_sim_node.runs.summary import summary_from_bag
 
     path = one_move(tmp_path)
     scenario = load_scenario(str(path))
@@ -292,7 +294,11 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
         assert lis.until(lambda: lis.t >= t_hold_seen + HELD or proc.poll() is not None, 120)
         replies = _resume_until_accepted(lis, 120)     # refused until the simulator hears the respawned node
         assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
-        code, out, err = finish(proc, timeout=600)
+        assert lis.until(lambda: lis.state == "TRANSPORT_LOADED" or proc.poll() is not None, 300), lis.state
+        t_carry = lis.t
+        assert lis.until(lambda: lis.t >= t_carry + CARRIED or proc.poll() is not None, 120)
+        proc.send_signal(signal.SIGINT)                 # enough: the run ends, its bag finalised
+        code, out, err = finish(proc, timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -312,7 +318,7 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     assert at[t_dead].state == "HOIST"
     hold = next(s for s in status if s.t > t_dead and s.state == "HOLD")
     t_resume = next(s.t for s in status if s.t > hold.t and s.state != "HOLD")
-    t_unlock = next(s.t for s in status if s.t > t_resume and s.state == "UNLOCK")
+    t_end = status[-1].t
     assert at[t_resume].state == "HOIST", at[t_resume]          # RESUME continues the phase
 
     # the HOLD names the lost controller's command topic, within issue 6's 0.5 s of its last command
@@ -328,19 +334,19 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     z_box = {t: m.poses[box_index].position.z for t, m in poses}
     assert z_box[t_dead] - z_box[hoist.t] > 0.5
 
-    # from the kill to the set-down: locked on C1, no unlock request, the box rigidly on the hook
+    # from the kill to the run's end (in the loaded transport): locked on C1, no unlock request, the box rigidly on the hook
     # (its bottom exactly the spreader's half height + its own height below the spreader's CoG:
     # 1e-9 m is float64 rounding of ~10 m positions; a box that slipped would be metres off)
     locked = T.TWISTLOCK_PHASES.index("LOCKED")
-    locks = _between(_stamped(bag, T.TWISTLOCK_STATE), t_dead, t_unlock - DT)
+    locks = _between(_stamped(bag, T.TWISTLOCK_STATE), t_dead, t_end)
     assert locks and all(m.position[0] == locked and m.velocity[0] == box_index for m in locks)
-    requests = _between(_stamped(bag, T.TWISTLOCK_CMD), t_dead, t_unlock - DT)
+    requests = _between(_stamped(bag, T.TWISTLOCK_CMD), t_dead, t_end)
     assert requests and T.TWISTLOCK_REQUESTS["unlock"] not in {m.position[0] for m in requests}
     spreader = {t: messages.odometry_to_numpy(m).position for t, m in _stamped(bag, T.SPREADER_ODOM)}
     hang = np.array([0.0, 0.0, 0.5 * model.spreader.height + model.containers.height_20ft])
     offsets = np.array([spreader[t] - np.array([m.poses[box_index].position.x, m.poses[box_index].position.y,
                                                 m.poses[box_index].position.z])
-                        for t, m in poses if t_dead <= t < t_unlock])
+                        for t, m in poses if t_dead <= t <= t_end])
     np.testing.assert_allclose(offsets, np.tile(hang, (len(offsets), 1)), rtol=0, atol=1e-9)
 
     # while held the box never sinks faster than the wire could pay it out (the winch's 2 m/s
@@ -386,12 +392,10 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     back = np.array([t for t in cmds if t >= t_back])
     assert np.allclose(np.diff(back), DT)
 
-    # RESUME completed the job: C1 on its slot within the issue's 3 cm and 1 deg
+    # RESUME continued the job: the hoist, then the loaded transport the run ended in
     after = [s.state for i, s in enumerate(status) if s.t >= t_resume and status[i - 1].state != s.state]
-    assert after == ["HOIST", "TRANSPORT_LOADED", "SWAY_COMPENSATION", "SET_DOWN", "UNLOCK", "HOIST_EMPTY", "STANDBY"]
-    summary = summary_from_bag(bag, scenario, model)
-    print("\n".join(summary.lines()))
-    assert summary.job_done, summary.lines()
+    assert after == ["HOIST", "TRANSPORT_LOADED"], after
+    assert t_end - next(s.t for s in status if s.state == "TRANSPORT_LOADED") >= CARRIED - 1.0
     print(f"{node} killed: last command at t = {t_dead:.2f} s ({t_dead - hoist.t:.2f} s into HOIST, the box "
           f"{z_box[t_dead] - z_box[hoist.t]:.2f} m up); HOLD at {hold.t:.2f} s (+{hold.t - t_dead:.2f} s): "
           f"'{hold.reason}'; held until RESUME at {t_resume:.2f} s; box sank at most {sink.max():.3f} m/s, "
