@@ -63,6 +63,7 @@ class BallastTick:
         self.spreader_mass = model_params.spreader.mass
         self.leg = 0
         self.transport_since: float | None = None   # s, when the leg's transport began (its schedule's 0)
+        self.held = False           # the leg has been in HOLD: the go-to-target law for the rest of it
 
     def leg_of(self, state: str, move: int, hook_mass: float) -> int | None:
         """The leg whose end the pump prepares for (None: the job is done, level where the crane is)."""
@@ -92,12 +93,15 @@ class BallastTick:
                     c.model_params, crane_moments(c.model, joints, hook)))
             else:
                 if leg != self.leg:
-                    self.transport_since = None
+                    self.transport_since, self.held = None, False
                 self.leg = leg
+                self.held = self.held or fsm.state == "HOLD"
                 _, c.final_transfer, schedule = self.legs[leg]
                 if fsm.state in TRANSPORTS:
                     self.transport_since = fsm.since
-                if schedule is not None:
+                if self.held:       # after a HOLD the crane restarts from where it stopped: not the schedule's path
+                    schedule = None
+                elif schedule is not None:
                     at = schedule_time(fsm.state, fsm.since, t, schedule, self.transport_since)
         return c.update(roll, joints, transfer, schedule, at)
 

@@ -199,6 +199,30 @@ def test_the_ballast_tick_times_a_legs_schedule_from_its_hoist_and_transport():
     assert sch.rate(40.0) == 0.0 and sch.rate(-10.5) == 0.0
 
 
+def test_after_a_hold_the_legs_pump_leaves_its_schedule_for_the_go_to_target_law(params):
+    """A HOLD in a leg's transport: the crane restarts from where it stopped, which is not the
+    schedule's path, so for the rest of that leg the pump goes towards the leg's end transfer
+    (the go-to-target law, gated), and the next leg has its schedule again."""
+    from ballast_node.tick import BallastTick
+    from control_common.anti_heel import TransferSchedule
+    from msgs_py.records import FsmStatus
+    sch = TransferSchedule(0.0, 0.25, tuple(float(40 * k) for k in range(201)))     # 160 kg/s: the schedule's own
+    tick = BallastTick(params, 0.02, load_ballast_params(), list_limit=5.0, final_transfer=-3000.0,
+                       load_mass=params.spreader.mass, legs=[("pick", -3000.0, sch), ("place", 0.0, sch)])
+    q = np.array(OVER_STERN)
+
+    def status(state, since):
+        return FsmStatus(0.0, state, "", since, {}, {"move": "0", "hook_mass": repr(params.spreader.mass)})
+    on = tick.tick(10.0, roll=0.0, joints=q, transfer=400.0, fsm=status("CRANE_TRANSPORT", 0.0))
+    assert on.target == pytest.approx(1600.0)        # the schedule at 10 s
+    tick.tick(12.0, roll=0.0, joints=q, transfer=400.0, fsm=status("HOLD", 11.0))
+    after = tick.tick(20.0, roll=0.0, joints=q, transfer=400.0, fsm=status("CRANE_TRANSPORT", 19.0))
+    assert after.target < 400.0 and after.flow < 0.0     # towards the leg's -3 t, not along the schedule
+    placed = tick.tick(30.0, roll=0.0, joints=q, transfer=400.0,
+                       fsm=FsmStatus(0.0, "TRANSPORT_LOADED", "", 29.0, {}, {"move": "0", "hook_mass": "6500.0"}))
+    assert placed.target == pytest.approx(40.0 * 4)     # the next leg: its schedule at 1 s
+
+
 @pytest.mark.slow
 def test_pacing_keeps_its_bound_and_a_tighter_bound_takes_longer(params):
     """The plan's quasi-static peak stays within the bound (it is the bisection's test); a
