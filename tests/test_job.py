@@ -215,10 +215,11 @@ def test_a_bad_job_is_refused_before_anything_moves_with_the_reason(tmp_path, ed
     assert words in str(exc.value) and str(path) in str(exc.value)
 
 
-def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
+def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path, capsys):
     """The job's plumbing in the graph (the twistlocks' request a lockstep input of the simulator,
     the FSM and the ballast node on the job's inputs): one move in-process gives the job's
-    summary lines the headless loop gives (the same tick of every phase, the same end poses)."""
+    summary lines the headless loop gives (the same tick of every phase, the same end poses), and
+    ``metrics BAG --scenario`` prints them from the graph's bag."""
     import subprocess
     import sys
 
@@ -233,6 +234,14 @@ def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path):
     print("\n".join(want))
     for line in want:
         assert line in out.stdout, (line, out.stdout)
+    # the bag tool prints the same run summary from the graph's bag (every figure from the topics)
+    from revolt_sim_node.runs import metrics
+    assert metrics.main([str(bag), "--scenario", str(path)]) == 0
+    from_bag = [line.strip() for line in capsys.readouterr().out.splitlines()]
+    for line in want:
+        assert line in from_bag, (line, from_bag)
+    assert metrics.main([str(bag), "--scenario", "no_such_scenario"]) == 2
+    assert "no_such_scenario" in capsys.readouterr().err
 
 
 def test_a_controller_lost_mid_hoist_holds_with_the_box_locked_and_resume_continues_the_hoist(tmp_path):

@@ -82,25 +82,3 @@ def test_the_impact_is_the_last_downward_speed_before_the_load_stopped():
     assert m.pick_impact == pytest.approx(0.15) and m.set_down_impact == 0.0
     assert math.isfinite(m.end)
 
-
-@pytest.mark.slow
-def test_the_bag_tool_prints_a_recorded_jobs_per_container_metrics(tmp_path, capsys):
-    """A one-move job recorded headless (``closed_loop --bag``), then ``metrics BAG --scenario``:
-    the bag's run summary has the run's own per-container and per-job lines, to the character (the
-    same code over the same messages); a scenario that does not exist is a clear error."""
-    from revolt_sim_node.runs import closed_loop, metrics
-    from revolt_sim_node.runs.scenario import SCENARIO_DIR
-    text = (SCENARIO_DIR / "job_unload_3.yaml").read_text()
-    head, job = text.split("\njob:\n")
-    one = tmp_path / "one.yaml"
-    one.write_text(head + "\njob:\n" + next(line for line in job.splitlines() if "container: C1" in line) + "\n")
-    bag = tmp_path / "one.mcap"
-    assert closed_loop.main(["--scenario", str(one), "--bag", str(bag)]) == 0
-    run = [line for line in capsys.readouterr().out.splitlines() if line.startswith(("C1:", "job "))]
-    assert metrics.main([str(bag), "--scenario", str(one)]) == 0
-    out = capsys.readouterr().out
-    print(out)
-    from_bag = [line.strip() for line in out.splitlines() if line.strip().startswith(("C1:", "job "))]
-    assert len(run) == 3 and from_bag == run          # end error, cycle/impacts/tension, the job
-    assert metrics.main([str(bag), "--scenario", "no_such_scenario"]) == 2
-    assert "no_such_scenario" in capsys.readouterr().err
