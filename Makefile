@@ -18,12 +18,15 @@ demo: $(STAMP)
 	$(VENV)/bin/loading_run --scenario integrated
 
 # two pytest workers (pytest-xdist), a test file to a worker (its session fixtures run once):
-# the suite is mostly single-threaded CPU, and CI's machine, like this one, has 2 cores
+# the suite is mostly single-threaded CPU, and CI's machine, like this one, has 2 cores; then,
+# alone, the tests marked `serial` (wall-clock tight: another test's CPU made them late)
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not serial"
+	$(PY) -m pytest -q -m serial
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow"
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not serial"
+	$(PY) -m pytest -q -m "serial and not slow"
 
 bench: $(STAMP)
 	$(PY) -m bench

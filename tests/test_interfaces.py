@@ -19,6 +19,9 @@ import pytest
 from msgs_py import topics as T
 from revolt_sim_node.runs import interfaces
 
+#: real-time pacing and foreign nodes on wall-clock timeouts: run alone (make: after the two-worker batch)
+pytestmark = pytest.mark.serial
+
 DOC = Path(__file__).resolve().parents[1] / "docs" / "interfaces.md"
 RATE = 0.05        # rad/s, the foreign crane's slew rate
 DT = 0.02          # s, the control period

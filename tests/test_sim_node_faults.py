@@ -17,6 +17,9 @@ from revolt_sim_node.node import RevoltSimNode
 
 from helpers.ros import spin_until
 
+#: real-time pacing and 0.2 s command timeouts: run alone (make: after the two-worker batch)
+pytestmark = pytest.mark.serial
+
 
 class FakeControllers:
     """Answers every state of the simulator with the joint-rate command ``command(t)`` (None:
