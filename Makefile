@@ -17,13 +17,14 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/loading_run --scenario integrated
 
-# two pytest workers (pytest-xdist), a test file to a worker (its session fixtures run once):
-# the suite is mostly single-threaded CPU, and CI's machine, like this one, has 2 cores; then,
-# alone, the tests marked `serial` (wall-clock tight: another test's CPU made them late)
+# the whole suite on one worker: on two (pytest-xdist) it took 10.6 min instead of 17.8, but the
+# other worker's CPU made wall-clock-tight graph tests late (2 of 4 fresh-clone runs red), so CI
+# runs it serially
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile -m "not serial"
-	$(PY) -m pytest -q -m serial
+	$(PY) -m pytest -q
 
+# the edit loop on two workers (pytest-xdist, a test file to a worker), then, alone, the tests
+# marked `serial` (real-time pacing, 0.2 s command timeouts)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not serial"
 	$(PY) -m pytest -q -m "serial and not slow"
