@@ -404,12 +404,8 @@ def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float
     again, which this leaves out: it stays a lower bound.  ``pre_time`` (s): the pump may begin
     that long before the crane (a job's hoist before its leg), which the bound subtracts."""
     b = params.ballast
-    lim = b.transfer_limit
     transfer, moved = float(transfer0), 0.0
-    for i in range(n):
-        m = moments_along(i / (n - 1))
-        lo, hi = sorted((transfer_for_list(params, m, -bound), transfer_for_list(params, m, bound)))
-        lo, hi = max(lo, -lim), min(hi, lim)
+    for lo, hi in _corridor(params, _Path(moments_along, n), bound, 0):
         pushed = min(max(transfer, lo), hi) if lo <= hi else (lo if transfer < lo else hi)
         moved += abs(pushed - transfer)
         transfer = pushed
