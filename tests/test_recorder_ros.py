@@ -96,9 +96,15 @@ def _publish_run(ros_context, duration_s: float):
                       timeout_s=10)
     for k in range(len(source.ticks)):
         source.publish_tick(k)
+    # The data goes out at once; the reader acknowledges the tail of a burst only when the
+    # writer's next heartbeat asks (Fast DDS' default period is 3 s: measured here, every run
+    # of 505 messages took 3.0 s to be acknowledged). 5 s was one lost heartbeat short (a loaded
+    # run timed out); the bound is five periods, for all publishers together.
     from rclpy.duration import Duration
-    for p in source.pubs.values():
-        assert p.wait_for_all_acked(Duration(seconds=5))
+    deadline = time.monotonic() + 5 * 3.0
+    for name, p in source.pubs.items():
+        left = max(deadline - time.monotonic(), 0.0)
+        assert p.wait_for_all_acked(Duration(seconds=left)), f"{name} not acknowledged"
     return ex, source
 
 
