@@ -17,17 +17,18 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/loading_run --scenario integrated
 
-# the whole suite on one worker: on two (pytest-xdist) it took 10.6 min instead of 17.8, but the
-# other worker's CPU made wall-clock-tight graph tests late (2 of 4 fresh-clone runs red), so CI
-# runs it serially
+# the whole suite: the tests that start no ROS graph on two workers (pytest-xdist, a test file
+# to a worker), then, alone, the tests marked `graph` or `serial` (node graphs, real-time pacing,
+# wall-clock waits: another worker's CPU made them late, 2 of 4 fresh-clone runs red when the
+# whole suite ran on two); tests/conftest.py fails a graph test that is not marked
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not graph and not serial"
+	$(PY) -m pytest -q -m "graph or serial"
 
-# the edit loop on two workers (pytest-xdist, a test file to a worker), then, alone, the tests
-# marked `serial` (real-time pacing, 0.2 s command timeouts)
+# the edit loop: the same split without the tests marked `slow`
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not serial"
-	$(PY) -m pytest -q -m "serial and not slow"
+	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not graph and not serial"
+	$(PY) -m pytest -q -m "(graph or serial) and not slow"
 
 bench: $(STAMP)
 	$(PY) -m bench

@@ -14,6 +14,8 @@ clone does it (node 20 and npm are needed; node_modules is git-ignored).
 from __future__ import annotations
 
 import json
+import os
+import re
 import shutil
 import subprocess
 from collections.abc import Iterator
@@ -24,6 +26,81 @@ import pytest
 from msgs_py import ros_env
 
 ros_env.apply_ros_env(ros_env.isolated_ros_env())
+
+#: what a test that starts a ROS graph runs in a child process: the project's entry modules and
+#: scripts that join a graph (the launcher, the nodes, the recorder and the replayer)
+_GRAPH_ENTRY = re.compile(r"(^|[/.])(launcher|loading_run|node|[a-z_]+_node|recorder|bag_record"
+                          r"|replay|bag_replay)$")
+
+
+def _starts_a_graph(argv) -> bool:
+    args = [argv] if isinstance(argv, (str, bytes, os.PathLike)) else list(argv)
+    return any(_GRAPH_ENTRY.search(os.fsdecode(a)) for a in args)
+
+
+#: the test whose setup, call or teardown runs now (None between tests)
+_running: list = [None]
+
+
+def _refuse_unmarked(what: str) -> None:
+    """Fail the running test if it starts a ROS graph without the ``graph`` (or ``serial``)
+    marker: ``make test`` runs unmarked tests on two workers, where the other worker's CPU would
+    make a graph's wall-clock waits late, and the marked ones alone after them."""
+    item = _running[0]
+    if item is None or item.get_closest_marker("graph") or item.get_closest_marker("serial"):
+        return
+    pytest.fail(f"{item.nodeid} starts a ROS graph ({what}) but is not marked "
+                "@pytest.mark.graph (make test runs unmarked tests two at a time)", pytrace=False)
+
+
+def _guard_graph_starts() -> None:
+    """Route every way a test starts a graph through :func:`_refuse_unmarked`: an rclpy context,
+    a reserved domain, a child process of an entry point that joins a graph."""
+    import rclpy.context
+    context_init = rclpy.context.Context.init
+    reserve = ros_env.reserve_domain_id
+    popen_init = subprocess.Popen.__init__
+
+    def init(self, *args, **kwargs):
+        _refuse_unmarked("an rclpy context")
+        return context_init(self, *args, **kwargs)
+
+    def reserve_domain_id(*args, **kwargs):
+        _refuse_unmarked("a reserved ROS domain")
+        return reserve(*args, **kwargs)
+
+    def popen(self, args, *rest, **kwargs):
+        if _starts_a_graph(args):
+            _refuse_unmarked(f"the process {' '.join(map(os.fsdecode, args))!r}")
+        return popen_init(self, args, *rest, **kwargs)
+
+    rclpy.context.Context.init = init
+    ros_env.reserve_domain_id = reserve_domain_id
+    subprocess.Popen.__init__ = popen
+
+
+_guard_graph_starts()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item):
+    _running[0] = item       # fixtures of every scope are set up here: a module's graph too
+    yield
+    _running[0] = None
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item):
+    _running[0] = item
+    yield
+    _running[0] = None
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_teardown(item):
+    _running[0] = item
+    yield
+    _running[0] = None
 
 
 @pytest.fixture

@@ -152,6 +152,7 @@ def test_a_stream_to_no_writer_is_a_clear_error():
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_multi_process_bag_is_the_in_process_bag(tmp_path):
     """``loading_run`` with one process per node (streams) and ``--in-process`` (local sinks) give
     the same bag: every stamped message's bytes and log time; the stamp-less ones' bytes."""
@@ -250,6 +251,7 @@ def test_a_stream_with_no_topics_does_not_hold_the_merge(tmp_path):
 
 
 @pytest.mark.parametrize("respawning", [False, True])
+@pytest.mark.graph
 def test_an_ended_stream_hands_its_topics_back_to_dds_unless_its_node_respawns(tmp_path, ros_context, respawning):
     """The launcher's recorder when a node's stream ends (its process died): the node's topics are
     subscribed on DDS again (a node restarted by hand publishes there), unless the node respawns

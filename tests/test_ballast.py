@@ -330,6 +330,7 @@ def test_integrated_with_ballast_lands_within_its_list_limit():
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_integrated_with_ballast_through_the_multi_process_graph(tmp_path):
     """Five processes (ballast_node's command a lockstep input of the simulator): lands within
     2 cm, the list from /revolt/odom within 5 deg at every tick, one /ballast/state and one

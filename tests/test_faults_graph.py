@@ -26,7 +26,7 @@ from msgs_py.ros.runtime import make_executor
 from helpers.jobs import one_move
 from helpers.ros import spin_until
 
-pytestmark = pytest.mark.slow   # every test drives loading_run as a multi-process graph
+pytestmark = [pytest.mark.slow, pytest.mark.graph]  # every test drives loading_run as a multi-process graph
 
 DT = 0.02                 # s, control period
 HOLD_WITHIN = 0.5         # s of sim time (issue 6): joints stopped and HOLD after a controller dies

@@ -74,6 +74,7 @@ def assert_everything_decoded(report: dict, bag: Path) -> None:
     assert report["file_order"]["backwards"] == 0, report["file_order"]["first_backwards"]
 
 
+@pytest.mark.graph
 def test_foxglove_decodes_every_message_of_an_integrated_run(foxglove_decoder, integrated):
     bag, trace = integrated
     report = foxglove_report(foxglove_decoder, bag, T.CRANE_TIP.name, T.SPREADER_ODOM.name,
@@ -101,6 +102,7 @@ def test_foxglove_decodes_every_message_of_an_integrated_run(foxglove_decoder, i
     assert all(r.isascii() for r in reasons)
 
 
+@pytest.mark.graph
 def test_foxglove_decodes_a_recorded_graph_run(foxglove_decoder, tmp_path):
     """The same through the real recorder: a 3 s in-process graph run (raw subscriptions)."""
     bag = tmp_path / "graph.mcap"

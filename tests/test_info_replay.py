@@ -46,6 +46,7 @@ def test_bag_info_bad_input_is_one_line(tmp_path, capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_replay_reaches_independent_subscriber_in_order(synthetic_bag, ros_context, domain_id):
     """A subscriber in this process receives, from a bag_replay child process, every recorded
     message of every topic, byte for byte (canonical CDR), in recorded log-time order."""
@@ -89,6 +90,7 @@ def test_replay_reaches_independent_subscriber_in_order(synthetic_bag, ros_conte
         latest = max(latest, t)
 
 
+@pytest.mark.graph
 def test_replay_rejects_unknown_topic(synthetic_bag, capsys):
     from bags import replay
     assert replay.main([str(synthetic_bag), "--topics", "/nope"]) == 1

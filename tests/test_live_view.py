@@ -170,6 +170,7 @@ def test_the_sdk_refuses_a_client_that_offers_only_the_old_subprotocol_name(serv
         run(old_only())
 
 
+@pytest.mark.graph
 def test_launcher_argument_errors(server):
     def launch(*argv):
         return subprocess.run([sys.executable, "-m", "revolt_sim_node.runs.launcher", "--no-bag", *argv],
@@ -296,6 +297,7 @@ def live_run(tmp_path_factory):
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_a_client_gets_every_message_the_bag_holds_byte_for_byte(live_run):
     assert live_run.closed                      # the stream ended with the run
     assert set(live_run.a.channels) == set(T.TOPICS)
@@ -331,12 +333,14 @@ def test_a_client_gets_every_message_the_bag_holds_byte_for_byte(live_run):
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_the_server_listens_on_127_0_0_1_only(live_run):
     assert live_run.listeners == {("127.0.0.1", live_run.port)}, live_run.listeners
     assert f"foxglove: live at ws://127.0.0.1:{live_run.port}" in live_run.output
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_the_bag_of_a_live_run_is_the_headless_engine_bag(live_run):
     diffs = compare_bags(live_run.bag, live_run.headless)
     assert len(diffs) >= 20
@@ -344,6 +348,7 @@ def test_the_bag_of_a_live_run_is_the_headless_engine_bag(live_run):
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_multi_process_no_bag_run_serves_the_scene_and_state():
     """One process per node, nothing recorded: the server's own subscriptions feed it."""
     launched = Launched("--scenario", "integrated", "--no-bag", "--duration", "4")

@@ -17,7 +17,7 @@ from revolt_sim_node.runs.completion import Completion
 from revolt_sim_node.runs.graph import make_nodes, node_parameters
 from revolt_sim_node.runs.scenario import load_scenario
 
-pytestmark = pytest.mark.slow   # in-process graph runs (module fixture) and a multi-process loading_run
+pytestmark = [pytest.mark.slow, pytest.mark.graph]  # in-process graph runs (module fixture) and a multi-process loading_run
 
 ORDER = ["CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL", "STANDBY"]
 

@@ -111,6 +111,7 @@ def test_a_dead_parent_leaves_a_finalised_bag(tmp_path):
     assert sum(t.count for t in summary.topics) == 2 * SessionProcess.BATCH + 17
 
 
+@pytest.mark.graph
 def test_outlets_feed_a_local_sink_without_dds(ros_context):
     """A sink takes every published message; a volatile topic nobody subscribes to over DDS is
     not handed to DDS; a latched one is (a late joiner gets it); live() counts the sink."""
@@ -135,6 +136,7 @@ def test_outlets_feed_a_local_sink_without_dds(ros_context):
     node.destroy_node()
 
 
+@pytest.mark.graph
 def test_recorder_takes_its_owners_topics_locally_and_the_rest_over_dds(ros_context, tmp_path):
     """connect_local takes the volatile topics the node owns; /diagnostics (any node) and the
     latched target stay subscribed; an external subscriber still gets the DDS copy."""

@@ -24,6 +24,9 @@ from msgs_py.ros import message_class, qos_profile
 
 from helpers.ros import spin_until
 
+#: every test here starts a ROS graph (tests/conftest.py: run alone by make test)
+pytestmark = pytest.mark.graph
+
 
 def by_topic(samples):
     out: dict[str, list] = {}

@@ -84,12 +84,15 @@ def test_report_has_every_row_and_the_why(reproduction):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave", "wire_lowering-improved-noheave"])
-def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path, run_id):
+@pytest.mark.graph
+def test_graph_bag_and_headless_bag_give_the_same_metrics(tmp_path, run_id):
     """The real recorded path (node graph + recorder) and the headless bag agree — also for
     a thesis-mode winch run, which checks that every node gets the run's controller mode,
     and for --no-heave-comp in improved mode, which both controller nodes must obey (either
-    one ignoring it leaves millimetres of heave instead of 0.5 m)."""
-    out, metrics, _, _ = reproduction
+    one ignoring it leaves millimetres of heave instead of 0.5 m).  The headless side is this
+    run's alone (not the session's :func:`reproduction`: make test runs graph tests apart)."""
+    metrics, _, _ = R.reproduce(tmp_path / "headless", engine="headless", only=[run_id],
+                                figures=False, say=lambda *a, **k: None)
     spec = RUNS[run_id]
     bag = tmp_path / "graph.mcap"
     assert R.run_graph(spec, bag, tmp_path / "graph.log") == 0, (tmp_path / "graph.log").read_text()

@@ -205,6 +205,7 @@ def test_headless_wave_elevation_is_the_model_at_the_probe_and_reproducible(tmp_
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_the_graph_gets_the_overrides_and_records_what_the_headless_loop_does(tmp_path):
     """``loading_run --in-process`` with ``--hs --tp --heading --seed`` on a calm scenario: the
     simulator node gets them as parameters; its bag has the headless bag's messages."""

@@ -95,6 +95,7 @@ def test_a_bad_heave_switch_in_the_reproduction_file(tmp_path):
 
 
 @pytest.mark.parametrize("value, winch_mode", [(False, "none"), ("winch", "tip"), ("crane", "none")])
+@pytest.mark.graph
 def test_the_nodes_take_the_switch_as_text_or_bool(ros_context, value, winch_mode):
     """``-p heave_compensation:=false`` (a bool) works as well as the launcher's text."""
     from rclpy.parameter import Parameter

@@ -391,6 +391,7 @@ def test_spec_objects_check_themselves():
 
 
 @pytest.mark.slow
+@pytest.mark.graph
 def test_the_graph_runs_the_wind_and_records_what_the_headless_loop_does(tmp_path):
     """``loading_run --in-process`` of a scenario with wind and a current: the simulator node
     builds its Simulation from the blocks as the headless loop does; its bag has the headless
