@@ -36,6 +36,8 @@ class BallastControlParams:
     schedule_flow_fraction: float      # -, of the pump's rating, the most a job leg's schedule asks for
     schedule_pre_time: float           # s, a job leg's schedule begins this long before its transport
     schedule_gain: float               # 1/s, feedback on the schedule's transfer error
+    schedule_pace: str                 # uniform | warped: a job leg's transport paced as a whole or where the water is needed
+    schedule_warp_acceleration: float  # 1/s, the largest τ̈ of a warped pace
 
     def __post_init__(self):
         if not 0.0 < self.schedule_flow_fraction <= 1.0:
@@ -44,7 +46,7 @@ class BallastControlParams:
         if not (math.isfinite(self.schedule_pre_time) and self.schedule_pre_time >= 0.0):
             raise ValueError(f"ballast_control.schedule_pre_time must be >= 0 s, got {self.schedule_pre_time!r}")
         for name in ("gate_margin", "plan_margin", "gain", "guard_margin", "list_filter_time_constant",
-                     "schedule_gain"):
+                     "schedule_gain", "schedule_warp_acceleration"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
                 raise ValueError(f"ballast_control.{name} must be a positive number, got {v!r}")

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from control_common.trajectory import TimeLaw
 from revolt_sim_node.model import ModelParams, ShipCraneModel
 
 
@@ -107,6 +108,7 @@ class MovePlan:
     final_list: float         # rad, φ once the pump has reached final_transfer
     settle_time: float        # s from t = 0 until the pump is within 1 % (≥ 1 kg) of final_transfer
     schedule: "TransferSchedule | None" = None   # the transfer the pump follows through the move (schedule_move)
+    time_law: TimeLaw | None = None   # the move's non-uniform pace (schedule_move, pace "warped"), None: uniform
 
     @property
     def end_time(self) -> float:
@@ -130,6 +132,47 @@ class _Path:
         f = x - i
         Y, Z = self.Y, self.Z
         return CraneMoments(Y[i] + f * (Y[i + 1] - Y[i]), Z[i] + f * (Z[i + 1] - Z[i]))
+
+
+class _WarpedPath:
+    """``path`` played on a :class:`~control_common.trajectory.TimeLaw`: ``at(s)`` at s = t / the
+    paced duration, the same ``n`` points for the corridor."""
+
+    def __init__(self, path: _Path, law: TimeLaw):
+        self.path, self.law, self.n = path, law, path.n
+
+    def at(self, s: float) -> CraneMoments:
+        tau = self.law.evaluate(min(1.0, max(0.0, s)) * self.law.duration)[0]
+        return self.path.at(tau / self.law.unpaced)
+
+
+def pump_paced_rates(params: ModelParams, path: _Path, unpaced: float, bound: float, flow: float, *,
+                     transfer0: float, acceleration: float, head_start: float = 0.0) -> list[float]:
+    """The pace (τ̇ ≤ 1 at each of ``path``'s points, unpaced time τ) at which a pump of ``flow``
+    kg/s keeps up with the least water the path needs (the play of its corridor for ``bound``,
+    :func:`pump_limited_end`): each stretch at the crane's own speed or at the time the pump
+    takes for that stretch's water, whichever is longer; then, slowing only, τ̈ within
+    ``acceleration`` (1/s: r² changes by at most 2 · acceleration per unpaced second, so the
+    warp adds at most Q̇ · acceleration to the joints' accelerations).  ``head_start`` (s): the
+    pump runs that long before the crane starts (a job's hoist): the path's first water is
+    already pumped."""
+    a = unpaced / (path.n - 1)
+    transfer, seg, credit = float(transfer0), [], flow * head_start
+    for k, (lo, hi) in enumerate(_corridor(params, path, bound, 0)):
+        pushed = min(max(transfer, lo), hi) if lo <= hi else (lo if transfer < lo else hi)
+        if k:
+            moved = abs(pushed - transfer)
+            used = min(credit, moved)
+            credit, moved = credit - used, moved - used
+            seg.append(1.0 if moved <= a * flow else a * flow / moved)
+        transfer = pushed
+    r = [seg[0]] + [min(x, y) for x, y in zip(seg[:-1], seg[1:])] + [seg[-1]]
+    dr2 = 2.0 * acceleration * a
+    for i in range(1, len(r)):                 # speeding up within the bound, then slowing down ahead
+        r[i] = min(r[i], math.sqrt(r[i - 1] ** 2 + dr2))
+    for i in range(len(r) - 2, -1, -1):
+        r[i] = min(r[i], math.sqrt(r[i + 1] ** 2 + dr2))
+    return r
 
 
 def _simulate(params: ModelParams, law: PumpLaw, path: _Path, start: float, duration: float, final: float, *,
@@ -286,11 +329,12 @@ def _corridor(params: ModelParams, path: "_Path", bound: float, pre: int) -> lis
 
 
 def _schedule(corridor, step: float, transfer0: float, final: float, flow: float, *,
-              exact_end: bool = False) -> tuple | None:
+              exact_end: bool = False, end_within: tuple | None = None) -> tuple | None:
     """The transfers through ``corridor`` (kg, one point every ``step`` s) from ``transfer0``
     at no more than ``flow`` kg/s, ending as near ``final`` as it can (``exact_end``: at it, or
     None), as level as it can on the way (None if there is none): the sets reachable from
-    ``transfer0`` point by point, then
+    ``transfer0`` point by point (``end_within``: (lo, hi) kg the last point must be in, the
+    one nearest ``final`` taken), then
     backwards from the end each point as near the corridor's centre (the levelling transfer) as
     the reachable set and the step to the next point allow.  Every such choice is nonempty, so
     a corridor the forward pass crosses always gets a schedule."""
@@ -303,6 +347,11 @@ def _schedule(corridor, step: float, transfer0: float, final: float, flow: float
         reach.append((a, b))
     if exact_end and not reach[-1][0] <= final <= reach[-1][1]:
         return None
+    if end_within is not None:
+        a, b = max(end_within[0], reach[-1][0]), min(end_within[1], reach[-1][1])
+        if a > b:
+            return None
+        reach[-1] = (a, b)
     v = [min(max(final, reach[-1][0]), reach[-1][1])]
     for (a, b), (lo, hi) in zip(reversed(reach[:-1]), reversed(corridor[:-1])):
         v.append(min(max(0.5 * (lo + hi), max(a, v[-1] - dv)), min(b, v[-1] + dv)))
@@ -329,21 +378,30 @@ def _simulate_schedule(params: ModelParams, law: ScheduleLaw, path: "_Path", dur
 
 
 def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: ScheduleLaw, *,
-                  flow_fraction: float, pre_time: float = 0.0, settle: bool = False, transfer0: float = 0.0,
+                  flow_fraction: float, pre_time: float = 0.0, settle: float | None = None, transfer0: float = 0.0,
                   final_transfer: float | None = None, tolerance: float = 0.25, longest: float = 3600.0,
-                  dt: float = 0.25) -> MovePlan:
+                  dt: float = 0.25, pace: str = "uniform", warp_acceleration: float = 0.2) -> MovePlan:
     """The shortest uniformly paced move of ``moments_along`` whose list stays within ``bound``
     (rad) with the pump following a transfer schedule (:func:`_schedule`, planned at
     ``flow_fraction`` of the pump's rating: the rest is the feedback's room) through
     :class:`ScheduleLaw` from ``pre_time`` s before the move (the crane still at its start: a
     job's hoist), checked with the pump's lag (quasi-static list, bisection on the duration to
-    ``tolerance`` s).  ``settle``: the schedule must be at ``final_transfer`` when the move
+    ``tolerance`` s).  ``settle`` (rad, or None): the schedule must leave the end pose's list
+    within ``settle`` of its list at ``final_transfer`` (0: at ``final_transfer``) when the move
     ends (a leg that lands on deck: the deck must not still be listing while the load is set on
     it — a load locked to the spreader and resting on a listing deck creeps down it).  Unlike :func:`pace_move`'s law, which pumps towards the end pose's
     transfer from the start, the schedule knows the path: a move that first lists the ship the
     other way gets the water it needs first.  ``final_transfer`` (kg, default the end pose's
     levelling one): where the schedule ends as near as it can (a lift-off's or set-down's
-    midpoint).  ValueError when no move shorter than ``longest`` s keeps the bound."""
+    midpoint).  ValueError when no move shorter than ``longest`` s keeps the bound.
+
+    ``pace`` ``warped``: also a non-uniform pace (:class:`~control_common.trajectory.TimeLaw`,
+    :func:`pump_paced_rates`: the crane at its own speed where the pump keeps up, slowed where the
+    path needs water, τ̈ within ``warp_acceleration`` 1/s), planned for a pump of λ × the
+    schedule's flow and the largest λ ≤ 1 that keeps the bound taken (bisection to 1 %); the
+    plan is the shorter of the two (``time_law`` None: the uniform one)."""
+    if pace not in ("uniform", "warped"):
+        raise ValueError(f"pace must be 'uniform' or 'warped', got {pace!r}")
     if not 0.0 < flow_fraction <= 1.0:
         raise ValueError(f"flow_fraction must be in (0, 1], got {flow_fraction!r}")
     if not (math.isfinite(pre_time) and pre_time >= 0.0):
@@ -352,17 +410,28 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
     final, final_list = _end_transfer(params, path, bound, final_transfer)
     flow = flow_fraction * params.ballast.pump_max_flow
     after = 3.0 * params.ballast.pump_time_constant
+    if settle:      # the transfers that leave the end pose's list within ``settle`` of where the pump ends
+        settled = tuple(sorted(transfer_for_list(params, path.at(1.0), final_list + phi) for phi in (-settle, settle)))
 
-    def plan(duration: float) -> TransferSchedule | None:
+    def plan(duration: float, path=path) -> TransferSchedule | None:
         step = duration / (path.n - 1)
         pre = int(round(pre_time / step))
-        v = _schedule(_corridor(params, path, bound, pre), step, transfer0, final, flow, exact_end=settle)
+        v = _schedule(_corridor(params, path, bound, pre), step, transfer0, final, flow, exact_end=settle == 0.0,
+                      end_within=settled if settle else None)
         if v is None:
             return None
         sch = TransferSchedule(-pre * step, step, v)
         if _simulate_schedule(params, law, path, duration, sch, transfer0, dt=dt, after=after) > bound:
             return None
         return sch
+
+    def warped(lam: float):
+        rates = pump_paced_rates(params, path, unpaced_duration, bound, lam * flow, transfer0=transfer0,
+                                 acceleration=warp_acceleration, head_start=pre_time)
+        time_law = TimeLaw.from_rates(unpaced_duration, rates)
+        on_law = _WarpedPath(path, time_law)
+        sch = plan(time_law.duration, on_law)
+        return None if sch is None else (time_law, on_law, sch)
 
     lo = hi = float(unpaced_duration)
     best = plan(hi)
@@ -380,9 +449,36 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
                 lo = mid
             else:
                 hi, best = mid, sch
-    peak = _simulate_schedule(params, law, path, hi, best, transfer0, dt=dt, after=after)
+    time_law, played = None, path
+    if pace == "warped" and hi > unpaced_duration + tolerance:
+        # λ: 1, 1/2, 1/4, … until one keeps the bound, or 2, 4 while they do (the pump's feedback and
+        # the schedule's levelling may keep up with a faster plan than the play's)
+        found, lam_lo, lam_hi = warped(1.0), 1.0, 1.0
+        while found is None and lam_lo > 1.0 / 64.0:
+            lam_hi, lam_lo = lam_lo, 0.5 * lam_lo
+            found = warped(lam_lo)
+        if lam_lo == 1.0 and found is not None:
+            while lam_hi < 8.0:
+                lam_hi = 2.0 * lam_hi
+                got = warped(lam_hi)
+                if got is None:
+                    break
+                lam_lo, found = lam_hi, got
+            else:
+                lam_hi = lam_lo
+        while found is not None and lam_hi - lam_lo > 0.01 * lam_hi:
+            mid = 0.5 * (lam_lo + lam_hi)
+            got = warped(mid)
+            if got is None:
+                lam_hi = mid
+            else:
+                lam_lo, found = mid, got
+        if found is not None and found[0].duration < hi:
+            time_law, played, best = found
+            hi = time_law.duration
+    peak = _simulate_schedule(params, law, played, hi, best, transfer0, dt=dt, after=after)
     return MovePlan(bound=bound, start_time=0.0, pre_transfer=float(best.at(0.0)), final_transfer=final, duration=hi,
-                    peak_list=peak, final_list=final_list, settle_time=math.nan, schedule=best)
+                    peak_list=peak, final_list=final_list, settle_time=math.nan, schedule=best, time_law=time_law)
 
 
 def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float,

@@ -10,6 +10,7 @@ t is the time since the transport began (app. P ``t_relative``), s.
 """
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -171,3 +172,80 @@ class JointTrajectory:
         """(q, q̇, q̈) of [slew, luff, knuckle] at ``t`` (s); arrays of shape (3,) or (3, n)."""
         out = [p.evaluate(t) for p in self.profiles]
         return tuple(np.array([o[k] for o in out]) for k in range(3))
+
+
+@dataclass(frozen=True)
+class TimeLaw:
+    """A non-uniform pace of a move: τ(t), the unpaced move's time (s) at time t (s) of the
+    paced one, its rate τ̇ ≤ 1 piecewise linear between knots (so τ is piecewise quadratic, τ̇
+    continuous and τ̈ bounded): the move goes at its own speed where nothing holds it back and
+    slows only where something must catch up (the ballast pump, issue 13).  ``times`` from 0 to
+    the paced duration; ``taus`` from 0 to the unpaced duration; τ_{k+1} = τ_k + ½ (r_k + r_{k+1})
+    (t_{k+1} − t_k)."""
+    times: tuple      # s, paced time of each knot (increasing, from 0)
+    taus: tuple       # s, the unpaced time there
+    rates: tuple      # dτ/dt there (0 < r ≤ 1)
+
+    @classmethod
+    def from_rates(cls, unpaced: float, rates) -> "TimeLaw":
+        """The law whose rate is ``rates`` (> 0) at n evenly spaced unpaced times 0 … ``unpaced``
+        (s), linear in paced time between them."""
+        r = [float(v) for v in rates]
+        if len(r) < 2 or min(r) <= 0.0:
+            raise ValueError("a time law needs at least two positive rates")
+        a = float(unpaced) / (len(r) - 1)
+        times, t = [0.0], 0.0
+        for r0, r1 in zip(r[:-1], r[1:]):
+            t += 2.0 * a / (r0 + r1)
+            times.append(t)
+        return cls(tuple(times), tuple(a * i for i in range(len(r))), tuple(r))
+
+    @property
+    def duration(self) -> float:
+        """s, the paced move's duration."""
+        return self.times[-1]
+
+    @property
+    def unpaced(self) -> float:
+        """s, the unpaced move's duration."""
+        return self.taus[-1]
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        """(τ s, τ̇, τ̈ 1/s) at paced time ``t`` (s): before 0 the start at rest in the law's first
+        rate, after the end the end (τ̇ the last rate, τ̈ 0)."""
+        ts = self.times
+        if t <= 0.0:
+            return 0.0, self.rates[0], 0.0
+        if t >= ts[-1]:
+            return self.taus[-1], self.rates[-1], 0.0
+        k = bisect.bisect_right(ts, t) - 1
+        h = ts[k + 1] - ts[k]
+        r0, r1 = self.rates[k], self.rates[k + 1]
+        acc = (r1 - r0) / h
+        x = t - ts[k]
+        return self.taus[k] + r0 * x + 0.5 * acc * x * x, r0 + acc * x, acc
+
+
+class WarpedTrajectory:
+    """A :class:`JointTrajectory` played on a :class:`TimeLaw`: q(t) = Q(τ(t)), q̇ = Q̇ τ̇,
+    q̈ = Q̈ τ̇² + Q̇ τ̈ (Q the unpaced quintics); the same interface (``duration``, ``evaluate``,
+    ``constraints``: the unpaced move's)."""
+
+    def __init__(self, trajectory: JointTrajectory, law: TimeLaw):
+        if abs(law.unpaced - trajectory.duration) > 1e-9 * max(1.0, trajectory.duration):
+            raise ValueError(f"the time law is for a {law.unpaced:g} s move, the trajectory takes "
+                             f"{trajectory.duration:g} s")
+        self.trajectory, self.law = trajectory, law
+        self.constraints = trajectory.constraints
+
+    @property
+    def duration(self) -> float:
+        return self.law.duration
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if np.ndim(t) > 0:
+            out = [self.evaluate(float(v)) for v in np.asarray(t, dtype=float)]
+            return tuple(np.stack([o[k] for o in out], axis=1) for k in range(3))
+        tau, rate, acc = self.law.evaluate(float(t))
+        q, qd, qdd = self.trajectory.evaluate(tau)
+        return q, qd * rate, qdd * (rate * rate) + qd * acc

@@ -35,7 +35,7 @@ from revolt_sim_node.model import ShipCraneModel, tip_in_world
 from .config import CraneControlParams
 from .sway_control import (SwayStationKeeping, TipCommand, joint_rates_from_tip_velocity, limit_joint_rates,
                            ship_induced_tip_velocity, smoothstep)
-from control_common.trajectory import JointTrajectory
+from control_common.trajectory import JointTrajectory, TimeLaw, WarpedTrajectory
 from control_common.transport import TransportPlanner
 
 
@@ -112,12 +112,20 @@ class CraneController:
         self.load_offset: np.ndarray | None = None
 
     def start_transport(self, t: float, q_c, tip_target_world, eta, wire_length: float,
-                        payload_mass: float = 0.0, duration: float | None = None) -> JointTrajectory:
+                        payload_mass: float = 0.0, duration: float | None = None,
+                        time_law: TimeLaw | None = None) -> JointTrajectory:
         """Plan the point-to-point move at sim time ``t`` (s) from joints ``q_c`` (rad) to the
         world tip target (m), ship at pose ``eta``, ``wire_length`` m of wire out (for the
-        heel prediction).  Raises ``UnreachableTarget``."""
+        heel prediction); paced uniformly to ``duration`` s, or played on ``time_law`` (the
+        unpaced move on a non-uniform pace, :class:`~control_common.trajectory.WarpedTrajectory`).
+        Raises ``UnreachableTarget``."""
         self.trajectory = self.path = None      # an unreachable new target leaves no old plan behind
-        self.trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length, payload_mass, duration)
+        if time_law is not None:
+            trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length, payload_mass)
+            self.trajectory = WarpedTrajectory(trajectory, time_law)
+        else:
+            self.trajectory, eta_f = self.planner.plan(q_c, tip_target_world, eta, wire_length, payload_mass,
+                                                       duration)
         self.t_transport = float(t)
         if self.params.transport.path == "world":
             self.path = WorldPath(self.model, self.trajectory, t, eta, eta_f)

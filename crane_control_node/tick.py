@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.records import status_duration, status_payload, status_slot, status_target
+from msgs_py.records import status_duration, status_move, status_payload, status_slot, status_target
 from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
                             encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_sim_node.model import ModelParams, tip_in_world
@@ -43,7 +43,7 @@ class CraneTickOutput:
 class CraneTick:
     def __init__(self, model_params: ModelParams, dt: float, params: CraneControlParams, planner: TransportPlanner, *,
                  sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
-                 rotator=None):
+                 rotator=None, time_laws=None):
         """``params``: the crane controller's parameters (the run's profile,
         :mod:`revolt_sim_node.runs.profile`); ``planner``: the transport planner (the FSM
         checks reach with the same one).  ``sway_compensation`` false removes the sway term
@@ -60,7 +60,13 @@ class CraneTick:
         measured yaw, for a load of :attr:`yaw_payload_mass` kg on the twistlocks (0: the empty
         spreader; whoever locks a container sets it).  In a job run the job's ``/fsm/status``
         takes over both, leg by leg: its slot yaw (``slot``, :func:`msgs_py.records.status_slot`)
-        and its locked box (``payload_mass``); ``rotator`` is then the slot only between legs."""
+        and its locked box (``payload_mass``); ``rotator`` is then the slot only between legs.
+
+        ``time_laws`` (a job paced to the ballast pump): each leg's
+        :class:`~control_common.trajectory.TimeLaw` (pick and place of each move in order; None:
+        the uniform pace of ``/fsm/status``' duration), played by the leg's first transport; a
+        transport started again (RESUME after a HOLD) goes from where the crane stopped at the
+        uniform pace."""
         self.params = params
         self.model = planner.model
         self.controller = CraneController(params, planner, dt)
@@ -69,6 +75,8 @@ class CraneTick:
         self.wire_length = float(wire_length if wire_length is not None else model_params.wire.initial_length)
         self.spreader_mass = model_params.spreader.mass     # kg: the hook's own load (a job's status adds a box)
         self._transport_since = math.nan
+        self.time_laws = None if time_laws is None else list(time_laws)
+        self._laws_played: set[int] = set()      # the legs whose time law a transport has begun
         self.plan_error = ""       # why the last transport could not be planned ("" = planned)
         self.dt = float(dt)
         self._last_target = None   # the last tick's target (a job's moves with the ship)
@@ -85,17 +93,29 @@ class CraneTick:
 
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
              target, payload_mass: float = 0.0, duration: float | None = None, spreader_yaw: float = 0.0,
-             spreader_yaw_rate: float = 0.0, slot=None) -> CraneTickOutput:
+             spreader_yaw_rate: float = 0.0, slot=None, move: int | None = None) -> CraneTickOutput:
         """``spreader_yaw`` (rad, world) and ``spreader_yaw_rate`` (rad/s): measured, read only
         in a run with the rotator; ``payload_mass`` (kg) and ``duration`` (s): a job's locked box and
         its leg's paced transport, from ``/fsm/status``; ``slot`` ((yaw rad, frame) or None): a job
-        leg's slot yaw, from ``/fsm/status``, instead of the scenario's ``rotator``."""
+        leg's slot yaw, from ``/fsm/status``, instead of the scenario's ``rotator``; ``move``: the
+        job's move, from ``/fsm/status`` (picks its leg's time law)."""
         out = self._crane(t, state=state, since=since, enabled=enabled, eta=eta, nu=nu, q=q, spreader=spreader,
-                          target=target, payload_mass=payload_mass, duration=duration)
+                          target=target, payload_mass=payload_mass, duration=duration, move=move)
         if self.rotator is None:
             return out
         return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate,
                                   slot if slot is not None else self.rotator, payload_mass or self.yaw_payload_mass)
+
+    def _leg_law(self, move: int | None, payload_mass: float):
+        """The time law of the job leg whose transport begins (the place leg carries a box), once:
+        None for a leg without one, outside a job, or a leg's transport started again."""
+        if self.time_laws is None or move is None:
+            return None
+        leg = 2 * move + (1 if payload_mass > 0.0 else 0)
+        if leg >= len(self.time_laws) or leg in self._laws_played:
+            return None
+        self._laws_played.add(leg)
+        return self.time_laws[leg]
 
     def _with_rotator(self, out: CraneTickOutput, state: str, eta, nu, target, yaw: float,
                       rate: float, slot, payload_mass: float) -> CraneTickOutput:
@@ -119,7 +139,8 @@ class CraneTick:
         return step / self.dt
 
     def _crane(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
-               target, payload_mass: float = 0.0, duration: float | None = None) -> CraneTickOutput:
+               target, payload_mass: float = 0.0, duration: float | None = None,
+               move: int | None = None) -> CraneTickOutput:
         eta = np.asarray(eta, float)
         q = np.asarray(q, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
@@ -130,7 +151,8 @@ class CraneTick:
         if enabled.get("transport") and since != self._transport_since:
             self._transport_since = since
             try:       # the FSM checks reach before it starts; this keeps the joints still if it could not
-                self.controller.start_transport(since, q, tip_sp, eta, self.wire_length, payload_mass, duration)
+                self.controller.start_transport(since, q, tip_sp, eta, self.wire_length, payload_mass, duration,
+                                                time_law=self._leg_law(move, payload_mass))
                 self.plan_error = ""
             except UnreachableTarget as exc:
                 self.controller.trajectory = None
@@ -168,7 +190,7 @@ def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOu
                       q=inputs["joints"].position, spreader=spreader.position, target=status_target(fsm, target),
                       payload_mass=status_payload(fsm, logic.spreader_mass), duration=status_duration(fsm),
                       spreader_yaw=float(spreader.rpy[2]), spreader_yaw_rate=float(spreader.angular[2]),
-                      slot=status_slot(fsm))
+                      slot=status_slot(fsm), move=status_move(fsm))
 
 
 class CraneOutputs:

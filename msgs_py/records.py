@@ -201,9 +201,18 @@ def status_payload(status: FsmStatus, spreader_mass: float) -> float:
 
 
 def status_duration(status: FsmStatus) -> float | None:
-    """s, the job leg's transport duration (paced to the ballast pump), or None (the planner's)."""
+    """s, the job leg's transport duration (paced to the ballast pump), or None (the planner's).
+    Where the plan warps the leg's pace (``ballast_control.schedule_pace``) the crane plays its
+    time law over this duration, not a uniform pace: a controller of its own must too, or lead
+    the list over its bound."""
     v = status.job.get("duration", "") if status.job else ""
     return float(v) if v else None
+
+
+def status_move(status: FsmStatus) -> int | None:
+    """The job's move (0-based; the number of moves once done) in ``status``, or None (no job)."""
+    v = status.job.get("move", "") if status.job else ""
+    return int(v) if v else None
 
 
 def status_slot(status: FsmStatus) -> tuple[float, str] | None:

@@ -19,6 +19,8 @@ pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
 #: The issue's acceptance per container and per job.
 LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
+#: The issue's pace where the pumps set it: the mean cycle within 20 % of the shortest they allow.
+CYCLE_OVER_PUMP_MAX = 0.20
 #: Boxes and slots 5-10 deg off the ship's axis (the rotator turns the spreader onto each).
 YAWED = str(Path(__file__).resolve().parent / "data" / "job_yawed_slots.yaml")
 
@@ -101,14 +103,14 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     cycles = np.diff([0.0] + done)
     from revolt_sim_node.runs.profile import job_legs
     legs = job_legs(loop.scenario, loop.profile, loop.model_params)
-    slack = sum(leg.plan.duration - leg.shortest for leg in legs) / len(done)     # s a move the pacing adds
-    shortest = cycles.mean() - slack
+    shortest = s.pump_cycle       # runs.summary.pump_shortest_cycle: each leg's crane motion at the pump's bound
+    assert len(legs) == 2 * len(done)
     print("\n".join(s.lines()))
     _summary_is_the_plants(s, impacts, ratio, done)
     print(f"impacts {[(k, round(v, 3)) for k, v in impacts]} m/s; peak tension / static load {ratio:.3f}; peak list "
           f"{np.abs(rows_a[:, 1]).max():.2f} deg; cycle times {np.round(cycles, 1).tolist()} s (mean {cycles.mean():.1f} s); "
-          f"the shortest cycle the pump allows for +-5 deg (the same cycle with every transport at the pump's lower "
-          f"bound) {shortest:.1f} s: ours {100 * (cycles.mean() / shortest - 1):+.1f} %")
+          f"the shortest cycle the pump allows for +-5 deg (the same cycle with every leg's crane motion at the pump's "
+          f"lower bound) {shortest:.1f} s: ours {100 * (cycles.mean() / shortest - 1):+.1f} %")
     print("per box: " + "; ".join(f"{cid} {100 * math.hypot(ex, ey):.2f} cm, yaw {eyaw:+.4f} deg off its slot, "
                                    f"locked {offsets.get(cid, math.nan):+.4f} deg off the spreader"
                                    for cid, ex, ey, ez, eyaw in s.job_results))
@@ -119,6 +121,8 @@ def test_the_job_moves_every_container_onto_its_target_within_the_issues_bounds(
     assert len(impacts) == 2 * len(loop.scenario.job) and max(v for _, v in impacts) <= IMPACT_MAX
     assert ratio <= TENSION_FACTOR_MAX
     assert np.abs(rows_a[:, 1]).max() <= LIST_MAX
+    # the issue's pace: where the pumps set it, within 20 % of the shortest cycle they allow
+    assert cycles.mean() <= (1.0 + CYCLE_OVER_PUMP_MAX) * shortest
 
 
 @pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])

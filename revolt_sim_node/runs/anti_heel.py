@@ -94,10 +94,12 @@ def job_report(scenario, mode: str | None = None) -> str:
     limit = scenario.ballast.list_limit
     out = [f"anti-heeling plan of '{scenario.name}' (±{limit:g} deg; the pump's lower bound for ±{limit:g} deg, "
            f"no control can move faster)", "",
-           "| move | leg | hook [t] | transport paced [s] | pump's lower bound [s] | transfer at the end [t] |",
-           "|---|---|---|---|---|---|"]
+           "| move | leg | hook [t] | transport paced [s] | pace | pump's lower bound [s] | transfer at the end [t] |",
+           "|---|---|---|---|---|---|---|"]
     for leg in legs:
-        out.append(f"| {leg.move} | {leg.kind} | {leg.hook_mass / 1000.0:.1f} | {leg.plan.duration:.1f} | "
+        law = leg.plan.time_law
+        pace = "uniform" if law is None else f"warped (slowest {100.0 * min(law.rates):.0f} %)"
+        out.append(f"| {leg.move} | {leg.kind} | {leg.hook_mass / 1000.0:.1f} | {leg.plan.duration:.1f} | {pace} | "
                    f"{leg.shortest:.1f} | {leg.final_transfer / 1000.0:+.2f} |")
     paced = sum(leg.plan.duration for leg in legs)
     bound = sum(leg.shortest for leg in legs)

@@ -181,7 +181,7 @@ class ClosedLoop:
         if self.tap is None:
             raise ValueError("this ClosedLoop keeps no summary series (summary=False)")
         return self.tap.summary(self.scenario, self.model_params, wall_time=self.wall_time,
-                                end_time=self.completion.end_time)
+                                end_time=self.completion.end_time, profile=self.profile)
 
 
 def run(scenario: Scenario, *, mode: str | None = None, settle: float = SETTLE,

@@ -227,8 +227,10 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
             on_deck = (box.frame if kind == "pick" else mv.frame) == "ship"
             try:
                 plan = schedule_move(model_params, along, unpaced, bound, schedule_law, transfer0=transfer,
-                                     final_transfer=final, pre_time=pre, settle=on_deck,
-                                     flow_fraction=profile.ballast.schedule_flow_fraction)
+                                     final_transfer=final, pre_time=pre, settle=0.0 if on_deck else None,
+                                     flow_fraction=profile.ballast.schedule_flow_fraction,
+                                     pace=profile.ballast.schedule_pace,
+                                     warp_acceleration=profile.ballast.schedule_warp_acceleration)
             except ValueError as exc:
                 raise ScenarioError(f"{scenario.source}: ballast: job move {i} ({mv.container}), {kind} leg: {exc}") from None
             shortest = pump_limited_end(model_params, along, unpaced, math.radians(limit), transfer0=transfer,
@@ -305,12 +307,21 @@ def fsm_start_time(scenario: Scenario, profile: ControllerProfile, model_params:
     return max(scenario.start_time, plan.start_time)
 
 
+def leg_time_laws(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list | None:
+    """A paced job's legs' time laws (pick and place of each move in order; None where a leg
+    goes at a uniform pace), or None: no job with ballast pacing."""
+    if not (scenario.job and scenario.ballast is not None and scenario.ballast.pacing == "auto"):
+        return None
+    return [leg.plan.time_law for leg in job_legs(scenario, profile, model_params)]
+
+
 def crane_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float,
                planner: TransportPlanner | None = None) -> CraneTick:
     return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params, scenario),
                      sway_compensation=profile.sway_compensation, station_keeping=profile.station_keeping,
                      wire_length=scenario.wire_length,
-                     rotator=None if scenario.rotator is None else (scenario.rotator.slot_yaw, scenario.rotator.frame))
+                     rotator=None if scenario.rotator is None else (scenario.rotator.slot_yaw, scenario.rotator.frame),
+                     time_laws=leg_time_laws(scenario, profile, model_params))
 
 
 def winch_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float) -> WinchTick:

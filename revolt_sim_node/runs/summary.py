@@ -96,6 +96,10 @@ class RunSummary:
     peak_tension: float = math.nan                    # N, over the run
     #: a job run: the minimum clearances (runs.clearance_report.JobClearance), None otherwise
     clearance: object = None
+    #: s, a job paced to its ballast pump: the shortest mean cycle the pump allows for the list
+    #: limit (:func:`pump_shortest_cycle`); nan otherwise
+    pump_cycle: float = math.nan
+    list_limit: float = math.nan                      # deg, that job's list limit
 
     @property
     def landed(self) -> bool:
@@ -126,6 +130,11 @@ class RunSummary:
                        + (f" in {self.job_time:.1f} s, mean cycle {sum(done) / len(done):.1f} s" if done else "")
                        + f"; winch work hoisting {self.winch_energy_hoist / 1e6:.2f} MJ, lowering "
                          f"{self.winch_energy_lower / 1e6:.2f} MJ")
+            if done and math.isfinite(self.pump_cycle):
+                mean = sum(done) / len(done)
+                out.append(f"the shortest cycle the pump allows for ±{self.list_limit:g} deg: {self.pump_cycle:.1f} s "
+                           f"a move (each leg's crane motion at the pump's lower bound, the rest of these cycles "
+                           f"kept); this job's mean cycle {100.0 * (mean / self.pump_cycle - 1.0):+.1f} %")
             if self.clearance is not None:
                 out += self.clearance.lines()
         elif self.landed:
@@ -319,7 +328,7 @@ class SummaryTap:
         stamps.append(t)
         values.extend(xyz)
 
-    def summary(self, scenario, model_params, *, wall_time=math.nan, end_time=None) -> RunSummary:
+    def summary(self, scenario, model_params, *, wall_time=math.nan, end_time=None, profile=None) -> RunSummary:
         """The summary, the series cut at ``end_time`` (s; completion + settle)."""
         (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
             (np.frombuffer(self._rows[n][0].tobytes(), float), np.frombuffer(self._rows[n][1].tobytes(), float).reshape(-1, 3))
@@ -356,7 +365,32 @@ class SummaryTap:
             ends = [m.end for m in s.job_moves]
             if s.job_moves and all(math.isfinite(e) for e in ends):
                 s.job_time = ends[-1] - s.job_moves[0].start
+                if scenario.ballast is not None and scenario.ballast.pacing == "auto":
+                    from .profile import job_legs, resolve_profile
+                    legs = job_legs(scenario, profile or resolve_profile(scenario), model_params)
+                    s.pump_cycle = pump_shortest_cycle(s.job_moves, legs)
+                    s.list_limit = scenario.ballast.list_limit
         return s
+
+
+#: the job phases of a move's two legs' transports (pick, place)
+LEG_TRANSPORTS = ("CRANE_TRANSPORT", "TRANSPORT_LOADED")
+
+
+def pump_shortest_cycle(moves, legs) -> float:
+    """s, the shortest mean cycle the ballast pump allows: these cycles (``moves``, their phase
+    times) with each leg's crane motion at the pump's lower bound (``legs``:
+    :func:`~revolt_sim_node.runs.profile.job_legs`' ``shortest``, the least water the leg's path
+    needs within the list limit, pumped at full flow) and the rest kept (sway damping, the
+    hover before a landing, landings, locks, hoists).  A leg's crane motion is its transport
+    phase, or its planned transport where the phase holds the load over its target after it
+    (the FSM ends a transport early once the tip is within its margin, and waits over the
+    target before it lowers)."""
+    motion = [min(leg.plan.duration, m.phase_times.get(phase, 0.0))
+              for m, pair in zip(moves, zip(legs[0::2], legs[1::2]))
+              for leg, phase in zip(pair, LEG_TRANSPORTS)]
+    cycles = [m.cycle_time for m in moves]
+    return (sum(cycles) - sum(motion) + sum(leg.shortest for leg in legs[:2 * len(moves)])) / len(moves)
 
 
 def _floats(a: array) -> np.ndarray:
