@@ -442,13 +442,7 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
                 raise ValueError(f"no move shorter than {longest:g} s keeps the list within "
                                  f"{math.degrees(bound):.2f} deg")
             best = plan(hi)
-        while hi - lo > tolerance:
-            mid = 0.5 * (lo + hi)
-            sch = plan(mid)
-            if sch is None:
-                lo = mid
-            else:
-                hi, best = mid, sch
+        hi, best = _bisect(hi, lo, best, plan, lambda good, bad: good - bad <= tolerance)
     time_law, played = None, path
     if pace == "warped" and hi > unpaced_duration + tolerance:
         # λ: 1, 1/2, 1/4, … until one keeps the bound, or 2, 4 while they do (the pump's feedback and
@@ -466,19 +460,27 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
                 lam_lo, found = lam_hi, got
             else:
                 lam_hi = lam_lo
-        while found is not None and lam_hi - lam_lo > 0.01 * lam_hi:
-            mid = 0.5 * (lam_lo + lam_hi)
-            got = warped(mid)
-            if got is None:
-                lam_hi = mid
-            else:
-                lam_lo, found = mid, got
+        if found is not None:
+            lam_lo, found = _bisect(lam_lo, lam_hi, found, warped, lambda good, bad: bad - good <= 0.01 * bad)
         if found is not None and found[0].duration < hi:
             time_law, played, best = found
             hi = time_law.duration
     peak = _simulate_schedule(params, law, played, hi, best, transfer0, dt=dt, after=after)
     return MovePlan(bound=bound, start_time=0.0, pre_transfer=float(best.at(0.0)), final_transfer=final, duration=hi,
                     peak_list=peak, final_list=final_list, settle_time=math.nan, schedule=best, time_law=time_law)
+
+
+def _bisect(good: float, bad: float, found, attempt, close):
+    """Bisect between ``good`` (``found`` = ``attempt(good)``, not None) and ``bad``
+    (``attempt(bad)`` is None) until ``close(good, bad)``: (the last good value, its result)."""
+    while not close(good, bad):
+        mid = 0.5 * (good + bad)
+        got = attempt(mid)
+        if got is None:
+            bad = mid
+        else:
+            good, found = mid, got
+    return good, found
 
 
 def pump_limited_end(params: ModelParams, moments_along, unpaced_duration: float, bound: float,
