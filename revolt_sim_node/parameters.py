@@ -13,8 +13,11 @@ value must be one of the listed strings (modes and switches).
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import math
+import os
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -25,10 +28,28 @@ class ParameterError(ValueError):
     """A parameter file is missing a value, or has a non-numeric or out-of-range one."""
 
 
+#: libyaml's safe loader where PyYAML was built with it (the same YAML 1.1 safe subset, ~10x
+#: faster: model.yaml parses in 3 ms instead of 36), else PyYAML's own
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def safe_load(stream):
+    """``yaml.safe_load`` of a string or file, with libyaml's loader when there is one."""
+    return yaml.load(stream, Loader=_SAFE_LOADER)
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(path: str, mtime_ns: int, size: int):
+    """A parameter file's YAML, parsed once per version of the file in a process (every node
+    and tool of an in-process run reads model.yaml: five parses were ~0.5 s of its start-up)."""
+    with open(path, "r", encoding="utf-8") as fh:
+        return safe_load(fh)
+
+
 def _read_yaml(path: Path) -> dict:
     try:
-        with open(path, "r", encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
+        st = os.stat(path)
+        data = copy.deepcopy(_parsed(str(path), st.st_mtime_ns, st.st_size))
     except FileNotFoundError:
         raise ParameterError(f"parameter file not found: {path}") from None
     except yaml.YAMLError as exc:

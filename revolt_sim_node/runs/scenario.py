@@ -94,6 +94,7 @@ import yaml
 from ..model.simulation import HYDRODYNAMICS, MOORING  # noqa: F401  (the choices of ``hydrodynamics``, ``mooring``)
 from ..model.waves import SeaState, SeaStateError, WaveField
 from ..model.wind import CurrentSpec, WindError, WindField, WindSpec
+from ..parameters import safe_load
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 FSM_START_STATES = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
@@ -402,7 +403,7 @@ def scenario_document(name_or_path: str) -> tuple[Path, dict]:
     (:func:`load_scenario` validates)."""
     path = resolve(name_or_path)
     try:
-        d = yaml.safe_load(path.read_text()) or {}
+        d = safe_load(path.read_text()) or {}
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
     if not isinstance(d, dict):
