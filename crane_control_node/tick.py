@@ -27,6 +27,14 @@ from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_ab
 from control_common.transport import TransportPlanner
 
 
+#: rad, the largest joint offset from a job leg's planned start at which its transport still
+#: plays the leg's time law (project choice: the landing phases before a leg hold the tip over
+#: its target, the joints off the pose planned at the levelled ship: 0.011-0.054 rad in the legs
+#: of job_unload_3 and job_load_3; their slews are 1.0-2.2 rad, so a crane stopped by a HOLD
+#: past the first tenth of one is beyond it)
+LAW_START_TOLERANCE = 0.15
+
+
 @dataclass(frozen=True)
 class CraneTickOutput:
     joint_rates: np.ndarray          # rad/s command
@@ -43,7 +51,7 @@ class CraneTickOutput:
 class CraneTick:
     def __init__(self, model_params: ModelParams, dt: float, params: CraneControlParams, planner: TransportPlanner, *,
                  sway_compensation: bool = True, station_keeping: bool = True, wire_length: float | None = None,
-                 rotator=None, time_laws=None):
+                 rotator=None, time_laws=None, leg_starts=None):
         """``params``: the crane controller's parameters (the run's profile,
         :mod:`revolt_sim_node.runs.profile`); ``planner``: the transport planner (the FSM
         checks reach with the same one).  ``sway_compensation`` false removes the sway term
@@ -64,9 +72,10 @@ class CraneTick:
 
         ``time_laws`` (a job paced to the ballast pump): each leg's
         :class:`~control_common.trajectory.TimeLaw` (pick and place of each move in order; None:
-        the uniform pace of ``/fsm/status``' duration), played by the leg's first transport; a
-        transport started again (RESUME after a HOLD) goes from where the crane stopped at the
-        uniform pace."""
+        the uniform pace of ``/fsm/status``' duration), played by the leg's first transport if the
+        crane starts it within :data:`LAW_START_TOLERANCE` of the leg's planned start joints
+        (``leg_starts``, rad, in the same order); a transport started again (RESUME after a HOLD,
+        also by a respawned node) goes from where the crane stopped at the uniform pace."""
         self.params = params
         self.model = planner.model
         self.controller = CraneController(params, planner, dt)
@@ -76,6 +85,7 @@ class CraneTick:
         self.spreader_mass = model_params.spreader.mass     # kg: the hook's own load (a job's status adds a box)
         self._transport_since = math.nan
         self.time_laws = None if time_laws is None else list(time_laws)
+        self.leg_starts = None if leg_starts is None else [np.asarray(q, float) for q in leg_starts]
         self._laws_played: set[int] = set()      # the legs whose time law a transport has begun
         self.plan_error = ""       # why the last transport could not be planned ("" = planned)
         self.dt = float(dt)
@@ -106,13 +116,18 @@ class CraneTick:
         return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate,
                                   slot if slot is not None else self.rotator, payload_mass or self.yaw_payload_mass)
 
-    def _leg_law(self, move: int | None, payload_mass: float):
-        """The time law of the job leg whose transport begins (the place leg carries a box), once:
-        None for a leg without one, outside a job, or a leg's transport started again."""
+    def _leg_law(self, move: int | None, payload_mass: float, q):
+        """The time law of the job leg whose transport begins at joints ``q`` (rad; the place leg
+        carries a box), once: None for a leg without one, outside a job, or a leg's transport
+        started again (here, or away from the leg's planned start: after a HOLD mid-transport)."""
         if self.time_laws is None or move is None:
             return None
         leg = 2 * move + (1 if payload_mass > 0.0 else 0)
         if leg >= len(self.time_laws) or leg in self._laws_played:
+            return None
+        if self.leg_starts is not None and (
+                leg >= len(self.leg_starts)
+                or float(np.max(np.abs(np.asarray(q, float) - self.leg_starts[leg]))) > LAW_START_TOLERANCE):
             return None
         self._laws_played.add(leg)
         return self.time_laws[leg]
@@ -152,7 +167,7 @@ class CraneTick:
             self._transport_since = since
             try:       # the FSM checks reach before it starts; this keeps the joints still if it could not
                 self.controller.start_transport(since, q, tip_sp, eta, self.wire_length, payload_mass, duration,
-                                                time_law=self._leg_law(move, payload_mass))
+                                                time_law=self._leg_law(move, payload_mass, q))
                 self.plan_error = ""
             except UnreachableTarget as exc:
                 self.controller.trajectory = None

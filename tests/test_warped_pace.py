@@ -143,3 +143,25 @@ def test_a_bad_pace_is_refused(params):
     with pytest.raises(ValueError, match="pace must be 'uniform' or 'warped'"):
         schedule_move(params, along, 15.0, b, ScheduleLaw(gain=0.2, preview=5.0), flow_fraction=0.95,
                       pace="fast")
+
+
+def test_the_crane_plays_a_legs_law_once_and_only_from_the_legs_start():
+    """``CraneTick._leg_law``: the leg is 2 × move + (a box on the hook); its law is played by
+    the leg's first transport when the joints are within LAW_START_TOLERANCE of the planned
+    start, never again (a RESUME re-plans at the uniform pace), and not from elsewhere (a
+    respawned controller resuming mid-transport); outside a job, or without a law, None."""
+    from crane_control_node.tick import LAW_START_TOLERANCE, CraneTick
+    from revolt_sim_node.runs.profile import crane_tick, resolve_profile
+    from revolt_sim_node.runs.scenario import load_scenario
+    from revolt_sim_node.runs.closed_loop import scenario_model_params
+    sc = load_scenario("job_load_3")
+    tick = crane_tick(sc, resolve_profile(sc), scenario_model_params(sc), 0.02)
+    assert isinstance(tick, CraneTick) and len(tick.time_laws) == len(tick.leg_starts) == 6
+    place0 = tick.leg_starts[1]
+    off = np.array([LAW_START_TOLERANCE * 2.0, 0.0, 0.0])
+    assert tick._leg_law(0, 5000.0, place0 + off) is None                 # away from the start: uniform
+    assert tick._leg_law(0, 5000.0, place0) is tick.time_laws[1]          # the place leg of move 0
+    assert tick._leg_law(0, 5000.0, place0) is None                       # once
+    assert tick._leg_law(None, 0.0, place0) is None
+    pick1 = tick.leg_starts[2]
+    assert tick._leg_law(1, 0.0, pick1 + 0.5 * off) is tick.time_laws[2]  # within the tolerance

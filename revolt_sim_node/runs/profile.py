@@ -315,13 +315,23 @@ def leg_time_laws(scenario: Scenario, profile: ControllerProfile, model_params: 
     return [leg.plan.time_law for leg in job_legs(scenario, profile, model_params)]
 
 
+def leg_starts(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list | None:
+    """The crane's planned joints (rad) at the start of each leg of a paced job (the scenario's
+    start, then each leg's end pose), or None (no job with ballast pacing)."""
+    if leg_time_laws(scenario, profile, model_params) is None:
+        return None
+    legs = job_legs(scenario, profile, model_params)
+    return [tuple(float(v) for v in scenario.joints)] + [leg.end_joints for leg in legs[:-1]]
+
+
 def crane_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float,
                planner: TransportPlanner | None = None) -> CraneTick:
     return CraneTick(model_params, dt, profile.crane, planner or transport_planner(profile, model_params, scenario),
                      sway_compensation=profile.sway_compensation, station_keeping=profile.station_keeping,
                      wire_length=scenario.wire_length,
                      rotator=None if scenario.rotator is None else (scenario.rotator.slot_yaw, scenario.rotator.frame),
-                     time_laws=leg_time_laws(scenario, profile, model_params))
+                     time_laws=leg_time_laws(scenario, profile, model_params),
+                     leg_starts=leg_starts(scenario, profile, model_params))
 
 
 def winch_tick(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams, dt: float) -> WinchTick:
