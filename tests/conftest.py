@@ -126,6 +126,15 @@ def ros_context(domain_id: int) -> Iterator[object]:
 
 
 @pytest.fixture(scope="session")
+def params():
+    """The default plant parameters (frozen), the numba kernels compiled for them."""
+    from revolt_sim_node.model import load_params, warm_up
+    p = load_params()
+    warm_up(p)
+    return p
+
+
+@pytest.fixture(scope="session")
 def synthetic_bag(tmp_path_factory) -> Path:
     """A bag of 1 s of the synthetic run (every topic), recorded once per session; read-only."""
     from bags.synthetic import synthetic_run

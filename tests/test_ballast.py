@@ -12,20 +12,13 @@ from ballast_node.ballast_controller import BallastController, load_ballast_para
 from control_common.anti_heel import (CraneMoments, PumpLaw, crane_moments, levelling_transfer, list_angle,
                                       pace_move, pump_limited_end, pumped, transfer_for_list)
 from control_common.trajectory import JointTrajectory, load_point_to_point_tables
-from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, static_equilibrium, warm_up
+from revolt_sim_node.model import ShipCraneModel, Simulation, static_equilibrium
 from revolt_sim_node.model.ballast import BallastTanks, heeling_moment
 from revolt_sim_node.model.rotations import rot_zyx
 from revolt_sim_node.runs.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
 PORT_REACH = (1.8156, 0.702, -1.006)       # rad: Table 8's q_f, the crane out over the quay (port)
 OVER_STERN = (math.pi, 0.663, -0.995)      # rad: Table 8's q_i
-
-
-@pytest.fixture(scope="module")
-def params():
-    p = load_params()
-    warm_up(p)
-    return p
 
 
 def test_a_transfer_is_a_pure_gravity_moment_of_its_lever(params):

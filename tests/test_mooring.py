@@ -10,19 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from revolt_sim_node.model import Simulation, load_params, warm_up
+from revolt_sim_node.model import Simulation
 from revolt_sim_node.model import kernel as K
 from revolt_sim_node.model.mooring import (MAX_FENDERS, MAX_LINES, RECORD, mooring_state,
                                            mooring_wrench)
 from revolt_sim_node.model.rotations import rot_zyx
 from revolt_sim_node.runs.scenario import SCENARIO_DIR, ScenarioError, load_scenario
-
-
-@pytest.fixture(scope="module")
-def params():
-    p = load_params()
-    warm_up(p)
-    return p
 
 
 @pytest.fixture(scope="module")

@@ -9,16 +9,7 @@ import pytest
 
 from control_common.anti_heel import (CraneMoments, ScheduleLaw, _Path, _simulate_schedule, _WarpedPath,
                                       pump_limited_end, pump_paced_rates, schedule_move, transfer_for_list)
-from control_common.trajectory import (JointTrajectory, PointToPointConstraints, TimeLaw, WarpedTrajectory,
-                                       load_point_to_point_tables)
-from revolt_sim_node.model import load_params, warm_up
-
-
-@pytest.fixture(scope="module")
-def params():
-    p = load_params()
-    warm_up(p)
-    return p
+from control_common.trajectory import JointTrajectory, TimeLaw, WarpedTrajectory, load_point_to_point_tables
 
 
 def _law(seed: int, n: int = 41, unpaced: float = 15.0) -> TimeLaw:
@@ -41,7 +32,7 @@ def test_a_time_law_integrates_its_rates_from_0_to_the_unpaced_duration(seed):
         assert law.evaluate(tk)[1] == pytest.approx(law.rates[k], abs=1e-12)
     h = 1e-5
     for t in np.linspace(0.01, law.duration - 0.01, 97):
-        tau_m, tau_0, tau_p = (law.evaluate(t + d)[0] for d in (-h, 0.0, h))
+        tau_m, tau_p = (law.evaluate(t + d)[0] for d in (-h, h))
         _, rate, acc = law.evaluate(t)
         assert (tau_p - tau_m) / (2 * h) == pytest.approx(rate, abs=1e-6)
         rate_m, rate_p = law.evaluate(t - h)[1], law.evaluate(t + h)[1]
@@ -139,7 +130,7 @@ def test_a_move_the_pump_keeps_up_with_is_not_warped(params):
 
 
 def test_a_bad_pace_is_refused(params):
-    along, level, b = _swing(params)
+    along, _, b = _swing(params)
     with pytest.raises(ValueError, match="pace must be 'uniform' or 'warped'"):
         schedule_move(params, along, 15.0, b, ScheduleLaw(gain=0.2, preview=5.0), flow_fraction=0.95,
                       pace="fast")
