@@ -4,6 +4,7 @@ container on the hook.  Each test drives ``loading_run`` as a child process on i
 reserved domain and listens to the graph from the test's private context."""
 from __future__ import annotations
 
+import functools
 import os
 import re
 import signal
@@ -59,9 +60,19 @@ def finish(proc, timeout: float = 120.0) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
+@functools.lru_cache(maxsize=2)
+def _bag_data(path: Path, size: int) -> dict:
+    """Every message's CDR bytes of a finished bag, by topic, in log order: one pass over the
+    file for all the series a test reads (a pass per series took ~1 s each for a job's bag)."""
+    out: dict = {}
+    for m in BagReader(path).messages():
+        out.setdefault(m.topic, []).append(bytes(m.data))
+    return out
+
+
 def bag_series(path: Path, topic: str):
     cls = message_class(T.topic(topic))
-    return [deserialize_message(m.data, cls) for m in BagReader(path).messages() if m.topic == topic]
+    return [deserialize_message(d, cls) for d in _bag_data(Path(path), Path(path).stat().st_size).get(topic, [])]
 
 
 class Listener:
