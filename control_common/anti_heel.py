@@ -329,12 +329,11 @@ def _corridor(params: ModelParams, path: "_Path", bound: float, pre: int) -> lis
 
 
 def _schedule(corridor, step: float, transfer0: float, final: float, flow: float, *,
-              exact_end: bool = False, end_within: tuple | None = None) -> tuple | None:
+              exact_end: bool = False) -> tuple | None:
     """The transfers through ``corridor`` (kg, one point every ``step`` s) from ``transfer0``
     at no more than ``flow`` kg/s, ending as near ``final`` as it can (``exact_end``: at it, or
     None), as level as it can on the way (None if there is none): the sets reachable from
-    ``transfer0`` point by point (``end_within``: (lo, hi) kg the last point must be in, the
-    one nearest ``final`` taken), then
+    ``transfer0`` point by point, then
     backwards from the end each point as near the corridor's centre (the levelling transfer) as
     the reachable set and the step to the next point allow.  Every such choice is nonempty, so
     a corridor the forward pass crosses always gets a schedule."""
@@ -347,11 +346,6 @@ def _schedule(corridor, step: float, transfer0: float, final: float, flow: float
         reach.append((a, b))
     if exact_end and not reach[-1][0] <= final <= reach[-1][1]:
         return None
-    if end_within is not None:
-        a, b = max(end_within[0], reach[-1][0]), min(end_within[1], reach[-1][1])
-        if a > b:
-            return None
-        reach[-1] = (a, b)
     v = [min(max(final, reach[-1][0]), reach[-1][1])]
     for (a, b), (lo, hi) in zip(reversed(reach[:-1]), reversed(corridor[:-1])):
         v.append(min(max(0.5 * (lo + hi), max(a, v[-1] - dv)), min(b, v[-1] + dv)))
@@ -378,7 +372,7 @@ def _simulate_schedule(params: ModelParams, law: ScheduleLaw, path: "_Path", dur
 
 
 def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, bound: float, law: ScheduleLaw, *,
-                  flow_fraction: float, pre_time: float = 0.0, settle: float | None = None, transfer0: float = 0.0,
+                  flow_fraction: float, pre_time: float = 0.0, settle: bool = False, transfer0: float = 0.0,
                   final_transfer: float | None = None, tolerance: float = 0.25, longest: float = 3600.0,
                   dt: float = 0.25, pace: str = "uniform", warp_acceleration: float = 0.2) -> MovePlan:
     """The shortest uniformly paced move of ``moments_along`` whose list stays within ``bound``
@@ -386,8 +380,7 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
     ``flow_fraction`` of the pump's rating: the rest is the feedback's room) through
     :class:`ScheduleLaw` from ``pre_time`` s before the move (the crane still at its start: a
     job's hoist), checked with the pump's lag (quasi-static list, bisection on the duration to
-    ``tolerance`` s).  ``settle`` (rad, or None): the schedule must leave the end pose's list
-    within ``settle`` of its list at ``final_transfer`` (0: at ``final_transfer``) when the move
+    ``tolerance`` s).  ``settle``: the schedule must be at ``final_transfer`` when the move
     ends (a leg that lands on deck: the deck must not still be listing while the load is set on
     it — a load locked to the spreader and resting on a listing deck creeps down it).  Unlike :func:`pace_move`'s law, which pumps towards the end pose's
     transfer from the start, the schedule knows the path: a move that first lists the ship the
@@ -410,14 +403,11 @@ def schedule_move(params: ModelParams, moments_along, unpaced_duration: float, b
     final, final_list = _end_transfer(params, path, bound, final_transfer)
     flow = flow_fraction * params.ballast.pump_max_flow
     after = 3.0 * params.ballast.pump_time_constant
-    if settle:      # the transfers that leave the end pose's list within ``settle`` of where the pump ends
-        settled = tuple(sorted(transfer_for_list(params, path.at(1.0), final_list + phi) for phi in (-settle, settle)))
 
     def plan(duration: float, path=path) -> TransferSchedule | None:
         step = duration / (path.n - 1)
         pre = int(round(pre_time / step))
-        v = _schedule(_corridor(params, path, bound, pre), step, transfer0, final, flow, exact_end=settle == 0.0,
-                      end_within=settled if settle else None)
+        v = _schedule(_corridor(params, path, bound, pre), step, transfer0, final, flow, exact_end=settle)
         if v is None:
             return None
         sch = TransferSchedule(-pre * step, step, v)

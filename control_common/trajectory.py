@@ -242,10 +242,8 @@ class WarpedTrajectory:
     def duration(self) -> float:
         return self.law.duration
 
-    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if np.ndim(t) > 0:
-            out = [self.evaluate(float(v)) for v in np.asarray(t, dtype=float)]
-            return tuple(np.stack([o[k] for o in out], axis=1) for k in range(3))
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, q̇, q̈) of [slew, luff, knuckle] at paced time ``t`` (s, a scalar)."""
         tau, rate, acc = self.law.evaluate(float(t))
         q, qd, qdd = self.trajectory.evaluate(tau)
         return q, qd * rate, qdd * (rate * rate) + qd * acc

@@ -227,7 +227,7 @@ def job_legs(scenario: Scenario, profile: ControllerProfile, model_params: Model
             on_deck = (box.frame if kind == "pick" else mv.frame) == "ship"
             try:
                 plan = schedule_move(model_params, along, unpaced, bound, schedule_law, transfer0=transfer,
-                                     final_transfer=final, pre_time=pre, settle=0.0 if on_deck else None,
+                                     final_transfer=final, pre_time=pre, settle=on_deck,
                                      flow_fraction=profile.ballast.schedule_flow_fraction,
                                      pace=profile.ballast.schedule_pace,
                                      warp_acceleration=profile.ballast.schedule_warp_acceleration)
@@ -307,10 +307,15 @@ def fsm_start_time(scenario: Scenario, profile: ControllerProfile, model_params:
     return max(scenario.start_time, plan.start_time)
 
 
+def paced_job(scenario: Scenario) -> bool:
+    """A job whose legs are paced to the ballast pump (``job:`` with ``ballast.pacing: auto``)."""
+    return bool(scenario.job) and scenario.ballast is not None and scenario.ballast.pacing == "auto"
+
+
 def leg_time_laws(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list | None:
     """A paced job's legs' time laws (pick and place of each move in order; None where a leg
     goes at a uniform pace), or None: no job with ballast pacing."""
-    if not (scenario.job and scenario.ballast is not None and scenario.ballast.pacing == "auto"):
+    if not paced_job(scenario):
         return None
     return [leg.plan.time_law for leg in job_legs(scenario, profile, model_params)]
 
@@ -318,7 +323,7 @@ def leg_time_laws(scenario: Scenario, profile: ControllerProfile, model_params: 
 def leg_starts(scenario: Scenario, profile: ControllerProfile, model_params: ModelParams) -> list | None:
     """The crane's planned joints (rad) at the start of each leg of a paced job (the scenario's
     start, then each leg's end pose), or None (no job with ballast pacing)."""
-    if leg_time_laws(scenario, profile, model_params) is None:
+    if not paced_job(scenario):
         return None
     legs = job_legs(scenario, profile, model_params)
     return [tuple(float(v) for v in scenario.joints)] + [leg.end_joints for leg in legs[:-1]]
@@ -373,7 +378,7 @@ def supervisor_tick(scenario: Scenario, profile: ControllerProfile, model_params
         return fsm
     moves = job_moves(scenario, [c.id for c in scenario.containers], model_params.containers.height_20ft)
     durations = None
-    if scenario.ballast is not None and scenario.ballast.pacing == "auto":
+    if paced_job(scenario):
         durations = [leg.plan.duration for leg in job_legs(scenario, profile, model_params)]
     return JobTick(fsm, moves, travel_length=scenario.wire_length, spreader_mass=model_params.spreader.mass,
                    leg_durations=durations)

@@ -365,8 +365,8 @@ class SummaryTap:
             ends = [m.end for m in s.job_moves]
             if s.job_moves and all(math.isfinite(e) for e in ends):
                 s.job_time = ends[-1] - s.job_moves[0].start
-                if scenario.ballast is not None and scenario.ballast.pacing == "auto":
-                    from .profile import job_legs, resolve_profile
+                from .profile import job_legs, paced_job, resolve_profile
+                if paced_job(scenario):
                     legs = job_legs(scenario, profile or resolve_profile(scenario), model_params)
                     s.pump_cycle = pump_shortest_cycle(s.job_moves, legs)
                     s.list_limit = scenario.ballast.list_limit
