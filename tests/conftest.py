@@ -27,10 +27,11 @@ from msgs_py import ros_env
 
 ros_env.apply_ros_env(ros_env.isolated_ros_env())
 
-#: what a test that starts a ROS graph runs in a child process: the project's entry modules and
-#: scripts that join a graph (the launcher, the nodes, the recorder and the replayer)
-_GRAPH_ENTRY = re.compile(r"(^|[/.])(launcher|loading_run|node|[a-z_]+_node|recorder|bag_record"
-                          r"|replay|bag_replay)$")
+#: what a test that starts a ROS graph runs in a child process: the project's entry scripts and
+#: ``python -m`` modules that join a graph (the launcher, the nodes, the recorder and the
+#: replayer); not Node.js (``node``, the Foxglove decoder)
+_GRAPH_ENTRY = re.compile(r"(^|/)(loading_run|bag_record|bag_replay|[a-z_]+_node)$"
+                          r"|^(revolt_sim_node\.runs\.launcher|bags\.recorder|bags\.replay|[a-z_]+\.node)$")
 
 
 def _starts_a_graph(argv) -> bool:

@@ -74,7 +74,6 @@ def assert_everything_decoded(report: dict, bag: Path) -> None:
     assert report["file_order"]["backwards"] == 0, report["file_order"]["first_backwards"]
 
 
-@pytest.mark.graph
 def test_foxglove_decodes_every_message_of_an_integrated_run(foxglove_decoder, integrated):
     bag, trace = integrated
     report = foxglove_report(foxglove_decoder, bag, T.CRANE_TIP.name, T.SPREADER_ODOM.name,
