@@ -119,6 +119,7 @@ class Recorder:
             self.session = _inline_session(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
         self._subs: dict[str, Any] = {}
         self._local: set[str] = set()     # topics taken from an in-process node's outlets
+        self._outlets: list[tuple[Any, list[str]]] = []   # (outlets, the topics taken from them)
         self._specs: dict[str, tuple] = {}  # topic -> (type_name, qos) it was subscribed with
         #: node -> the topics its stream (bags.stream) takes; their DDS copies are not recorded
         self.streams: dict[str, list[str]] = {}
@@ -162,8 +163,15 @@ class Recorder:
                 continue
             self.node.destroy_subscription(self._subs.pop(name))
             self._local.add(name)
-            outlets.connect(name, lambda data, n=name: self._on_message(n, data, local=True))
+            if self._remote:      # straight into the writer's next batch (SessionProcess.sink)
+                outlets.connect(name, self.session.sink(name, self.taps))
+            else:
+                outlets.connect(name, lambda data, n=name: self._on_message(n, data, local=True))
             taken.append(name)
+        if taken:
+            if self._remote:
+                outlets.add_flush(self.session.flush_due)
+            self._outlets.append((outlets, taken))
         return taken
 
     def poll_streams(self, respawning: Iterable[str] = ()) -> list[tuple[str, str, list[str]]]:
@@ -260,6 +268,12 @@ class Recorder:
             self.node.destroy_subscription(sub)
         self._subs.clear()
         self._closed = True
+        for outlets, taken in self._outlets:     # an in-process node's last words go to DDS alone
+            for name in taken:
+                outlets.disconnect(name)
+            if self._remote:
+                outlets.remove_flush(self.session.flush_due)
+        self._outlets.clear()
         self.session.close()
         if self._own_node:
             self.node.destroy_node()

@@ -42,7 +42,7 @@ import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 from bags.errors import BagError, BagWriteError
 from bags.stream import FrameReader, encode_frame
@@ -117,12 +117,33 @@ class SessionProcess:
             self.flush()
         return data
 
+    def sink(self, topic: str, taps: dict) -> Callable[[bytes], None]:
+        """A sink for ``topic`` of a publisher in this process (an
+        :class:`~msgs_py.ros.outlets.Outlets` sink): the message joins the next batch, then
+        goes to ``taps.get(topic)``.  The batch is sent by :meth:`flush_due`, which the outlets
+        call after each publish call: a message costs one list append here (in-process
+        integrated: ~36 000 messages a run)."""
+        received, append = self._received, self._batch.append
+
+        def take(data: bytes) -> None:
+            received[topic] += 1
+            append((topic, data if type(data) is bytes else bytes(data)))
+            tap = taps.get(topic)
+            if tap is not None:
+                tap(data)
+        return take
+
+    def flush_due(self) -> None:
+        """:meth:`flush` if a batch is full or has been held :attr:`max_hold_s`; not once closed."""
+        if self._final is None and (len(self._batch) >= self.BATCH or time.monotonic() - self._sent > self.max_hold_s):
+            self.flush()
+
     def flush(self) -> None:
         """Send the messages held here to the child."""
         self._sent = time.monotonic()
         if self._batch:
-            batch, self._batch = self._batch, []
-            self._send(("msgs", batch))
+            self._send(("msgs", self._batch))   # pickled at once: the list is reused (sink)
+            self._batch.clear()
 
     def counters(self) -> dict[str, TopicCounters]:
         """Per-topic counters: received so far; late and malformed too once closed."""

@@ -13,12 +13,20 @@ In a multi-process run the sinks are a stream to the bag writer's process
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterable
 
 from msgs_py.ros import message_class, qos_profile
 from msgs_py.topics import TopicSpec
 
 Sink = Callable[[bytes], None]
+
+#: How long (wall s) the publishers' DDS subscription counts are taken as known: a publish call
+#: or :meth:`Outlets.live` asks rmw again only after this.  Asking per message cost ~0.75 µs
+#: each, 17 000-36 000 times in an integrated run.  A subscriber that matches meanwhile gets a
+#: volatile topic that only a local sink took at most this much later, as if its discovery had
+#: taken that much longer; one that leaves costs a publish nobody takes.
+COUNT_REFRESH_S = 0.05
 
 
 class Outlets:
@@ -33,6 +41,16 @@ class Outlets:
         self.sinks: dict[str, Sink] = {}
         self.flushes: list[Callable[[], None]] = []   # called after every publish call
         self._latched = frozenset(spec.name for spec in specs if spec.qos.transient_local)
+        self._counts: dict[str, int] = {}     # topic -> DDS subscriptions, as of _counted_at
+        self._counted_at = -float("inf")
+
+    def subscription_counts(self) -> dict[str, int]:
+        """DDS subscriptions per topic, asked of rmw at most every :data:`COUNT_REFRESH_S`."""
+        now = time.monotonic()
+        if now - self._counted_at > COUNT_REFRESH_S:
+            self._counts = {name: pub.get_subscription_count() for name, pub in self.pubs.items()}
+            self._counted_at = now
+        return self._counts
 
     def connect(self, topic: str, sink: Sink) -> None:
         """Hand every message of ``topic`` (one of :attr:`pubs`) to ``sink`` as it is published;
@@ -63,13 +81,14 @@ class Outlets:
     def live(self, spec: TopicSpec) -> bool:
         """Someone takes ``spec``: a local sink or a DDS subscriber (a tick's optional topics are
         built only then)."""
-        return spec.name in self.sinks or self.pubs[spec.name].get_subscription_count() > 0
+        return spec.name in self.sinks or self.subscription_counts()[spec.name] > 0
 
     def publish(self, msgs: Iterable[tuple[TopicSpec, bytes]]) -> None:
         """Publish a tick's ``(topic, CDR bytes)`` pairs: to the local sinks (then their flushes),
         and to DDS unless a sink is all that takes a volatile topic.  The sinks come first, so a
         stream to the bag writer has a tick before any node can answer it."""
         sinks, pubs, latched = self.sinks, self.pubs, self._latched
+        counts = self.subscription_counts() if sinks else None
         dds = []
         for spec, data in msgs:
             name = spec.name
@@ -78,7 +97,7 @@ class Outlets:
                 dds.append((name, data))
                 continue
             sink(data)
-            if name in latched or pubs[name].get_subscription_count() > 0:
+            if name in latched or counts[name] > 0:
                 dds.append((name, data))
         for flush in self.flushes:
             flush()
