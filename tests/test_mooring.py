@@ -1,6 +1,8 @@
 """Mooring at the quay (issue 15): the line and fender rules, the pretension at the start, the
 berth's stiffness, energy conservation without damping, the ship in ``integrated_waves`` with
-and without its mooring, and the scenario key ``mooring``.
+and without its mooring, the free ship's first-order sway at the fenders' height in that sea in the
+frequency domain (RAO × spectrum, :mod:`revolt_sim_node.model.seakeeping`) with its time-domain
+cross-check, and the scenario key ``mooring``.
 """
 from __future__ import annotations
 
@@ -336,6 +338,163 @@ def test_issue_15_acceptance_excursion_within_the_fenders_working_range(wave_run
     mp = sim.params.mooring
     assert horiz.max() < mp.fender_rated_deflection
     assert T.max() < mp.line_mbl
+
+
+def _fender_height_sway(params):
+    """The frequency-domain figures of issue 15's sea: the free ship's first-order sway at the
+    fenders' height (crane parked as ``integrated_waves`` starts, and the hull alone), and the
+    stiffest-needed linear restraint (:mod:`revolt_sim_node.model.seakeeping`)."""
+    from revolt_sim_node.model import seakeeping as sk
+    from revolt_sim_node.model.cummins import load_cummins
+
+    sc = load_scenario("integrated_waves")
+    h = load_cummins(params)
+    mp = params.mooring
+    y_side = 0.5 * params.ship.beam                       # m, the hull side the fenders bear on
+    xs = np.array([0.0, *mp.fender_x])                    # m: midship and the four fenders' stations
+    ships = {"crane": sk.linear_ship(params, h, sc.joints, sc.wire_length), "hull": sk.linear_ship(params, h)}
+    free = {k: sk.hull_point_sway(h, s, sc.sea_state, sc.duration, xs, y_side, mp.fender_z) for k, s in ships.items()}
+    return sc, h, ships, free, xs, y_side
+
+
+def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_working_range(params, moored):
+    """Issue 15's acceptance in the frequency domain (RAO × JONSWAP, no mooring): the
+    first-order sway of the hull at the fenders' height (world z = fender_z, midship and the four
+    fenders' stations, roll and yaw lever arms included) in ``integrated_waves``' sea (Hs 1 m,
+    Tp 7 s, γ 3.3, beam, long-crested) has σ ≈ 0.15 m, 4σ ≈ 0.6 m and an expected largest single
+    amplitude σ √(2 ln N) over the scenario's 180 s (N ≈ 27 zero up-crossings) of ≈ 0.40 m: the
+    fenders' whole working range, with the crane parked (ship + crane + spreader 2444 t) or for
+    the hull alone (2400 t).  Asserted: that ratio within [0.8, 1.25] (the RAO's BEM and the
+    0.1 rad/s grid are good to a few %, the time domain reproduces it to ~1 %, see the next
+    test; the statistic itself is the mode of the maximum).
+
+    And what a mooring can do about it (linear springs along y, N/m):
+    * the quay's lines (36 kN/m in sway off the fenders), even were every one a breast line
+      (Σ EA/L0 = 436 kN/m athwartships at deck, an upper bound on their sway stiffness): natural
+      periods ≫ 7 s, below their resonance, so at the wave frequency they can only add to the
+      sway (asserted: no stiffness up to that bound lowers the expected maximum; at the bound
+      the deck-level spring's sway–roll coupling raises it by ~30 %);
+    * a restraint at the fenders stiff enough (above its resonance) to bring the expected maximum
+      down to 0.40 m needs ≈ 10 MN/m (T_n ≈ 4 s) and carries an expected maximum force ≥ the
+      first-order wave force itself (quasi-statically it must: ≈ 1.5 MN), asserted ≥ 3 × the
+      four lines' combined MBL (4 × 98.1 kN)."""
+    from revolt_sim_node.model import seakeeping as sk
+
+    sc, h, ships, free, xs, y_side = _fender_height_sway(params)
+    mp = params.mooring
+    db = h.database
+    beta = math.radians(sc.sea_state.heading)              # ship at ψ = 0: the database's β
+    w7 = 2 * math.pi / sc.sea_state.tp
+    limit = mp.fender_rated_deflection
+    for key, ship in ships.items():
+        x7 = sk.rao(h, ship, w7, beta)
+        print(f"\n{ship.label}: RAO at 2π/{sc.sea_state.tp:g} s, per m of wave amplitude: |surge, sway, heave| "
+              f"{np.round(np.abs(x7[0:3]), 4)} m, |roll, pitch, yaw| {np.round(np.degrees(np.abs(x7[3:6])), 3)} deg; "
+              f"phase {np.round(np.degrees(np.angle(x7)), 1)} deg")
+        for x, sy, sx in zip(xs, free[key].sway, free[key].surge):
+            print(f"  x = {x:+5.1f} m, fender height: sway σ {sy.sigma:.4f} m, 4σ {4 * sy.sigma:.3f} m, T_z "
+                  f"{sy.zero_crossing_period:.2f} s, N {sy.crossings:.1f} in {sc.duration:.0f} s, expected max "
+                  f"{sy.expected_max:.3f} m (mean of the max {sy.mean_max:.3f} m); surge σ {sx.sigma:.4f} m")
+        ratio = free[key].worst.expected_max / limit
+        print(f"  worst station: expected max / working range {ratio:.3f}")
+        assert 0.8 <= ratio <= 1.25, (key, ratio)
+
+    ship = ships["crane"]
+    z_deck = 0.0                                   # m, body: the fairleads are on deck
+    m = moored.mooring
+    eta0 = m.pose
+    # the berth's lines alone in sway (off the fenders), as in test_the_berth_restores_surge_sway_and_yaw
+    e = np.array([0.0, -0.05, 0.0, 0.0, 0.0, 0.0])
+    f_y = [(rot_zyx(*eta[3:6]) @ m.wrench(eta, np.zeros(6))[0])[1] for eta in (eta0 + e, eta0 + 2 * e)]
+    k_berth = -(f_y[0] - f_y[1]) / 0.05                         # N/m
+    k_breast = float(m.line_records[:, 6].sum())                # N/m, Σ EA/L0: every line athwartships
+    m22 = ship.M[1, 1] + db.A(w7)[1, 1]                         # kg, m + A22(ω_p)
+    free_max = free["crane"].worst.expected_max
+    for label, k in (("the berth's lines", k_berth), ("every line a breast line", k_breast)):
+        soft = sk.hull_point_sway(h, ship, sc.sea_state, sc.duration, xs, y_side, mp.fender_z,
+                                  restraint=[(k, (0.0, y_side, z_deck))])
+        print(f"{label}: k = {k / 1e3:.0f} kN/m at deck, T_n = 2π √((m + A22(ω_p))/k) = "
+              f"{2 * math.pi * math.sqrt(m22 / k):.1f} s; expected max {soft.worst.expected_max:.3f} m "
+              f"(free {free_max:.3f} m), their force's expected max {soft.restraint_force.expected_max / 1e3:.1f} kN")
+    assert 2 * math.pi * math.sqrt(m22 / k_breast) > 2 * sc.sea_state.tp
+    # below the resonance a spring can only add to the wave-frequency sway: no line stiffness up
+    # to the breast-line bound brings the expected max down (more than the 1e-3 of the grid)
+    worst = [sk.hull_point_sway(h, ship, sc.sea_state, sc.duration, xs, y_side, mp.fender_z,
+                                restraint=[(k, (0.0, y_side, z_deck))]).worst.expected_max
+             for k in np.linspace(0.0, k_breast, 9)]
+    assert min(worst) >= (1.0 - 1e-3) * free_max, worst
+
+    # the stiff branch: the smallest k (total, split over the four fenders' stations) above the
+    # resonance with the expected max ≤ the working range
+    def restrained(k):
+        return sk.hull_point_sway(h, ship, sc.sea_state, sc.duration, xs[1:], y_side, mp.fender_z,
+                                  restraint=[(k / 4, (x, y_side, mp.fender_z - ship.pose[2])) for x in xs[1:]])
+
+    ks = np.geomspace(1e5, 1e9, 41)
+    above = [restrained(k).worst.expected_max > limit for k in ks]
+    i = max(j for j, a in enumerate(above) if a)
+    lo, hi = ks[i], ks[i + 1]
+    while hi / lo > 1.001:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if restrained(mid).worst.expected_max > limit else (lo, mid)
+    need = restrained(hi)
+    w, S = sk.sea_grid(sc.sea_state)
+    wave_force = sk.response_statistics(db.X(w, beta)[:, 1], w, S, sc.duration)
+    lines_mbl = mp.line_mbl * m.n_lines
+    print(f"restraint at the fenders for an expected max of {limit:.2f} m: k = {hi / 1e6:.2f} MN/m (T_n "
+          f"{2 * math.pi * math.sqrt(m22 / hi):.2f} s); its force σ {need.restraint_force.sigma / 1e3:.0f} kN, "
+          f"expected max {need.restraint_force.expected_max / 1e3:.0f} kN; the first-order wave sway force "
+          f"σ {wave_force.sigma / 1e3:.0f} kN, expected max {wave_force.expected_max / 1e3:.0f} kN; "
+          f"the lines' combined MBL {lines_mbl / 1e3:.1f} kN")
+    assert need.restraint_force.expected_max >= 0.9 * wave_force.expected_max
+    assert need.restraint_force.expected_max >= 3.0 * lines_mbl
+
+
+def test_the_time_domain_free_ship_reproduces_the_frequency_domain_sway_at_the_fenders(params):
+    """Cross-check: the kernel (Cummins, fluid memory) with ``integrated_waves``' sea (seed 1,
+    200 components), the crane parked, no wind, no current, no mooring, 180 s: the sway of the
+    hull at the fenders' height, high-passed at 0.3 rad/s (the slow drift of a ship with no
+    restoring, and the roll's 27 s transient, out), equals the phase-resolved frequency-domain
+    series of the same components Re Σ A_j H_y(ω_j) e^{iω_j t} (same filter) within 3 % RMS of σ
+    over 50-160 s (past the 30 s fade-in; measured 1.1 %: the fluid memory's fit and the
+    nonlinear kinematics); and both σ equal the spectrum's within 6 % (one 150 s record's
+    scatter against the spectrum's σ)."""
+    from revolt_sim_node.model import seakeeping as sk
+    from revolt_sim_node.model.waves import WaveField
+
+    sc, h, ships, free, _, y_side = _fender_height_sway(params)
+    ship = ships["crane"]
+    field = WaveField.realise(sc.sea_state, g=params.environment.gravity)
+    sim = Simulation(params, joints=sc.joints, wire_length=sc.wire_length, hydrodynamics="cummins", hydro=h,
+                     waves=field)
+    eta0 = sim.ship_pose
+    r = np.array([0.0, y_side, params.mooring.fender_z - eta0[2]])
+    n = int(round(sc.duration / sim.control_period))
+    t, y = np.empty(n), np.empty(n)
+    for i in range(n):
+        sim.step()
+        e = sim.ship_pose
+        t[i], y[i] = sim.time, (e[0:3] + rot_zyx(*e[3:6]) @ r)[1]
+    x6 = sk.rao(h, ship, field.omega, math.radians(sc.sea_state.heading))
+    c = field.complex_amplitudes(0.0, 0.0) * sk.point_rao(x6, ship.pose, r)[:, 1]
+    sel = t >= 30.0
+    y_fd = np.real(np.exp(1j * np.outer(t[sel], field.omega)) @ c)
+
+    def high_pass(v):                       # FFT, 0.3 rad/s
+        V = np.fft.rfft(v - v.mean())
+        V[np.fft.rfftfreq(v.size, sim.control_period) * 2 * math.pi < 0.3] = 0.0
+        return np.fft.irfft(V, v.size)
+
+    a, b = high_pass(y[sel]), high_pass(y_fd)
+    core = (t[sel] >= 50.0) & (t[sel] <= 160.0)
+    err = math.sqrt(np.mean((a[core] - b[core]) ** 2)) / b[core].std()
+    spec = free["crane"].sway[0]
+    print(f"\nfree ship, crane parked, 180 s: sway at the fenders' height (midship), wave-frequency σ: time domain "
+          f"{a[core].std():.4f} m, frequency domain (these components) {b[core].std():.4f} m, spectrum {spec.sigma:.4f} m; "
+          f"RMS difference {err * 100:.2f} % of σ; largest |y| in the record {np.abs(a[core]).max():.3f} m "
+          f"(spectrum's expected max {spec.expected_max:.3f} m); raw y − y0 {y.min() - y[0]:+.3f}/{y.max() - y[0]:+.3f} m")
+    assert err <= 0.03
+    assert abs(a[core].std() / spec.sigma - 1.0) <= 0.06
 
 
 def _scenario_file(tmp_path: Path, extra: str) -> Path:
