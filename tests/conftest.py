@@ -46,9 +46,12 @@ _running: list = [None]
 def _refuse_unmarked(what: str) -> None:
     """Fail the running test if it starts a ROS graph without the ``graph`` (or ``serial``)
     marker: ``make test`` runs unmarked tests on two workers, where the other worker's CPU would
-    make a graph's wall-clock waits late, and the marked ones alone after them."""
+    make a graph's wall-clock waits late, and the marked ones alone after them.  ``lockstep``
+    marks a graph with no wall-clock wait that another worker can make late (an in-process
+    lockstep run: its only bounds are the 2 s command and 10 s start timeouts), which may run on
+    the two workers."""
     item = _running[0]
-    if item is None or item.get_closest_marker("graph") or item.get_closest_marker("serial"):
+    if item is None or any(item.get_closest_marker(m) for m in ("graph", "serial", "lockstep")):
         return
     pytest.fail(f"{item.nodeid} starts a ROS graph ({what}) but is not marked "
                 "@pytest.mark.graph (make test runs unmarked tests two at a time)", pytrace=False)

@@ -13,14 +13,10 @@ import pytest
 from revolt_sim_node.runs.closed_loop import ClosedLoop
 from revolt_sim_node.runs.scenario import ScenarioError, load_scenario
 
-from helpers.jobs import one_move
+from helpers.jobs import CYCLE_OVER_PUMP_MAX, IMPACT_MAX, LANDING_MAX, LIST_MAX, TENSION_FACTOR_MAX, YAW_MAX, one_move
 
 pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
-#: The issue's acceptance per container and per job.
-LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
-#: The issue's pace where the pumps set it: the mean cycle within 20 % of the shortest they allow.
-CYCLE_OVER_PUMP_MAX = 0.20
 #: Boxes and slots 5-10 deg off the ship's axis (the rotator turns the spreader onto each).
 YAWED = str(Path(__file__).resolve().parent / "data" / "job_yawed_slots.yaml")
 

@@ -5,6 +5,12 @@ from pathlib import Path
 
 from revolt_sim_node.runs.scenario import SCENARIO_DIR
 
+#: Issue 13's acceptance per container and per job: m off the target, deg of yaw, m/s of impact,
+#: peak tension / static hook load, deg of list.
+LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX, LIST_MAX = 0.03, 1.0, 0.2, 1.5, 5.0
+#: The issue's pace where the pumps set it: the mean cycle within 20 % of the shortest they allow.
+CYCLE_OVER_PUMP_MAX = 0.20
+
 
 def one_move(tmp_path: Path) -> Path:
     """``job_unload_3`` reduced to its first move (container C1 from the deck to the quay), as a
