@@ -19,10 +19,9 @@ import pytest
 from revolt_sim_node.runs.closed_loop import ClosedLoop
 from revolt_sim_node.runs.scenario import load_scenario
 
-pytestmark = pytest.mark.slow          # to the HOLD at ~170 s of sim time: ~20 s of wall time
+from helpers.jobs import IMPACT_MAX, LANDING_MAX, TENSION_FACTOR_MAX, YAW_MAX
 
-#: The issue's acceptance per container and per job (as tests/test_job.py).
-LANDING_MAX, YAW_MAX, IMPACT_MAX, TENSION_FACTOR_MAX = 0.03, 1.0, 0.2, 1.5
+pytestmark = pytest.mark.slow          # to the HOLD at ~170 s of sim time: ~20 s of wall time
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13: in integrated_waves' sea the job holds at its first LOCK: the "
