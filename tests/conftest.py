@@ -43,15 +43,17 @@ def _starts_a_graph(argv) -> bool:
 _running: list = [None]
 
 
-def _refuse_unmarked(what: str) -> None:
+def _refuse_unmarked(what: str, in_process_launcher: bool = False) -> None:
     """Fail the running test if it starts a ROS graph without the ``graph`` (or ``serial``)
     marker: ``make test`` runs unmarked tests on two workers, where the other worker's CPU would
     make a graph's wall-clock waits late, and the marked ones alone after them.  ``lockstep``
-    marks a graph with no wall-clock wait that another worker can make late (an in-process
-    lockstep run: its only bounds are the 2 s command and 10 s start timeouts), which may run on
-    the two workers."""
+    marks a graph with no wall-clock wait that another worker can make late, which may run on
+    the two workers: accepted only for a ``loading_run --in-process`` child (one executor in
+    lockstep; its bounds are the 2 s command and start-gate and 10 s start timeouts)."""
     item = _running[0]
-    if item is None or any(item.get_closest_marker(m) for m in ("graph", "serial", "lockstep")):
+    if item is None or item.get_closest_marker("graph") or item.get_closest_marker("serial"):
+        return
+    if in_process_launcher and item.get_closest_marker("lockstep"):
         return
     pytest.fail(f"{item.nodeid} starts a ROS graph ({what}) but is not marked "
                 "@pytest.mark.graph (make test runs unmarked tests two at a time)", pytrace=False)
@@ -75,7 +77,9 @@ def _guard_graph_starts() -> None:
 
     def popen(self, args, *rest, **kwargs):
         if _starts_a_graph(args):
-            _refuse_unmarked(f"the process {' '.join(map(os.fsdecode, args))!r}")
+            argv = [os.fsdecode(a) for a in ([args] if isinstance(args, (str, bytes, os.PathLike)) else args)]
+            launcher = any(_GRAPH_ENTRY.search(a) and a.endswith(("loading_run", "launcher")) for a in argv)
+            _refuse_unmarked(f"the process {' '.join(argv)!r}", in_process_launcher=launcher and "--in-process" in argv)
         return popen_init(self, args, *rest, **kwargs)
 
     rclpy.context.Context.init = init

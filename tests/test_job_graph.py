@@ -45,6 +45,7 @@ def test_the_whole_job_through_the_node_graph_meets_the_issues_acceptance(tmp_pa
         assert m.peak_load_factor <= TENSION_FACTOR_MAX, m
     assert abs(s.peak_roll_deg) <= LIST_MAX
     c = s.clearance
+    assert c.samples > 0 and c.transport is not None and c.landing is not None   # measured, not vacuous
     assert c.transport_ok and c.no_contact
     assert c.self_pair.distance - c.step > c.self_required, c.self_pair
     cycles = [m.cycle_time for m in s.job_moves]

@@ -362,7 +362,7 @@ def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_work
     first-order sway of the hull at the fenders' height (world z = fender_z, midship and the four
     fenders' stations, roll and yaw lever arms included) in ``integrated_waves``' sea (Hs 1 m,
     Tp 7 s, γ 3.3, beam, long-crested) has σ ≈ 0.15 m, 4σ ≈ 0.6 m and an expected largest single
-    amplitude σ √(2 ln N) over the scenario's 180 s (N ≈ 27 zero up-crossings) of ≈ 0.40 m: the
+    amplitude σ √(2 ln N) (the mode of the largest) over the scenario's 180 s (N ≈ 27 zero up-crossings) of ≈ 0.40 m: the
     fenders' whole working range, with the crane parked (ship + crane + spreader 2444 t) or for
     the hull alone (2400 t).  Asserted: that ratio within [0.8, 1.25] (the RAO's BEM and the
     0.1 rad/s grid are good to a few %, the time domain reproduces it to ~1 %, see the next
@@ -371,10 +371,10 @@ def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_work
     And what a mooring can do about it (linear springs along y, N/m):
     * the quay's lines (36 kN/m in sway off the fenders), even were every one a breast line
       (Σ EA/L0 = 436 kN/m athwartships at deck, an upper bound on their sway stiffness): natural
-      periods ≫ 7 s, below their resonance, so at the wave frequency they can only add to the
+      periods ≫ 7 s: the stiffness far below (m + A22) ω², so at the wave frequency they can only add to the
       sway (asserted: no stiffness up to that bound lowers the expected maximum; at the bound
       the deck-level spring's sway–roll coupling raises it by ~30 %);
-    * a restraint at the fenders stiff enough (above its resonance) to bring the expected maximum
+    * a restraint at the fenders stiff enough (k above (m + A22) ω²: T_n below the waves') to bring the expected maximum
       down to 0.40 m needs ≈ 10 MN/m (T_n ≈ 4 s) and carries an expected maximum force ≥ the
       first-order wave force itself (quasi-statically it must: ≈ 1.5 MN), asserted ≥ 3 × the
       four lines' combined MBL (4 × 98.1 kN)."""
@@ -417,7 +417,7 @@ def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_work
               f"{2 * math.pi * math.sqrt(m22 / k):.1f} s; expected max {soft.worst.expected_max:.3f} m "
               f"(free {free_max:.3f} m), their force's expected max {soft.restraint_force.expected_max / 1e3:.1f} kN")
     assert 2 * math.pi * math.sqrt(m22 / k_breast) > 2 * sc.sea_state.tp
-    # below the resonance a spring can only add to the wave-frequency sway: no line stiffness up
+    # a spring with k < (m + A22) ω² can only add to the wave-frequency sway: no line stiffness up
     # to the breast-line bound brings the expected max down (more than the 1e-3 of the grid)
     worst = [sk.hull_point_sway(h, ship, sc.sea_state, sc.duration, xs, y_side, mp.fender_z,
                                 restraint=[(k, (0.0, y_side, z_deck))]).worst.expected_max
@@ -425,7 +425,7 @@ def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_work
     assert min(worst) >= (1.0 - 1e-3) * free_max, worst
 
     # the stiff branch: the smallest k (total, split over the four fenders' stations) above the
-    # resonance with the expected max ≤ the working range
+    # resonant stiffness with the expected max ≤ the working range
     def restrained(k):
         return sk.hull_point_sway(h, ship, sc.sea_state, sc.duration, xs[1:], y_side, mp.fender_z,
                                   restraint=[(k / 4, (x, y_side, mp.fender_z - ship.pose[2])) for x in xs[1:]])

@@ -21,11 +21,12 @@ from msgs_py.topics import TopicSpec
 
 Sink = Callable[[bytes], None]
 
-#: How long (wall s) the publishers' DDS subscription counts are taken as known: a publish call
-#: or :meth:`Outlets.live` asks rmw again only after this.  Asking per message cost ~0.75 µs
-#: each, 17 000-36 000 times in an integrated run.  A subscriber that matches meanwhile gets a
-#: volatile topic that only a local sink took at most this much later, as if its discovery had
-#: taken that much longer; one that leaves costs a publish nobody takes.
+#: How long (wall s) a publisher's DDS subscription count seen > 0 is trusted: the publish calls
+#: and :meth:`Outlets.live` ask rmw again for it only after this (asking per message cost
+#: ~0.75 µs each, 17 000-36 000 times in an integrated run).  A subscriber that leaves meanwhile
+#: costs a publish nobody takes.  A count of 0 is never kept: it is asked again every time, so a
+#: subscriber that has just matched (a respawned node's, a late foreign controller's) is served
+#: from the next message on, as without the cache.
 COUNT_REFRESH_S = 0.05
 
 
@@ -41,16 +42,22 @@ class Outlets:
         self.sinks: dict[str, Sink] = {}
         self.flushes: list[Callable[[], None]] = []   # called after every publish call
         self._latched = frozenset(spec.name for spec in specs if spec.qos.transient_local)
-        self._counts: dict[str, int] = {}     # topic -> DDS subscriptions, as of _counted_at
-        self._counted_at = -float("inf")
+        self._subscribed: set[str] = set()    # topics seen with a DDS subscriber since _seen_since
+        self._seen_since = -float("inf")
 
-    def subscription_counts(self) -> dict[str, int]:
-        """DDS subscriptions per topic, asked of rmw at most every :data:`COUNT_REFRESH_S`."""
+    def _dds_wanted(self, name: str) -> bool:
+        """A DDS subscriber takes ``name``: trusted for :data:`COUNT_REFRESH_S` once seen, a
+        zero asked again every time."""
         now = time.monotonic()
-        if now - self._counted_at > COUNT_REFRESH_S:
-            self._counts = {name: pub.get_subscription_count() for name, pub in self.pubs.items()}
-            self._counted_at = now
-        return self._counts
+        if now - self._seen_since > COUNT_REFRESH_S:
+            self._subscribed.clear()
+            self._seen_since = now
+        if name in self._subscribed:
+            return True
+        if self.pubs[name].get_subscription_count() > 0:
+            self._subscribed.add(name)
+            return True
+        return False
 
     def connect(self, topic: str, sink: Sink) -> None:
         """Hand every message of ``topic`` (one of :attr:`pubs`) to ``sink`` as it is published;
@@ -81,14 +88,13 @@ class Outlets:
     def live(self, spec: TopicSpec) -> bool:
         """Someone takes ``spec``: a local sink or a DDS subscriber (a tick's optional topics are
         built only then)."""
-        return spec.name in self.sinks or self.subscription_counts()[spec.name] > 0
+        return spec.name in self.sinks or self._dds_wanted(spec.name)
 
     def publish(self, msgs: Iterable[tuple[TopicSpec, bytes]]) -> None:
         """Publish a tick's ``(topic, CDR bytes)`` pairs: to the local sinks (then their flushes),
         and to DDS unless a sink is all that takes a volatile topic.  The sinks come first, so a
         stream to the bag writer has a tick before any node can answer it."""
         sinks, pubs, latched = self.sinks, self.pubs, self._latched
-        counts = self.subscription_counts() if sinks else None
         dds = []
         for spec, data in msgs:
             name = spec.name
@@ -97,7 +103,7 @@ class Outlets:
                 dds.append((name, data))
                 continue
             sink(data)
-            if name in latched or counts[name] > 0:
+            if name in latched or self._dds_wanted(name):
                 dds.append((name, data))
         for flush in self.flushes:
             flush()

@@ -29,6 +29,10 @@ from .rotations import rot_zyx
 from .waves import SeaState, frequency_band
 
 EULER_GAMMA = 0.5772156649
+#: Fewest zero up-crossings for which :func:`response_statistics` gives the largest amplitude
+#: (σ √(2 ln N) is the large-N asymptote of the Rayleigh maximum; below ~3 peaks it means
+#: nothing and γ_E/√(2 ln N) diverges at N = 1)
+MIN_CROSSINGS = 3.0
 
 
 def _point_mass(m: float, r) -> np.ndarray:
@@ -128,7 +132,7 @@ class ResponseStatistics:
     m2: float               # (unit)² (rad/s)²
     zero_crossing_period: float   # s, T_z = 2π √(m0/m2)
     crossings: float        # N = duration / T_z
-    expected_max: float     # σ √(2 ln N): the mode of the largest amplitude of N
+    expected_max: float     # σ √(2 ln N): the mode (most probable) of the largest of N amplitudes; nan for N < 3
     mean_max: float         # σ (√(2 ln N) + γ_E / √(2 ln N)): its mean
 
     @property
@@ -149,7 +153,10 @@ def response_statistics(transfer, omega, spectrum, duration: float) -> ResponseS
         return ResponseStatistics(0.0, 0.0, 0.0, math.nan, 0.0, 0.0, 0.0)
     tz = 2.0 * math.pi * math.sqrt(m0 / m2)
     n = duration / tz
-    c = math.sqrt(2.0 * math.log(max(n, 1.0 + 1e-12)))
+    if n < MIN_CROSSINGS:        # the asymptotic largest-of-N formulas need many peaks
+        return ResponseStatistics(sigma=sigma, m0=m0, m2=m2, zero_crossing_period=tz, crossings=n,
+                                  expected_max=math.nan, mean_max=math.nan)
+    c = math.sqrt(2.0 * math.log(n))
     return ResponseStatistics(sigma=sigma, m0=m0, m2=m2, zero_crossing_period=tz, crossings=n,
                               expected_max=sigma * c, mean_max=sigma * (c + EULER_GAMMA / c))
 
