@@ -23,6 +23,7 @@ import pytest
 from revolt_sim_node.model import ShipCraneModel, Simulation, load_params, warm_up
 from revolt_sim_node.model import kernel as K
 from revolt_sim_node.model.rotations import rot_zyx
+from revolt_sim_node.model.seakeeping import point_mass
 from revolt_sim_node.model.cummins import load_cummins
 from revolt_sim_node.model.waves import SeaState, WaveField
 
@@ -44,7 +45,7 @@ def setup():
     # seakeeping axes, M_sk = J⁻ᵀ M_b J⁻¹ (η̇ = J ν), and every weight at its height there
     eq = Simulation(p, joints=PARKED, wire_length=WIRE, hydrodynamics="cummins", hydro=h).ship_pose
     Jinv = np.linalg.inv(K.seakeeping_jacobian(eq, model.P))
-    M_b = model.mass_matrix(PARKED)[0:6, 0:6] + _point_mass(p.spreader.mass, tip)
+    M_b = model.mass_matrix(PARKED)[0:6, 0:6] + point_mass(p.spreader.mass, tip)
     M = Jinv.T @ M_b @ Jinv
     R0 = rot_zyx(*eq[3:6])
     g = p.environment.gravity
@@ -60,16 +61,6 @@ def setup():
     for i in (0, 1, 5):
         k[i] = (M[i, i] + h.added_mass[i, i]) * (2 * math.pi / RESTRAINT_PERIOD) ** 2
     return p, h, M, C + np.diag(k), k
-
-
-def _point_mass(m, r):
-    S = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
-    out = np.zeros((6, 6))
-    out[0:3, 0:3] = m * np.eye(3)
-    out[0:3, 3:6] = -m * S
-    out[3:6, 0:3] = m * S
-    out[3:6, 3:6] = -m * S @ S
-    return out
 
 
 def _time_domain(setup, period, heading, settle=SETTLE):

@@ -35,7 +35,7 @@ EULER_GAMMA = 0.5772156649
 MIN_CROSSINGS = 3.0
 
 
-def _point_mass(m: float, r) -> np.ndarray:
+def point_mass(m: float, r) -> np.ndarray:
     """6×6 rigid-body mass (kg, kg m, kg m²) about the origin of a point mass m at r (m)."""
     x, y, z = (float(c) for c in r)
     S = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
@@ -74,7 +74,7 @@ def linear_ship(params: ModelParams, hydro: CumminsHydrodynamics, joints=None, w
     s, g = params.ship, params.environment.gravity
     C = np.array(hydro.buoyancy_stiffness, dtype=float)
     if joints is None:
-        M = _point_mass(s.mass, s.cog_body)
+        M = point_mass(s.mass, s.cog_body)
         M[3:6, 3:6] += s.inertia_cog
         pose = np.array([0.0, 0.0, ORIGIN_ABOVE_WATER, 0.0, 0.0, 0.0])
         C[3, 3] -= s.mass * g * s.cog_body[2]
@@ -88,7 +88,7 @@ def linear_ship(params: ModelParams, hydro: CumminsHydrodynamics, joints=None, w
         G, _ = K.crane_frames(q, model.P)
         tip = G[2]
         Jinv = np.linalg.inv(K.seakeeping_jacobian(pose, model.P))
-        M_b = model.mass_matrix(q)[0:6, 0:6] + _point_mass(params.spreader.mass, tip)
+        M_b = model.mass_matrix(q)[0:6, 0:6] + point_mass(params.spreader.mass, tip)
         M = Jinv.T @ M_b @ Jinv
         R0 = rot_zyx(*pose[3:6])
         for m, r in [(s.mass, s.cog_body)] + list(zip(params.crane.link_masses, G[3:6])) + [(params.spreader.mass, tip)]:
