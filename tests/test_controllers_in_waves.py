@@ -102,7 +102,7 @@ def _graph_run(tmp_path, *extra: str):
 
 
 @pytest.mark.slow
-@pytest.mark.graph
+@pytest.mark.lockstep
 def test_integrated_waves_through_the_graph_lands_and_holds_the_spreader_still(tmp_path):
     """The §8.5 job in integrated_waves' sea through the node graph: lands within 5 cm, impact
     ≤ 0.3 m/s, no HOLD; the hanging spreader's 3-D wave motion (sway-compensation window) is
@@ -121,7 +121,7 @@ def test_integrated_waves_through_the_graph_lands_and_holds_the_spreader_still(t
 
 
 @pytest.mark.slow
-@pytest.mark.graph
+@pytest.mark.lockstep
 def test_integrated_waves_at_hs_2_lands_within_10_cm_or_holds_with_a_reason(tmp_path):
     out, m, run = _graph_run(tmp_path, "--hs", "2.0")
     states = [s for _, s in run.fsm]

@@ -21,7 +21,7 @@ import pytest
 from bags.compare import compare_bags
 from helpers.digests import REFERENCE, RUNS, digests, headless_bag, machine
 
-pytestmark = [pytest.mark.slow, pytest.mark.graph]  # four graph runs and four headless runs: ~1 min
+pytestmark = [pytest.mark.slow, pytest.mark.lockstep]  # four in-process graph runs and four headless runs: ~1 min
 
 
 @pytest.fixture(scope="module")

@@ -215,7 +215,7 @@ def test_a_bad_job_is_refused_before_anything_moves_with_the_reason(tmp_path, ed
     assert words in str(exc.value) and str(path) in str(exc.value)
 
 
-@pytest.mark.graph
+@pytest.mark.lockstep
 def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path, capsys):
     """The job's plumbing in the graph (the twistlocks' request a lockstep input of the simulator,
     the FSM and the ballast node on the job's inputs): one move in-process gives the job's

@@ -84,7 +84,7 @@ def test_report_has_every_row_and_the_why(reproduction):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave", "wire_lowering-improved-noheave"])
-@pytest.mark.graph
+@pytest.mark.lockstep
 def test_graph_bag_and_headless_bag_give_the_same_metrics(tmp_path, run_id):
     """The real recorded path (node graph + recorder) and the headless bag agree — also for
     a thesis-mode winch run, which checks that every node gets the run's controller mode,

@@ -109,7 +109,7 @@ def test_the_load_holds_its_slot_yaw_while_the_crane_slews(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.graph
+@pytest.mark.lockstep
 def test_the_node_graph_runs_the_rotator_like_the_headless_loop(tmp_path):
     """The real nodes (loading_run --in-process) of sway_y with the rotator record the same bytes
     as the headless loop on every topic: the simulator node decodes the fourth name, the crane
