@@ -180,10 +180,13 @@ class RecordingSession:
 
     def _release(self, up_to_ns: Optional[int]) -> None:
         heap = self._heap
+        if not heap or (up_to_ns is not None and heap[0][0] > up_to_ns):
+            return                 # the common case of a message inside the window: nothing due
+        pop, emit = heapq.heappop, self._emit
         while heap and (up_to_ns is None or heap[0][0] <= up_to_ns):
-            log_ns, cid, _, data = heapq.heappop(heap)
+            log_ns, cid, _, data = pop(heap)
             self._released_ns = log_ns
-            self._emit(log_ns, cid, data)
+            emit(log_ns, cid, data)
 
     def _emit(self, log_ns: int, cid: int, data: bytes, publish_ns: Optional[int] = None) -> None:
         index = log_ns // self.chunk_period_ns

@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import io
 import os
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Union
 
 import yaml
+from mcap.records import MessageIndex
 from mcap.writer import CompressionType, IndexType, Writer
 
 from bags.errors import BagWriteError
@@ -106,6 +108,64 @@ class _Totals:
     sequences: dict[int, int] = field(default_factory=dict)
 
 
+class _FastMessages:
+    """``mcap.writer.Writer.add_message`` for a chunked writer without its per-message objects:
+    the same Message record bytes into the same chunk buffer, the same message index entry and
+    the same statistics (mcap 1.x; ``tests/test_bag_files.py`` checks the file is byte for byte
+    the library's).  The library's path builds a record object and writes six small pieces
+    with a seek back per message (~5 µs; a recorded integrated run writes ~36 000), which the bag
+    writer's process spends while the graph runs."""
+
+    __slots__ = ("stats", "chunk")
+    #: opcode, record length, channel id, sequence, log time, publish time (MCAP Message record)
+    HEADER = struct.Struct("<BQHIQQ")
+    OPCODE = 0x05
+    FIXED = 22        # bytes of the record's fields before the data
+
+    def __init__(self, stats, chunk) -> None:
+        self.stats, self.chunk = stats, chunk
+
+    @classmethod
+    def of(cls, writer: Writer) -> "Optional[_FastMessages]":
+        """The fast path for ``writer``, or None where its internals are not mcap 1.x's (the
+        library's own ``add_message`` is then used)."""
+        stats = getattr(writer, "_Writer__statistics", None)
+        chunk = getattr(writer, "_Writer__chunk_builder", None)
+        buffer = getattr(getattr(chunk, "record_writer", None), "_buffer", None)
+        if (stats is None or chunk is None or not isinstance(buffer, io.BytesIO)
+                or not all(hasattr(stats, a) for a in ("message_count", "message_start_time", "message_end_time",
+                                                       "channel_message_counts"))
+                or not all(hasattr(chunk, a) for a in ("num_messages", "message_start_time", "message_end_time",
+                                                       "message_indices"))):
+            return None
+        return cls(stats, chunk)
+
+    def add(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int) -> None:
+        stats, chunk = self.stats, self.chunk
+        if stats.message_count == 0:
+            stats.message_start_time = log_time
+        elif log_time < stats.message_start_time:
+            stats.message_start_time = log_time
+        if log_time > stats.message_end_time:
+            stats.message_end_time = log_time
+        stats.channel_message_counts[channel_id] += 1
+        stats.message_count += 1
+        if chunk.num_messages == 0:
+            chunk.message_start_time = log_time
+        elif log_time < chunk.message_start_time:
+            chunk.message_start_time = log_time
+        if log_time > chunk.message_end_time:
+            chunk.message_end_time = log_time
+        buffer = chunk.record_writer._buffer    # the builder makes a new one per chunk
+        index = chunk.message_indices.get(channel_id)
+        if not index:
+            index = chunk.message_indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+        index.records.append((log_time, buffer.tell()))
+        chunk.num_messages += 1
+        buffer.write(self.HEADER.pack(self.OPCODE, self.FIXED + len(data), channel_id, sequence, log_time, publish_time))
+        buffer.write(data)
+
+
 class BagWriter:
     """Write a ROS 2 MCAP bag: ``add_topic`` -> ``write`` ... -> ``close``.
 
@@ -133,6 +193,7 @@ class BagWriter:
                             enable_crcs=True)
         self._mcap.start(profile="ros2", library=LIBRARY)
         self._file.flush()
+        self._fast = _FastMessages.of(self._mcap)
         self._schemas: dict[str, int] = {}
         self.channels: dict[int, ChannelInfo] = {}
         self._by_topic: dict[str, int] = {}
@@ -194,15 +255,26 @@ class BagWriter:
         tot = self._totals
         seq = tot.sequences[channel_id]
         tot.sequences[channel_id] = seq + 1
-        self._mcap.add_message(channel_id=channel_id, log_time=log_time_ns, data=data,
-                               publish_time=log_time_ns if publish_time_ns is None
-                               else publish_time_ns, sequence=seq & 0xFFFFFFFF)
+        publish = log_time_ns if publish_time_ns is None else publish_time_ns
+        if self._fast is not None:
+            self._fast.add(channel_id, log_time_ns, data, publish, seq & 0xFFFFFFFF)
+        else:
+            self._mcap.add_message(channel_id=channel_id, log_time=log_time_ns, data=data,
+                                   publish_time=publish, sequence=seq & 0xFFFFFFFF)
         ch.count += 1
-        ch.first_ns = log_time_ns if ch.first_ns is None else min(ch.first_ns, log_time_ns)
-        ch.last_ns = log_time_ns if ch.last_ns is None else max(ch.last_ns, log_time_ns)
+        if ch.first_ns is None:
+            ch.first_ns = ch.last_ns = log_time_ns
+        elif log_time_ns < ch.first_ns:
+            ch.first_ns = log_time_ns
+        elif log_time_ns > ch.last_ns:
+            ch.last_ns = log_time_ns
         tot.count += 1
-        tot.start_ns = log_time_ns if tot.start_ns is None else min(tot.start_ns, log_time_ns)
-        tot.end_ns = log_time_ns if tot.end_ns is None else max(tot.end_ns, log_time_ns)
+        if tot.start_ns is None:
+            tot.start_ns = tot.end_ns = log_time_ns
+        elif log_time_ns < tot.start_ns:
+            tot.start_ns = log_time_ns
+        elif log_time_ns > tot.end_ns:
+            tot.end_ns = log_time_ns
         tot.chunk_bytes += len(data) + MESSAGE_OVERHEAD
         tot.chunk_messages += 1
 

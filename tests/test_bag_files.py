@@ -341,6 +341,27 @@ def test_same_run_twice_gives_identical_files(tmp_path):
     assert a.read_bytes() == b.read_bytes()
 
 
+def test_the_writers_fast_message_path_writes_the_mcap_librarys_bytes(tmp_path, monkeypatch):
+    """bags.writer._FastMessages (the Message records written straight into the mcap writer's
+    chunk) against the library's own ``Writer.add_message``: the same samples give the same
+    file, byte for byte (chunks, message indexes, statistics, summary, CRCs); and the fast path
+    was taken (mcap 1.x's internals found)."""
+    import bags.writer as W
+    taken = []
+    real = W._FastMessages.of
+
+    def spy(writer):
+        fast = real(writer)
+        taken.append(fast is not None)
+        return fast
+    monkeypatch.setattr(W._FastMessages, "of", staticmethod(spy))
+    fast = record(tmp_path / "fast" / "run.mcap", seed=3)
+    monkeypatch.setattr(W._FastMessages, "of", staticmethod(lambda writer: None))
+    library = record(tmp_path / "library" / "run.mcap", seed=3)
+    assert taken == [True]
+    assert fast.read_bytes() == library.read_bytes()
+
+
 def test_summary_counts_and_rates(bag):
     s = BagReader(bag).summary()
     assert s.complete and s.error is None
