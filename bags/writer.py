@@ -142,20 +142,14 @@ class _FastMessages:
 
     def add(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int) -> None:
         stats, chunk = self.stats, self.chunk
-        if stats.message_count == 0:
-            stats.message_start_time = log_time
-        elif log_time < stats.message_start_time:
-            stats.message_start_time = log_time
-        if log_time > stats.message_end_time:
-            stats.message_end_time = log_time
+        # the file's and the chunk's time span (each starts at its first message)
+        for span, first in ((stats, stats.message_count == 0), (chunk, chunk.num_messages == 0)):
+            if first or log_time < span.message_start_time:
+                span.message_start_time = log_time
+            if log_time > span.message_end_time:
+                span.message_end_time = log_time
         stats.channel_message_counts[channel_id] += 1
         stats.message_count += 1
-        if chunk.num_messages == 0:
-            chunk.message_start_time = log_time
-        elif log_time < chunk.message_start_time:
-            chunk.message_start_time = log_time
-        if log_time > chunk.message_end_time:
-            chunk.message_end_time = log_time
         buffer = chunk.record_writer._buffer    # the builder makes a new one per chunk
         index = chunk.message_indices.get(channel_id)
         if not index:
@@ -262,19 +256,11 @@ class BagWriter:
             self._mcap.add_message(channel_id=channel_id, log_time=log_time_ns, data=data,
                                    publish_time=publish, sequence=seq & 0xFFFFFFFF)
         ch.count += 1
-        if ch.first_ns is None:
-            ch.first_ns = ch.last_ns = log_time_ns
-        elif log_time_ns < ch.first_ns:
-            ch.first_ns = log_time_ns
-        elif log_time_ns > ch.last_ns:
-            ch.last_ns = log_time_ns
+        ch.first_ns = log_time_ns if ch.first_ns is None else min(ch.first_ns, log_time_ns)
+        ch.last_ns = log_time_ns if ch.last_ns is None else max(ch.last_ns, log_time_ns)
         tot.count += 1
-        if tot.start_ns is None:
-            tot.start_ns = tot.end_ns = log_time_ns
-        elif log_time_ns < tot.start_ns:
-            tot.start_ns = log_time_ns
-        elif log_time_ns > tot.end_ns:
-            tot.end_ns = log_time_ns
+        tot.start_ns = log_time_ns if tot.start_ns is None else min(tot.start_ns, log_time_ns)
+        tot.end_ns = log_time_ns if tot.end_ns is None else max(tot.end_ns, log_time_ns)
         tot.chunk_bytes += len(data) + MESSAGE_OVERHEAD
         tot.chunk_messages += 1
 
