@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import shutil
 import subprocess
 from collections.abc import Iterator
@@ -26,6 +27,12 @@ import pytest
 from msgs_py import ros_env
 
 ros_env.apply_ros_env(ros_env.isolated_ros_env())
+
+# A suite started from a background job (`make test &`) inherits SIGINT ignored, and so would
+# every child it starts: the tests that stop a sweep, a run or the recorder with Ctrl-C would
+# see it ignored, as it rightly is there.  The tests are the interactive user: SIGINT handled.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: what a test that starts a ROS graph runs in a child process: the project's entry scripts and
 #: ``python -m`` modules that join a graph (the launcher, the nodes, the recorder and the

@@ -263,8 +263,8 @@ def test_an_external_scheduler_gives_the_same_table(reference, scenario_file, tm
 @pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(scenario_file, tmp_path):
     """Ctrl-C after the first finished case keeps the finished ones and exits 130; the same
-    command runs the rest.  12 cases on one worker: with 4, a loaded machine (the other pytest
-    worker) once finished them all before the signal was handled."""
+    command runs the rest (12 cases on one worker; tests/conftest.py gives the suite SIGINT's
+    default handling even when it was started from a background job)."""
     out = tmp_path / "interrupted"
     cases = 12
     cmd = [sys.executable, "-m", "revolt_sim_node.runs.sweep", "run", "--scenario", str(scenario_file),
