@@ -129,16 +129,15 @@ class _FastMessages:
     def of(cls, writer: Writer) -> "Optional[_FastMessages]":
         """The fast path for ``writer``, or None where its internals are not mcap 1.x's (the
         library's own ``add_message`` is then used)."""
-        stats = getattr(writer, "_Writer__statistics", None)
-        chunk = getattr(writer, "_Writer__chunk_builder", None)
-        buffer = getattr(getattr(chunk, "record_writer", None), "_buffer", None)
-        if (stats is None or chunk is None or not isinstance(buffer, io.BytesIO)
-                or not all(hasattr(stats, a) for a in ("message_count", "message_start_time", "message_end_time",
-                                                       "channel_message_counts"))
-                or not all(hasattr(chunk, a) for a in ("num_messages", "message_start_time", "message_end_time",
-                                                       "message_indices"))):
+        try:
+            stats, chunk = writer._Writer__statistics, writer._Writer__chunk_builder
+            fields = (stats.message_count, stats.message_start_time, stats.message_end_time,
+                      stats.channel_message_counts, chunk.num_messages, chunk.message_start_time,
+                      chunk.message_end_time, chunk.message_indices)
+            buffer = chunk.record_writer._buffer
+        except AttributeError:
             return None
-        return cls(stats, chunk)
+        return cls(stats, chunk) if fields and isinstance(buffer, io.BytesIO) else None
 
     def add(self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int) -> None:
         stats, chunk = self.stats, self.chunk

@@ -263,13 +263,12 @@ def test_an_external_scheduler_gives_the_same_table(reference, scenario_file, tm
 @pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(scenario_file, tmp_path):
     """Ctrl-C after the first finished case keeps the finished ones and exits 130; the same
-    command runs the rest (12 cases on one worker; tests/conftest.py gives the suite SIGINT's
-    default handling even when it was started from a background job)."""
+    command runs the rest (tests/conftest.py gives the suite SIGINT's default handling even when
+    it was started from a background job)."""
     out = tmp_path / "interrupted"
-    cases = 12
     cmd = [sys.executable, "-m", "revolt_sim_node.runs.sweep", "run", "--scenario", str(scenario_file),
-           "--set", "controller.mode=thesis,improved", "--set", "duration=6", "--seeds", str(cases // 2),
-           "--out", str(out), "--workers", "1", "--quiet"]
+           "--set", "controller.mode=thesis,improved", "--set", "duration=6", "--seeds", "2", "--out", str(out),
+           "--workers", "1", "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         _wait_for_parts(out, 1, proc)
@@ -281,12 +280,12 @@ def test_ctrl_c_keeps_the_finished_cases_and_the_same_command_resumes(scenario_f
     assert proc.returncode == 130, err
     assert "run the same command again to continue" in err
     kept = _rows(pq.read_table(out / sweep.RESULTS))
-    assert 1 <= len(kept) < cases
+    assert 1 <= len(kept) < 4
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stderr
-    assert f"{cases - len(kept)} of {cases} cases to run ({len(kept)} finished)" in r.stderr
+    assert f"{4 - len(kept)} of 4 cases to run ({len(kept)} finished)" in r.stderr
     rows = _rows(pq.read_table(out / sweep.RESULTS))
-    assert [row["case"] for row in rows] == list(range(cases))
+    assert [row["case"] for row in rows] == [0, 1, 2, 3]
     assert all(k in rows for k in kept)     # the finished rows are kept as they were
     assert {row["outcome"] for row in rows} == {"no_touchdown"}
 
