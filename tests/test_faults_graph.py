@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -112,8 +113,30 @@ def _resume_until_accepted(lis, seconds: float) -> list:
         lis.until(lambda: False, 0.5)
     return replies
 
+#: wall s a restarted crane controller has to be heard (measured here: 2-6 s)
+RESTART_WAIT = 45.0
+#: s of sim time of the killed-crane run: (RUN_DURATION - 5 s) / 9 ≈ 110 s of held wall time,
+#: more than two restarts' 2 x RESTART_WAIT
+RUN_DURATION = 1000.0
+
+
+def _why_not_resumed(replies, restarted, restarted_log: Path, run_dir: Path, sim_time: float) -> str:
+    """What a failed RESUME leaves to go on: the replies, whether the restarted node still
+    runs, and the tails of its log and of the simulator's."""
+    def tail(path: Path, n: int = 15) -> str:
+        return "\n".join(path.read_text(errors="replace").splitlines()[-n:]) if path.exists() else "(no log)"
+    last = [r.message for r in replies if r][-3:]
+    return (f"{len(replies)} RESUME calls up to sim time {sim_time:.1f} s, the last replies {last}; the restarted crane_control_node "
+            f"{'runs' if restarted.poll() is None else f'exited with code {restarted.returncode}'}; its log:\n"
+            f"{tail(restarted_log)}\nrevolt_sim_node's log:\n{tail(run_dir / 'revolt_sim_node.log')}")
+
+
 def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_context, domain_id):
-    proc, bag, run_dir = launch(tmp_path, domain_id, "--keep-going", "--duration", "200",
+    # --duration: while the crane is lost the simulator stops waiting for it and the held graph
+    # runs at ~9x real time (measured: 41 s of sim time in the 4.5 s wall a restart takes here);
+    # the run must not reach its end before the restarted node is heard on a slower machine
+    # (with 200 s it ended ~20 s of wall after the kill, and RESUME was refused to the end)
+    proc, bag, run_dir = launch(tmp_path, domain_id, "--keep-going", "--duration", str(RUN_DURATION),
                                 "--command-timeout", "1.0")
     lis = Listener(ros_context)
     restarted = None
@@ -123,11 +146,29 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
         os.kill(int((run_dir / "crane_control_node.pid").read_text()), signal.SIGKILL)
         assert lis.until(lambda: lis.state == "HOLD", 30), f"no HOLD after the kill (state {lis.state})"
         t_hold_seen = lis.t
-        restarted = subprocess.Popen([sys.executable, "-m", "crane_control_node.node", "--ros-args", "--params-file",
-                                      str(run_dir / "params.yaml")], env=ros_env.isolated_ros_env(domain_id),
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        replies = _resume_until_accepted(lis, 90)      # refused until the simulator hears the new node
-        assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
+        # restarted by hand, as a user would; heard within 2-6 s here.  Once (CI, 2026-12-17) a
+        # restarted node was not heard in 90 s for a reason its discarded output did not tell: a
+        # second restart is allowed, and the first one's log is then reported as a warning
+        replies, first = [], None
+        for attempt, seconds in enumerate((RESTART_WAIT, RESTART_WAIT)):
+            restarted_log = tmp_path / f"restarted_crane_control_node_{attempt}.log"
+            with open(restarted_log, "wb") as log:
+                restarted = subprocess.Popen([sys.executable, "-m", "crane_control_node.node", "--ros-args", "--params-file",
+                                              str(run_dir / "params.yaml")], env=ros_env.isolated_ros_env(domain_id),
+                                             stdout=log, stderr=subprocess.STDOUT)
+            t_restart = time.monotonic()
+            replies += _resume_until_accepted(lis, seconds)      # refused until the simulator hears the new node
+            if replies[-1] is not None and replies[-1].success:
+                break
+            first = _why_not_resumed(replies, restarted, restarted_log, run_dir, lis.t)
+            restarted.kill()
+            restarted.wait(20)
+        print(f"RESUME accepted {time.monotonic() - t_restart:.1f} s (wall) after the restart, {len(replies)} calls, "
+              f"sim time {t_hold_seen:.1f} -> {lis.t:.1f} s")
+        assert replies[-1] is not None and replies[-1].success, \
+            f"first restart: {first}\nsecond restart: {_why_not_resumed(replies, restarted, restarted_log, run_dir, lis.t)}"
+        if first is not None:
+            warnings.warn(f"the first restarted crane_control_node was not heard in {RESTART_WAIT:g} s: {first}")
         assert any(r is not None and not r.success and "crane commands" in r.message for r in replies[:-1]), \
             "RESUME must be refused while the crane's commands are missing"
         code, out, err = finish(proc)
@@ -168,8 +209,10 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
     moving = [j for j in joints if stopped[0] <= messages.time_to_seconds(j.header.stamp) <= t_resume
               and np.any(np.array(j.velocity))]
     assert not moving, "a joint moved while the crane controller was dead or the FSM held"
-    after = [s.state for s in status if s.t > t_back]
-    assert after.index("CRANE_TRANSPORT") < after.index("WIRE_CONTROL") < len(after) - after[::-1].index("STANDBY")
+    # after the HOLD (not after t_back, which the recorder's late match can put past the RESUME:
+    # measured once, the new node's first recorded command 14 s of sim time into the transport)
+    after = [s.state for s in status if s.t > t_hold]
+    assert after[0] == "HOLD" and after.index("CRANE_TRANSPORT") < after.index("WIRE_CONTROL") < len(after) - after[::-1].index("STANDBY")
     print(f"controller dead at t = {t_dead:.2f} s; joints stopped at {stopped[0]:.2f} s, HOLD at {t_hold:.2f} s; "
           f"new node's first command at {t_back:.2f} s")
 
