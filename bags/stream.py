@@ -60,12 +60,13 @@ class FrameReader:
                 break
             self.buf += data
         frames, buf, at = [], self.buf, 0
-        while len(buf) - at >= 4:
-            (n,) = struct.unpack_from("<I", buf, at)
-            if len(buf) - at - 4 < n:
-                break
-            frames.append(pickle.loads(bytes(buf[at + 4:at + 4 + n])))
-            at += 4 + n
+        with memoryview(buf) as view:         # frames unpickled in place (no copy of each)
+            while len(buf) - at >= 4:
+                (n,) = struct.unpack_from("<I", buf, at)
+                if len(buf) - at - 4 < n:
+                    break
+                frames.append(pickle.loads(view[at + 4:at + 4 + n]))
+                at += 4 + n
         del buf[:at]
         return frames
 

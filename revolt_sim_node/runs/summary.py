@@ -215,7 +215,13 @@ class SummaryTap:
     bag (:func:`summary_from_bag`), so every engine computes the summary the same way.
 
     Phase start times are the ``since`` of each new state on ``/fsm/status`` (the sim time
-    the FSM entered it, independent of ``/clock``)."""
+    the FSM entered it, independent of ``/clock``).
+
+    :meth:`put` only keeps the bytes; they are decoded when the series are first needed
+    (:meth:`summary`, :meth:`job_clearance`, pickling).  The summary is an end-of-run product:
+    during a multi-process run the writer's process that holds the tap shares two cores with
+    the four nodes, and decoding there per message cost about a third of its work over the
+    stepping (py-spy); at the end the cores are free."""
 
     TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name,
               T.WINCH_STATE.name, T.CRANE_JOINT_STATES.name, T.TWISTLOCK_STATE.name)
@@ -232,9 +238,34 @@ class SummaryTap:
         # a job's clearance (runs.clearance_report): per tick, stamps and values
         self._series = {k: (array("d"), array("d")) for k in ("ship", "yaw", "joints", "poses", "locks", "fsm")}
         self._state_names: dict = {}     # FSM state name -> its code in the "fsm" series
+        self._pending: list = []         # (topic, bytes) put but not decoded yet
+        self._wanted = frozenset(self.TOPICS)
+
+    #: messages kept undecoded at most (~15 MB; ~3.5 min of simulated time at an integrated
+    #: run's ~6 tap messages per 20 ms tick): an integrated run (~12 500) decodes at the end, a
+    #: long soak in batches of this, its memory bounded
+    MAX_PENDING = 65536
 
     def put(self, topic: str, data: bytes) -> None:
-        """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`)."""
+        """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`): kept, decoded
+        with the rest when the series are first needed."""
+        if topic not in self._wanted:
+            return
+        self._pending.append((topic, data))
+        if len(self._pending) >= self.MAX_PENDING:
+            self._decode_pending()
+
+    def _decode_pending(self) -> None:
+        pending, self._pending = self._pending, []
+        for topic, data in pending:
+            self._take(topic, data)
+
+    def __getstate__(self) -> dict:
+        self._decode_pending()
+        return self.__dict__
+
+    def _take(self, topic: str, data: bytes) -> None:
+        """Decode one message of ``topic`` into the series."""
         if topic == T.CONTAINER_POSES.name:
             self._poses = [data]
             pa = decode_pose_array(data)
@@ -296,6 +327,7 @@ class SummaryTap:
         container poses."""
         from .clearance_report import job_clearance
 
+        self._decode_pending()
         n_c = len(getattr(scenario, "containers", ()) or ())
         if not n_c or not len(self._series["poses"][0]):
             return None
@@ -330,6 +362,7 @@ class SummaryTap:
 
     def summary(self, scenario, model_params, *, wall_time=math.nan, end_time=None, profile=None) -> RunSummary:
         """The summary, the series cut at ``end_time`` (s; completion + settle)."""
+        self._decode_pending()
         (t_s, v_s), (t_t, v_t), (t_o, v_o) = (
             (np.frombuffer(self._rows[n][0].tobytes(), float), np.frombuffer(self._rows[n][1].tobytes(), float).reshape(-1, 3))
             for n in (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name))
