@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test test-fast bench clean
+.PHONY: demo test test-fast bench clean bytecode
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -14,23 +14,30 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test,plot,hydro]'
 	touch $(STAMP)
 
-demo: $(STAMP)
+# the project's byte code, compiled once and kept: an environment that sets PYTHONDONTWRITEBYTECODE
+# (this machine's does) otherwise makes every process compile every project module at import, and
+# a run starts six (importing the four nodes: 0.80 s from source, 0.62 s from byte code); up to
+# date it takes ~0.2 s
+bytecode: $(STAMP)
+	@PYTHONDONTWRITEBYTECODE= $(PY) -m compileall -q -x '/(\.venv|node_modules|\.git)/' . > /dev/null
+
+demo: $(STAMP) bytecode
 	$(VENV)/bin/loading_run --scenario integrated
 
 # the whole suite: the tests that start no ROS graph on two workers (pytest-xdist, a test file
 # to a worker), then, alone, the tests marked `graph` or `serial` (node graphs, real-time pacing,
 # wall-clock waits: another worker's CPU made them late, 2 of 4 fresh-clone runs red when the
 # whole suite ran on two); tests/conftest.py fails a graph test that is not marked
-test: $(STAMP)
+test: $(STAMP) bytecode
 	$(PY) -m pytest -q -n 2 --dist loadfile -m "not graph and not serial"
 	$(PY) -m pytest -q -m "graph or serial"
 
 # the edit loop: the same split without the tests marked `slow`
-test-fast: $(STAMP)
+test-fast: $(STAMP) bytecode
 	$(PY) -m pytest -q -n 2 --dist loadfile -m "not slow and not graph and not serial"
 	$(PY) -m pytest -q -m "(graph or serial) and not slow"
 
-bench: $(STAMP)
+bench: $(STAMP) bytecode
 	$(PY) -m bench
 
 clean:
