@@ -23,13 +23,7 @@ def main(argv=None) -> int:
     argv = list(argv if argv is not None else sys.argv[1:])
     tap_file = Path(argv[3])
     tap = SummaryTap()
-    wanted = frozenset(SummaryTap.TOPICS)
-    put = tap.put
-
-    def on_canonical(topic: str, data: bytes) -> None:
-        if topic in wanted:
-            put(topic, data)
-    code = serve(argv[:3], on_canonical)
+    code = serve(argv[:3], tap.put)     # the tap keeps its own topics' bytes and ignores the rest
     tmp = tap_file.with_name(tap_file.name + ".tmp")
     with open(tmp, "wb") as fh:
         pickle.dump(tap, fh, protocol=pickle.HIGHEST_PROTOCOL)

@@ -225,6 +225,7 @@ class SummaryTap:
 
     TOPICS = (T.SPREADER_ODOM.name, T.CRANE_TIP.name, T.SHIP_ODOM.name, T.FSM_STATUS.name, T.CONTAINER_POSES.name,
               T.WINCH_STATE.name, T.CRANE_JOINT_STATES.name, T.TWISTLOCK_STATE.name)
+    _WANTED = frozenset(TOPICS)
 
     def __init__(self):
         self._rows = {n: (array("d"), array("d")) for n in self.TOPICS[:3]}   # stamps; x, y, z per row
@@ -239,7 +240,6 @@ class SummaryTap:
         self._series = {k: (array("d"), array("d")) for k in ("ship", "yaw", "joints", "poses", "locks", "fsm")}
         self._state_names: dict = {}     # FSM state name -> its code in the "fsm" series
         self._pending: list = []         # (topic, bytes) put but not decoded yet
-        self._wanted = frozenset(self.TOPICS)
 
     #: messages kept undecoded at most (~15 MB; ~3.5 min of simulated time at an integrated
     #: run's ~6 tap messages per 20 ms tick): an integrated run (~12 500) decodes at the end, a
@@ -249,7 +249,7 @@ class SummaryTap:
     def put(self, topic: str, data: bytes) -> None:
         """One message of ``topic`` (ignored unless it is one of :attr:`TOPICS`): kept, decoded
         with the rest when the series are first needed."""
-        if topic not in self._wanted:
+        if topic not in self._WANTED:
             return
         self._pending.append((topic, data))
         if len(self._pending) >= self.MAX_PENDING:
