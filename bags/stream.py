@@ -22,6 +22,7 @@ import pickle
 import socket
 import struct
 import sys
+import time
 import uuid
 from typing import Any, Optional
 
@@ -100,19 +101,35 @@ def streamed_topics(outlets: Any) -> list[str]:
             if not spec.qos.transient_local and spec.owner == outlets.owner]
 
 
-class BagStream:
-    """The client end of a node's stream (see the module docstring)."""
+#: How long (wall s) a node started with :data:`ENV` set waits for the writer to listen
+#: (:func:`connect_from_env`): the launcher starts the writer and the nodes at once, and on a
+#: loaded machine a node can reach its connect before the writer has bound its socket (seen
+#: with two runs starting together on 2 cores: "Connection refused", the node exited).
+CONNECT_WAIT_S = 10.0
 
-    def __init__(self, address: str) -> None:
+
+class BagStream:
+    """The client end of a node's stream (see the module docstring).  ``connect_wait_s``: how
+    long to retry a connection the writer refuses (it is not listening yet)."""
+
+    def __init__(self, address: str, connect_wait_s: float = 0.0) -> None:
         self._encode = encode_frame
         self.address = address
-        self.sock: Optional[socket.socket] = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        try:
-            self.sock.connect(_sockaddr(address))
-        except OSError as exc:
-            self.sock.close()
-            self.sock = None
-            raise OSError(exc.errno, f"cannot connect to the bag writer at {address}: {exc.strerror}") from None
+        deadline = time.monotonic() + connect_wait_s
+        while True:
+            self.sock: Optional[socket.socket] = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            try:
+                self.sock.connect(_sockaddr(address))
+                break
+            except OSError as exc:
+                self.sock.close()
+                self.sock = None
+                if isinstance(exc, (ConnectionRefusedError, FileNotFoundError)) and time.monotonic() < deadline:
+                    time.sleep(0.05)
+                    continue
+                waited = f" (for {connect_wait_s:g} s)" if connect_wait_s > 0.0 else ""
+                raise OSError(exc.errno, f"cannot connect to the bag writer at {address}{waited}: "
+                                         f"{exc.strerror}") from None
         self._batch: list = []
         self._outlets: list = []
         self.sent = 0                  # messages written to the socket
@@ -169,11 +186,18 @@ class BagStream:
 
 def connect_from_env(node: Any) -> Optional[BagStream]:
     """The node's stream if the launcher asked for one (:data:`ENV` set) and the node has
-    :class:`~msgs_py.ros.outlets.Outlets`; None otherwise."""
+    :class:`~msgs_py.ros.outlets.Outlets`; None otherwise.  A writer that does not listen
+    within :data:`CONNECT_WAIT_S` (it died: a killed recorder) is said once on stderr and the
+    node goes on without a stream, its topics on DDS (the launcher's recorder subscribes to
+    those of a node whose stream never attached)."""
     address = os.environ.get(ENV)
     outlets = getattr(node, "outlets", None)
     if not address or outlets is None:
         return None
-    stream = BagStream(address)
+    try:
+        stream = BagStream(address, connect_wait_s=CONNECT_WAIT_S)
+    except OSError as exc:
+        print(f"{exc}; this node's topics go to DDS", file=sys.stderr, flush=True)
+        return None
     stream.attach(outlets)
     return stream

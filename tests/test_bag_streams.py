@@ -149,6 +149,40 @@ def test_a_stream_to_a_dead_writer_says_so_and_hands_its_topics_back(tmp_path, c
 def test_a_stream_to_no_writer_is_a_clear_error():
     with pytest.raises(OSError, match="cannot connect to the bag writer at @revolt-bag-"):
         BagStream(new_address())
+    with pytest.raises(OSError, match=r"cannot connect to the bag writer at @revolt-bag-\S+ \(for 0.2 s\)"):
+        BagStream(new_address(), connect_wait_s=0.2)
+
+
+def test_a_node_that_connects_before_the_writer_listens_waits_for_it():
+    """The launcher starts the writer and the nodes at once: a node's connect may come first."""
+    import threading
+    from bags.stream import listen_socket
+    address = new_address()
+    listener = []
+    timer = threading.Timer(0.3, lambda: listener.append(listen_socket(address)))
+    timer.start()
+    try:
+        stream = BagStream(address, connect_wait_s=5.0)
+        assert stream.sock is not None
+        stream.close()
+    finally:
+        timer.join()
+        for sock in listener:
+            sock.close()
+
+
+def test_a_node_whose_writer_never_listens_goes_on_without_a_stream(monkeypatch, capsys):
+    """A writer that is gone (a killed recorder, then a respawned node): no stream, a clear
+    line on stderr, the node's topics on DDS."""
+    import bags.stream as bag_stream
+
+    class _Node:
+        outlets = object()
+    monkeypatch.setenv(bag_stream.ENV, new_address())
+    monkeypatch.setattr(bag_stream, "CONNECT_WAIT_S", 0.2)
+    assert bag_stream.connect_from_env(_Node()) is None
+    err = capsys.readouterr().err
+    assert "cannot connect to the bag writer at @revolt-bag-" in err and "topics go to DDS" in err
 
 
 @pytest.mark.slow

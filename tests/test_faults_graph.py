@@ -146,9 +146,11 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
         os.kill(int((run_dir / "crane_control_node.pid").read_text()), signal.SIGKILL)
         assert lis.until(lambda: lis.state == "HOLD", 30), f"no HOLD after the kill (state {lis.state})"
         t_hold_seen = lis.t
-        # restarted by hand, as a user would; heard within 2-6 s here.  Once (CI, 2026-12-17) a
-        # restarted node was not heard in 90 s for a reason its discarded output did not tell: a
-        # second restart is allowed, and the first one's log is then reported as a warning
+        # restarted by hand, as a user would; heard within 2-6 s here.  Twice (CI, 2026-12-17) a
+        # restarted node was never heard: with Fast DDS's shared-memory transport a SIGKILLed
+        # process's successor can stay deaf (msgs_py.ros_env.FASTDDS_PROFILE, which now leaves it
+        # out).  Should another cause appear, a second restart is allowed and the first one's
+        # log is then reported as a warning
         replies, first = [], None
         for attempt, seconds in enumerate((RESTART_WAIT, RESTART_WAIT)):
             restarted_log = tmp_path / f"restarted_crane_control_node_{attempt}.log"
@@ -439,12 +441,22 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     assert joints and not any(np.any(np.array(j.velocity)) for j in joints)
 
     # nothing of the respawned node is lost to discovery (it streams to the bag as the first did):
-    # its commands are in the bag from one the simulator revived its input with, every tick to the end
+    # its commands are in the bag from the tick the simulator revived its input at (the tick it
+    # heard the new node's first command in), every tick to the end.  Not from the new node's
+    # first command on: until the revival the held graph does not wait for the new node and runs
+    # ~9x real time (a tick per ~2 ms), so the node's first, slow ticks fall behind and it may
+    # skip one there (its KEEP_LAST 10 readers overwrite old ticks, and StampSync drops a tick a
+    # newer complete one overtook: CI once had 60.36, 60.38, 60.40, 60.44).  From the revival on
+    # the simulator waits for every one of its commands (lockstep)
     watchdog = [(t, e) for t, m in _stamped(bag, T.WATCHDOG) for e in messages.command_watchdog_to_numpy(m)]
     t_revived = next(e.since for t, e in watchdog if t > t_dead and e.name == who and not e.lost)
     assert hold.t < t_back <= t_revived + 1e-9 < t_resume
-    back = np.array([t for t in cmds if t >= t_back])
-    assert np.allclose(np.diff(back), DT)
+    back = np.array([t for t in cmds if t >= t_revived - 1e-9])
+    steps = np.diff(back)
+    assert back.size and abs(back[0] - t_revived) < 1e-9 and np.allclose(steps, DT), (
+        f"the respawned node's commands from its revival at t = {t_revived:.2f} s: first in the bag at "
+        f"{back[0] if back.size else float('nan'):.2f} s, holes after "
+        f"{[round(float(t), 2) for t in back[:-1][~np.isclose(steps, DT)]]} (its first at {t_back:.2f} s)")
 
     # RESUME continued the job: the hoist, then the loaded transport the run ended in
     after = [s.state for i, s in enumerate(status) if s.t >= t_resume and status[i - 1].state != s.state]
