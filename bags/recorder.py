@@ -38,6 +38,7 @@ from bags.recording import RecordingSession
 from bags.recording_process import SessionProcess
 from bags.rosnode import StopFlag, make_executor, private_context
 from bags.writer import BagWriter
+from msgs_py import ros_env
 from msgs_py import topics as tp
 from msgs_py.cdr import normalize
 from msgs_py.errors import CdrError
@@ -312,6 +313,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args, ros_args = parser.parse_known_args(argv)
     path = args.output or default_bag_path()
     stop = StopFlag().install()
+    ros_env.die_with_parent()          # loading_run's bag_record child: a SIGTERM (the bag finalised) when it dies
     try:
         with private_context(ros_args or None, args.domain_id) as ctx:
             recorder = Recorder(ctx, path, args.topics, discover=args.discover)

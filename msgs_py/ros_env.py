@@ -134,6 +134,33 @@ def apply_ros_env(env: Mapping[str, str]) -> int:
     return int(env.get("ROS_DOMAIN_ID", "0"))
 
 
+#: Set by the launcher in its children's environment: its pid (:func:`die_with_parent`).
+PARENT_PID_ENV = "REVOLT_DIE_WITH_PARENT"
+
+
+def die_with_parent(environ: Mapping[str, str] | None = None) -> bool:
+    """In a child of the launcher (:data:`PARENT_PID_ENV` set): get SIGTERM when the launcher
+    dies (Linux ``prctl(PR_SET_PDEATHSIG)``), so a killed launcher leaves no node behind.
+    Called by the child itself at its start, not in a ``preexec_fn``: the launcher has DDS
+    threads, and Python code between fork and exec in a threaded process can deadlock (a lock
+    another thread held at the fork, e.g. the loader's in the ``dlopen`` of ``ctypes.CDLL``),
+    hanging the child and the launcher's ``Popen`` with it.  A launcher already gone by then
+    (the child was reparented) gets the signal at once.  Returns whether it was set."""
+    import ctypes
+    import signal
+    pid = (os.environ if environ is None else environ).get(PARENT_PID_ENV, "")
+    if not pid.isdigit():
+        return False
+    try:
+        if ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM)) != 0:   # 1: PR_SET_PDEATHSIG
+            return False
+    except (OSError, AttributeError):
+        return False
+    if os.getppid() != int(pid):
+        os.kill(os.getpid(), signal.SIGTERM)
+    return True
+
+
 def domain_id_from_env(environ: Mapping[str, str] | None = None) -> int:
     """Return ``ROS_DOMAIN_ID`` of ``environ`` (default ``os.environ``) as int, 0 if unset."""
     value = (os.environ if environ is None else environ).get("ROS_DOMAIN_ID", "") or "0"

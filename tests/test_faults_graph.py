@@ -26,7 +26,7 @@ from msgs_py.ros import message_class, messages, qos_profile, service_class
 from msgs_py.ros.runtime import make_executor
 
 from helpers.jobs import one_move
-from helpers.ros import spin_until
+from helpers.ros import process_gone, spin_until
 
 pytestmark = [pytest.mark.slow, pytest.mark.graph]  # every test drives loading_run as a multi-process graph
 
@@ -472,3 +472,27 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
           f"{max(np.abs(np.array(j.velocity)).max() for j in joints):.1e} rad/s; "
           f"respawned node's first command at {t_back:.2f} s, its input revived at {t_revived:.2f} s")
 
+
+
+def test_a_killed_launcher_takes_its_nodes_with_it(tmp_path, ros_context, domain_id):
+    """SIGKILL loading_run mid-run: every node it started gets SIGTERM (each asked for it at its
+    start, msgs_py.ros_env.die_with_parent) and ends; nothing is left running on the domain."""
+    proc, _, run_dir = launch(tmp_path, domain_id, "--no-bag", "--duration", "600")
+    lis = Listener(ros_context)
+    pids: dict = {}
+    try:
+        assert lis.until(lambda: lis.t >= 1.0 or proc.poll() is not None, 90), "the run did not reach t = 1 s"
+        pids = {p.stem: int(p.read_text()) for p in run_dir.glob("*.pid")}
+        assert {"revolt_sim_node", "crane_control_node", "winch_node", "fsm_node"} <= set(pids), pids
+        proc.kill()
+        proc.wait(10)
+        left = [name for name, pid in pids.items() if not process_gone(pid, 10.0)]
+        assert not left, f"still running 10 s after the launcher was killed: {left}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for pid in pids.values():
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass

@@ -13,7 +13,7 @@ import os
 import sys
 from typing import Callable
 
-from msgs_py import ros_env  # noqa: F401
+from msgs_py import ros_env
 
 EXECUTORS = ("events", "single")
 
@@ -47,6 +47,7 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
+    ros_env.die_with_parent()          # started by loading_run: end with it
     rclpy.init(args=sys.argv if args is None else args)
     node = None
     stream = None

@@ -14,8 +14,8 @@ The FSM's state changes are printed with their reasons (HOLD says why).
 """
 from __future__ import annotations
 
-import ctypes
 import math
+import os
 import pickle
 import signal
 import subprocess
@@ -23,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+from msgs_py import ros_env
 from msgs_py import topics as T
 from msgs_py.codecs import decode_fsm_status, encode_empty, encode_time
 from msgs_py.ros import message_class, qos_profile
@@ -116,15 +117,6 @@ class MonitorNode(Node):
         return ""
 
 
-def _die_with_parent() -> None:
-    """In the child: get SIGTERM when the launcher dies (Linux prctl PR_SET_PDEATHSIG), so a
-    killed launcher leaves no orphan nodes behind."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))
-    except (OSError, AttributeError):
-        pass
-
-
 class Child:
     """One child process (a node, or the recorder) with its log and pid files in ``run_dir``."""
 
@@ -136,8 +128,10 @@ class Child:
         self._spawn()
 
     def _spawn(self) -> None:
-        self.proc = subprocess.Popen(self.argv, env=self.env, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True, preexec_fn=_die_with_parent)
+        # the child asks for SIGTERM at the launcher's death itself (ros_env.die_with_parent): no
+        # preexec_fn, which is not safe in this threaded process
+        self.proc = subprocess.Popen(self.argv, env=dict(self.env, **{ros_env.PARENT_PID_ENV: str(os.getpid())}),
+                                     stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
         (self.run_dir / f"{self.name}.pid").write_text(f"{self.proc.pid}\n")
 
     def restart(self) -> None:

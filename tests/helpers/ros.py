@@ -13,3 +13,17 @@ def spin_until(executor: object, done: Callable[[], bool], timeout_s: float = 5.
             return False
         executor.spin_once(timeout_sec=0.05)  # type: ignore[attr-defined]
     return True
+
+
+def process_gone(pid: int, within_s: float) -> bool:
+    """``pid`` has exited (or is a zombie its new parent has not reaped yet) within ``within_s`` s."""
+    deadline = time.monotonic() + within_s
+    while time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                if f.read().rsplit(")", 1)[1].split()[0] == "Z":
+                    return True
+        except OSError:
+            return True
+        time.sleep(0.05)
+    return False
