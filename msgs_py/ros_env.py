@@ -23,27 +23,12 @@ from collections.abc import Mapping, MutableMapping
 DOMAIN_ID_MIN = 1
 DOMAIN_ID_MAX = 101
 
-#: Fast DDS profile of every participant of a run (:func:`isolated_ros_env`): the UDPv4
-#: transport on the loopback interface only (discovery by unicast to 127.0.0.1, up to 32
-#: participants; no multicast) and no shared-memory transport.  rmw_fastrtps' own
-#: ``LOCALHOST`` range always adds Fast DDS's shared-memory transport, and Fast DDS 2.14 (this
-#: Jazzy) can leave a restarted process deaf there (eProsima/Fast-DDS#5053, #5469, open; the
-#: likely mechanism, as PR #4728 describes it: the SIGKILLed process's successor re-creates
-#: its port's segment while the others go on writing into the old one).  A run's restarted
-#: crane controller was never heard, twice on CI and once here.  Loopback UDP costs ~0.04 ms
-#: more per round trip (0.34 vs 0.31 ms) and keeps no such state between processes.
-FASTDDS_PROFILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fastdds_localhost.xml")
-
-#: Variables that decide whom a process can discover, and how.
+#: Variables that decide whom a process can discover.
 DISCOVERY_VARS = (
     "ROS_DOMAIN_ID",
     "ROS_AUTOMATIC_DISCOVERY_RANGE",
     "ROS_STATIC_PEERS",
     "ROS_LOCALHOST_ONLY",
-    "FASTRTPS_DEFAULT_PROFILES_FILE",
-    "RMW_FASTRTPS_USE_QOS_FROM_XML",
-    "FASTDDS_BUILTIN_TRANSPORTS",
-    "SKIP_DEFAULT_XML",
 )
 
 
@@ -94,25 +79,19 @@ def isolated_ros_env(domain_id: int | None = None,
                      base: Mapping[str, str] | None = None) -> dict[str, str]:
     """Return a copy of ``base`` (default ``os.environ``) set up for an isolated ROS graph.
 
-    Discovery and data are restricted to this machine's loopback interface (the Fast DDS
-    profile :data:`FASTDDS_PROFILE`, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT`` so
-    that rmw_fastrtps takes it as it is; the deprecated ``ROS_LOCALHOST_ONLY`` and any other
-    Fast DDS transport setting are removed), static peers are cleared, and the domain id is
-    ``domain_id`` or a random one, so that tests and runs on a shared machine neither hear nor
-    disturb other graphs.  A node started with rmw's plain ``LOCALHOST`` range in the same
-    domain still joins (over loopback UDP, which both sides have).  Pass the result as
-    ``env=`` to child processes, or apply it to this process with :func:`apply_ros_env`
-    before ``rclpy.init``.
+    Discovery is restricted to this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``; the
+    deprecated ``ROS_LOCALHOST_ONLY`` is removed), static peers are cleared, and the domain id
+    is ``domain_id`` or a random one, so that tests and runs on a shared machine neither hear
+    nor disturb other graphs.  Pass the result as ``env=`` to child processes, or apply it to
+    this process with :func:`apply_ros_env` before ``rclpy.init``.
     """
     env = dict(os.environ if base is None else base)
     if domain_id is None:
         domain_id = random_domain_id()
     if not 0 <= domain_id <= 232:
         raise ValueError(f"ROS domain id {domain_id} outside 0..232")
-    for key in ("ROS_LOCALHOST_ONLY", "RMW_FASTRTPS_USE_QOS_FROM_XML", "FASTDDS_BUILTIN_TRANSPORTS", "SKIP_DEFAULT_XML"):
-        env.pop(key, None)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
-    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = FASTDDS_PROFILE
+    env.pop("ROS_LOCALHOST_ONLY", None)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_STATIC_PEERS"] = ""
     env["ROS_DOMAIN_ID"] = str(domain_id)
     ensure_ament_prefix(env)

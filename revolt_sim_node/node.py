@@ -14,10 +14,10 @@ Parameters: ``scenario`` (name or path), ``model_params`` (YAML override of the 
 ``realtime``, ``duration`` (s, 0 = the scenario's), ``target`` ([x, y, z], empty = the
 scenario's), ``markers_every`` (ticks between ``/visualization/markers``),
 ``lockstep_inputs`` (which commands a tick waits for), ``command_timeout`` (s of wall
-time a lockstep tick waits for a command before it counts as missed; with the start gate,
-also how long a command topic nobody publishes is waited for once the gate is open:
-the run then starts without it), ``start_timeout``
-(the same for an input that has not answered any tick yet: start-up grace), ``watchdog_ticks``
+time a lockstep tick waits for a command before it counts as missed), ``start_timeout``
+(the same for an input that has not answered any tick yet: start-up grace; with the start
+gate, also how long a command topic nobody publishes is waited for once the gate is open:
+the run then starts without it), ``watchdog_ticks``
 (consecutive missed ticks after which the simulator holds that actuator itself),
 ``wave_hs``, ``wave_tp``, ``wave_heading``, ``wave_seed`` (unset: the scenario's; override its
 ``sea_state`` as ``loading_run --hs --tp --heading --seed`` do, DESIGN §9),
@@ -193,12 +193,16 @@ class RevoltSimNode(Node):
         publishers and received the latched target before tick 0, or a deterministic
         lockstep run starts a few ticks late (or waits on the watchdog)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
-        if missing and self._gate_open and self._gated and time.monotonic() - self._gate_since > self.command_timeout:
+        # start_timeout, not command_timeout: the launcher opens the gate once *it* has matched
+        # every publisher, and this node's own match of one can come over a second later
+        # (discovery is not symmetric: seen 1.5 s, where a 1 s wait started the run without the
+        # crane controller and its watchdog held the job at t = 0.2 s)
+        if missing and self._gate_open and self._gated and time.monotonic() - self._gate_since > self.start_timeout:
             # the launcher opened the gate without them (it waited start_timeout for an external
             # node that never came): start without; no tick-0 grace, the watchdog holds them
             self._absent = set(missing)
             for n in missing:
-                self._diagnose("WARN", f"nothing publishes {COMMAND_TOPICS[n].name} {self.command_timeout:g} s after "
+                self._diagnose("WARN", f"nothing publishes {COMMAND_TOPICS[n].name} {self.start_timeout:g} s after "
                                        f"the start gate opened: starting without {_OWNERS[n]}")
             missing = []
         if not self._gate_open:

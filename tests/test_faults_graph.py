@@ -120,15 +120,18 @@ RESTART_WAIT = 45.0
 RUN_DURATION = 1000.0
 
 
-def _why_not_resumed(replies, restarted, restarted_log: Path, run_dir: Path, sim_time: float) -> str:
-    """What a failed RESUME leaves to go on: the replies, whether the restarted node still
-    runs, and the tails of its log and of the simulator's."""
+def _why_not_resumed(replies, node: str, state: str, restarted_log: Path, run_dir: Path, sim_time: float) -> str:
+    """What a failed RESUME leaves to go on: the replies, whether the restarted ``node`` still
+    runs (``state``), and the tails of its log and of the simulator's."""
     def tail(path: Path, n: int = 15) -> str:
         return "\n".join(path.read_text(errors="replace").splitlines()[-n:]) if path.exists() else "(no log)"
     last = [r.message for r in replies if r][-3:]
-    return (f"{len(replies)} RESUME calls up to sim time {sim_time:.1f} s, the last replies {last}; the restarted crane_control_node "
-            f"{'runs' if restarted.poll() is None else f'exited with code {restarted.returncode}'}; its log:\n"
-            f"{tail(restarted_log)}\nrevolt_sim_node's log:\n{tail(run_dir / 'revolt_sim_node.log')}")
+    return (f"{len(replies)} RESUME calls up to sim time {sim_time:.1f} s, the last replies {last}; the restarted {node} "
+            f"{state}; its log:\n{tail(restarted_log)}\nrevolt_sim_node's log:\n{tail(run_dir / 'revolt_sim_node.log')}")
+
+
+def _popen_state(proc) -> str:
+    return "runs" if proc.poll() is None else f"exited with code {proc.returncode}"
 
 
 def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_context, domain_id):
@@ -146,11 +149,11 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
         os.kill(int((run_dir / "crane_control_node.pid").read_text()), signal.SIGKILL)
         assert lis.until(lambda: lis.state == "HOLD", 30), f"no HOLD after the kill (state {lis.state})"
         t_hold_seen = lis.t
-        # restarted by hand, as a user would; heard within 2-6 s here.  Twice (CI, 2026-12-17) a
-        # restarted node was never heard: with Fast DDS's shared-memory transport a SIGKILLed
-        # process's successor can stay deaf (msgs_py.ros_env.FASTDDS_PROFILE, which now leaves it
-        # out).  Should another cause appear, a second restart is allowed and the first one's
-        # log is then reported as a warning
+        # restarted by hand, as a user would; heard within 2-6 s here.  A restarted controller was
+        # never heard twice (once on CI, 2026-12-17, and once here in the respawn test below: its
+        # log empty, the graph held).  The likely cause is Fast DDS 2.14's shared-memory transport,
+        # where a SIGKILLed process's successor can stay deaf (eProsima/Fast-DDS#5053, #5469).  A
+        # second restart is allowed, and the first one's log is then reported as a warning
         replies, first = [], None
         for attempt, seconds in enumerate((RESTART_WAIT, RESTART_WAIT)):
             restarted_log = tmp_path / f"restarted_crane_control_node_{attempt}.log"
@@ -162,13 +165,14 @@ def test_killed_crane_controller_holds_then_resumes_after_restart(tmp_path, ros_
             replies += _resume_until_accepted(lis, seconds)      # refused until the simulator hears the new node
             if replies[-1] is not None and replies[-1].success:
                 break
-            first = _why_not_resumed(replies, restarted, restarted_log, run_dir, lis.t)
+            first = _why_not_resumed(replies, "crane_control_node", _popen_state(restarted), restarted_log, run_dir, lis.t)
             restarted.kill()
             restarted.wait(20)
         print(f"RESUME accepted {time.monotonic() - t_restart:.1f} s (wall) after the restart, {len(replies)} calls, "
               f"sim time {t_hold_seen:.1f} -> {lis.t:.1f} s")
-        assert replies[-1] is not None and replies[-1].success, \
-            f"first restart: {first}\nsecond restart: {_why_not_resumed(replies, restarted, restarted_log, run_dir, lis.t)}"
+        assert replies[-1] is not None and replies[-1].success, (
+            f"first restart: {first}\nsecond restart: "
+            f"{_why_not_resumed(replies, 'crane_control_node', _popen_state(restarted), restarted_log, run_dir, lis.t)}")
         if first is not None:
             warnings.warn(f"the first restarted crane_control_node was not heard in {RESTART_WAIT:g} s: {first}")
         assert any(r is not None and not r.success and "crane commands" in r.message for r in replies[:-1]), \
@@ -334,9 +338,10 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
     box = next(c for c in scenario.containers if c.id == "C1")
     box_index = [c.id for c in scenario.containers].index("C1")
     hook_mass = model.spreader.mass + box.mass                  # kg, spreader + C1
-    # --command-timeout 1: the one tick that waits for the dead node waits 1 s of wall time, not 2
+    # --command-timeout 1: the one tick that waits for the dead node waits 1 s of wall time, not 2;
+    # --duration: the held graph runs ~9x real time, and a second respawn must not outlast the run
     proc, bag, run_dir = launch(tmp_path, domain_id, "--scenario", str(path), "--respawn", node, "--respawn-delay",
-                                str(RESPAWN_DELAY), "--command-timeout", "1.0")
+                                str(RESPAWN_DELAY), "--command-timeout", "1.0", "--duration", str(RUN_DURATION + 1000.0))
     lis = Listener(ros_context)
     try:
         assert lis.until(lambda: lis.state == "HOIST" or proc.poll() is not None, 300), f"no HOIST (state {lis.state})"
@@ -348,8 +353,18 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
         t_hold_seen = lis.t
         refused = lis.call_resume()        # the node is dead (its respawn RESPAWN_DELAY s away): its fault stands
         assert lis.until(lambda: lis.t >= t_hold_seen + HELD or proc.poll() is not None, 120)
-        replies = _resume_until_accepted(lis, 120)     # refused until the simulator hears the respawned node
-        assert replies[-1] is not None and replies[-1].success, [r.message for r in replies if r]
+        replies = _resume_until_accepted(lis, RESTART_WAIT)   # refused until the simulator hears the respawned node
+        first = None
+        if not (replies[-1] is not None and replies[-1].success):
+            # not heard (see the hand restart's test above): kill it, the launcher respawns it once more
+            pid = int((run_dir / f"{node}.pid").read_text())
+            first = _why_not_resumed(replies, node, "runs" if Path(f"/proc/{pid}").exists() else "has exited",
+                                     run_dir / f"{node}.log", run_dir, lis.t)
+            os.kill(pid, signal.SIGKILL)
+            replies += _resume_until_accepted(lis, RESTART_WAIT + RESPAWN_DELAY)
+        assert replies[-1] is not None and replies[-1].success, f"{[r.message for r in replies if r][-3:]}; first respawn: {first}"
+        if first is not None:
+            warnings.warn(f"the first respawned {node} was not heard in {RESTART_WAIT:g} s: {first}")
         assert lis.until(lambda: lis.state == "TRANSPORT_LOADED" or proc.poll() is not None, 300), lis.state
         t_carry = lis.t
         assert lis.until(lambda: lis.t >= t_carry + CARRIED or proc.poll() is not None, 120)

@@ -95,7 +95,7 @@ except KeyboardInterrupt:
 
 def plain_env(domain: int) -> dict:
     """A user's shell in the run's domain: no project variables (no AMENT_PREFIX_PATH)."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS_", "AMENT_", "FASTRTPS_", "FASTDDS_"))}
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS_", "AMENT_"))}
     env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     return env
 

@@ -9,13 +9,8 @@ from helpers.ros import process_gone
 
 
 def test_isolated_env_is_localhost_only_with_random_domain():
-    env = ros_env.isolated_ros_env(base={"ROS_LOCALHOST_ONLY": "1", "ROS_DOMAIN_ID": "0",
-                                         "RMW_FASTRTPS_USE_QOS_FROM_XML": "1", "FASTDDS_BUILTIN_TRANSPORTS": "SHM",
-                                         "FASTRTPS_DEFAULT_PROFILES_FILE": "/elsewhere.xml"})
-    # rmw takes the project's Fast DDS profile as it is (its LOCALHOST range would add shared memory)
-    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
-    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == ros_env.FASTDDS_PROFILE and os.path.isfile(ros_env.FASTDDS_PROFILE)
-    assert "RMW_FASTRTPS_USE_QOS_FROM_XML" not in env and "FASTDDS_BUILTIN_TRANSPORTS" not in env
+    env = ros_env.isolated_ros_env(base={"ROS_LOCALHOST_ONLY": "1", "ROS_DOMAIN_ID": "0"})
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert "ROS_LOCALHOST_ONLY" not in env  # deprecated in Jazzy, warns if set
     assert env["ROS_STATIC_PEERS"] == ""
     assert ros_env.DOMAIN_ID_MIN <= int(env["ROS_DOMAIN_ID"]) <= ros_env.DOMAIN_ID_MAX
@@ -47,50 +42,6 @@ def test_ament_prefix_prepended_once():
 def test_package_import_sets_ament_prefix():
     import msgs_py  # noqa: F401
     assert sys.prefix in os.environ["AMENT_PREFIX_PATH"].split(os.pathsep)
-
-
-PARTICIPANT = r"""
-import os, sys
-import rclpy
-from std_msgs.msg import String
-rclpy.init()
-node = rclpy.create_node("probe")
-node.create_publisher(String, "/probe", 10)
-node.create_subscription(String, "/probe", lambda m: None, 10)
-rclpy.spin_once(node, timeout_sec=0.5)
-inodes = set()
-for fd in os.listdir("/proc/self/fd"):
-    try:
-        link = os.readlink(f"/proc/self/fd/{fd}")
-    except OSError:
-        continue
-    if link.startswith("socket:["):
-        inodes.add(link[8:-1])
-udp = []
-for table in ("/proc/net/udp", "/proc/net/udp6"):
-    with open(table) as f:
-        for line in f.readlines()[1:]:
-            cols = line.split()
-            if cols[9] in inodes:
-                udp.append(cols[1].split(":")[0])
-shm = [line.split()[-1] for line in open("/proc/self/maps") if "/dev/shm/fastrtps" in line]
-print(repr((sorted(set(udp)), len(udp), shm)))
-"""
-
-
-def test_a_participant_of_a_run_talks_over_loopback_udp_only(tmp_path):
-    """What the profile does to a real participant: every UDP socket it opens is bound to
-    127.0.0.1 (``0100007F`` in /proc/net/udp: not reachable from another machine) and it maps
-    no Fast DDS shared-memory segment (the transport a restarted node can be deaf on)."""
-    import subprocess
-    env = ros_env.isolated_ros_env(ros_env.random_domain_id())
-    out = subprocess.run([sys.executable, "-c", PARTICIPANT], env=env, cwd=tmp_path, capture_output=True,
-                         text=True, timeout=60)
-    assert out.returncode == 0, out.stderr
-    import ast
-    addresses, n_sockets, shm = ast.literal_eval(out.stdout.strip().splitlines()[-1])
-    assert n_sockets >= 2 and addresses == ["0100007F"], out.stdout
-    assert shm == [], shm
 
 
 def test_a_child_that_asked_to_die_with_its_parent_does_when_the_parent_is_killed(tmp_path):
