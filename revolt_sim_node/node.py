@@ -195,8 +195,9 @@ class RevoltSimNode(Node):
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
         # start_timeout, not command_timeout: the launcher opens the gate once *it* has matched
         # every publisher, and this node's own match of one can come over a second later
-        # (discovery is not symmetric: seen 1.5 s, where a 1 s wait started the run without the
-        # crane controller and its watchdog held the job at t = 0.2 s)
+        # (discovery is not symmetric: seen 1.5 s with a UDP-only Fast DDS profile that was tried,
+        # where a 1 s wait started the run without the crane controller and its watchdog held the
+        # job at t = 0.2 s)
         if missing and self._gate_open and self._gated and time.monotonic() - self._gate_since > self.start_timeout:
             # the launcher opened the gate without them (it waited start_timeout for an external
             # node that never came): start without; no tick-0 grace, the watchdog holds them

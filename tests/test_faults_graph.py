@@ -358,7 +358,7 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
         if not (replies[-1] is not None and replies[-1].success):
             # not heard (see the hand restart's test above): kill it, the launcher respawns it once more
             pid = int((run_dir / f"{node}.pid").read_text())
-            first = _why_not_resumed(replies, node, "runs" if Path(f"/proc/{pid}").exists() else "has exited",
+            first = _why_not_resumed(replies, node, "has exited" if process_gone(pid, 0.1) else "runs",
                                      run_dir / f"{node}.log", run_dir, lis.t)
             os.kill(pid, signal.SIGKILL)
             replies += _resume_until_accepted(lis, RESTART_WAIT + RESPAWN_DELAY)
@@ -486,7 +486,6 @@ def test_a_controller_killed_mid_hoist_holds_with_the_container_locked_and_safe_
           f"(std {tail[:, 3].std():.1f} N) x the hook's weight; max joint rate from the tick after HOLD "
           f"{max(np.abs(np.array(j.velocity)).max() for j in joints):.1e} rad/s; "
           f"respawned node's first command at {t_back:.2f} s, its input revived at {t_revived:.2f} s")
-
 
 
 def test_a_killed_launcher_takes_its_nodes_with_it(tmp_path, ros_context, domain_id):
