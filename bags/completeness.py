@@ -33,6 +33,11 @@ Topics (the topic table's classes):
 
 A tick topic with no message at all is one this run does not publish (a bag registers every
 topic of the table) and is listed with the unchecked ones.
+
+**Losses.**  A real-time recording writes what its path could not take, per topic, into a
+``recording_losses`` metadata record (:mod:`bags.recording`); any loss there is a problem (the
+bag is not the run even where no tick topic shows a gap: a marker or an event can be the one
+lost).  A lockstep bag has no record: its recorder made the graph wait instead.
 """
 from __future__ import annotations
 
@@ -43,7 +48,7 @@ from typing import Optional, Union
 
 from bags.errors import BagFormatError
 from bags.reader import BagReader
-from bags.recording import stamp_offset
+from bags.recording import parse_losses, stamp_offset
 from msgs_py import topics as T
 
 #: The per-tick topics and the per-tick-while-active ones: the topic table's classes.
@@ -129,6 +134,10 @@ class Completeness:
     last_ns: Optional[int]
     end_source: str                  # where the last tick comes from
     topics: tuple[TopicCompleteness, ...] = field(default_factory=tuple)
+    #: the recording's own account of what it could not take (its ``recording_losses`` record,
+    #: :mod:`bags.recording`): the run's pacing (None: no record, a lockstep bag) and (topic, lost)
+    loss_mode: Optional[str] = None
+    lost: tuple[tuple[str, int], ...] = ()
 
     @property
     def ticks(self) -> int:
@@ -152,7 +161,21 @@ class Completeness:
                        f"bag_info --recover OUT.mcap keeps its complete chunks)")
         for t in self.topics:
             out += t.problems()
+        total = sum(n for _, n in self.lost)
+        if total:
+            out.append(f"the recording lost {total} message{'s' if total != 1 else ''} it could not take in real time "
+                       f"(its recording_losses metadata): " + ", ".join(f"{t} {n}" for t, n in self.lost))
         return out
+
+    def losses_line(self) -> Optional[str]:
+        """``bag_info``'s line of the recording's losses (None: the bag has no such record)."""
+        if self.loss_mode is None:
+            return None
+        if not self.lost:
+            return f"Recording losses:  none ({self.loss_mode} recording)"
+        total = sum(n for _, n in self.lost)
+        return (f"Recording losses:  {total} message{'s' if total != 1 else ''} not recorded ({self.loss_mode}): "
+                + ", ".join(f"{t} {n}" for t, n in self.lost))
 
     @property
     def complete(self) -> bool:
@@ -182,6 +205,9 @@ class Completeness:
                     f"(last tick: {self.end_source}), control period {period}")
         lines = [f"Completeness:      {head}",
                  f"                   closed cleanly: {'yes' if self.closed else 'NO'}"]
+        losses = self.losses_line()
+        if losses is not None:
+            lines.append(losses)
         checked = self.of("tick") + self.of("phase")
         w = max([len(t.topic) for t in checked] + [5])
         for t in checked:
@@ -305,8 +331,11 @@ def check_bag(path: Union[str, Path, BagReader], period_s: Optional[float] = Non
                 sorted((s, n) for s, n in counts.items() if n > 1))))
         else:
             checks.append(TopicCompleteness(t.name, "not checked", t.count))
+    losses = parse_losses(summary.metadata)
+    loss_mode, lost = (None, {}) if losses is None else losses
     return Completeness(summary.path, summary.complete, summary.error, period_ns,
-                        period_source, first_ns, last_ns, end_source, tuple(checks))
+                        period_source, first_ns, last_ns, end_source, tuple(checks),
+                        loss_mode=loss_mode, lost=tuple(sorted((t, n) for t, n in lost.items() if n)))
 
 
 def run_report(path: Union[str, Path], period_s: Optional[float] = None) -> tuple[bool, list[str]]:

@@ -50,8 +50,10 @@ from msgs_py.version import add_version_argument
 IGNORED_TOPICS = frozenset({"/rosout", "/parameter_events"})
 
 
-def _inline_session(path: Path, *, reorder_window_s: float, chunk_period_s: float) -> RecordingSession:
-    return RecordingSession(BagWriter(path), reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
+def _inline_session(path: Path, *, reorder_window_s: float, chunk_period_s: float,
+                    realtime: bool = False) -> RecordingSession:
+    return RecordingSession(BagWriter(path), reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s,
+                            realtime=realtime)
 
 
 def default_bag_path(now: Optional[_dt.datetime] = None) -> Path:
@@ -90,6 +92,9 @@ class Recorder:
         it in :data:`msgs_py.stream.ENV`.  A topic a stream takes is no longer taken from DDS here
         once :meth:`drop_streamed` is called (after the start gate), and is subscribed again
         if that stream ends (a node restarted by hand publishes over DDS).
+    realtime : bool
+        A real-time run: the ``"process"`` writer never makes the run wait; what it cannot take is
+        counted per topic (:mod:`bags.recording_process`) and the bag records its losses.
     """
 
     def __init__(self, node_or_context: Any, path: Union[str, Path],
@@ -97,7 +102,7 @@ class Recorder:
                  discover: bool = False, reorder_window_s: float = 0.2,
                  chunk_period_s: float = 1.0, depth: int = 1000, writer: str = "inline",
                  writer_module: str = "bags.recording_process", writer_args: tuple = (),
-                 listen: Optional[str] = None) -> None:
+                 listen: Optional[str] = None, realtime: bool = False) -> None:
         from rclpy.node import Node
         if isinstance(node_or_context, Node):
             self.node, self._own_node = node_or_context, False
@@ -116,9 +121,11 @@ class Recorder:
             raise ValueError("listen= (node streams) needs writer='process'")
         if self._remote:
             self.session = SessionProcess(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s,
-                                          module=writer_module, extra_args=tuple(writer_args), listen=listen)
+                                          module=writer_module, extra_args=tuple(writer_args), listen=listen,
+                                          realtime=realtime)
         else:
-            self.session = _inline_session(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s)
+            self.session = _inline_session(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s,
+                                           realtime=realtime)
         self._subs: dict[str, Any] = {}
         self._local: set[str] = set()     # topics taken from an in-process node's outlets
         self._outlets: list[tuple[Any, list[str]]] = []   # (outlets, the topics taken from them)
@@ -227,6 +234,11 @@ class Recorder:
     def ready(self) -> bool:
         """The bag is open for writing (a ``"process"`` writer: its child has opened it)."""
         return not self._remote or self.session.ready()
+
+    def failure(self) -> Optional[str]:
+        """Why the bag's writer stopped mid-run (a ``"process"`` writer whose file failed: a full
+        disk), naming the file and the error; None while it records."""
+        return self.session.failure() if self._remote else None
 
     def discover_topics(self) -> list[str]:
         """Subscribe to newly seen topics (one type, at least one publisher); return them."""

@@ -29,6 +29,13 @@ subscriptions, or from a test) and writes them through a :class:`~bags.writer.Ba
   never saw it: ``revolt_sim_node``'s start-up repeat), so without this the bag's t = 0 state
   would appear as many times as discovery took half-seconds, depending on the machine's load.
   A same-stamp message with different bytes is kept (the completeness check reports it).
+* **losses are written down**: in a real-time run (``realtime=True``) the path to the recorder
+  may have to drop a message rather than make the graph wait (:mod:`msgs_py.stream`); what
+  each source reports (:meth:`RecordingSession.add_losses`) goes, per topic, into
+  :attr:`TopicCounters.lost` and into a ``recording_losses`` metadata record (:data:`LOSSES_RECORD`:
+  ``mode``, ``total`` and a count per topic that lost any), which :mod:`bags.completeness` reads.
+  A lockstep bag has no such record (nothing can be lost: the graph waits for the recorder),
+  unless a loss was reported anyway.
 """
 
 from __future__ import annotations
@@ -46,6 +53,8 @@ from msgs_py.msgdef import load_msgdef
 from msgs_py.topics import TICK_TOPICS, Qos
 
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+#: The name of the metadata record of what the recording could not take (see the module docstring).
+LOSSES_RECORD = "recording_losses"
 _STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
 
 
@@ -90,12 +99,14 @@ def read_stamp_ns(data: bytes, offset: int) -> int:
 @dataclass
 class TopicCounters:
     """Per-topic counts of a session: received, written late, malformed (dropped), repeats
-    (re-sends of the previous tick of a per-tick topic: dropped)."""
+    (re-sends of the previous tick of a per-tick topic: dropped), lost (published but never
+    received: the real-time path to the recorder could not take them)."""
 
     received: int = 0
     late: int = 0
     malformed: int = 0
     repeats: int = 0
+    lost: int = 0
 
 
 @dataclass
@@ -122,11 +133,14 @@ class RecordingSession:
         Simulation time (s) per chunk.
     chunk_bytes : int
         Upper bound of uncompressed message bytes per chunk.
+    realtime : bool
+        A real-time run: the bag records its losses (none, or per topic) in any case.
     """
 
     def __init__(self, writer: BagWriter, reorder_window_s: float = 0.2,
-                 chunk_period_s: float = 1.0, chunk_bytes: int = 4 << 20) -> None:
+                 chunk_period_s: float = 1.0, chunk_bytes: int = 4 << 20, realtime: bool = False) -> None:
         self.writer = writer
+        self.realtime = bool(realtime)       # the bag gets its recording_losses record, losses or not
         self.window_ns = int(round(reorder_window_s * 1e9))
         self.chunk_period_ns = max(1, int(round(chunk_period_s * 1e9)))
         self.chunk_bytes = chunk_bytes
@@ -178,6 +192,25 @@ class RecordingSession:
         self._release(self._watermark_ns - self.window_ns)
         return canon
 
+    def add_losses(self, lost: dict[str, int]) -> None:
+        """Count ``lost[topic]`` more messages of each topic as published but not recorded; a
+        topic not registered gets a route (its channel, with no messages) so it is named."""
+        for topic, n in lost.items():
+            if n <= 0:
+                continue
+            if topic not in self.routes:
+                from msgs_py.topics import TOPICS
+                spec = TOPICS.get(topic)
+                if spec is None:
+                    raise BagTopicError(f"losses reported on topic {topic}, which is neither recorded nor in the "
+                                        f"topic table")
+                self.add_topic(topic, spec.type_name, [spec.qos])
+            self.routes[topic].counters.lost += n
+
+    def losses(self) -> dict[str, int]:
+        """topic -> messages lost (only the topics that lost any)."""
+        return {t: r.counters.lost for t, r in self.routes.items() if r.counters.lost}
+
     def flush(self) -> None:
         """Release every held message (end of run)."""
         self._release(None)
@@ -186,7 +219,15 @@ class RecordingSession:
         """Release everything and close the writer (idempotent)."""
         if not self.writer.closed:
             self.flush()
+            lost = self.losses()
+            if self.realtime or lost:
+                self.writer.add_metadata(LOSSES_RECORD, losses_metadata(lost, self.realtime))
             self.writer.close()
+
+    def abandon(self) -> None:
+        """The bag's file failed (a full disk): close it without writing more (:meth:`BagWriter.abandon`)."""
+        self._heap.clear()
+        self.writer.abandon()
 
     @property
     def held(self) -> int:
@@ -216,3 +257,28 @@ class RecordingSession:
             self._chunk_index = max(index, self._chunk_index)
         self.writer.write(cid, max(log_ns, 0), data,
                           None if publish_ns is None else max(publish_ns, 0))
+
+
+def losses_metadata(lost: dict[str, int], realtime: bool) -> dict[str, str]:
+    """The ``recording_losses`` record: ``mode`` (``realtime`` or ``lockstep``), ``total`` and
+    one key per topic that lost messages (its name, which starts with ``/``)."""
+    out = {"mode": "realtime" if realtime else "lockstep", "total": str(sum(lost.values()))}
+    out.update((t, str(n)) for t, n in sorted(lost.items()) if n)
+    return out
+
+
+def parse_losses(metadata: dict[str, dict[str, str]]) -> Optional[tuple[str, dict[str, int]]]:
+    """(mode, topic -> lost) from a bag's metadata records (``BagSummary.metadata``); None when
+    the bag has no ``recording_losses`` record (a lockstep bag, or one of another recorder)."""
+    record = metadata.get(LOSSES_RECORD)
+    if record is None:
+        return None
+    lost = {}
+    for key, value in record.items():
+        if key.startswith("/"):
+            try:
+                lost[key] = int(value)
+            except ValueError:
+                raise BagTopicError(f"{LOSSES_RECORD} metadata: topic {key} has a count {value!r} that is not an "
+                                    f"integer") from None
+    return record.get("mode", "?"), lost

@@ -26,9 +26,26 @@ socket (:mod:`msgs_py.stream`), one per node process, each sending the same ``M`
 a frame per publish call, so a node that dies loses nothing it published — of the topics that
 node alone publishes.  The messages go into the same session (its reorder window orders what
 different processes sent within a few ticks of each other); the bag no longer needs a DDS
-subscription, in another process, for every message of the run.  A child that fails (a disk full, a bad path)
-exits 1 with the error on stderr, which the parent raises as :class:`BagWriteError` at its next
-send or at :meth:`SessionProcess.close`.
+subscription, in another process, for every message of the run.
+
+*Back-pressure and losses.*  Lockstep (the default): every write to the child — the pipe, a
+node's stream — blocks until the child has read it, and the child reads a bounded amount per
+round (:data:`MAX_READ_BYTES` per source) before it writes what it read, so a writer that falls
+behind holds the run's publish calls and the graph runs at its pace: nothing is dropped, nothing
+grows without bound (the merge holds at most :data:`MAX_HELD_FRAMES`, the session's reorder
+window 0.2 s of sim time).  Real time (``realtime=True``, :data:`msgs_py.stream.MODE_ENV` =
+``realtime`` for the child and the nodes): no source waits — the pipe is non-blocking with at
+most :attr:`SessionProcess.MAX_PENDING_BYTES` queued here, the streams likewise in their nodes
+— and a batch that does not fit is counted lost per topic; the counts reach the child in ``L``
+frames and the bag in its ``recording_losses`` metadata (:mod:`bags.recording`), and the final
+counters (:class:`~bags.recording.TopicCounters`.lost) say them to the run.
+
+*A failed write* (a full disk: ``OSError``, or a bad path): the child stops taking frames, closes
+the file without writing more (the chunks written so far stay readable; the bag is not closed
+cleanly and ``bag_info`` says so), prints ``bag_record: <path>: cannot write the bag: <error>``
+on stderr and exits 1.  The parent does not raise in the middle of a publish call:
+:meth:`SessionProcess.failure` says why the writer stopped (the launcher ends the run with it),
+and :meth:`SessionProcess.close` raises it as :class:`BagWriteError`.
 """
 from __future__ import annotations
 
@@ -46,7 +63,8 @@ from pathlib import Path
 from typing import Callable, Optional, Union
 
 from bags.errors import BagError, BagWriteError
-from msgs_py.stream import KIND_MSGS, KIND_TOPIC, FrameReader, encode_msgs, encode_topic
+from msgs_py.stream import (KIND_LOSSES, KIND_MSGS, KIND_TOPIC, MODE_ENV, FrameReader, encode_losses, encode_msgs,
+                            encode_topic)
 from bags.recording import TopicCounters
 
 
@@ -66,24 +84,28 @@ class SessionProcess:
     BATCH = 1024
     #: ... but hold messages at most this long (wall s): what a crash of the run can lose
     MAX_HOLD_S = 0.2
+    #: real time: bytes queued here beyond the pipe's own buffer before a batch is counted lost
+    MAX_PENDING_BYTES = 4 << 20
 
     def __init__(self, path: Union[str, Path], reorder_window_s: float = 0.2,
                  chunk_period_s: float = 1.0, *, module: str = "bags.recording_process",
-                 extra_args: tuple = (), listen: Optional[str] = None) -> None:
+                 extra_args: tuple = (), listen: Optional[str] = None, realtime: bool = False) -> None:
         """``module``: the child's ``python -m`` module (its ``main`` serves :func:`serve`;
         a layer above may add work on the canonical bytes there, e.g. the run's summary
         series), ``extra_args`` its arguments after the session's three; ``listen``: a stream
         address (:func:`msgs_py.stream.new_address`) the child accepts node streams on (removed,
-        with its directory, by :meth:`close`)."""
+        with its directory, by :meth:`close`); ``realtime``: never wait for the child, count what
+        it cannot take (module docstring)."""
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise BagWriteError(f"cannot create bag {self.path}: {exc.strerror}") from None
-        env = None
+        self.realtime = bool(realtime)
+        env = dict(os.environ, **{MODE_ENV: "realtime" if realtime else "lockstep"})
         if listen is not None:
             from msgs_py.stream import ENV
-            env = dict(os.environ, **{ENV: listen})
+            env[ENV] = listen
         self.listen = listen
         #: with node streams the parent sends only the few topics no stream takes: at once, so
         #: they reach the session in step with the streams
@@ -106,6 +128,11 @@ class SessionProcess:
         self._events: list = []           # stream events not yet taken (stream_events)
         self._lines: list[str] = []       # the child's other stdout lines (its final counters)
         self._final: Optional[dict[str, TopicCounters]] = None
+        self._error: Optional[str] = None # why the child stopped (failure)
+        self._pending = bytearray()       # real time: frames the pipe has not taken yet
+        self._lost: dict[str, int] = {}   # real time: topic -> messages not handed to the child
+        if self.realtime:
+            os.set_blocking(self.proc.stdin.fileno(), False)
 
     # -- the session's interface ---------------------------------------------------------
     def add_topic(self, topic: str, type_name: str, qos=()) -> None:
@@ -115,7 +142,14 @@ class SessionProcess:
         self.routes[topic] = _RouteInfo(type_name)
         self._index[topic] = len(self._index)
         self._received[topic] = 0
-        self._send(frame)
+        if self.realtime:              # a topic is never dropped: after what is queued, waiting
+            self._pending += frame
+            os.set_blocking(self.proc.stdin.fileno(), True)
+            rest, self._pending = bytes(self._pending), bytearray()
+            self._send(rest)
+            os.set_blocking(self.proc.stdin.fileno(), False)
+        else:
+            self._send(frame)
 
     def on_message(self, topic: str, data: bytes) -> bytes:
         """Queue one serialized message; returns it as given (normalised in the child)."""
@@ -148,17 +182,41 @@ class SessionProcess:
             self.flush()
 
     def flush(self) -> None:
-        """Send the messages held here to the child."""
+        """Send the messages held here to the child (real time: queue them if they fit, else count
+        them lost)."""
         self._sent = time.monotonic()
-        if self._batch:
-            self._send(encode_msgs(self._batch))   # encoded at once: the list is reused (sink)
-            self._batch.clear()
+        batch = self._batch
+        if not batch:
+            return
+        if self._error is not None:        # the writer stopped: the run is being ended (failure)
+            batch.clear()
+            return
+        frame = encode_msgs(batch)         # encoded at once: the list is reused (sink)
+        if self.realtime:
+            self._pump()
+            if len(self._pending) + len(frame) > self.MAX_PENDING_BYTES:
+                topics = list(self._index)
+                for index, _ in batch:
+                    self._lost[topics[index]] = self._lost.get(topics[index], 0) + 1
+            else:
+                self._pending += frame
+                self._pump()
+        else:
+            self._send(frame)
+        batch.clear()
+
+    def failure(self) -> Optional[str]:
+        """Why the child stopped before :meth:`close` (non-blocking; None while it runs): its last
+        stderr line, e.g. ``bag_record: RUN.mcap: cannot write the bag: No space left on device``."""
+        if self._error is None and self._final is None and self.proc.poll() is not None:
+            self._fail()
+        return self._error
 
     def counters(self) -> dict[str, TopicCounters]:
         """Per-topic counters: received so far; late and malformed too once closed."""
         if self._final is not None:
             return self._final
-        return {t: TopicCounters(received=n) for t, n in self._received.items()}
+        return {t: TopicCounters(received=n, lost=self._lost.get(t, 0)) for t, n in self._received.items()}
 
     def ready(self) -> bool:
         """The child has opened the bag (non-blocking); raises if it failed."""
@@ -216,10 +274,18 @@ class SessionProcess:
         if self._final is not None:
             return
         self._final = self.counters()     # a failure below must not make a second close retry
-        try:
+        if self.realtime:                 # the run's pacing is over: what is held goes, waiting
+            if self._batch and self._error is None:
+                self._pending += encode_msgs(self._batch)
+            self._batch.clear()
+            if self._lost:
+                self._pending += encode_losses({self._index[t]: n for t, n in self._lost.items()})
+            rest, self._pending = bytes(self._pending), bytearray()
+            if self._error is None:
+                os.set_blocking(self.proc.stdin.fileno(), True)
+                self._send(rest)
+        else:
             self.flush()
-        except BagWriteError:
-            pass
         try:
             self.proc.stdin.close()
         except (BrokenPipeError, OSError):
@@ -234,21 +300,46 @@ class SessionProcess:
             remove_address(self.listen)
         lines = self._lines
         if self.proc.returncode != 0 or not lines:
-            raise BagWriteError(f"{self.path}: the bag writer failed: {_last_line(err)}")
+            if self._error is None:
+                self._error = f"{self.path}: the bag writer failed: {_last_line(err)}"
+            raise BagWriteError(self._error)
         self._final = {t: TopicCounters(**c) for t, c in json.loads(lines[-1]).items()}
 
     # -- internals -----------------------------------------------------------------------
     def _send(self, frame: bytes) -> None:
+        """Write ``frame`` to the child, waiting for the pipe (lockstep: the back-pressure); a
+        child that stopped is noted (:meth:`failure`), not raised in a publish call."""
+        if self._error is not None:
+            return
         try:
             self.proc.stdin.write(frame)
             self.proc.stdin.flush()
         except (BrokenPipeError, OSError):
-            self._raise()
+            self._fail()
 
-    def _raise(self) -> None:
+    def _pump(self) -> None:
+        """Real time: write what the pipe takes now, never waiting."""
+        pending = self._pending
+        fd = self.proc.stdin.fileno()
+        while pending and self._error is None:
+            try:
+                n = os.write(fd, pending)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                self._fail()
+                return
+            del pending[:n]
+
+    def _fail(self) -> None:
         self.proc.wait()
         err = self.proc.stderr.read() if self.proc.stderr else b""
-        raise BagWriteError(f"{self.path}: the bag writer stopped (exit {self.proc.returncode}): {_last_line(err)}")
+        self._error = f"{self.path}: the bag writer stopped (exit {self.proc.returncode}): {_last_line(err)}"
+        self._pending.clear()
+
+    def _raise(self) -> None:
+        self._fail()
+        raise BagWriteError(self._error)
 
 
 def _last_line(err: bytes) -> str:
@@ -277,6 +368,11 @@ ROUND_PERIOD_S = 0.01
 #: then orders them) — ~50 s of a four-node integrated run.
 MAX_HELD_FRAMES = 10000
 
+#: Bytes the writer reads from one source per round before it writes what it has (lockstep: the
+#: rest waits in the source's pipe or socket, whose writer then waits in turn — back-pressure,
+#: not a backlog held in this process).
+MAX_READ_BYTES = 1 << 20
+
 #: The writer's niceness increment (``os.nice``): below the run's processes, which it only records.
 NICENESS = 10
 
@@ -304,11 +400,15 @@ def serve(argv: list[str], on_canonical=None) -> int:
     from msgs_py.stream import ENV, listen_socket, peer_credentials, peer_refusal
     from bags.writer import BagWriter
 
+    from msgs_py.stream import stream_mode
+
     path, window, chunk = argv[:3]
     try:
-        session = RecordingSession(BagWriter(path), reorder_window_s=float(window), chunk_period_s=float(chunk))
+        realtime = stream_mode() == "realtime"
+        session = RecordingSession(BagWriter(path), reorder_window_s=float(window), chunk_period_s=float(chunk),
+                                   realtime=realtime)
         listener = listen_socket(os.environ[ENV]) if os.environ.get(ENV) else None
-    except (BagError, OSError) as exc:
+    except (BagError, OSError, ValueError) as exc:
         _say(f"bag_record: {exc}", sys.stderr)
         return 1
     _say("ready")
@@ -319,6 +419,8 @@ def serve(argv: list[str], on_canonical=None) -> int:
     routes = session.routes
 
     def control(frame, reader) -> None:
+        if frame[0] == "losses":       # the source's running totals (FrameReader.losses keeps them)
+            return
         if frame[0] == "stream":       # ("stream", node, [(topic, type, [qos]) …]): a node's stream attached
             for topic, type_name, qos in frame[2]:
                 session.add_topic(topic, type_name, qos)
@@ -353,7 +455,8 @@ def serve(argv: list[str], on_canonical=None) -> int:
     os.set_blocking(stdin_fd, False)
     # the parent (the recorder's own process) declares any topic it found on the graph; a node's
     # stream only its own topics of the table (msgs_py.stream.FrameReader)
-    parent = FrameReader(stdin_fd, "stdin", kinds=KIND_TOPIC + KIND_MSGS, known=None)
+    parent = FrameReader(stdin_fd, "stdin", kinds=KIND_TOPIC + KIND_MSGS + KIND_LOSSES, known=None)
+    sources = [parent]         # every source ever read: their loss totals go into the bag
     streams: dict[int, tuple[socket.socket, FrameReader]] = {}
     refused = 0
     failed: Optional[BagError] = None
@@ -391,6 +494,7 @@ def serve(argv: list[str], on_canonical=None) -> int:
                 if why is None:
                     conn.setblocking(False)
                     streams[conn.fileno()] = (conn, FrameReader(conn.fileno(), "stream"))
+                    sources.append(streams[conn.fileno()][1])
                 else:                  # nothing read from it: nothing of it reaches the bag
                     conn.close()
                     refused += 1
@@ -400,7 +504,7 @@ def serve(argv: list[str], on_canonical=None) -> int:
             # older than what the streams hold by the time they are read), then every stream
             for fd in ([] if parent.eof else [parent.fd]) + list(streams):
                 reader = parent if fd == parent.fd else streams[fd][1]
-                for frame in reader.read_all():
+                for frame in reader.read_all(limit=MAX_READ_BYTES):
                     if frame[0] == "msgs":
                         arrivals += 1
                         heapq.heappush(held, (newest_stamp(frame[1], reader), arrivals, frame[1]))
@@ -424,6 +528,8 @@ def serve(argv: list[str], on_canonical=None) -> int:
                     time.sleep(rest)
     except BagError as exc:
         failed = exc
+    except OSError as exc:         # the bag's file: a full disk, an I/O error
+        failed = _write_failure(path, exc)
     finally:
         for conn, _ in streams.values():
             conn.close()
@@ -434,8 +540,20 @@ def serve(argv: list[str], on_canonical=None) -> int:
             except OSError:
                 pass
         streams.clear()
-        merge(final=True)
-        session.close()
+        lost: dict[str, int] = {}
+        for source in sources:
+            for topic, n in source.losses.items():
+                lost[topic] = lost.get(topic, 0) + n
+        try:
+            if isinstance(failed, _FileFailure):
+                raise failed.error                 # nothing more is written to a file that failed
+            session.add_losses(lost)
+            merge(final=True)
+            session.close()
+        except (BagError, OSError) as exc:
+            if not isinstance(failed, _FileFailure):
+                failed = _write_failure(path, exc) if isinstance(exc, OSError) else (failed or exc)
+            session.abandon()
     if failed is not None:
         _say(f"bag_record: {failed} (the bag keeps what came before)", sys.stderr)
         return 1
@@ -444,6 +562,24 @@ def serve(argv: list[str], on_canonical=None) -> int:
                                                 f"uid than the {MAX_REFUSALS_SAID} said"}))
     _say(json.dumps({t: asdict(c) for t, c in session.counters().items()}))
     return 0
+
+
+class _FileFailure(BagError):
+    """The bag's file could not be written (``error``: the OSError)."""
+
+    def __init__(self, text: str, error: OSError) -> None:
+        super().__init__(text)
+        self.error = error
+
+
+def _write_failure(path: str, exc: OSError) -> _FileFailure:
+    """The one line naming the file and the error: ``RUN.mcap: cannot write the bag: [Errno 28]
+    No space left on device (ENOSPC)``."""
+    import errno as _errno
+    what = exc.strerror or str(exc) or type(exc).__name__
+    code = f"[Errno {exc.errno}] " if exc.errno else ""
+    name = f" ({_errno.errorcode[exc.errno]})" if exc.errno in _errno.errorcode else ""
+    return _FileFailure(f"{path}: cannot write the bag: {code}{what}{name}", exc)
 
 
 def main(argv: Optional[list[str]] = None) -> int:

@@ -191,6 +191,7 @@ class BagWriter:
         self.channels: dict[int, ChannelInfo] = {}
         self._by_topic: dict[str, int] = {}
         self._totals = _Totals()
+        self._metadata: list[tuple[str, dict[str, str]]] = []   # written at close, after rosbag2's
         self.compression = compression
 
     # -- registration -------------------------------------------------------------------------
@@ -320,11 +321,34 @@ class BagWriter:
         # "rosbag2_bagfile_information" key, unlike metadata.yaml) and nothing else.
         self._mcap.add_metadata("rosbag2",
                                 {"serialized_metadata": rosbag2_yaml(self.rosbag2_metadata())})
+        for name, data in self._metadata:
+            self._mcap.add_metadata(name, data)
         self._mcap.finish()
         self._file.flush()
         os.fsync(self._file.fileno())
         self._file.close()
         self._file = None
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """A metadata record (string keys and values) written at :meth:`close`, after the
+        ``rosbag2`` one (a bag without any is byte for byte what it was)."""
+        self._check_open()
+        if name == "rosbag2":
+            raise BagWriteError(f"{self.path}: the rosbag2 metadata record is the writer's own")
+        self._metadata.append((name, {str(k): str(v) for k, v in data.items()}))
+
+    def abandon(self) -> None:
+        """Close the file without writing anything more (its disk is full: a chunk, the summary
+        or the footer would fail too).  What reached the file before stays readable up to the
+        failed write (:class:`~bags.reader.BagReader` reports the bag as not closed cleanly;
+        ``bag_info --recover`` rewrites it).  Idempotent."""
+        f, self._file = self._file, None
+        if f is None:
+            return
+        try:
+            f.close()                 # flushes what it can, and closes the descriptor even if that fails
+        except OSError:
+            pass
 
     @property
     def closed(self) -> bool:

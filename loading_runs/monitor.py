@@ -231,6 +231,8 @@ class GraphRun:
         self._streaming = False           # node processes stream to the bag writer (msgs_py.stream)
         self._ours: list[str] = []        # the run's own nodes (not --without)
         self._done = None
+        self._realtime = bool(params["revolt_sim_node"]["ros__parameters"].get("realtime"))
+        self.bag_failure = ""             # why the bag's writer stopped mid-run (a full disk), naming the file
         self.wall_limit = max(120.0, 10.0 * scenario.duration)   # a hung graph must not hang the caller
 
     # -- start -----------------------------------------------------------------------
@@ -259,12 +261,14 @@ class GraphRun:
             self._streaming = not self.in_process and self.live is None
             listen = None
             if self._streaming:
-                from msgs_py.stream import ENV, new_address
+                from msgs_py.stream import ENV, MODE_ENV, new_address
                 listen = new_address()
-                self.env = dict(self.env, **{ENV: listen})
+                # lockstep: a node's stream waits for a slow writer (the graph slows, nothing is
+                # lost); real time: it never waits and counts what the writer could not take
+                self.env = dict(self.env, **{ENV: listen, MODE_ENV: "realtime" if self._realtime else "lockstep"})
             self.recorder = Recorder(monitor, self.bag, writer="process",
                                      writer_module="loading_runs.recording_child",
-                                     writer_args=(self._tap_file,), listen=listen)
+                                     writer_args=(self._tap_file,), listen=listen, realtime=self._realtime)
         else:     # no in-process recorder: match publishers with plain probes on the gate topics
             self._probes = {tp: monitor.create_subscription(message_class(T.TOPICS[tp]), tp, lambda m: None,
                                                             qos_profile(T.TOPICS[tp]), raw=True) for tp in GATE_TOPICS}
@@ -398,6 +402,11 @@ class GraphRun:
                             f"(graph stalled)")
         if monitor.sim_error:
             self.failure = monitor.sim_error
+        if self.recorder is not None and not self.bag_failure:
+            why = self.recorder.failure()
+            if why is not None:      # the bag cannot record the rest: stop the graph now, keep what it holds
+                self.bag_failure = why
+                self.failure = f"the bag's writer stopped at sim time {monitor.last_t:.2f} s: {why}; the run was stopped"
         if time.monotonic() - self.timing["start"] > self.wall_limit:
             self.failure = f"wall-time limit {self.wall_limit:.0f} s exceeded at sim time {monitor.last_t:.2f} s"
         self.reason = self.reason or monitor.done()
@@ -456,7 +465,17 @@ class GraphRun:
                 drain(self.executor, self.recorder)
             except KeyboardInterrupt:
                 pass
+            self._close_recorder()
+
+    def _close_recorder(self) -> None:
+        """Finalise the bag (idempotent); a writer that failed is the run's failure, not a traceback."""
+        from bags.errors import BagWriteError
+        try:
             self.recorder.close()
+        except BagWriteError as exc:
+            if not self.bag_failure:
+                self.bag_failure = str(exc)
+                self.failure = self.failure or f"the bag's writer failed: {exc}"
 
     def run(self) -> int:
         """Start, watch, stop, summarise; the exit code (0: the run did what the scenario asks)."""
@@ -471,7 +490,7 @@ class GraphRun:
             self._stop()
         finally:
             if self.recorder is not None:
-                self.recorder.close()         # idempotent: the bag is finalised whatever happened
+                self._close_recorder()        # idempotent: the bag is finalised whatever happened
             signal.signal(signal.SIGINT, signal.default_int_handler)
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             for c in self.children:
@@ -529,6 +548,15 @@ class GraphRun:
                 print(realtime_line(monitor.finished_values))
             return 1 if self.failure else 0
         model = load_params(self.scenario.params_file).replace(container__top_centre=tuple(self.scenario.target))
+        if self.recorder is not None and self.bag_failure:    # the writer stopped: the bag is what it kept
+            print(f"loading_run: {self.bag_failure}; the bag keeps what was written before "
+                  f"(bag_info {bag}; bag_info --recover OUT.mcap rewrites it)", file=sys.stderr)
+            check_ok, check_lines = run_report(bag, model.simulation.control_period)
+            lines = check_lines + [f"bag: {bag} (its writer stopped: {self.bag_failure})"]
+            for line in lines:
+                print(line)
+            self._write_summary(lines)
+            return 1
         if self.recorder is not None:      # the series the bag writer took from the recorded bytes
             tap = SummaryTap.load(self._tap_file)
             self._tap_file.unlink(missing_ok=True)      # the writer's hand-over, not a result of the run
@@ -545,6 +573,10 @@ class GraphRun:
             lines.append(realtime_line(monitor.finished_values))
         bag_complete, check_lines = run_report(bag, model.simulation.control_period)   # header stamps only
         lines += check_lines
+        if self.recorder is not None:
+            lost = {t: c.lost for t, c in self.recorder.session.counters().items() if c.lost}
+            if realtime or lost:          # lockstep waits for the recorder: it cannot lose a message
+                lines.append(losses_line(lost))
         lines.append(f"bag: {bag}")
         for line in lines:
             print(line)
@@ -556,6 +588,16 @@ class GraphRun:
         if self.scenario.job:
             return 0 if summary.job_done else 1
         return 0 if summary.landed or not self.scenario.expects_landing else 1
+
+
+def losses_line(lost: dict) -> str:
+    """The summary's line of what the recording could not take (a real-time run): ``bag: no loss``
+    or ``bag: N messages not recorded: /topic a, ...``."""
+    if not lost:
+        return "bag: no loss"
+    total = sum(lost.values())
+    return (f"bag: {total} message{'s' if total != 1 else ''} not recorded: "
+            + ", ".join(f"{t} {n}" for t, n in sorted(lost.items())))
 
 
 def run_graph(**kwargs) -> int:

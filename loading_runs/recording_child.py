@@ -25,8 +25,13 @@ def main(argv=None) -> int:
     tap = SummaryTap()
     code = serve(argv[:3], tap.put)     # the tap keeps its own topics' bytes and ignores the rest
     tmp = tap_file.with_name(tap_file.name + ".tmp.npz")
-    tap.save(tmp)
-    os.replace(tmp, tap_file)
+    try:
+        tap.save(tmp)
+        os.replace(tmp, tap_file)
+    except OSError as exc:              # the disk that filled up under the bag, likely
+        print(f"bag_record: cannot write the summary's series {tap_file}: {exc.strerror or exc}",
+              file=sys.stderr, flush=True)
+        return 1
     return code
 
 

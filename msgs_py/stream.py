@@ -34,7 +34,21 @@ is a ``u16`` byte length and UTF-8 text and a *topic* is a str name, a str type
 * ``T`` (the recorder's pipe, :class:`bags.recording_process.SessionProcess`): one topic;
 * ``M``: ``u32`` count *n*, *n* ``u16`` topic indices (the order the source declared its topics
   in), *n* ``u32`` payload lengths, then the *n* payloads (CDR, as published) back to back:
-  the lengths must fill the frame exactly.
+  the lengths must fill the frame exactly;
+* ``L`` (losses, real time only): ``u16`` count *n*, then *n* pairs of ``u16`` topic index and
+  ``u64`` messages of that topic the source could not hand to the writer since it began (a
+  running total: the newest ``L`` frame of a source replaces its earlier ones).
+
+**Lockstep never drops, real time counts.**  In a lockstep run (the default,
+:data:`MODE_ENV` unset or ``lockstep``) a write blocks until the writer has read the bytes: a
+writer that falls behind fills the socket's buffer and then holds the node's publish call, so
+the graph runs at the writer's pace and nothing is lost.  In a real-time run
+(:data:`MODE_ENV` = ``realtime``) a node may not wait for the recorder: the socket is
+non-blocking, at most :data:`MAX_PENDING_BYTES` wait in the node beyond the kernel's buffer,
+and a publish call's frame that does not fit is not recorded — whole frames only, so the
+framing stays intact — and counted per topic; the running totals follow in an ``L`` frame as
+soon as there is room (and at the stream's close, which waits), and the writer writes them into
+the bag (``recording_losses`` metadata, :mod:`bags.recording`).
 
 A message's stamps are not in the frame: the writer takes them from the CDR header, as the bag's
 log time always was, so a frame cannot claim a time its message does not carry.
@@ -59,9 +73,15 @@ from msgs_py.topics import TOPICS, Qos, TopicSpec
 #: The environment variable with the writer's stream socket path (set by the launcher for its
 #: children and for the writer).
 ENV = "REVOLT_BAG_STREAM"
+#: The environment variable with the run's pacing, ``lockstep`` (default: a slow writer holds the
+#: graph, nothing is dropped) or ``realtime`` (a node never waits for the writer: what it
+#: cannot take is counted, see the module docstring).
+MODE_ENV = "REVOLT_BAG_STREAM_MODE"
+MODES = ("lockstep", "realtime")
 
-KIND_STREAM, KIND_TOPIC, KIND_MSGS = b"S", b"T", b"M"
-_KIND_NAMES = {KIND_STREAM: "stream", KIND_TOPIC: "topic", KIND_MSGS: "msgs"}
+KIND_STREAM, KIND_TOPIC, KIND_MSGS, KIND_LOSSES = b"S", b"T", b"M", b"L"
+_KIND_NAMES = {KIND_STREAM: "stream", KIND_TOPIC: "topic", KIND_MSGS: "msgs", KIND_LOSSES: "losses"}
+_LOSS = struct.Struct("<HQ")          # topic index, messages lost so far
 _FRAME = struct.Struct("<cI")         # kind, body length
 _COUNT16 = struct.Struct("<H")
 _COUNT32 = struct.Struct("<I")
@@ -78,6 +98,19 @@ MAX_NAME_BYTES = 255
 MAX_TOPICS = 1024
 MAX_MESSAGES = 1 << 16                # per M frame
 MAX_QOS = 16
+
+#: Real time: the bytes a node's stream holds beyond the kernel's socket buffer (a few hundred
+#: ticks of a node) before it drops a publish call's frame (counted).
+MAX_PENDING_BYTES = 1 << 20
+
+
+def stream_mode(environ: Optional[Mapping[str, str]] = None) -> str:
+    """The run's pacing from :data:`MODE_ENV` (``lockstep`` when unset); a bad value is an error
+    naming the variable."""
+    mode = (os.environ if environ is None else environ).get(MODE_ENV) or "lockstep"
+    if mode not in MODES:
+        raise ValueError(f"{MODE_ENV}={mode!r}: must be one of {', '.join(MODES)}")
+    return mode
 
 #: The socket's file name in its private directory.
 SOCKET_NAME = "bag.sock"
@@ -152,22 +185,30 @@ def encode_msgs(batch: Sequence[tuple[int, bytes]]) -> bytes:
     return b"".join((_FRAME.pack(KIND_MSGS, size), struct.pack(f"<I{n}H{n}I", n, *idxs, *lens)) + datas)
 
 
+def encode_losses(lost: Mapping[int, int]) -> bytes:
+    """An ``L`` frame: topic index -> messages of it not handed to the writer so far."""
+    items = sorted((i, n) for i, n in lost.items() if n)
+    if len(items) > MAX_TOPICS:
+        raise StreamFrameError(f"losses of {len(items)} topics (at most {MAX_TOPICS})")
+    return _frame(KIND_LOSSES, _COUNT16.pack(len(items)) + b"".join(_LOSS.pack(i, n) for i, n in items))
+
+
 class FrameReader:
     """The frames of one byte stream (a pipe or a socket), read as they arrive (non-blocking)
     and checked field by field.
 
     ``kinds``: the frame kinds this source may send (a node's stream ``S`` then ``M``, the
-    recorder's pipe ``T`` and ``M``).  ``known``: the topics a stream may declare (name ->
+    recorder's pipe ``T`` and ``M``; both may send ``L``).  ``known``: the topics a stream may declare (name ->
     spec; default the topic table), each with its type and owned by the node; None: any
     (the recorder's pipe declares what it discovered on the graph).
 
     :meth:`read_all` returns the complete, valid frames as ``("stream", node, [(name,
-    type_name, [Qos …]) …])``, ``("topic", name, type_name, [Qos …])`` and ``("msgs", [(name,
-    payload) …])``.  A frame that is not valid is not returned; it and everything after it on
+    type_name, [Qos …]) …])``, ``("topic", name, type_name, [Qos …])``, ``("msgs", [(name,
+    payload) …])`` and ``("losses", {name: lost so far})``.  A frame that is not valid is not returned; it and everything after it on
     the source are dropped, :attr:`error` says what was wrong and :attr:`eof` is set (the
     framing is lost: a stream is not resynchronised)."""
 
-    def __init__(self, fd: int, name: str, kinds: bytes = KIND_STREAM + KIND_MSGS,
+    def __init__(self, fd: int, name: str, kinds: bytes = KIND_STREAM + KIND_MSGS + KIND_LOSSES,
                  known: Optional[Mapping[str, TopicSpec]] = TOPICS) -> None:
         self.fd, self.name = fd, name
         self.buf = bytearray()
@@ -178,14 +219,17 @@ class FrameReader:
         self.known = known
         self.topics: list[str] = []          # the topics the source declared, by index
         self.node: Optional[str] = None      # the node of a stream (its S frame)
+        self.losses: dict[str, int] = {}     # topic -> messages the source could not send (its L frames)
         self._count = 0                      # valid frames read so far
 
-    def read_all(self, size: int = 1 << 16) -> list:
-        """The complete frames the stream holds now (non-blocking reads until it has no more);
-        sets :attr:`eof` at its end (and :attr:`error` if it ended inside a frame)."""
+    def read_all(self, size: int = 1 << 16, limit: Optional[int] = None) -> list:
+        """The complete frames the stream holds now (non-blocking reads until it has no more, or
+        until ``limit`` bytes were read: the rest waits in the pipe or socket, whose writer then
+        waits in turn); sets :attr:`eof` at its end (and :attr:`error` if it ended inside a frame)."""
         if self.error is not None:
             return []
-        while True:
+        got = 0
+        while limit is None or got < limit:
             try:
                 data = os.read(self.fd, size)
             except (BlockingIOError, InterruptedError):
@@ -196,6 +240,7 @@ class FrameReader:
                 self.eof = True
                 break
             self.buf += data
+            got += len(data)
         frames, buf, at = [], self.buf, 0
         with memoryview(buf) as view:
             while len(buf) - at >= _FRAME.size:
@@ -236,6 +281,8 @@ class FrameReader:
     def _parse(self, kind: bytes, body: bytes):
         if kind == KIND_MSGS:
             return ("msgs", self._msgs(body))
+        if kind == KIND_LOSSES:
+            return ("losses", self._losses(body))
         if kind == KIND_STREAM:
             if self.node is not None or self._count:
                 raise StreamFrameError("a second stream frame (a stream says its node once, first)")
@@ -283,6 +330,21 @@ class FrameReader:
                 raise StreamFrameError(f"topic {name}: QoS flags {reliable}, {transient_local} are not 0 or 1")
             qos.append(Qos(depth=depth, reliable=bool(reliable), transient_local=bool(transient_local)))
         return (name, type_name, qos), at
+
+    def _losses(self, body: bytes) -> dict[str, int]:
+        if self.node is None and KIND_STREAM in self.kinds:
+            raise StreamFrameError("losses before the stream's stream frame (its node and topics)")
+        (count,), at = _read(_COUNT16, body, 0, "loss count")
+        lost = {}
+        for _ in range(count):
+            (index, n), at = _read(_LOSS, body, at, "a topic's losses")
+            if index >= len(self.topics):
+                raise StreamFrameError(f"losses of topic index {index}, but the source declared "
+                                       f"{len(self.topics)} topic(s)")
+            lost[self.topics[index]] = n
+        _end(body, at)
+        self.losses.update(lost)
+        return lost
 
     def _msgs(self, body: bytes) -> list:
         if self.node is None and KIND_STREAM in self.kinds:
@@ -456,10 +518,15 @@ CONNECT_WAIT_S = 10.0
 class BagStream:
     """The client end of a node's stream (see the module docstring).  ``connect_wait_s``: how
     long to retry a connection the writer refuses (it is not listening yet).  The writer's end
-    must run as this process' uid (``SO_PEERCRED``), else nothing is sent."""
+    must run as this process' uid (``SO_PEERCRED``), else nothing is sent.  ``realtime``: a
+    publish call never waits for the writer; a frame that finds :data:`MAX_PENDING_BYTES`
+    waiting is not recorded and counted in :attr:`lost` (per topic), which the writer gets in
+    ``L`` frames.  Without it (lockstep) a write waits for the writer: nothing is dropped."""
 
-    def __init__(self, address: str, connect_wait_s: float = 0.0) -> None:
+    def __init__(self, address: str, connect_wait_s: float = 0.0, realtime: bool = False) -> None:
         self.address = address
+        #: real time: never wait for the writer, count what it cannot take (module docstring)
+        self.realtime = bool(realtime)
         deadline = time.monotonic() + connect_wait_s
         while True:
             self.sock: Optional[socket.socket] = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -482,12 +549,20 @@ class BagStream:
             raise OSError(errno.EPERM, f"the bag writer at {address} is not this user's: {refusal}")
         self._batch: list = []
         self._outlets: list = []
-        self.sent = 0                  # messages written to the socket
+        self._topics: list[str] = []   # the stream's topics, by index (its S frame)
+        self.sent = 0                  # messages written to the socket (real time: queued for it)
+        #: real time: topic -> messages not recorded (their frame found the stream full)
+        self.lost: dict[str, int] = {}
+        self._lost_said = True         # the writer has the current totals (an L frame is queued)
+        self._pending = bytearray()    # real time: frames the socket has not taken yet
+        if self.realtime:
+            self.sock.setblocking(False)
 
     def attach(self, outlets: Any) -> list[str]:
         """Take :func:`streamed_topics` of ``outlets`` (one flush per publish call); returns them."""
         taken = streamed_topics(outlets)
         specs = outlets.specs
+        self._topics = list(taken)
         self._write(encode_stream(outlets.owner, [(name, specs[name].type_name, [specs[name].qos]) for name in taken]))
         append = self._batch.append
         for index, name in enumerate(taken):
@@ -501,16 +576,63 @@ class BagStream:
         batch = self._batch        # the list the sinks append to: sent, then emptied in place
         if batch:
             n = len(batch)
-            self._write(encode_msgs(batch))
+            if self.realtime:
+                self._offer(batch)
+            else:
+                self._write(encode_msgs(batch))
+                self.sent += n
             batch.clear()
-            self.sent += n
+
+    def _offer(self, batch: list) -> None:
+        """Real time: queue the publish call's frame if it fits, else count its messages lost;
+        then hand the socket what it takes now, never waiting."""
+        if self.sock is None:
+            return
+        self._pump()
+        frame = encode_msgs(batch)
+        if len(self._pending) + len(frame) > MAX_PENDING_BYTES:
+            topics, lost = self._topics, self.lost
+            for index, _ in batch:
+                lost[topics[index]] = lost.get(topics[index], 0) + 1
+            self._lost_said = False
+            return
+        if not self._lost_said:
+            self._pending += self._loss_frame()
+            self._lost_said = True
+        self._pending += frame
+        self.sent += len(batch)
+        self._pump()
+
+    def _loss_frame(self) -> bytes:
+        index = {name: i for i, name in enumerate(self._topics)}
+        return encode_losses({index[t]: n for t, n in self.lost.items()})
+
+    def _pump(self) -> None:
+        """Real time: write what the socket takes without waiting."""
+        pending = self._pending
+        while pending and self.sock is not None:
+            try:
+                n = self.sock.send(pending)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError as exc:
+                self._broke(exc)
+                return
+            del pending[:n]
 
     def close(self) -> None:
-        """Flush and end the stream (idempotent)."""
+        """Flush and end the stream (idempotent).  Real time: what waits here is sent, with the
+        final loss totals, waiting for the writer now (the run's pacing is over)."""
         if self.sock is None:
             return
         try:
             self.flush()
+            if self.realtime and self.sock is not None:
+                if self.lost:
+                    self._pending += self._loss_frame()
+                data, self._pending = bytes(self._pending), bytearray()
+                self.sock.setblocking(True)
+                self._write(data)
         finally:
             if self.sock is not None:
                 self.sock.close()
@@ -522,6 +644,10 @@ class BagStream:
         try:
             self.sock.sendall(data)
         except OSError as exc:
+            self._broke(exc)
+
+    def _broke(self, exc: OSError) -> None:
+        if self.sock is not None:
             print(f"bag stream to {self.address} broke ({exc.strerror or exc}): the bag writer stopped; "
                   f"this node's topics go back to DDS", file=sys.stderr, flush=True)
             self.sock.close()
@@ -531,6 +657,7 @@ class BagStream:
                     outlets.disconnect(name)
                 outlets.remove_flush(self.flush)
             self._batch.clear()
+            self._pending.clear()
 
 
 def connect_from_env(node: Any) -> Optional[BagStream]:
@@ -544,8 +671,8 @@ def connect_from_env(node: Any) -> Optional[BagStream]:
     if not address or outlets is None:
         return None
     try:
-        stream = BagStream(address, connect_wait_s=CONNECT_WAIT_S)
-    except OSError as exc:
+        stream = BagStream(address, connect_wait_s=CONNECT_WAIT_S, realtime=stream_mode() == "realtime")
+    except (OSError, ValueError) as exc:
         print(f"{exc}; this node's topics go to DDS", file=sys.stderr, flush=True)
         return None
     stream.attach(outlets)

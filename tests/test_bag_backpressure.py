@@ -1,0 +1,180 @@
+"""What the recorder does when it cannot keep up: in lockstep the graph waits for it and nothing
+is lost; in real time nothing waits and every message it could not take is counted per topic,
+in the bag's ``recording_losses`` metadata and by ``bag_info --check``; a bag whose disk fills
+up mid-run stops with the file and the error named, and what was written before stays readable.
+
+The writer child is the real one (:func:`bags.recording_process.serve`) with a slowed or filling
+disk injected (:mod:`helpers.writer_faults`)."""
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bags.completeness import check_bag
+from bags.errors import BagWriteError
+from bags.reader import BagReader
+from bags.recording_process import SessionProcess
+from msgs_py import stream as stream_mod
+from msgs_py import topics as T
+from msgs_py.codecs import encode_point_stamped
+from msgs_py.stream import BagStream, new_address
+
+from helpers.streams import FakeOutlets, wait_for
+
+TESTS = Path(__file__).resolve().parent
+DT = 0.02                 # s, a control tick
+#: the writer sleeps this long per message (wall s): a recorder ~50 times slower than the sender
+DELAY_S = 0.004
+TICKS = 400
+
+
+@pytest.fixture
+def faulty_env(monkeypatch):
+    """The writer child finds helpers.writer_faults (tests/ on its PYTHONPATH)."""
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")]))
+
+
+def _tip(k: int) -> bytes:
+    return encode_point_stamped(k * DT, (k * DT, 0.0, 0.0))
+
+
+def _writer(path: Path, spec: str, realtime: bool = False):
+    address = new_address()
+    session = SessionProcess(path, listen=address, module="helpers.writer_faults", extra_args=(spec,),
+                             realtime=realtime)
+    for s in T.TOPICS.values():
+        session.add_topic(s.name, s.type_name, [s.qos])
+    assert wait_for(session.ready)
+    return address, session
+
+
+def _stream(address: str, realtime: bool):
+    sim = FakeOutlets("revolt_sim_node", (T.CRANE_TIP, T.CLOCK_TOPIC))
+    stream = BagStream(address, realtime=realtime)
+    # a small kernel buffer: the writer's lag reaches the sender after a few ticks, not ~200 kB
+    stream.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)
+    stream.attach(sim)
+    return sim, stream
+
+
+def _publish(sim, ticks: int) -> float:
+    """Publish ``ticks`` ticks as fast as the stream takes them; the wall time it took."""
+    t0 = time.monotonic()
+    for k in range(ticks):
+        sim.publish([(T.CRANE_TIP, _tip(k))])
+    return time.monotonic() - t0
+
+
+def test_lockstep_a_slow_writer_holds_the_sender_and_the_bag_has_every_tick(tmp_path, faulty_env):
+    bag = tmp_path / "slow.mcap"
+    address, session = _writer(bag, f"delay_s={DELAY_S},read_bytes=4096")
+    sim, stream = _stream(address, realtime=False)
+    took = _publish(sim, TICKS)
+    stream.close()
+    session.close()
+    # back-pressure: the sender ran at the writer's pace, less what the buffers between hold
+    # (4 kB of socket, 4 kB per read round: ~100 of these ~80-byte frames); a sender that was not
+    # held would take milliseconds
+    assert took > (TICKS - 150) * DELAY_S, took
+    assert session.counters()[T.CRANE_TIP.name].received == TICKS
+    assert session.counters()[T.CRANE_TIP.name].lost == 0
+    c = check_bag(bag, DT)
+    assert c.complete, c.problems()
+    tip = next(t for t in c.topics if t.topic == T.CRANE_TIP.name)
+    assert tip.count == tip.expected == TICKS and tip.missing == 0
+    assert c.loss_mode is None                     # a lockstep bag has no losses record: bytes as before
+    assert "recording_losses" not in BagReader(bag).summary().metadata
+
+
+def test_real_time_a_slow_writer_never_holds_the_sender_and_every_loss_is_counted(tmp_path, faulty_env, monkeypatch):
+    monkeypatch.setattr(stream_mod, "MAX_PENDING_BYTES", 2048)    # ~25 ticks wait in the node, no more
+    bag = tmp_path / "realtime.mcap"
+    address, session = _writer(bag, f"delay_s={DELAY_S},read_bytes=4096", realtime=True)
+    sim, stream = _stream(address, realtime=True)
+    took = _publish(sim, TICKS)
+    lost = dict(stream.lost)
+    stream.close()
+    session.close()
+    # not held: far below the writer's pace (TICKS * DELAY_S = 1.6 s)
+    assert took < 0.25 * TICKS * DELAY_S, took
+    counters = session.counters()[T.CRANE_TIP.name]
+    assert lost.get(T.CRANE_TIP.name, 0) > TICKS // 2, lost          # most of it could not be taken ...
+    assert counters.lost == lost[T.CRANE_TIP.name]                   # ... and the writer knows each one
+    assert counters.received + counters.lost == TICKS
+    summary = BagReader(bag).summary()
+    record = summary.metadata["recording_losses"]
+    assert record == {"mode": "realtime", "total": str(counters.lost), T.CRANE_TIP.name: str(counters.lost)}
+    c = check_bag(bag, DT)
+    assert not c.complete and c.lost == ((T.CRANE_TIP.name, counters.lost),)
+    out = subprocess.run([sys.executable, "-m", "bags.info", "--check", str(bag)], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 1
+    assert f"Recording losses:  {counters.lost} messages not recorded (realtime): {T.CRANE_TIP.name}" in out.stdout
+    assert f"the recording lost {counters.lost} messages" in out.stderr and T.CRANE_TIP.name in out.stderr
+
+
+def test_real_time_without_loss_says_so_in_the_bag(tmp_path, faulty_env):
+    bag = tmp_path / "rt-ok.mcap"
+    address, session = _writer(bag, "", realtime=True)
+    sim, stream = _stream(address, realtime=True)
+    for k in range(50):
+        sim.publish([(T.CRANE_TIP, _tip(k))])
+        time.sleep(0.002)
+    stream.close()
+    session.close()
+    assert stream.lost == {} and session.counters()[T.CRANE_TIP.name].received == 50
+    assert BagReader(bag).summary().metadata["recording_losses"] == {"mode": "realtime", "total": "0"}
+    c = check_bag(bag, DT)
+    assert c.complete and c.losses_line() == "Recording losses:  none (realtime recording)"
+
+
+def test_real_time_the_recorders_own_pipe_counts_what_it_cannot_send(tmp_path, faulty_env, monkeypatch):
+    """The in-process run's path (the run's thread hands batches to the writer's pipe)."""
+    monkeypatch.setattr(SessionProcess, "MAX_PENDING_BYTES", 2048)
+    monkeypatch.setattr(SessionProcess, "BATCH", 8)
+    bag = tmp_path / "pipe.mcap"
+    session = SessionProcess(bag, module="helpers.writer_faults", extra_args=(f"delay_s={DELAY_S},read_bytes=4096",),
+                             realtime=True)
+    session.add_topic(T.CRANE_TIP.name, T.CRANE_TIP.type_name, [T.CRANE_TIP.qos])
+    assert wait_for(session.ready)
+    n = 20 * TICKS        # beyond the pipe's 64 kB: some must find it full
+    t0 = time.monotonic()
+    for k in range(n):
+        session.on_message(T.CRANE_TIP.name, _tip(k))
+    took = time.monotonic() - t0
+    lost = session.counters()[T.CRANE_TIP.name].lost
+    session.close()
+    assert took < 0.25 * n * DELAY_S, took
+    final = session.counters()[T.CRANE_TIP.name]
+    assert lost > 0 and final.lost == lost and final.received == n - lost
+    assert BagReader(bag).summary().metadata["recording_losses"][T.CRANE_TIP.name] == str(lost)
+
+
+def test_a_full_disk_stops_the_writer_naming_the_file_and_keeps_what_was_written(tmp_path, faulty_env):
+    bag = tmp_path / "full.mcap"
+    # 1 s chunks of 50 ticks: the disk fills after 6 chunks' worth of messages
+    address, session = _writer(bag, "fail_after=300")
+    sim, stream = _stream(address, realtime=False)
+    for k in range(TICKS):
+        sim.publish([(T.CRANE_TIP, _tip(k))])
+        if session.failure() is not None:
+            break
+    assert wait_for(lambda: session.failure() is not None)
+    why = session.failure()
+    assert str(bag) in why and "No space left on device" in why and "ENOSPC" in why, why
+    stream.close()
+    with pytest.raises(BagWriteError, match="No space left on device"):
+        session.close()
+    summary = BagReader(bag).summary()
+    assert not summary.complete
+    assert 0 < summary.message_count <= 300       # the chunks before the disk filled, read back
+    out = subprocess.run([sys.executable, "-m", "bags.info", "--check", str(bag)], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 1 and "Traceback" not in out.stdout + out.stderr
+    assert "Status:            INCOMPLETE" in out.stdout and "bag not closed cleanly" in out.stderr
