@@ -334,12 +334,20 @@ class SessionProcess:
     def _fail(self) -> None:
         self.proc.wait()
         err = self.proc.stderr.read() if self.proc.stderr else b""
-        self._error = f"{self.path}: the bag writer stopped (exit {self.proc.returncode}): {_last_line(err)}"
+        line = _last_line(err)
+        if line.startswith("bag_record: ") and line.endswith(_KEPT):     # the child's own words: they name the file
+            self._error = line[len("bag_record: "):-len(_KEPT)]
+        else:
+            self._error = f"{self.path}: the bag writer stopped (exit {self.proc.returncode}): {line}"
         self._pending.clear()
 
     def _raise(self) -> None:
         self._fail()
         raise BagWriteError(self._error)
+
+
+#: The end of the child's last line when it stopped on a failure.
+_KEPT = " (the bag keeps what came before)"
 
 
 def _last_line(err: bytes) -> str:
@@ -371,7 +379,7 @@ MAX_HELD_FRAMES = 10000
 #: Bytes the writer reads from one source per round before it writes what it has (lockstep: the
 #: rest waits in the source's pipe or socket, whose writer then waits in turn — back-pressure,
 #: not a backlog held in this process).
-MAX_READ_BYTES = 1 << 20
+MAX_READ_BYTES = 256 << 10
 
 #: The writer's niceness increment (``os.nice``): below the run's processes, which it only records.
 NICENESS = 10
@@ -555,7 +563,7 @@ def serve(argv: list[str], on_canonical=None) -> int:
                 failed = _write_failure(path, exc) if isinstance(exc, OSError) else (failed or exc)
             session.abandon()
     if failed is not None:
-        _say(f"bag_record: {failed} (the bag keeps what came before)", sys.stderr)
+        _say(f"bag_record: {failed}{_KEPT}", sys.stderr)
         return 1
     if refused > MAX_REFUSALS_SAID:
         _say("refused " + json.dumps({"reason": f"{refused - MAX_REFUSALS_SAID} more connections of another "

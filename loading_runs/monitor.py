@@ -549,10 +549,10 @@ class GraphRun:
             return 1 if self.failure else 0
         model = load_params(self.scenario.params_file).replace(container__top_centre=tuple(self.scenario.target))
         if self.recorder is not None and self.bag_failure:    # the writer stopped: the bag is what it kept
-            print(f"loading_run: {self.bag_failure}; the bag keeps what was written before "
-                  f"(bag_info {bag}; bag_info --recover OUT.mcap rewrites it)", file=sys.stderr)
+            print(f"loading_run: the bag keeps what was written before its writer stopped: bag_info {bag} shows it, "
+                  f"bag_info --recover OUT.mcap rewrites its readable part", file=sys.stderr)
             check_ok, check_lines = run_report(bag, model.simulation.control_period)
-            lines = check_lines + [f"bag: {bag} (its writer stopped: {self.bag_failure})"]
+            lines = check_lines + [f"bag: {bag} (not finished: {self.bag_failure})"]
             for line in lines:
                 print(line)
             self._write_summary(lines)

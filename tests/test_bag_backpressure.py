@@ -167,7 +167,7 @@ def test_a_full_disk_stops_the_writer_naming_the_file_and_keeps_what_was_written
             break
     assert wait_for(lambda: session.failure() is not None)
     why = session.failure()
-    assert str(bag) in why and "No space left on device" in why and "ENOSPC" in why, why
+    assert why == f"{bag}: cannot write the bag: [Errno 28] No space left on device (ENOSPC)", why
     stream.close()
     with pytest.raises(BagWriteError, match="No space left on device"):
         session.close()
@@ -178,3 +178,51 @@ def test_a_full_disk_stops_the_writer_naming_the_file_and_keeps_what_was_written
                          timeout=120)
     assert out.returncode == 1 and "Traceback" not in out.stdout + out.stderr
     assert "Status:            INCOMPLETE" in out.stdout and "bag not closed cleanly" in out.stderr
+
+
+def _faulty_run(tmp_path, faults: str, *args: str, duration: float = 3.0):
+    """``loading_run`` of p2p (one process per node, streams to the bag writer) whose writer child
+    has ``faults`` (tests/helpers/writer_faults_site/sitecustomize.py applies them there only)."""
+    run_dir = tmp_path / "run"
+    env = dict(os.environ, REVOLT_TEST_WRITER_FAULTS=faults, PYTHONPATH=os.pathsep.join(
+        [str(TESTS / "helpers" / "writer_faults_site"), str(TESTS), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-m", "loading_runs.launcher", "--scenario", "p2p", "--duration",
+                          str(duration), "--run-dir", str(run_dir), "--quiet", "--timing-json",
+                          str(tmp_path / "timing.json"), *args],
+                         env=env, capture_output=True, text=True, timeout=400)
+    return out, run_dir / "p2p.mcap", tmp_path / "timing.json"
+
+
+@pytest.mark.graph
+def test_lockstep_graph_waits_for_a_slow_recorder_and_its_bag_has_every_tick(tmp_path):
+    import json
+    delay = 0.01           # s per message: the writer needs ~18 s for the run's ~1850 messages
+    # 4 kB read per round: the writer's lag reaches the nodes' sockets at once
+    out, bag, timing = _faulty_run(tmp_path, f"delay_s={delay},read_bytes=4096")
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "bag complete: 151 ticks on" in out.stdout and "no gap" in out.stdout, out.stdout
+    assert "not recorded" not in out.stdout and "no loss" not in out.stdout    # lockstep: nothing to count
+    messages = BagReader(bag).summary().message_count
+    stepping = json.loads(timing.read_text())["stepping_s"]
+    # the graph ran at the writer's pace (unslowed this run steps in ~4 s on this 2-core box),
+    # less what the nodes' socket buffers held (~200 kB each: a second or so of ticks)
+    assert stepping > 0.6 * messages * delay, (stepping, messages)
+    check = subprocess.run([sys.executable, "-m", "bags.info", "--check", str(bag)], capture_output=True, text=True,
+                           timeout=120)
+    assert check.returncode == 0, check.stdout + check.stderr
+
+
+@pytest.mark.graph
+def test_a_disk_that_fills_mid_run_stops_the_run_naming_the_file_and_the_bag_stays_readable(tmp_path):
+    out, bag, _ = _faulty_run(tmp_path, "fail_after=1300", duration=6.0)      # ~2 of 6 simulated seconds
+    assert out.returncode == 1, out.stdout + out.stderr
+    reason = f"{bag}: cannot write the bag: [Errno 28] No space left on device (ENOSPC)"
+    assert f"loading_run: FAILED: the bag's writer stopped at sim time" in out.stderr and reason in out.stderr, out.stderr
+    assert "Traceback" not in out.stdout + out.stderr
+    assert "bag not closed cleanly" in out.stdout and f"bag: {bag} (not finished: {reason})" in out.stdout
+    summary = BagReader(bag).summary()
+    assert not summary.complete and summary.message_count > 0        # the chunks before the disk filled
+    c = check_bag(bag)
+    assert c.ticks > 50 and not c.closed       # more than a simulated second of ticks read back
+    info = subprocess.run([sys.executable, "-m", "bags.info", str(bag)], capture_output=True, text=True, timeout=120)
+    assert info.returncode == 0 and "Status:            INCOMPLETE" in info.stdout, info.stdout + info.stderr
