@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import heapq
 import json
+from collections import deque
 import os
 import select
 import socket
@@ -381,6 +382,10 @@ MAX_HELD_FRAMES = 10000
 #: not a backlog held in this process).
 MAX_READ_BYTES = 256 << 10
 
+#: Real time: the message bytes the writer holds, read but not yet written, before it drops a
+#: frame (counted): the sources are read as fast as they send, a slow write falls behind here.
+MAX_BACKLOG_BYTES = 32 << 20
+
 #: The writer's niceness increment (``os.nice``): below the run's processes, which it only records.
 NICENESS = 10
 
@@ -481,7 +486,36 @@ def serve(argv: list[str], on_canonical=None) -> int:
         marks = [r.last_stamp for _, r in streams.values() if not (r.node is not None and not r.topics)]
         low = None if final or not marks else min(marks)
         while held and (low is None or held[0][0] <= low or len(held) > MAX_HELD_FRAMES):
-            take(heapq.heappop(held)[2])
+            batch = heapq.heappop(held)[2]
+            if realtime:
+                offer(batch, final)
+            else:
+                take(batch)
+
+    # real time: merged frames wait here while the writer keeps reading every source, so the
+    # sources' buffers never back up behind a slow write; beyond MAX_BACKLOG_BYTES a frame is
+    # dropped and its messages counted (the writer knows their topics: it parsed them)
+    backlog: deque = deque()
+    backlog_bytes = [0]
+    dropped: dict[str, int] = {}
+
+    def offer(batch, final: bool) -> None:
+        size = sum(len(d) for _, d in batch)
+        if not final and backlog_bytes[0] + size > MAX_BACKLOG_BYTES:
+            for topic, _ in batch:
+                dropped[topic] = dropped.get(topic, 0) + 1
+            return
+        backlog.append((size, batch))
+        backlog_bytes[0] += size
+
+    def write_backlog(until: Optional[float]) -> None:
+        """Take backlogged frames (at least one) until ``until`` (None: all)."""
+        while backlog:
+            size, batch = backlog.popleft()
+            backlog_bytes[0] -= size
+            take(batch)
+            if until is not None and time.monotonic() >= until:
+                return
 
     try:
         while True:
@@ -492,8 +526,10 @@ def serve(argv: list[str], on_canonical=None) -> int:
             if not fds:
                 break
             timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
+            if backlog:            # real time: frames to write; only look at the sources
+                timeout = 0.0
             readable, _, _ = select.select(fds, [], [], timeout)
-            if not readable:       # the drain's deadline passed: cut what is still open
+            if not readable and not backlog:       # the drain's deadline passed: cut what is still open
                 break
             woke = time.monotonic()
             if listener is not None and listener.fileno() in readable:
@@ -530,7 +566,9 @@ def serve(argv: list[str], on_canonical=None) -> int:
                         if reader.node is not None:
                             _say("end " + json.dumps([reader.node, reader.topics]))
             merge()
-            if deadline is None and listener is not None:
+            if backlog:
+                write_backlog(woke + ROUND_PERIOD_S)
+            elif deadline is None and listener is not None:
                 rest = ROUND_PERIOD_S - (time.monotonic() - woke)
                 if rest > 0.0:
                     time.sleep(rest)
@@ -548,15 +586,16 @@ def serve(argv: list[str], on_canonical=None) -> int:
             except OSError:
                 pass
         streams.clear()
-        lost: dict[str, int] = {}
+        lost: dict[str, int] = dict(dropped)
         for source in sources:
             for topic, n in source.losses.items():
                 lost[topic] = lost.get(topic, 0) + n
         try:
             if isinstance(failed, _FileFailure):
                 raise failed.error                 # nothing more is written to a file that failed
-            session.add_losses(lost)
             merge(final=True)
+            write_backlog(None)
+            session.add_losses(lost)
             session.close()
         except (BagError, OSError) as exc:
             if not isinstance(failed, _FileFailure):

@@ -56,6 +56,7 @@ log time always was, so a frame cannot claim a time its message does not carry.
 from __future__ import annotations
 
 import errno
+from collections import deque
 from itertools import accumulate
 import os
 import socket
@@ -508,6 +509,11 @@ def streamed_topics(outlets: Any) -> list[str]:
             if not spec.qos.transient_local and spec.owner == outlets.owner]
 
 
+#: Real time: how long (wall s) a stream's close waits for the writer to take what the node still
+#: holds (then counts the rest lost), and again for the last loss totals — within the launcher's
+#: 5 s between asking a node to stop and killing it.
+CLOSE_WAIT_S = 2.0
+
 #: How long (wall s) a node started with :data:`ENV` set waits for the writer to listen
 #: (:func:`connect_from_env`): the launcher starts the writer and the nodes at once, and on a
 #: loaded machine a node can reach its connect before the writer has bound its socket (seen
@@ -554,7 +560,11 @@ class BagStream:
         #: real time: topic -> messages not recorded (their frame found the stream full)
         self.lost: dict[str, int] = {}
         self._lost_said = True         # the writer has the current totals (an L frame is queued)
-        self._pending = bytearray()    # real time: frames the socket has not taken yet
+        #: real time: the frames the socket has not taken yet, each [bytes, its messages' topic
+        #: indices (None: an L frame)], the first one sent up to ``_head_at`` bytes
+        self._pending: deque = deque()
+        self._pending_bytes = 0
+        self._head_at = 0
         if self.realtime:
             self.sock.setblocking(False)
 
@@ -590,49 +600,83 @@ class BagStream:
             return
         self._pump()
         frame = encode_msgs(batch)
-        if len(self._pending) + len(frame) > MAX_PENDING_BYTES:
-            topics, lost = self._topics, self.lost
-            for index, _ in batch:
-                lost[topics[index]] = lost.get(topics[index], 0) + 1
-            self._lost_said = False
+        if self._pending_bytes + len(frame) > MAX_PENDING_BYTES:
+            self._count_lost(index for index, _ in batch)
             return
         if not self._lost_said:
-            self._pending += self._loss_frame()
+            self._queue(self._loss_frame(), None)
             self._lost_said = True
-        self._pending += frame
+        self._queue(frame, [index for index, _ in batch])
         self.sent += len(batch)
         self._pump()
+
+    def _count_lost(self, indices) -> None:
+        topics, lost = self._topics, self.lost
+        for index in indices:
+            lost[topics[index]] = lost.get(topics[index], 0) + 1
+        self._lost_said = False
+
+    def _queue(self, frame: bytes, indices) -> None:
+        self._pending.append((frame, indices))
+        self._pending_bytes += len(frame)
 
     def _loss_frame(self) -> bytes:
         index = {name: i for i, name in enumerate(self._topics)}
         return encode_losses({index[t]: n for t, n in self.lost.items()})
 
-    def _pump(self) -> None:
-        """Real time: write what the socket takes without waiting."""
+    def _pump(self, deadline: Optional[float] = None) -> None:
+        """Real time: write what the socket takes without waiting (until ``deadline``, a
+        ``time.monotonic()``, waiting for it)."""
+        import select
         pending = self._pending
         while pending and self.sock is not None:
+            frame = pending[0][0]
             try:
-                n = self.sock.send(pending)
+                n = self.sock.send(memoryview(frame)[self._head_at:])
             except (BlockingIOError, InterruptedError):
-                return
+                rest = None if deadline is None else deadline - time.monotonic()
+                if rest is None or rest <= 0.0 or not select.select([], [self.sock], [], rest)[1]:
+                    return
+                continue
             except OSError as exc:
                 self._broke(exc)
                 return
-            del pending[:n]
+            self._head_at += n
+            if self._head_at == len(frame):
+                pending.popleft()
+                self._pending_bytes -= len(frame)
+                self._head_at = 0
+
+    def _close_realtime(self) -> None:
+        """What waits here goes to the writer for up to :data:`CLOSE_WAIT_S`; frames it has not
+        begun to take by then are counted lost; then the final loss totals (the frame under way
+        is finished first, so the framing stays intact)."""
+        self._pump(time.monotonic() + CLOSE_WAIT_S)
+        if self.sock is None:
+            return
+        rest = list(self._pending)
+        head = rest.pop(0) if rest and self._head_at else None
+        for _, indices in rest:
+            if indices is not None:
+                self._count_lost(indices)
+        tail = b"" if head is None else bytes(memoryview(head[0])[self._head_at:])
+        self._pending.clear()
+        self._pending_bytes = self._head_at = 0
+        if self.lost:
+            tail += self._loss_frame()
+        if tail:
+            self.sock.settimeout(CLOSE_WAIT_S)
+            self._write(tail)
 
     def close(self) -> None:
         """Flush and end the stream (idempotent).  Real time: what waits here is sent, with the
-        final loss totals, waiting for the writer now (the run's pacing is over)."""
+        final loss totals (:meth:`_close_realtime`)."""
         if self.sock is None:
             return
         try:
             self.flush()
             if self.realtime and self.sock is not None:
-                if self.lost:
-                    self._pending += self._loss_frame()
-                data, self._pending = bytes(self._pending), bytearray()
-                self.sock.setblocking(True)
-                self._write(data)
+                self._close_realtime()
         finally:
             if self.sock is not None:
                 self.sock.close()
@@ -658,6 +702,7 @@ class BagStream:
                 outlets.remove_flush(self.flush)
             self._batch.clear()
             self._pending.clear()
+            self._pending_bytes = self._head_at = 0
 
 
 def connect_from_env(node: Any) -> Optional[BagStream]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from bags.compare import topic_messages
 from bags.completeness import check_bag
 from bags.errors import BagWriteError
 from bags.reader import BagReader
@@ -92,21 +93,27 @@ def test_lockstep_a_slow_writer_holds_the_sender_and_the_bag_has_every_tick(tmp_
     assert "recording_losses" not in BagReader(bag).summary().metadata
 
 
-def test_real_time_a_slow_writer_never_holds_the_sender_and_every_loss_is_counted(tmp_path, faulty_env, monkeypatch):
+@pytest.mark.parametrize("where", ["writer", "node"])
+def test_real_time_a_slow_writer_never_holds_the_sender_and_every_loss_is_counted(tmp_path, faulty_env, monkeypatch,
+                                                                                   where):
+    """``writer``: the writer reads as fast as the node sends and its backlog (2 kB) overflows;
+    ``node``: the writer does not even read (4 bytes a round), the node's queue (2 kB) overflows."""
     monkeypatch.setattr(stream_mod, "MAX_PENDING_BYTES", 2048)    # ~25 ticks wait in the node, no more
     bag = tmp_path / "realtime.mcap"
-    address, session = _writer(bag, f"delay_s={DELAY_S},read_bytes=4096", realtime=True)
+    faults = {"writer": "backlog_bytes=2048", "node": "read_bytes=4"}[where]
+    address, session = _writer(bag, f"delay_s={DELAY_S},{faults}", realtime=True)
     sim, stream = _stream(address, realtime=True)
     took = _publish(sim, TICKS)
-    lost = dict(stream.lost)
     stream.close()
     session.close()
     # not held: far below the writer's pace (TICKS * DELAY_S = 1.6 s)
     assert took < 0.25 * TICKS * DELAY_S, took
     counters = session.counters()[T.CRANE_TIP.name]
-    assert lost.get(T.CRANE_TIP.name, 0) > TICKS // 2, lost          # most of it could not be taken ...
-    assert counters.lost == lost[T.CRANE_TIP.name]                   # ... and the writer knows each one
-    assert counters.received + counters.lost == TICKS
+    assert counters.lost > TICKS // 2, counters                      # most of it could not be taken ...
+    assert counters.received + counters.lost == TICKS                # ... and each one is counted
+    if where == "node":
+        assert stream.lost[T.CRANE_TIP.name] > 0
+    assert len(topic_messages(bag)[T.CRANE_TIP.name]) == counters.received
     summary = BagReader(bag).summary()
     record = summary.metadata["recording_losses"]
     assert record == {"mode": "realtime", "total": str(counters.lost), T.CRANE_TIP.name: str(counters.lost)}
@@ -139,7 +146,7 @@ def test_real_time_the_recorders_own_pipe_counts_what_it_cannot_send(tmp_path, f
     monkeypatch.setattr(SessionProcess, "MAX_PENDING_BYTES", 2048)
     monkeypatch.setattr(SessionProcess, "BATCH", 8)
     bag = tmp_path / "pipe.mcap"
-    session = SessionProcess(bag, module="helpers.writer_faults", extra_args=(f"delay_s={DELAY_S},read_bytes=4096",),
+    session = SessionProcess(bag, module="helpers.writer_faults", extra_args=(f"delay_s={DELAY_S},backlog_bytes=4096",),
                              realtime=True)
     session.add_topic(T.CRANE_TIP.name, T.CRANE_TIP.type_name, [T.CRANE_TIP.qos])
     assert wait_for(session.ready)
@@ -148,12 +155,12 @@ def test_real_time_the_recorders_own_pipe_counts_what_it_cannot_send(tmp_path, f
     for k in range(n):
         session.on_message(T.CRANE_TIP.name, _tip(k))
     took = time.monotonic() - t0
-    lost = session.counters()[T.CRANE_TIP.name].lost
     session.close()
     assert took < 0.25 * n * DELAY_S, took
     final = session.counters()[T.CRANE_TIP.name]
-    assert lost > 0 and final.lost == lost and final.received == n - lost
-    assert BagReader(bag).summary().metadata["recording_losses"][T.CRANE_TIP.name] == str(lost)
+    assert final.lost > 0 and final.received + final.lost == n
+    assert BagReader(bag).summary().metadata["recording_losses"][T.CRANE_TIP.name] == str(final.lost)
+    assert len(topic_messages(bag)[T.CRANE_TIP.name]) == final.received
 
 
 def test_a_full_disk_stops_the_writer_naming_the_file_and_keeps_what_was_written(tmp_path, faulty_env):

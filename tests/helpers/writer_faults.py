@@ -8,7 +8,9 @@ on every file write after N messages, as a full disk does).
 process, :func:`apply` with the spec; ``SPEC`` is ``key=value`` pairs joined by commas:
 ``delay_s`` (wall s slept per message written), ``fail_after`` (messages written before the
 disk is full), ``read_bytes`` (the writer's bytes read per source per round,
-:data:`bags.recording_process.MAX_READ_BYTES`: small, so back-pressure reaches the sender soon).
+:data:`bags.recording_process.MAX_READ_BYTES`: small, so back-pressure reaches the sender soon),
+``backlog_bytes`` (real time: what the writer holds read but unwritten,
+:data:`bags.recording_process.MAX_BACKLOG_BYTES`).
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ def parse(spec: str) -> dict[str, float]:
     out = {}
     for item in filter(None, spec.split(",")):
         key, _, value = item.partition("=")
-        if key not in ("delay_s", "fail_after", "read_bytes"):
+        if key not in ("delay_s", "fail_after", "read_bytes", "backlog_bytes"):
             raise SystemExit(f"writer_faults: unknown fault {key!r} in {spec!r}")
         out[key] = float(value)
     return out
@@ -53,6 +55,8 @@ def apply(spec: str) -> None:
         bw.open = _open                       # the module's open(): BagWriter's file
     if "read_bytes" in faults:
         rp.MAX_READ_BYTES = int(faults["read_bytes"])
+    if "backlog_bytes" in faults:
+        rp.MAX_BACKLOG_BYTES = int(faults["backlog_bytes"])
     write, delay, fail_after = bw.BagWriter.write, faults.get("delay_s", 0.0), faults.get("fail_after")
     written = [0]
 
