@@ -233,3 +233,22 @@ def test_a_disk_that_fills_mid_run_stops_the_run_naming_the_file_and_the_bag_sta
     assert c.ticks > 50 and not c.closed       # more than a simulated second of ticks read back
     info = subprocess.run([sys.executable, "-m", "bags.info", str(bag)], capture_output=True, text=True, timeout=120)
     assert info.returncode == 0 and "Status:            INCOMPLETE" in info.stdout, info.stdout + info.stderr
+
+
+@pytest.mark.graph
+def test_real_time_graph_counts_every_message_its_slow_recorder_dropped(tmp_path):
+    # a writer at 4 ms per message (the run publishes ~600 a second) holding at most 200 kB
+    out, bag, _ = _faulty_run(tmp_path, "delay_s=0.004,backlog_bytes=200000", "--realtime", duration=4.0)
+    assert out.returncode == 0, out.stdout + out.stderr        # real time: a loss is reported, not a failure
+    line = next((ln for ln in out.stdout.splitlines() if ln.startswith("bag: ") and "not recorded" in ln), None)
+    assert line is not None, out.stdout
+    c = check_bag(bag)
+    lost = dict(c.lost)
+    assert c.loss_mode == "realtime" and sum(lost.values()) > 0
+    assert line == f"bag: {sum(lost.values())} messages not recorded: " + ", ".join(f"{t} {n}" for t, n in sorted(lost.items()))
+    # each tick topic's gaps are exactly the messages counted lost on it: nothing went missing uncounted
+    gaps = {t.topic: t.missing for t in c.of("tick")}
+    assert gaps == {t: lost.get(t, 0) for t in gaps}, (gaps, lost)
+    check = subprocess.run([sys.executable, "-m", "bags.info", "--check", str(bag)], capture_output=True, text=True,
+                           timeout=120)
+    assert check.returncode == 1 and "Recording losses:" in check.stdout and "the recording lost" in check.stderr
