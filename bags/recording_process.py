@@ -34,11 +34,14 @@ round (:data:`MAX_READ_BYTES` per source) before it writes what it read, so a wr
 behind holds the run's publish calls and the graph runs at its pace: nothing is dropped, nothing
 grows without bound (the merge holds at most :data:`MAX_HELD_FRAMES`, the session's reorder
 window 0.2 s of sim time).  Real time (``realtime=True``, :data:`msgs_py.stream.MODE_ENV` =
-``realtime`` for the child and the nodes): no source waits — the pipe is non-blocking with at
-most :attr:`SessionProcess.MAX_PENDING_BYTES` queued here, the streams likewise in their nodes
-— and a batch that does not fit is counted lost per topic; the counts reach the child in ``L``
-frames and the bag in its ``recording_losses`` metadata (:mod:`bags.recording`), and the final
-counters (:class:`~bags.recording.TopicCounters`.lost) say them to the run.
+``realtime`` for the child and the nodes): no source waits.  The child reads every source as
+fast as it sends and holds what it has not written in a backlog of at most
+:data:`MAX_BACKLOG_BYTES`, dropping (and counting per topic) a frame beyond it; the pipe is
+non-blocking with at most :attr:`SessionProcess.MAX_PENDING_BYTES` queued here, the streams
+likewise in their nodes, for a child that does not read, and a batch that does not fit is
+counted lost there, the counts reaching the child in ``L`` frames.  All of them go into the
+bag's ``recording_losses`` metadata (:mod:`bags.recording`), and the final counters
+(:class:`~bags.recording.TopicCounters`.lost) say them to the run.
 
 *A failed write* (a full disk: ``OSError``, or a bad path): the child stops taking frames, closes
 the file without writing more (the chunks written so far stay readable; the bag is not closed
