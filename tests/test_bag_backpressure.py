@@ -200,6 +200,7 @@ def _faulty_run(tmp_path, faults: str, *args: str, duration: float = 3.0):
     return out, run_dir / "p2p.mcap", tmp_path / "timing.json"
 
 
+@pytest.mark.slow
 @pytest.mark.graph
 def test_lockstep_graph_waits_for_a_slow_recorder_and_its_bag_has_every_tick(tmp_path):
     import json
@@ -219,6 +220,7 @@ def test_lockstep_graph_waits_for_a_slow_recorder_and_its_bag_has_every_tick(tmp
     assert check.returncode == 0, check.stdout + check.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.graph
 def test_a_disk_that_fills_mid_run_stops_the_run_naming_the_file_and_the_bag_stays_readable(tmp_path):
     out, bag, _ = _faulty_run(tmp_path, "fail_after=1300", duration=6.0)      # ~2 of 6 simulated seconds
@@ -235,6 +237,7 @@ def test_a_disk_that_fills_mid_run_stops_the_run_naming_the_file_and_the_bag_sta
     assert info.returncode == 0 and "Status:            INCOMPLETE" in info.stdout, info.stdout + info.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.graph
 def test_real_time_graph_counts_every_message_its_slow_recorder_dropped(tmp_path):
     # a writer at 4 ms per message (the run publishes ~600 a second) holding at most 200 kB

@@ -260,6 +260,11 @@ MALFORMED = {
     "a second stream frame": (GOOD + SIM_STREAM, r"frame 3: a second stream frame"),
     "a frame cut short at the stream's end": (GOOD + S.encode_msgs([(0, _tip(1))])[:-7],
                                               r"the stream ended inside a frame \(\d+ bytes of it\)"),
+    "losses of a topic index never declared": (GOOD + S.encode_losses({5: 3}),
+                                               r"frame 3: losses of topic index 5, but the source declared 2 topic\(s\)"),
+    "losses before the stream frame": (S.encode_losses({0: 1}), r"frame 1: losses before the stream's stream frame"),
+    "a loss frame cut short": (GOOD + struct.pack("<cIH", b"L", 2, 1),
+                               r"frame 3: a topic's losses: cut short \(0 of 10 bytes\)"),
     "the former pickle frames": (struct.pack("<I", 40) + pickle.dumps(("msgs", [])),
                                  r"frame 1: an unknown frame kind b'\(' \(not a bag stream\)"),
 }
