@@ -33,12 +33,12 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any, Optional, Union
 
-from bags.errors import BagError
+from bags.errors import BagError, BagWriteError
 from bags.recording import RecordingSession
 from bags.recording_process import SessionProcess
 from bags.rosnode import StopFlag, make_executor, private_context
 from bags.outputs import run_folder
-from bags.writer import BagWriter
+from bags.writer import BagWriter, write_failure
 from msgs_py import ros_env
 from msgs_py import topics as tp
 from msgs_py.cdr import normalize
@@ -126,6 +126,7 @@ class Recorder:
         else:
             self.session = _inline_session(self.path, reorder_window_s=reorder_window_s, chunk_period_s=chunk_period_s,
                                            realtime=realtime)
+        self._inline_failure: Optional[str] = None    # the inline writer's file failed (failure)
         self._subs: dict[str, Any] = {}
         self._local: set[str] = set()     # topics taken from an in-process node's outlets
         self._outlets: list[tuple[Any, list[str]]] = []   # (outlets, the topics taken from them)
@@ -221,7 +222,15 @@ class Recorder:
             return
         if not local and name in self._streamed:    # the node's stream brings the bag's copy
             return
-        canon = self.session.on_message(name, data)
+        try:
+            canon = self.session.on_message(name, data)
+        except OSError as exc:    # the inline writer's file (a full disk): stop recording, keep what it has
+            self._inline_failure = write_failure(self.path, exc)
+            self._closed = True
+            self.session.abandon()
+            print(f"bag_record: {self._inline_failure}; recording stopped, the bag keeps what came before",
+                  file=sys.stderr, flush=True)
+            return
         tap = self.taps.get(name)
         if tap is not None and canon is not None:
             if self._remote and not local:   # DDS may pad a payload: the bag's bytes are canonical
@@ -238,7 +247,7 @@ class Recorder:
     def failure(self) -> Optional[str]:
         """Why the bag's writer stopped mid-run (a ``"process"`` writer whose file failed: a full
         disk), naming the file and the error; None while it records."""
-        return self.session.failure() if self._remote else None
+        return self.session.failure() if self._remote else self._inline_failure
 
     def discover_topics(self) -> list[str]:
         """Subscribe to newly seen topics (one type, at least one publisher); return them."""
@@ -288,10 +297,17 @@ class Recorder:
             if self._remote:
                 outlets.remove_flush(self.session.flush_due)
         self._outlets.clear()
-        self.session.close()
-        if self._own_node:
-            self.node.destroy_node()
-            self._own_node = False
+        try:
+            self.session.close()
+        except OSError as exc:        # the inline writer's last chunk or summary (a full disk)
+            self._inline_failure = self._inline_failure or write_failure(self.path, exc)
+            self.session.abandon()
+        finally:
+            if self._own_node:
+                self.node.destroy_node()
+                self._own_node = False
+        if self._inline_failure is not None:
+            raise BagWriteError(self._inline_failure)
         return self.path
 
 
@@ -337,15 +353,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             import time
             end = None if args.duration is None else time.monotonic() + args.duration
             try:
-                while not stop.is_set and (end is None or time.monotonic() < end):
+                while not stop.is_set and (end is None or time.monotonic() < end) and recorder.failure() is None:
                     executor.spin_once(timeout_sec=0.1)
-                drain(executor, recorder)
+                if recorder.failure() is None:
+                    drain(executor, recorder)
             finally:
                 n = recorder.received
                 late = sum(c.late for c in recorder.session.counters().values())
-                recorder.close()      # (a session in a child process has its final counters now)
+                try:
+                    recorder.close()      # (a session in a child process has its final counters now)
+                finally:
+                    executor.shutdown()
                 repeats = sum(c.repeats for c in recorder.session.counters().values())
-                executor.shutdown()
     except (BagError, KeyError) as exc:
         print(f"bag_record: {exc}", file=sys.stderr)
         return 1

@@ -67,6 +67,7 @@ from pathlib import Path
 from typing import Callable, Optional, Union
 
 from bags.errors import BagError, BagWriteError
+from bags.writer import write_failure
 from msgs_py.stream import (KIND_LOSSES, KIND_MSGS, KIND_TOPIC, MODE_ENV, FrameReader, encode_losses, encode_msgs,
                             encode_topic)
 from bags.recording import TopicCounters
@@ -623,13 +624,7 @@ class _FileFailure(BagError):
 
 
 def _write_failure(path: str, exc: OSError) -> _FileFailure:
-    """The one line naming the file and the error: ``RUN.mcap: cannot write the bag: [Errno 28]
-    No space left on device (ENOSPC)``."""
-    import errno as _errno
-    what = exc.strerror or str(exc) or type(exc).__name__
-    code = f"[Errno {exc.errno}] " if exc.errno else ""
-    name = f" ({_errno.errorcode[exc.errno]})" if exc.errno in _errno.errorcode else ""
-    return _FileFailure(f"{path}: cannot write the bag: {code}{what}{name}", exc)
+    return _FileFailure(write_failure(path, exc), exc)
 
 
 def main(argv: Optional[list[str]] = None) -> int:

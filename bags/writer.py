@@ -159,6 +159,16 @@ class _FastMessages:
         buffer.write(data)
 
 
+def write_failure(path: Union[str, Path], exc: OSError) -> str:
+    """The one line of a failed write of the bag at ``path``, naming the file and the error:
+    ``RUN.mcap: cannot write the bag: [Errno 28] No space left on device (ENOSPC)``."""
+    import errno as _errno
+    what = exc.strerror or str(exc) or type(exc).__name__
+    code = f"[Errno {exc.errno}] " if exc.errno else ""
+    name = f" ({_errno.errorcode[exc.errno]})" if exc.errno in _errno.errorcode else ""
+    return f"{path}: cannot write the bag: {code}{what}{name}"
+
+
 class BagWriter:
     """Write a ROS 2 MCAP bag: ``add_topic`` -> ``write`` ... -> ``close``.
 
