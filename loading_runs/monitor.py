@@ -551,7 +551,7 @@ class GraphRun:
         if self.recorder is not None and self.bag_failure:    # the writer stopped: the bag is what it kept
             print(f"loading_run: the bag keeps what was written before its writer stopped: bag_info {bag} shows it, "
                   f"bag_info --recover OUT.mcap rewrites its readable part", file=sys.stderr)
-            check_ok, check_lines = run_report(bag, model.simulation.control_period)
+            _, check_lines = run_report(bag, model.simulation.control_period)
             lines = check_lines + [f"bag: {bag} (not finished: {self.bag_failure})"]
             for line in lines:
                 print(line)
