@@ -140,6 +140,7 @@ class JobTick:
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
         self._target_body: np.ndarray | None = None   # m, ship frame: the same point, for a leg on deck
+        self._guided = False     # this leg's target carries guides (flippers on a box's top, a stack's cones)
         self.slot: tuple | None = None          # (yaw rad, frame): the leg's slot yaw (latched for the leg)
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
         self._last_offset = None                # (t, load − target xy) of the last tick aligning
@@ -165,23 +166,46 @@ class JobTick:
         """kg on the wire: the spreader's, and the container's while loaded."""
         return self.spreader_mass + (self.moves[self.index].mass if self.loaded else 0.0)
 
-    def leg_target(self, eta, poses) -> np.ndarray:
-        """Where the spreader's bottom lands in this leg (world, m): the picked box's top, or
-        its destination's bottom raised by its height.  For a leg on deck it also keeps the point
-        in the ship's frame: the job's own phases after the landing (LOCK, HOIST, UNLOCK,
-        HOIST_EMPTY) hold the crane over it as the deck moves (:meth:`_follow_deck`)."""
+    def leg_target(self, eta, poses, quaternions=None) -> np.ndarray:
+        """Where the spreader's bottom lands in this leg (world, m): the picked box's top-face
+        centre (its bottom raised by its height along the box's own z axis: a box on a rolling
+        deck leans with it, and its top is ``height`` · sin φ across the ship from above its
+        bottom, 10 cm at 2.2° of roll), or its destination's bottom raised by the hanging box's
+        height (world-vertical: a box hangs plumb under the spreader).  For a leg on deck it also
+        keeps the point in the ship's frame: the job's own phases after the landing (LOCK, HOIST,
+        UNLOCK, HOIST_EMPTY) hold the crane over it as the deck moves (:meth:`_follow_deck`)."""
         mv = self.moves[self.index]
         R = rot_zyx(eta[3], eta[4], eta[5])
+        up = np.array([0.0, 0.0, mv.height])
         if self.leg == PICK:
             bottom = np.asarray(poses[mv.index], float)
+            if quaternions is not None and np.all(np.isfinite(quaternions[mv.index])):
+                up = quaternion_to_matrix(quaternions[mv.index]) @ up     # the box's measured attitude
+            elif mv.pick_frame == "ship":
+                up = R @ up                                                 # a deck box leans with the ship
         else:
             bottom = np.asarray(mv.position, float)
             if mv.frame == "ship":
                 bottom = np.asarray(eta[0:3], float) + R @ bottom
-        target = bottom + np.array([0.0, 0.0, mv.height])
+        target = bottom + up
+        self._guided = self.leg == PICK or self._stacked(bottom, poses, mv)
         on_deck = (mv.pick_frame if self.leg == PICK else mv.frame) == "ship"
         self._target_body = R.T @ (target - np.asarray(eta[0:3], float)) if on_deck else None
         return target
+
+    @staticmethod
+    def _stacked(bottom, poses, mv: Move) -> bool:
+        """The destination's bottom ``bottom`` (world, m) is another container's top: a box set
+        down on a stack is caught by its castings' cones and guides (docs/guides.md); one set on
+        the open deck or the quay is not.  Within 10 cm vertically and 0.5 m horizontally (a
+        slot's position, not the landing's accuracy)."""
+        for j, pose in enumerate(poses):
+            if j == mv.index:
+                continue
+            top = np.asarray(pose, float) + np.array([0.0, 0.0, mv.height])
+            if abs(top[2] - bottom[2]) < 0.10 and math.hypot(top[0] - bottom[0], top[1] - bottom[1]) < 0.5:
+                return True
+        return False
 
     def _follow_deck(self, eta) -> None:
         """A landing point on deck moves with the ship: after the leg (the load landed, locked
@@ -224,14 +248,14 @@ class JobTick:
         fsm.payload_mass = self.hook_mass() - self.spreader_mass
         if self.phase is None and not self.done:
             if self.target is None:         # a new leg: its target, its pace
-                self.target = self.leg_target(eta, poses)
+                self.target = self.leg_target(eta, poses, quaternions)
                 self.slot = self.leg_slot(eta, quaternions)
                 self._aligned_since = None
                 self._landing = self._lift = None
                 if self.leg_durations is not None:
                     fsm.transport_duration = self.leg_durations[2 * self.index + (self.leg == PLACE)]
             else:                           # the same leg: the target moves with the ship (a box on deck)
-                self.target = self.leg_target(eta, poses)
+                self.target = self.leg_target(eta, poses, quaternions)
                 fsm.follow_target(self.target)
             fsm.fsm.touchdown_armed = not self._lands_on_deck or (self._landing is not None
                                                                   and self._landing.phase == DROP)
@@ -276,7 +300,7 @@ class JobTick:
         """The lowering phase over a deck target (:class:`.landing.DeckLanding`): the hover, the
         window, the drop; a HOLD when no window comes (never a blind landing on a timeout)."""
         if self._landing is None:
-            self._landing = DeckLanding(self.landing_params, t)
+            self._landing = DeckLanding(self.landing_params, t, guided=self._guided)
         err = self.relative_error()
         if err is None:
             return enabled, reason, {"standoff": self.landing_params.standoff}

@@ -51,6 +51,7 @@ class LandingParams:
     land_offset: float          # m, measured horizontal relative error at which the drop may start
     land_offset_rate: float     # m/s, ... and the largest rate of that error
     abort_offset: float         # m, during the drop: beyond it the load lifts back to the hover
+    guided_abort_offset: float  # m, ... over a target whose corners carry guides (flippers, cones): their lead-in aligns the rest
     window_heave_rate: float    # m/s, the target's predicted |vertical speed| limit over the window
     window_heave: float         # m, ... and its vertical displacement from the window's start
     window_sway_rate: float     # m/s, the target's predicted horizontal speed limit
@@ -71,6 +72,7 @@ class LandingParams:
 
     def __post_init__(self):
         for name in ("standoff", "hover_tolerance", "drop_speed", "land_offset", "land_offset_rate", "abort_offset",
+                     "guided_abort_offset",
                      "window_heave_rate", "window_heave", "window_sway_rate", "window_sway", "max_wait",
                      "bounce_clearance", "bounce_time", "relock_time", "lock_offset", "forecast_interval", "min_history",
                      "liftoff_factor", "liftoff_speed_min", "liftoff_duration", "seaway_heave"):
@@ -85,6 +87,9 @@ class LandingParams:
         if not self.abort_offset > self.land_offset:
             raise ValueError(f"landing.abort_offset ({self.abort_offset!r} m) must exceed land_offset "
                              f"({self.land_offset!r} m)")
+        if not self.guided_abort_offset >= self.abort_offset:
+            raise ValueError(f"landing.guided_abort_offset ({self.guided_abort_offset!r} m) must be at least "
+                             f"abort_offset ({self.abort_offset!r} m): guides only widen what a drop can take")
         n = self.max_attempts
         if isinstance(n, bool) or not isinstance(n, (int, float)) or n != int(n) or n < 1:
             raise ValueError(f"landing.max_attempts must be an integer >= 1, got {n!r}")
@@ -242,10 +247,15 @@ class LandingCommand:
 
 class DeckLanding:
     """One leg's landing on a deck target (module docstring); :meth:`step` each tick of the leg's
-    lowering phase."""
+    lowering phase.  ``guided``: the target's corners carry guides (the empty spreader's flippers
+    on a box's top, a stack's cones under a locked box): the drop goes on while the load is within
+    ``guided_abort_offset`` of the target, and the guides' lead-in takes out the rest before the
+    twistlocks are asked (they still lock only within ``lock_offset``)."""
 
-    def __init__(self, p: LandingParams, t: float):
+    def __init__(self, p: LandingParams, t: float, guided: bool = False):
         self.p = p
+        self.guided = bool(guided)
+        self.abort_offset = p.guided_abort_offset if self.guided else p.abort_offset
         self.phase = APPROACH
         self.since = float(t)
         self.attempts = 0
@@ -275,9 +285,10 @@ class DeckLanding:
         if self.phase == APPROACH and abs(height - p.standoff) <= p.hover_tolerance:
             self._go(t, HOVER, f"hovering {height:.2f} m above the target")
         if self.phase == DROP:
-            if off > p.abort_offset and height > p.bounce_clearance:
+            if off > self.abort_offset and height > p.bounce_clearance:
                 self.back_to_hover(t, f"the load {100 * off:.1f} cm off the target in the drop "
-                                      f"(limit {100 * p.abort_offset:.0f} cm)")
+                                      f"(limit {100 * self.abort_offset:.0f} cm"
+                                      + (": the guides' reach" if self.guided else "") + ")")
             else:
                 return LandingCommand(DROP, f"final drop at {p.drop_speed:g} m/s: the load {100 * off:.1f} cm off, "
                                             f"{height:.2f} m above the target", None, p.drop_speed)
@@ -292,7 +303,7 @@ class DeckLanding:
                 if ok and aligned and settled:
                     if self.attempts >= p.max_attempts:
                         return LandingCommand(HOVER, self.window_reason, p.standoff, None,
-                                              hold=f"{self.attempts} drops on the target did not lock", forecast=forecast)
+                                              hold=f"{self.attempts} drops on the target did not end in a lock", forecast=forecast)
                     self.attempts += 1
                     self._go(t, DROP, f"{why}; the load {100 * off:.1f} cm off the target, moving "
                                       f"{100 * rate:.1f} cm/s (drop {self.attempts})")

@@ -77,6 +77,27 @@ def test_a_load_off_the_target_in_the_drop_lifts_back_to_the_hover():
     assert landing.phase == HOVER and cmd.standoff == P.standoff and cmd.winch_speed is None
 
 
+@pytest.mark.parametrize("offset", [0.5 * (P.abort_offset + P.guided_abort_offset), P.guided_abort_offset + 0.005])
+def test_over_a_guided_target_the_drop_goes_on_within_the_guides_reach_and_only_there(offset):
+    """Over a box's top (the spreader's flippers) a drift beyond the bare target's abort offset but
+    within the guides' is left to the lead-in; beyond it the load still lifts back to the hover."""
+    landing = DeckLanding(P, 0.0, guided=True)
+    deck = FakeDeck([True, True])
+    landing.step(0.0, (0.0, 0.0, P.standoff), deck, np.zeros(3))
+    landing.step(P.forecast_interval, (0.0, 0.0, P.standoff), deck, np.zeros(3))
+    assert landing.phase == DROP
+    cmd = landing.step(P.forecast_interval + 0.02, (offset, 0.0, 0.3), deck, np.zeros(3))
+    within = offset <= P.guided_abort_offset
+    assert landing.phase == (DROP if within else HOVER)
+    assert cmd.winch_speed == (P.drop_speed if within else None)
+
+
+def test_guides_never_narrow_what_a_drop_may_take():
+    from dataclasses import replace
+    with pytest.raises(ValueError, match="guided_abort_offset"):
+        replace(P, guided_abort_offset=0.5 * P.abort_offset)
+
+
 @settings(max_examples=500, deadline=None)
 @given(st.sampled_from(["UNLOCKED", "LOCKING", "LOCKED", "UNLOCKING"]), errors, st.floats(0.0, 1e5))
 def test_the_pins_are_never_asked_to_lock_a_misaligned_load_or_release_a_hanging_one(lock_phase, err, tension):
@@ -129,6 +150,43 @@ def test_the_winch_drops_at_its_speed_and_keeps_its_distance_from_a_rising_deck(
     assert rate[int(RAMP_TIME / 0.02) + 2: int(4.0 / 0.02)] == pytest.approx(0.15, abs=1e-9)
     assert r.max() <= 11.0 + 1e-12 and r[-1] == pytest.approx(11.0, abs=1e-12)
     assert np.all(rate >= -1e-12)                 # no heave offset: the deck rose with the tip
+
+
+def _bounce_after_stop(stop_time, period: float) -> float:
+    """The residual bounce amplitude (m) of a mass on an undamped spring of natural ``period`` whose
+    other end follows the winch ramp's reference: a 0.5 m/s hoist of 3 m stopping on its target
+    (the mass moving with the wire at the hoist's speed once the ramp is at it)."""
+    from winch_node.winch_controller import WinchController, load_winch_params
+    dt = 0.02
+    c = WinchController(load_winch_params(), dt, heave_compensation=False)
+    c.start(8.0, 30.0, 5.0, speed=0.5, stop_time=stop_time)
+    w2 = (2.0 * math.pi / period) ** 2
+    x, v, xs = None, 0.0, []
+    for k in range(int(12.0 / dt)):
+        ref = c.update(8.0, 30.0).filtered_length
+        if k * dt < 1.0:                          # the load hangs still on the wire hoisting at 0.5 m/s
+            x, v = ref, -0.5
+            continue
+        for _ in range(20):                       # the spring and mass, semi-implicit Euler at 1 ms
+            v += -w2 * (x - ref) * dt / 20
+            x += v * dt / 20
+        xs.append(x - ref)
+    tail = np.array(xs[-int(3 * period / dt):])   # three periods after the ramp stopped
+    return float(np.abs(tail).max())
+
+
+def test_a_hoist_stopping_over_the_loaded_wires_bounce_period_leaves_the_load_no_bounce():
+    """A velocity change spread evenly over one natural period excites no residual oscillation of
+    an undamped spring and mass; the 0.5 s start-up ramp used as the stop leaves the load bouncing
+    (its snatch at the end of a lift-off was 1.53 x the hook load in move_unload_waves)."""
+    from winch_node.winch_controller import wire_bounce_period
+    period = wire_bounce_period(5.05, 6500.0, 628318.5)      # the shipped wire: 1.44 s
+    assert period == pytest.approx(1.436, abs=1e-3)
+    shaped, abrupt = _bounce_after_stop(period, period), _bounce_after_stop(None, period)
+    # 0.5 m/s stopped in 0.5 s on a 1.44 s spring: ~v T/(2 pi) = 0.11 m of bounce; shaped, only the
+    # tick's rounding of the ramp's length (a few mm)
+    assert abrupt > 0.05
+    assert shaped < 0.1 * abrupt, (shaped, abrupt)
 
 
 def test_over_a_deck_target_the_crane_follows_the_points_velocity_from_the_measured_twist():

@@ -21,8 +21,8 @@ from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_point_
                             encode_winch_speed_cmd)
 from revolt_model import ModelParams
 
-from .winch_controller import (WinchCommand, WinchControlParams, WinchController, wire_length_for_landing,
-                               wire_length_to_set_down)
+from .winch_controller import (WinchCommand, WinchControlParams, WinchController, wire_bounce_period,
+                               wire_length_for_landing, wire_length_to_set_down)
 
 
 class WinchTick:
@@ -81,6 +81,9 @@ class WinchTick:
             kw = dict(target_z=top if moving else None, speed=None if speed is None else abs(speed))
             # target length from the tip height measured now (not the setpoint: the tip may sit off it)
             if wire_target is not None:          # the loading job's hoist (fsm_node.job)
+                if speed is not None:            # a lift-off's hoist stops over the loaded wire's bounce period
+                    mass = p.spreader.mass if hook_mass is None else float(hook_mass)
+                    kw["stop_time"] = wire_bounce_period(wire_target, mass, p.wire.EA)
                 c.start(wire_length, tip_z, wire_target, **kw)
             elif self.target_length is not None:
                 c.start(wire_length, tip_z, self.target_length, **kw)

@@ -88,6 +88,15 @@ def _finite(v, name: str) -> float:
     return x
 
 
+def wire_bounce_period(wire_length: float, mass: float, EA: float) -> float:
+    """s, the hanging load's vertical bounce on the elastic wire: 2π √(m L / EA) (a mass ``mass``
+    kg on ``wire_length`` m of wire of axial stiffness ``EA`` N)."""
+    L, m, EA = _finite(wire_length, "wire length"), _finite(mass, "hook mass"), _finite(EA, "wire axial stiffness EA")
+    if not (L > 0.0 and m > 0.0 and EA > 0.0):
+        raise ValueError(f"need wire length > 0 m ({L}), hook mass > 0 kg ({m}), EA > 0 N ({EA})")
+    return 2.0 * math.pi * math.sqrt(m * L / EA)
+
+
 def wire_length_for_landing(z_tip: float, z_container_top: float, spreader_height: float,
                             spreader_mass: float, EA: float, gravity: float) -> float:
     """Unstretched wire length L (m) that puts the spreader's bottom on the container top.
@@ -175,6 +184,7 @@ class WinchController:
         self._z_target0: float | None = None
         self.target_length: float | None = None
         self.speed: float | None = None          # m/s, the ramp's speed (None: the reference filter)
+        self.stop_time = RAMP_TIME               # s, the ramp's constant-deceleration stop
         self._ramp = (0.0, 0.0)                  # (x m, v m/s) of the constant-speed reference
 
     @property
@@ -182,7 +192,7 @@ class WinchController:
         return self._z_tip0 is not None
 
     def start(self, wire_length: float, tip_z: float, target_length: float, *, target_z: float | None = None,
-              speed: float | None = None) -> None:
+              speed: float | None = None, stop_time: float | None = None) -> None:
         """Begin wire control: filter from the current length, tip height latched (m).
 
         ``target_z`` (m, world): the height of a target that moves (a point of the deck), latched
@@ -190,13 +200,21 @@ class WinchController:
         keeps its distance from the deck instead of its height in the world.  ``speed`` (m/s,
         > 0): instead of the reference filter, the reference moves from the present length
         towards the target length at this speed (reached within RAMP_TIME s, and stopping on it):
-        a landing's final drop and a lift-off, whose speed is what matters."""
+        a landing's final drop and a lift-off, whose speed is what matters.  ``stop_time`` (s,
+        ≥ RAMP_TIME): the ramp slows to a stop on the target length at a constant deceleration
+        over this long; given the loaded wire's bounce period it leaves the load no bounce (a
+        velocity change spread evenly over one natural period of an undamped spring and mass
+        excites no residual oscillation), where the 0.5 s start would snatch the wire when a
+        hoist ends."""
         L = _finite(wire_length, "wire length")
         self._z_tip0 = _finite(tip_z, "tip height")
         self._z_target0 = None if target_z is None else _finite(target_z, "target height")
         if speed is not None and not (math.isfinite(speed) and speed > 0.0):
             raise ValueError(f"winch ramp speed must be > 0 m/s, got {speed!r}")
         self.speed = None if speed is None else float(speed)
+        if stop_time is not None and not (math.isfinite(stop_time) and stop_time > 0.0):
+            raise ValueError(f"winch ramp stop time must be > 0 s, got {stop_time!r}")
+        self.stop_time = RAMP_TIME if stop_time is None else max(RAMP_TIME, float(stop_time))
         self._ramp = (L, 0.0)
         self.set_target(target_length)
         self.filter.reset(L)
@@ -215,9 +233,10 @@ class WinchController:
         ramps to ±``speed`` in RAMP_TIME s and back to zero so as to stop on the target length."""
         x, v = self._ramp
         out = (x, v)
-        a_max = self.speed / RAMP_TIME
+        a_start, a_stop = self.speed / RAMP_TIME, self.speed / self.stop_time
         gap = self.target_length - x
-        want = math.copysign(min(self.speed, math.sqrt(2.0 * a_max * abs(gap))), gap)
+        want = math.copysign(min(self.speed, math.sqrt(2.0 * a_stop * abs(gap))), gap)
+        a_max = a_start if abs(want) > abs(v) and want * v >= 0.0 else a_stop     # speeding up or slowing down
         v = v + max(-a_max * self.dt, min(a_max * self.dt, want - v))
         x = x + v * self.dt
         if (x - self.target_length) * gap > 0.0:          # past the target: on it, stopped
