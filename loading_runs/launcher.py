@@ -205,10 +205,13 @@ def main(argv=None) -> int:
     if args.domain_id is None:       # reserved for this process's life (see ros_env.reserve_domain_id)
         args.domain_id, lock = ros_env.reserve_domain_id()
     env = ros_env.isolated_ros_env(args.domain_id)
+    if args.timing_json:     # the node processes' own marks, beside the run's other files
+        env[ros_env.TIMING_DIR_ENV] = str(run_dir)
     ros_env.apply_ros_env(env)
     params = node_parameters(args, scenario)
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.safe_dump(params, sort_keys=False))
+    configured = time.monotonic()
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f"loading_run: scenario '{scenario.name}' ({scenario.thesis}), target {list(scenario.target)}, "
         f"domain {env['ROS_DOMAIN_ID']}, {'in-process' if args.in_process else 'one process per node'}, "
@@ -234,6 +237,7 @@ def main(argv=None) -> int:
                        start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout,
                        live=live, respawn=tuple(dict.fromkeys(args.respawn)), respawn_delay=args.respawn_delay)
         run.timing["main"] = entered
+        run.timing["configured"] = configured
         return run.run()
     finally:
         if live is not None:

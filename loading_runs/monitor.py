@@ -14,6 +14,7 @@ The FSM's state changes are printed with their reasons (HOLD says why).
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -219,9 +220,13 @@ class GraphRun:
         #: time.monotonic() marks of the run's phases (one clock for every process on the
         #: machine: a caller that timed the exec can subtract): ``main`` (set by the launcher),
         #: ``start`` (this object), ``imported`` (the nodes' code loaded, in-process), ``nodes``
-        #: (nodes built / children started), ``gate`` (start gate opened), ``first_tick`` (the
+        #: (nodes built / children started), ``matched`` (every gate topic's publisher matched and
+        #: the recorder ready: the gate's settle begins), ``gate`` (start gate opened), ``first_tick`` (the
         #: FSM's answer to tick 0 seen), ``end`` (the simulator's ``finished`` seen: the last
-        #: tick), ``stopped`` (children stopped, bag finalised), ``summary`` (printed)
+        #: tick), ``children_stopped`` (every child exited), ``stopped`` (bag finalised, context shut down),
+        #: ``summarised`` (the summary's figures computed), ``checked`` (the bag's completeness
+        #: check), ``summary`` (printed).  :meth:`timing_report` adds each node process's own marks
+        #: (``msgs_py.ros.runtime.node_main``) when the launcher asked for them.
         self.timing = {"start": time.monotonic(), "first_tick": math.nan, "end": math.nan}
         self.stepping_cpu = math.nan      # s, this process's CPU over the stepping (see _spin)
         self._gate_since = math.nan
@@ -318,6 +323,7 @@ class GraphRun:
             return
         if not math.isfinite(self._gate_since):
             self._gate_since = now
+            self.timing["matched"] = time.monotonic()
         elif now - self._gate_since > self.GATE_SETTLE:
             if self._streaming:        # from now on the streams bring those topics' messages
                 self.recorder.drop_streamed()
@@ -451,6 +457,7 @@ class GraphRun:
                 n.stop()
         for c in self.children:
             c.stop()
+        self.timing["children_stopped"] = time.monotonic()
         if self.recorder is not None:
             try:
                 drain(self.executor, self.recorder)
@@ -494,8 +501,15 @@ class GraphRun:
     def timing_report(self) -> dict:
         """The ``--timing-json`` content: the marks (:attr:`timing`) and the stepping wall time."""
         marks = {k: v for k, v in self.timing.items() if math.isfinite(v)}
+        nodes = {}
+        folder = self.env.get(ros_env.TIMING_DIR_ENV, "")
+        for c in self.children if folder else ():
+            try:
+                nodes[c.name] = json.loads((Path(folder) / f"{c.name}.timing.json").read_text())
+            except (OSError, ValueError):
+                pass
         return {"clock": "time.monotonic", "in_process": self.in_process, "recorded": self.bag is not None,
-                "marks": marks, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
+                "marks": marks, "node_marks": nodes, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
                 "stepping_cpu_s": self.stepping_cpu if math.isfinite(self.stepping_cpu) else None,
                 "sim_time_s": self.monitor.last_t if self.monitor is not None else None}
 
@@ -543,7 +557,9 @@ class GraphRun:
         lines = list(summary.lines())
         if realtime:
             lines.append(realtime_line(monitor.finished_values))
+        self.timing["summarised"] = time.monotonic()
         bag_complete, check_lines = run_report(bag, model.simulation.control_period)   # header stamps only
+        self.timing["checked"] = time.monotonic()
         lines += check_lines
         lines.append(f"bag: {bag}")
         for line in lines:

@@ -117,6 +117,27 @@ def apply_ros_env(env: Mapping[str, str]) -> int:
 PARENT_PID_ENV = "REVOLT_DIE_WITH_PARENT"
 
 
+#: Set by ``loading_run --timing-json`` in its children's environment: a folder where each node
+#: process writes its own phase marks (:func:`write_timing_marks`).
+TIMING_DIR_ENV = "REVOLT_TIMING_DIR"
+
+
+def write_timing_marks(name: str, marks: Mapping[str, float], environ: Mapping[str, str] | None = None) -> bool:
+    """In a child of ``loading_run --timing-json`` (:data:`TIMING_DIR_ENV` set): write this node
+    process's ``time.monotonic()`` marks (one clock for every process of the machine) to
+    ``<dir>/<name>.timing.json``, for the launcher's phase report.  Returns whether it wrote."""
+    import json
+    folder = (os.environ if environ is None else environ).get(TIMING_DIR_ENV, "")
+    if not folder:
+        return False
+    try:
+        with open(os.path.join(folder, f"{name}.timing.json"), "w") as fh:
+            json.dump(dict(marks), fh)
+    except OSError:          # the marks are a benchmark's; a run never fails for them
+        return False
+    return True
+
+
 def die_with_parent(environ: Mapping[str, str] | None = None) -> bool:
     """In a child of the launcher (:data:`PARENT_PID_ENV` set): get SIGTERM when the launcher
     dies (Linux ``prctl(PR_SET_PDEATHSIG)``), so a killed launcher leaves no node behind.

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from typing import Callable
 
 from msgs_py import ros_env
@@ -53,6 +54,10 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
     ``make_node(context=None)`` builds the node; a node with a ``finished`` attribute that
     becomes True ends the spin (the simulator at the end of its scenario).
     """
+    # phase marks (time.monotonic()) for loading_run --timing-json: "main" (the interpreter up, the
+    # node's module imported), "built" (node constructed: parameters, plant, databases; stream
+    # attached), "spun" (its spin ended), "closed" (cleaned up)
+    marks = {"main": time.monotonic()}
     argv = sys.argv if args is None else list(args)
     if asked_for_version(argv[1:], _prog(argv[0] if argv else "")):
         return 0
@@ -73,6 +78,7 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
         # a recorded multi-process run: the bytes this node publishes go straight to the bag's
         # writer (msgs_py.stream), before the first tick can be published
         stream = connect_from_env(node)
+        marks["built"] = time.monotonic()
         executor = make_executor()
         executor.add_node(node)
         done = Future()
@@ -85,6 +91,7 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     finally:
+        marks["spun"] = time.monotonic()
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:
@@ -92,6 +99,10 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
         if stream is not None:     # after the node's last words
             stream.close()
         if node is not None:
+            name = node.get_name()
             node.destroy_node()
         rclpy.try_shutdown()
+        marks["closed"] = time.monotonic()
+        if node is not None:
+            ros_env.write_timing_marks(name, marks)
     return code
