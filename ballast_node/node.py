@@ -14,7 +14,7 @@ from msgs_py.ros.runtime import node_main
 
 from revolt_model import load_params
 from loading_runs.profile import ballast_tick, resolve_profile
-from loading_runs.scenario import load_scenario
+from loading_runs.scenario import node_scenario
 
 from msgs_py.sync import StampSync
 
@@ -25,10 +25,12 @@ class BallastNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
         super().__init__("ballast_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated_ballast")
+        # the launcher's validated copy of the scenario (loading_runs.graph.hand_over_scenarios); "": load `scenario`
+        self.declare_parameter("scenario_json", "")
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
-        scenario = load_scenario(g("scenario"))
+        scenario = node_scenario(g("scenario"), g("scenario_json"))
         if scenario.ballast is None:
             raise ValueError(f"scenario {scenario.source} has no 'ballast:' block: nothing for ballast_node to do")
         self.model = load_params(g("model_params") or scenario.params_file)

@@ -23,7 +23,7 @@ from msgs_py.ros.runtime import node_main
 from revolt_model import load_params, warm_up
 from msgs_py.sync import StampSync
 from loading_runs.profile import resolve_profile, supervisor_tick
-from loading_runs.scenario import load_scenario
+from loading_runs.scenario import node_scenario
 
 from .job import JOB_INPUTS, JobOutputs, job_tick_inputs
 from .tick import INPUTS, FsmOutputs, tick_inputs
@@ -33,11 +33,13 @@ class FsmNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
         super().__init__("fsm_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
+        # the launcher's validated copy of the scenario (loading_runs.graph.hand_over_scenarios); "": load `scenario`
+        self.declare_parameter("scenario_json", "")
         self.declare_parameter("model_params", "")
         self.declare_parameter("mode", "")
         self.declare_parameter("fsm_params", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
-        scenario = load_scenario(g("scenario"))
+        scenario = node_scenario(g("scenario"), g("scenario_json"))
         model = load_params(g("model_params") or scenario.params_file)
         profile = resolve_profile(scenario, g("mode") or None, fsm_params_file=g("fsm_params") or None)
         self.job = bool(scenario.job)      # a job run: the job's supervisor (fsm_node.job) over the FSM

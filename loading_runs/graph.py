@@ -8,7 +8,7 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-from .scenario import sea_state_overrides
+from .scenario import load_scenario, scenario_to_json, sea_state_overrides
 
 #: The simulator's ROS parameter of each sea-state override (``--hs --tp --heading --seed``).
 SEA_STATE_PARAMETERS = {"hs": "wave_hs", "tp": "wave_tp", "heading": "wave_heading", "seed": "wave_seed"}
@@ -77,6 +77,32 @@ def node_parameters(args, scenario) -> dict:
     if len(inputs) > 2:
         sim["lockstep_inputs"] = inputs
     return out
+
+
+#: The file of each node's validated scenario in a run's folder (:func:`hand_over_scenarios`).
+SCENARIO_JSON = "scenario.json"
+SIM_SCENARIO_JSON = "scenario-revolt_sim_node.json"
+
+
+def hand_over_scenarios(params: dict, run_dir: Path) -> dict:
+    """Validate once, here, the scenario each node would load and validate itself, write it
+    into ``run_dir`` (:func:`~.scenario.scenario_to_json`) and give every node of ``params`` its
+    file as the ``scenario_json`` parameter: a node process then reads it without importing the
+    schema (pydantic, ~0.3 s of CPU in every process).  The scenarios are exactly the nodes'
+    own: the controllers' is the file as named by ``scenario``; the simulator's has the run's
+    ``target``, ``duration`` and sea-state overrides as it applies them.  Returns ``params``."""
+    sim = params["revolt_sim_node"]["ros__parameters"]
+    controllers = load_scenario(sim["scenario"], check_database=False)
+    plant = load_scenario(sim["scenario"], target=sim.get("target") or None, duration=sim.get("duration") or None,
+                          sea_state={k: sim.get(name) for k, name in SEA_STATE_PARAMETERS.items()},
+                          check_database=False)
+    run_dir = Path(run_dir)
+    (run_dir / SCENARIO_JSON).write_text(scenario_to_json(controllers))
+    (run_dir / SIM_SCENARIO_JSON).write_text(scenario_to_json(plant))
+    for name, node in params.items():
+        node["ros__parameters"]["scenario_json"] = str((run_dir / (SIM_SCENARIO_JSON if name == "revolt_sim_node"
+                                                                   else SCENARIO_JSON)).resolve())
+    return params
 
 
 def _overrides(params: dict):

@@ -62,7 +62,7 @@ from bags.outputs import DEFAULT_ROOT as DEFAULT_OUTPUT_ROOT, OutputError, ensur
 from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEFAULT_FOXGLOVE_PORT
 from msgs_py import ros_env
 from revolt_sim_node.lockstep import START_TIMEOUT
-from .graph import ALL_NODES, RESPAWNABLE, node_parameters
+from .graph import ALL_NODES, RESPAWNABLE, hand_over_scenarios, node_parameters
 from msgs_py.version import add_version_argument
 from .scenario import (ScenarioError, add_sea_state_arguments, add_switch_arguments, command_line_document,
                        document_yaml, scenario_from_args, scenario_listing)
@@ -148,7 +148,17 @@ def warn_shared_run_dir(run_dir: Path) -> bool:
 
 
 def main(argv=None) -> int:
-    entered = time.monotonic()
+    """``loading_run``: the exit code.  From the command line (``argv`` None) the process ends
+    here, the bag closed and the summary printed, without the interpreter's teardown
+    (:func:`msgs_py.ros.runtime.exit_now`: ~1 s of freeing modules at the end of every run)."""
+    code = _main(argv, time.monotonic())
+    if argv is None:
+        from msgs_py.ros.runtime import exit_now
+        exit_now(code)
+    return code
+
+
+def _main(argv, entered: float) -> int:
     args = build_parser().parse_args(argv)
     if args.list_scenarios:
         print(scenario_listing())
@@ -208,7 +218,11 @@ def main(argv=None) -> int:
     if args.timing_json:     # the node processes' own marks, beside the run's other files
         env[ros_env.TIMING_DIR_ENV] = str(run_dir)
     ros_env.apply_ros_env(env)
-    params = node_parameters(args, scenario)
+    try:
+        params = hand_over_scenarios(node_parameters(args, scenario), run_dir)
+    except ScenarioError as exc:
+        print(f"loading_run: {exc}", file=sys.stderr)
+        return 2
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.safe_dump(params, sort_keys=False))
     configured = time.monotonic()

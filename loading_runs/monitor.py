@@ -149,15 +149,31 @@ class Child:
     def poll(self):
         return self.proc.poll()
 
-    def stop(self, timeout: float = 5.0) -> None:
+    def interrupt(self) -> None:
+        """Ask the process to end (SIGINT: a node's clean shut-down), without waiting for it."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """End the process: SIGINT (unless :meth:`interrupt` sent it already), ``timeout`` s for it
+        to exit, then SIGKILL; its log closed."""
+        self.interrupt()
+        try:
+            self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
         self._log.close()
+
+
+def stop_all(children, timeout: float = 5.0) -> None:
+    """Stop every child at once: each gets its SIGINT before the first is waited for, so their
+    shut-downs (a node's clean-up and its interpreter's exit, ~1 s each on a 2-core machine)
+    overlap instead of adding up; each still gets ``timeout`` s before SIGKILL."""
+    for c in children:
+        c.interrupt()
+    for c in children:
+        c.stop(timeout)
 
     def tail(self, n: int = 15) -> str:
         try:
@@ -455,8 +471,7 @@ class GraphRun:
         for n in self.nodes:          # in-process: stop the simulator so the recorder can drain
             if hasattr(n, "stop"):
                 n.stop()
-        for c in self.children:
-            c.stop()
+        stop_all(self.children)
         self.timing["children_stopped"] = time.monotonic()
         if self.recorder is not None:
             try:
@@ -481,8 +496,7 @@ class GraphRun:
                 self.recorder.close()         # idempotent: the bag is finalised whatever happened
             signal.signal(signal.SIGINT, signal.default_int_handler)
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            for c in self.children:
-                c.stop()
+            stop_all(self.children)
             for n in self.nodes:
                 n.destroy_node()
             context.try_shutdown()

@@ -31,6 +31,8 @@ numbers, got 3``) and builds the :class:`Scenario` the runs use.  Beyond the sch
 from __future__ import annotations
 
 import copy
+import dataclasses
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -38,19 +40,20 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydantic import ValidationError
 
 from revolt_model.berth import BerthLimits
 from revolt_model.simulation import HYDRODYNAMICS, MOORING  # noqa: F401  (the choices of ``hydrodynamics``, ``mooring``)
 from revolt_model.waves import SeaState, SeaStateError, WaveField
 from revolt_model.wind import CurrentSpec, WindField, WindSpec
 from revolt_model.parameters import _SAFE_LOADER
-from . import scenario_schema as schema
-from .scenario_schema import (AT_TIP_SETPOINT, BALLAST_PACING, CONTAINER_SIZES, CONTROLLER_KEYS,  # noqa: F401
-                              FSM_END_STATES, FSM_START_STATES, HEAVE_COMPENSATION, ScenarioFile)
+# the schema (pydantic: ~0.3 s of CPU to import and build) is imported where a file is
+# validated, not here: a node process of loading_run reads the launcher's validated scenario
+# (scenario_from_json) and never needs it
+from .scenario_names import (AT_TIP_SETPOINT, AXES, BALLAST_PACING, CONTAINER_SIZES, CONTROLLER_KEYS,  # noqa: F401
+                             FSM_END_STATES, FSM_START_STATES, HEAVE_COMPENSATION)
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
-_AXES = {a: i for i, a in enumerate(schema.AXES)}
+_AXES = {a: i for i, a in enumerate(AXES)}
 #: The sea-state keys the command line overrides (``--hs --tp --heading --seed``).
 SEA_STATE_OVERRIDES = ("hs", "tp", "heading", "seed")
 
@@ -285,16 +288,36 @@ def _blocks_keys(cls) -> set:
     return set(cls.model_fields)
 
 
-_TOP_KEYS = set(ScenarioFile.model_fields) - {"base"}
-#: The keys of the mappings inside a scenario, for dotted overrides (``loading_sweep --set
-#: controller.mode=thesis``): a block listed here may be set on a scenario whose file does
-#: not have it, and a key it does not list is refused.  A block not listed here can only be
-#: overridden where the file has the key.
-NESTED_KEYS = {"initial": _blocks_keys(schema.Initial), "controller": _blocks_keys(schema.Controller),
-               "sea_state": _blocks_keys(schema.SeaStateBlock), "wind": _blocks_keys(schema.Wind),
-               "current": _blocks_keys(schema.Current), "berth_limits": _blocks_keys(schema.BerthLimitsBlock)}
-#: The keys of one ``excitation`` entry (``excitation.0.amplitude``).
-EXCITATION_KEYS = _blocks_keys(schema.Sinusoid) | _blocks_keys(schema.Pulse)
+def _schema_keys() -> dict:
+    """The key sets of the schema's blocks (see :data:`NESTED_KEYS`), built on first use."""
+    from . import scenario_schema as schema
+    return {"_TOP_KEYS": set(schema.ScenarioFile.model_fields) - {"base"},
+            "NESTED_KEYS": {"initial": _blocks_keys(schema.Initial), "controller": _blocks_keys(schema.Controller),
+                            "sea_state": _blocks_keys(schema.SeaStateBlock), "wind": _blocks_keys(schema.Wind),
+                            "current": _blocks_keys(schema.Current),
+                            "berth_limits": _blocks_keys(schema.BerthLimitsBlock)},
+            "EXCITATION_KEYS": _blocks_keys(schema.Sinusoid) | _blocks_keys(schema.Pulse)}
+
+
+#: ``_TOP_KEYS``: the top-level keys of a scenario file.  ``NESTED_KEYS``: the keys of the
+#: mappings inside a scenario, for dotted overrides (``loading_sweep --set
+#: controller.mode=thesis``): a block listed there may be set on a scenario whose file does
+#: not have it, and a key it does not list is refused; a block not listed can only be
+#: overridden where the file has the key.  ``EXCITATION_KEYS``: the keys of one ``excitation``
+#: entry (``excitation.0.amplitude``).  Module attributes computed from the schema on first use.
+_LAZY_KEYS: dict = {}
+
+
+def _keys() -> dict:
+    if not _LAZY_KEYS:
+        _LAZY_KEYS.update(_schema_keys())
+    return _LAZY_KEYS
+
+
+def __getattr__(name: str):
+    if name in ("_TOP_KEYS", "NESTED_KEYS", "EXCITATION_KEYS"):
+        return _keys()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def apply_overrides(d: dict, overrides: dict, path="scenario") -> dict:
@@ -303,6 +326,8 @@ def apply_overrides(d: dict, overrides: dict, path="scenario") -> dict:
     an integer part indexes a list).  :class:`ScenarioError` naming the key for a key the
     scenario format does not have (an unknown top-level key, a key :data:`NESTED_KEYS` does
     not list, a list index out of range); the values are checked by :func:`load_scenario`."""
+    keys = _keys()
+    _TOP_KEYS, NESTED_KEYS, EXCITATION_KEYS = keys["_TOP_KEYS"], keys["NESTED_KEYS"], keys["EXCITATION_KEYS"]
     out = copy.deepcopy(d)
     for key, value in overrides.items():
         parts = str(key).split(".")
@@ -352,11 +377,14 @@ def _plain(v):
     return v.item() if isinstance(v, np.generic) else v
 
 
-def validated(d: dict, path) -> ScenarioFile:
+def validated(d: dict, path) -> "schema.ScenarioFile":
     """``d`` checked against the schema; one :class:`ScenarioError`, each line
     ``FILE: field.path: reason``, otherwise."""
+    from pydantic import ValidationError
+
+    from . import scenario_schema as schema
     try:
-        return ScenarioFile.model_validate(_plain(d))
+        return schema.ScenarioFile.model_validate(_plain(d))
     except ValidationError as exc:
         raise ScenarioError("\n".join(f"{path}: {line}" for line in schema.error_lines(exc))) from None
 
@@ -404,13 +432,16 @@ def _excitation(e) -> Excitation:
 
 
 def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compensation=None,
-                  heave_compensation=None, sea_state: dict | None = None, overrides: dict | None = None) -> Scenario:
+                  heave_compensation=None, sea_state: dict | None = None, overrides: dict | None = None,
+                  check_database: bool = True) -> Scenario:
     """Load a scenario by name (``p2p``, ``integrated``, ...) or path, its ``base:`` chain
     resolved; CLI overrides win (``sea_state``: the ``--hs --tp --heading --seed`` values, see
     :func:`sea_state_value`).
 
     ``overrides``: dotted scenario keys and their values, set before validation
     (:func:`apply_overrides`; ``loading_sweep --set``).
+    ``check_database``: read a ``cummins`` scenario's hydrodynamic database to check it (False:
+    for a caller that has just checked it, loading the same file again).
     Raises :class:`ScenarioError` naming the file and the field's path for anything malformed.
     """
     path, d = scenario_document(name_or_path)
@@ -440,7 +471,7 @@ def load_scenario(name_or_path: str, *, target=None, duration=None, sway_compens
     if m.berth_limits is not None and mooring != "quay":
         raise ScenarioError(f"{path}: berth_limits: needs the ship moored (mooring: quay), got mooring {mooring}")
     berth_limits = BerthLimits() if m.berth_limits is None else BerthLimits(**m.berth_limits.model_dump())
-    if hydrodynamics == "cummins":      # its database, read now: a missing or corrupt file stops the run here
+    if hydrodynamics == "cummins" and check_database:      # its database, read now: a missing or corrupt file stops the run here
         from revolt_model.hydro import HydroDataError, HydroDatabase
         try:
             HydroDatabase.load()
@@ -520,6 +551,94 @@ class JobMove:
     position: tuple    # m, in ``frame``
     yaw: float         # rad (the file says degrees)
     frame: str         # ship | world
+
+
+# --- a validated scenario handed to the node processes ----------------------------------------
+
+#: Marks a document of :func:`scenario_to_json` (and its layout's version).
+SCENARIO_JSON_FORMAT = "loading_runs.Scenario/1"
+
+
+def _dataclasses() -> dict:
+    """The classes a :class:`Scenario` is made of, by name: all :func:`scenario_from_json` builds."""
+    return {c.__name__: c for c in (Scenario, Excitation, BallastSpec, RotatorSpec, ContainerSpec, JobMove,
+                                     SeaState, WindSpec, CurrentSpec, BerthLimits)}
+
+
+def _encode(v):
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        if type(v).__name__ not in _dataclasses():
+            raise TypeError(f"scenario_to_json: {type(v).__name__} is not part of a Scenario")
+        return {"__dataclass__": type(v).__name__,
+                "fields": {f.name: _encode(getattr(v, f.name)) for f in dataclasses.fields(v)}}
+    if isinstance(v, tuple):
+        return {"__tuple__": [_encode(x) for x in v]}
+    if isinstance(v, list):
+        return [_encode(x) for x in v]
+    if isinstance(v, dict):
+        return {str(k): _encode(x) for k, x in v.items()}
+    if isinstance(v, np.generic):
+        return v.item()
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return v
+    raise TypeError(f"scenario_to_json: cannot write a {type(v).__name__} ({v!r})")
+
+
+def _decode(v, classes: dict):
+    if isinstance(v, list):
+        return [_decode(x, classes) for x in v]
+    if isinstance(v, dict):
+        if "__tuple__" in v:
+            return tuple(_decode(x, classes) for x in v["__tuple__"])
+        if "__dataclass__" in v:
+            cls = classes.get(v["__dataclass__"])
+            if cls is None:
+                raise ScenarioError(f"validated scenario: unknown block type {v['__dataclass__']!r}")
+            return cls(**{k: _decode(x, classes) for k, x in v["fields"].items()})
+        return {k: _decode(x, classes) for k, x in v.items()}
+    return v
+
+
+def scenario_to_json(scenario: Scenario) -> str:
+    """``scenario`` (validated by :func:`load_scenario`) as a JSON document that
+    :func:`scenario_from_json` turns back into an equal :class:`Scenario` without the schema:
+    ``loading_run`` writes it into the run's folder so that its node processes do not each
+    import pydantic and validate the file again.  Plain data (tuples, floats to the last bit,
+    ``inf``), no code."""
+    return json.dumps({"format": SCENARIO_JSON_FORMAT, "scenario": _encode(scenario)}, indent=1) + "\n"
+
+
+def scenario_from_json(text: str, source: str = "validated scenario") -> Scenario:
+    """The :class:`Scenario` of a :func:`scenario_to_json` document (``source`` names it in an
+    error).  Builds only the scenario's own classes; :class:`ScenarioError` for anything else."""
+    try:
+        doc = json.loads(text)
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: not JSON: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("format") != SCENARIO_JSON_FORMAT:
+        raise ScenarioError(f"{source}: format: not a validated scenario of this version "
+                            f"(expected {SCENARIO_JSON_FORMAT!r}, got {doc.get('format') if isinstance(doc, dict) else doc!r})")
+    try:
+        out = _decode(doc.get("scenario"), _dataclasses())
+    except TypeError as exc:
+        raise ScenarioError(f"{source}: scenario: {exc}") from None
+    if not isinstance(out, Scenario):
+        raise ScenarioError(f"{source}: scenario: not a Scenario")
+    return out
+
+
+def node_scenario(name_or_path: str, validated_file: str = "", **overrides) -> Scenario:
+    """A node's scenario: the launcher's validated copy ``validated_file`` (the node's
+    ``scenario_json`` parameter, :func:`scenario_to_json`) when it has one, else
+    ``name_or_path`` loaded and validated (:func:`load_scenario` with ``overrides``): a node
+    started by hand."""
+    if validated_file:
+        try:
+            text = Path(validated_file).read_text()
+        except OSError as exc:
+            raise ScenarioError(f"scenario_json: cannot read {validated_file}: {exc.strerror or exc}") from None
+        return scenario_from_json(text, source=validated_file)
+    return load_scenario(name_or_path, **overrides)
 
 
 def _pose4(v) -> tuple[tuple, float]:

@@ -37,20 +37,9 @@ from revolt_model.simulation import HYDRODYNAMICS, MOORING
 from revolt_model.waves import SPECTRA, TP_MIN, SeaState
 from revolt_model.wind import GUSTS, CurrentSpec, WindSpec
 
-#: ``fsm_start`` / ``fsm_end`` values (fsm_node's states a run may start or end in).
-FSM_START_STATES = ("STANDBY", "CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
-FSM_END_STATES = ("CRANE_TRANSPORT", "SWAY_COMPENSATION", "WIRE_CONTROL")
-#: ``initial.joints`` value that starts the crane at the tip setpoint above the target.
-AT_TIP_SETPOINT = "at_tip_setpoint"
-#: ``heave_compensation`` names (true = all, false = none).
-HEAVE_COMPENSATION = ("all", "crane", "winch", "none")
-#: ``excitation[].axis`` of a sinusoid: world x, y, z, roll, pitch, yaw.
-AXES = ("x", "y", "z", "roll", "pitch", "yaw")
-FRAMES = ("ship", "world")
-CONTAINER_SIZES = ("20ft",)
-BALLAST_PACING = ("auto", "none")
-#: ``controller`` keys and their values.
-CONTROLLER_KEYS = {"mode": ("thesis", "improved"), "p2p_table": ("table7", "table8"), "transport_path": ("joint", "world")}
+# the enumerations, kept where code without pydantic reads them too
+from .scenario_names import (AT_TIP_SETPOINT, AXES, BALLAST_PACING, CONTAINER_SIZES, CONTROLLER_KEYS,  # noqa: F401
+                             FRAMES, FSM_END_STATES, FSM_START_STATES, HEAVE_COMPENSATION)
 
 REPO = Path(__file__).resolve().parent.parent
 SCHEMA_FILE = REPO / "docs" / "scenario.schema.json"

@@ -58,7 +58,7 @@ from .lockstep import START_TIMEOUT, Lockstep, Pacer
 from revolt_model import Simulation, SimulationDiverged, load_params, warm_up
 from loading_runs.completion import tick_at
 from loading_runs.graph import SEA_STATE_PARAMETERS as _SEA_STATE_PARAMETERS
-from loading_runs.scenario import load_scenario
+from loading_runs.scenario import node_scenario
 from .sim_tick import COMMAND_TOPICS, SimTick
 
 #: Wall time a lockstep tick waits for a command before the tick counts as missed (s).
@@ -81,6 +81,8 @@ class RevoltSimNode(Node):
     def __init__(self, *, context=None, parameter_overrides=None):
         super().__init__("revolt_sim_node", context=context, parameter_overrides=parameter_overrides or [])
         self.declare_parameter("scenario", "integrated")
+        # the launcher's validated copy of the scenario (loading_runs.graph.hand_over_scenarios); "": load `scenario`
+        self.declare_parameter("scenario_json", "")
         self.declare_parameter("model_params", "")
         self.declare_parameter("realtime", False)
         self.declare_parameter("duration", 0.0)
@@ -97,7 +99,7 @@ class RevoltSimNode(Node):
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
-        self.scenario = load_scenario(g("scenario"), target=list(target) if target else None,
+        self.scenario = node_scenario(g("scenario"), g("scenario_json"), target=list(target) if target else None,
                                       duration=g("duration") or None,
                                       sea_state={k: g(name) for k, name in _SEA_STATE_PARAMETERS.items()})
         model_file = g("model_params") or self.scenario.params_file
@@ -188,8 +190,8 @@ class RevoltSimNode(Node):
 
     def _try_start(self) -> None:
         """Begin ticking once every required command publisher is matched (and, with
-        ``wait_for_start``, the launcher has opened the start gate), then ``START_SETTLE``
-        more: discovery is not symmetric, and the FSM must have matched this node's state
+        ``wait_for_start``, the launcher has opened the start gate) and ``START_SETTLE`` has
+        passed since this node matched the last of them: discovery is not symmetric, and the FSM must have matched this node's state
         publishers and received the latched target before tick 0, or a deterministic
         lockstep run starts a few ticks late (or waits on the watchdog)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
@@ -206,10 +208,12 @@ class RevoltSimNode(Node):
                 self._diagnose("WARN", f"nothing publishes {COMMAND_TOPICS[n].name} {self.start_timeout:g} s after "
                                        f"the start gate opened: starting without {_OWNERS[n]}")
             missing = []
-        if not self._gate_open:
-            missing.append("start gate")
+        # the settle counts from this node's own match of every input, whether or not the gate is
+        # open yet: it runs beside the launcher's own settle before the gate, not after it
         if not missing and not math.isfinite(self._ready_since):
             self._ready_since = time.monotonic()
+        if not self._gate_open:
+            missing.append("start gate")
         if not missing and time.monotonic() - self._ready_since < START_SETTLE and not self._absent:
             return
         if missing:

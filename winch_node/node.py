@@ -18,7 +18,7 @@ from msgs_py.ros.runtime import node_main
 
 from revolt_model import load_params
 from loading_runs.profile import resolve_profile, winch_tick
-from loading_runs.scenario import load_scenario
+from loading_runs.scenario import node_scenario
 
 from .tick import INPUTS, WinchOutputs, tick_inputs
 
@@ -27,12 +27,14 @@ class WinchNode(LockstepNode):
     def __init__(self, *, context=None, parameter_overrides=None):
         super().__init__("winch_node", tuple(INPUTS), context=context, parameter_overrides=parameter_overrides)
         self.declare_parameter("scenario", "integrated")
+        # the launcher's validated copy of the scenario (loading_runs.graph.hand_over_scenarios); "": load `scenario`
+        self.declare_parameter("scenario_json", "")
         self.declare_parameter("model_params", "")
         self.declare_parameter("sway_compensation", True)
         self.declare_parameter("heave_compensation", "all", ParameterDescriptor(dynamic_typing=True))
         self.declare_parameter("mode", "")
         g = lambda name: self.get_parameter(name).value  # noqa: E731
-        scenario = load_scenario(g("scenario"))
+        scenario = node_scenario(g("scenario"), g("scenario_json"))
         self.model = load_params(g("model_params") or scenario.params_file)
         profile = resolve_profile(scenario, g("mode") or None, sway_compensation=bool(g("sway_compensation")),
                                   heave_compensation=g("heave_compensation"))

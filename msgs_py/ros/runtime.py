@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import sys
 import time
-from typing import Callable
+from typing import Callable, NoReturn
 
 from msgs_py import ros_env
 from msgs_py.version import asked_for_version
@@ -39,6 +39,28 @@ def make_executor(kind: str | None = None, context=None):
     raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {kind!r}")
 
 
+def exit_now(code: int) -> NoReturn:
+    """End the process with ``code`` once its work is done, without the interpreter's teardown.
+
+    After a run, freeing every module (numba's and llvmlite's, numpy's, rclpy's) costs a node
+    process or the launcher ~1 s of wall time on a 2-core machine, for nothing: the process's
+    memory goes back to the system at once anyway.  What an exit must still do is done first:
+    the non-daemon threads are joined, the ``atexit`` callbacks run (logging's flush among
+    them), stdout and stderr flushed."""
+    import atexit
+    import threading
+    for t in threading.enumerate():
+        if t is not threading.main_thread() and not t.daemon:
+            t.join()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):     # closed, or no stream at all
+            pass
+    os._exit(code)
+
+
 def _prog(argv0: str) -> str:
     """The script's name: the console script's, or the package's for ``python -m PKG.node``."""
     path = os.path.abspath(argv0) if argv0 else ""
@@ -52,7 +74,10 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
 
     ``--version`` (before any ``--ros-args``) prints the version and returns 0.
     ``make_node(context=None)`` builds the node; a node with a ``finished`` attribute that
-    becomes True ends the spin (the simulator at the end of its scenario).
+    becomes True ends the spin (the simulator at the end of its scenario).  A node process
+    started by ``loading_run`` (:data:`~msgs_py.ros_env.PARENT_PID_ENV` set) ends here, once
+    cleaned up, without the interpreter's teardown (:func:`exit_now`): the launcher waits
+    for every node's exit before it finalises the bag.
     """
     # phase marks (time.monotonic()) for loading_run --timing-json: "main" (the interpreter up, the
     # node's module imported), "built" (node constructed: parameters, plant, databases; stream
@@ -105,4 +130,6 @@ def node_main(make_node: Callable[..., object], args=None) -> int:
         marks["closed"] = time.monotonic()
         if node is not None:
             ros_env.write_timing_marks(name, marks)
+    if os.environ.get(ros_env.PARENT_PID_ENV, "").isdigit():
+        exit_now(code)
     return code
