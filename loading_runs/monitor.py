@@ -165,6 +165,13 @@ class Child:
             self.proc.wait()
         self._log.close()
 
+    def tail(self, n: int = 15) -> str:
+        try:
+            lines = self.log_path.read_text(errors="replace").splitlines()
+        except OSError:
+            return ""
+        return "\n".join(lines[-n:])
+
 
 def stop_all(children, timeout: float = 5.0) -> None:
     """Stop every child at once: each gets its SIGINT before the first is waited for, so their
@@ -174,13 +181,6 @@ def stop_all(children, timeout: float = 5.0) -> None:
         c.interrupt()
     for c in children:
         c.stop(timeout)
-
-    def tail(self, n: int = 15) -> str:
-        try:
-            lines = self.log_path.read_text(errors="replace").splitlines()
-        except OSError:
-            return ""
-        return "\n".join(lines[-n:])
 
 
 RECORDER = "bag_record"
