@@ -2,7 +2,7 @@
 import platform
 import os
 
-from . import graph, physics, sweep
+from . import graph, physics, startup, sweep
 
 
 def machine() -> str:
@@ -40,6 +40,12 @@ def main():
                      f"(target <= {target}x {'met' if r['ratio'] <= target else 'NOT met'})"))
         rows.append((f"node graph {mode}, recorded: phases",
                      ", ".join(f"{p} {v:.2f} s" for p, v in r["phases"].items())))
+    st = startup.main(["--no-imports"])["medians"]
+    for mode in ("in-process", "multi-process"):
+        m = st[mode]
+        rows.append((f"loading_run {mode}, recorded: start-up / stepping / end of the run",
+                     f"{m['start-up']:.2f} s / {m['stepping']:.2f} s / {m['end of run']:.2f} s "
+                     f"(whole process {m['whole process']:.2f} s; bench.startup for every phase)"))
     rows.append(("node graph in-process in a JONSWAP sea: time per tick vs calm water",
                  f"{g['sea slowdown'] * 100:+.0f} % (target within 10 %)"))
     rows.append(("load average (1/5/15 min) during the graph runs", " | ".join(g["load"])))

@@ -22,6 +22,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+ROOT = Path(__file__).resolve().parent.parent
+
 #: The phases (rows) of the table, as (name, what it holds).  A phase a mode does not have
 #: (node processes in-process) is shown as "-".
 PHASES = (
@@ -66,6 +68,8 @@ def phases(marks: dict, node_marks: dict, exec_t: float, exit_t: float, in_proce
     out["completeness check"] = m["checked"] - m["summarised"]
     out["print + exit"] = m["exit"] - m["checked"]
     out["whole process"] = m["exit"] - m["exec"]
+    out["start-up"] = sum(out[p] for p in START)           # exec to the first tick
+    out["end of run"] = sum(out[p] for p in END)           # the last tick to exit
     return out
 
 
@@ -75,7 +79,9 @@ def run(scenario: str, in_process: bool, folder: Path) -> dict:
     cmd = [sys.executable, "-m", "loading_runs.launcher", "--quiet", "--scenario", scenario,
            "--timing-json", str(timing), "--run-dir", str(folder)] + (["--in-process"] if in_process else [])
     t_exec = time.monotonic()
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    # from the repository's root: ``python -m`` puts the working directory first on sys.path, so
+    # this is the tree measured
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
     t_exit = time.monotonic()
     if out.returncode != 0:
         raise RuntimeError(f"loading_run {' '.join(cmd[3:])} failed ({out.returncode}):\n{out.stdout}\n{out.stderr}")
@@ -105,17 +111,28 @@ def biggest_imports(statement: str, n: int = 10) -> list[tuple[str, float, float
     return sorted(((k, c, o) for k, (c, o) in tops.items()), key=lambda r: -r[1])[:n]
 
 
+#: The phases before the first tick and after the last one (start-up, the end of the run).
+START = tuple(p for p, _ in PHASES[:PHASES.index(("stepping", "first tick to the last"))])
+END = tuple(p for p, _ in PHASES[PHASES.index(("stepping", "first tick to the last")) + 1:])
+
+
+def medians(runs: list[dict]) -> dict:
+    """The median of each phase over ``runs`` (and of each run's start-up and end)."""
+    return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+
+
 def table(results: dict, runs: int) -> str:
     modes = list(results)
-    width = max(len(p) for p, _ in PHASES + (("whole process", ""),))
+    width = max(len(p) for p, _ in PHASES + (("*end of run (last tick to exit)*", ""),))
     lines = [f"| {'phase (median of ' + str(runs) + ' runs, s)':<{width}} | " + " | ".join(f"{m:>13}" for m in modes) + " |",
              f"|{'-' * (width + 2)}|" + "|".join("-" * 14 + ":" for _ in modes) + "|"]
-    for name in [p for p, _ in PHASES] + ["whole process"]:
+    for name in [p for p, _ in PHASES] + ["start-up", "end of run", "whole process"]:
         cells = []
         for m in modes:
             vals = [r[name] for r in results[m] if name in r]
             cells.append(f"{statistics.median(vals):13.2f}" if len(vals) == len(results[m]) else f"{'-':>13}")
-        label = f"**{name}**" if name == "whole process" else name
+        label = {"whole process": "**whole process**", "start-up": "*start-up (exec to first tick)*",
+                 "end of run": "*end of run (last tick to exit)*"}.get(name, name)
         lines.append(f"| {label:<{width}} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -142,7 +159,7 @@ def main(argv=None) -> dict:
                 bar.update()
     print(f"\nscenario {args.scenario}, recorded; wall seconds, median of {args.runs} whole-process runs per mode\n")
     print(table(results, args.runs))
-    out = {"phases": results}
+    out = {"phases": results, "medians": {m: medians(rs) for m, rs in results.items()}}
     if not args.no_imports:
         for label, statement in (("launcher (loading_run)", "import loading_runs.launcher"),
                                  ("simulator node process", "import revolt_sim_node.node")):
