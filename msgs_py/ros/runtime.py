@@ -46,7 +46,7 @@ def exit_now(code: int) -> NoReturn:
     process or the launcher ~1 s of wall time on a 2-core machine, for nothing: the process's
     memory goes back to the system at once anyway.  What an exit must still do is done first:
     the non-daemon threads are joined, the ``atexit`` callbacks run (logging's flush among
-    them), stdout and stderr flushed."""
+    them), stdout and stderr flushed, Python's and C's."""
     import atexit
     import threading
     for t in threading.enumerate():
@@ -58,6 +58,11 @@ def exit_now(code: int) -> NoReturn:
             stream.flush()
         except (OSError, ValueError, AttributeError):     # closed, or no stream at all
             pass
+    try:                 # C's stdio too (what rcutils' console logging may still buffer)
+        import ctypes
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
     os._exit(code)
 
 
