@@ -29,12 +29,7 @@ def warm_up(params: ModelParams | None = None, *, simulation: bool = True) -> No
     ``simulation=False``: only what :class:`.ShipCraneModel` and the controllers call
     (kinematics, inertia, :func:`.kernel.tip_in_world`, ``rot_zyx``, ``cross``), not the simulation's
     observation and integrator (~70 ms more to load; a controller process never calls them).
-    The first cache load of a process also pays numba's start-up, ~0.5 s here.  Also imports
-    the static-equilibrium solver (``scipy.optimize``), which the controllers' first tick uses."""
-    # the equilibrium solver's import (scipy.optimize: ~0.3 s, over 1 s on a busy 2-core machine):
-    # the FSM's reach check and the crane's transport plan solve an equilibrium in tick 0, where
-    # the import would hold the lockstep's first tick in each node in turn
-    import scipy.optimize  # noqa: F401
+    The first cache load of a process also pays numba's start-up, ~0.5 s here."""
     p = params if params is not None else load_params()
     P = pack_parameters(p)
     q = np.array(_Q)
