@@ -190,8 +190,8 @@ class RevoltSimNode(Node):
 
     def _try_start(self) -> None:
         """Begin ticking once every required command publisher is matched (and, with
-        ``wait_for_start``, the launcher has opened the start gate) and ``START_SETTLE`` has
-        passed since this node matched the last of them: discovery is not symmetric, and the FSM must have matched this node's state
+        ``wait_for_start``, the launcher has opened the start gate), then ``START_SETTLE``
+        more: discovery is not symmetric, and the FSM must have matched this node's state
         publishers and received the latched target before tick 0, or a deterministic
         lockstep run starts a few ticks late (or waits on the watchdog)."""
         missing = [n for n in self.lockstep.inputs if self.subs[n].get_publisher_count() == 0]
@@ -208,12 +208,14 @@ class RevoltSimNode(Node):
                 self._diagnose("WARN", f"nothing publishes {COMMAND_TOPICS[n].name} {self.start_timeout:g} s after "
                                        f"the start gate opened: starting without {_OWNERS[n]}")
             missing = []
-        # the settle counts from this node's own match of every input, whether or not the gate is
-        # open yet: it runs beside the launcher's own settle before the gate, not after it
-        if not missing and not math.isfinite(self._ready_since):
-            self._ready_since = time.monotonic()
         if not self._gate_open:
             missing.append("start gate")
+        # the settle counts from the gate's opening, not from this node's own match of its inputs:
+        # it is also the time the other nodes have to match each other (the crane and the winch
+        # the FSM's status, which is not sent again); run beside the launcher's settle, a crane
+        # built last missed the FSM's answer to tick 0 and the run started without it
+        if not missing and not math.isfinite(self._ready_since):
+            self._ready_since = time.monotonic()
         if not missing and time.monotonic() - self._ready_since < START_SETTLE and not self._absent:
             return
         if missing:
