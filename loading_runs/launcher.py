@@ -7,8 +7,9 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   and logging to ``RUN_DIR/<node>.log``; ``--in-process`` puts every node on one executor;
 * a run's files land in one folder, ``runs/<scenario>-<time>/`` under the working directory
   (``--output-root`` for another root, ``--run-dir`` for the folder itself): its bag
-  ``<scenario>.mcap``, ``summary.txt``, the node logs and ``params.yaml``; a folder that cannot be
-  written is refused before anything starts;
+  ``<scenario>.mcap``, ``summary.txt``, the node logs, ``params.yaml`` and the scenario the nodes
+  read (``scenario.json``, ``scenario-revolt_sim_node.json``: validated here once, so that no node
+  process imports the schema); a folder that cannot be written is refused before anything starts;
 * the run is isolated: localhost-only discovery and a fresh random ROS domain id
   (``--domain-id`` to choose), so it neither hears nor disturbs other graphs;
 * a monitor node collects what the summary needs and ends the run when the FSM is back in
