@@ -7,8 +7,9 @@ Like a ROS 2 launch file, but self-contained (there is no ``ros2 launch`` on PyP
   and logging to ``RUN_DIR/<node>.log``; ``--in-process`` puts every node on one executor;
 * a run's files land in one folder, ``runs/<scenario>-<time>/`` under the working directory
   (``--output-root`` for another root, ``--run-dir`` for the folder itself): its bag
-  ``<scenario>.mcap``, ``summary.txt``, the node logs and ``params.yaml``; a folder that cannot be
-  written is refused before anything starts;
+  ``<scenario>.mcap``, ``summary.txt``, the node logs, ``params.yaml`` and the scenario the nodes
+  read (``scenario.json``, ``scenario-revolt_sim_node.json``: validated here once, so that no node
+  process imports the schema); a folder that cannot be written is refused before anything starts;
 * the run is isolated: localhost-only discovery and a fresh random ROS domain id
   (``--domain-id`` to choose), so it neither hears nor disturbs other graphs;
 * a monitor node collects what the summary needs and ends the run when the FSM is back in
@@ -62,7 +63,7 @@ from bags.outputs import DEFAULT_ROOT as DEFAULT_OUTPUT_ROOT, OutputError, ensur
 from bags.live import DEFAULT_HOST as DEFAULT_FOXGLOVE_HOST, DEFAULT_PORT as DEFAULT_FOXGLOVE_PORT
 from msgs_py import ros_env
 from revolt_sim_node.lockstep import START_TIMEOUT
-from .graph import ALL_NODES, RESPAWNABLE, node_parameters
+from .graph import ALL_NODES, RESPAWNABLE, hand_over_scenarios, node_parameters
 from msgs_py.version import add_version_argument
 from .scenario import (ScenarioError, add_sea_state_arguments, add_switch_arguments, command_line_document,
                        document_yaml, scenario_from_args, scenario_listing)
@@ -148,7 +149,17 @@ def warn_shared_run_dir(run_dir: Path) -> bool:
 
 
 def main(argv=None) -> int:
-    entered = time.monotonic()
+    """``loading_run``: the exit code.  From the command line (``argv`` None) the process ends
+    here, the bag closed and the summary printed, without the interpreter's teardown
+    (:func:`msgs_py.ros.runtime.exit_now`: ~1 s of freeing modules at the end of every run)."""
+    code = _main(argv, time.monotonic())
+    if argv is None:
+        from msgs_py.ros.runtime import exit_now
+        exit_now(code)
+    return code
+
+
+def _main(argv, entered: float) -> int:
     args = build_parser().parse_args(argv)
     if args.list_scenarios:
         print(scenario_listing())
@@ -205,10 +216,17 @@ def main(argv=None) -> int:
     if args.domain_id is None:       # reserved for this process's life (see ros_env.reserve_domain_id)
         args.domain_id, lock = ros_env.reserve_domain_id()
     env = ros_env.isolated_ros_env(args.domain_id)
+    if args.timing_json:     # the node processes' own marks, beside the run's other files
+        env[ros_env.TIMING_DIR_ENV] = str(run_dir)
     ros_env.apply_ros_env(env)
-    params = node_parameters(args, scenario)
+    try:
+        params = hand_over_scenarios(node_parameters(args, scenario), run_dir)
+    except ScenarioError as exc:
+        print(f"loading_run: {exc}", file=sys.stderr)
+        return 2
     params_file = run_dir / "params.yaml"
     params_file.write_text(yaml.safe_dump(params, sort_keys=False))
+    configured = time.monotonic()
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
     say(f"loading_run: scenario '{scenario.name}' ({scenario.thesis}), target {list(scenario.target)}, "
         f"domain {env['ROS_DOMAIN_ID']}, {'in-process' if args.in_process else 'one process per node'}, "
@@ -234,6 +252,7 @@ def main(argv=None) -> int:
                        start_timeout=START_TIMEOUT if args.start_timeout is None else args.start_timeout,
                        live=live, respawn=tuple(dict.fromkeys(args.respawn)), respawn_delay=args.respawn_delay)
         run.timing["main"] = entered
+        run.timing["configured"] = configured
         return run.run()
     finally:
         if live is not None:

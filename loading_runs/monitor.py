@@ -14,6 +14,7 @@ The FSM's state changes are printed with their reasons (HOLD says why).
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -148,14 +149,20 @@ class Child:
     def poll(self):
         return self.proc.poll()
 
-    def stop(self, timeout: float = 5.0) -> None:
+    def interrupt(self) -> None:
+        """Ask the process to end (SIGINT: a node's clean shut-down), without waiting for it."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """End the process: SIGINT (unless :meth:`interrupt` sent it already), ``timeout`` s for it
+        to exit, then SIGKILL; its log closed."""
+        self.interrupt()
+        try:
+            self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
         self._log.close()
 
     def tail(self, n: int = 15) -> str:
@@ -164,6 +171,16 @@ class Child:
         except OSError:
             return ""
         return "\n".join(lines[-n:])
+
+
+def stop_all(children, timeout: float = 5.0) -> None:
+    """Stop every child at once: each gets its SIGINT before the first is waited for, so their
+    shut-downs (a node's clean-up and its interpreter's exit, ~1 s each on a 2-core machine)
+    overlap instead of adding up; each still gets ``timeout`` s before SIGKILL."""
+    for c in children:
+        c.interrupt()
+    for c in children:
+        c.stop(timeout)
 
 
 RECORDER = "bag_record"
@@ -219,9 +236,13 @@ class GraphRun:
         #: time.monotonic() marks of the run's phases (one clock for every process on the
         #: machine: a caller that timed the exec can subtract): ``main`` (set by the launcher),
         #: ``start`` (this object), ``imported`` (the nodes' code loaded, in-process), ``nodes``
-        #: (nodes built / children started), ``gate`` (start gate opened), ``first_tick`` (the
+        #: (nodes built / children started), ``matched`` (every gate topic's publisher matched and
+        #: the recorder ready: the gate's settle begins), ``gate`` (start gate opened), ``first_tick`` (the
         #: FSM's answer to tick 0 seen), ``end`` (the simulator's ``finished`` seen: the last
-        #: tick), ``stopped`` (children stopped, bag finalised), ``summary`` (printed)
+        #: tick), ``children_stopped`` (every child exited), ``stopped`` (bag finalised, context shut down),
+        #: ``summarised`` (the summary's figures computed), ``checked`` (the bag's completeness
+        #: check), ``summary`` (printed).  :meth:`timing_report` adds each node process's own marks
+        #: (``msgs_py.ros.runtime.node_main``) when the launcher asked for them.
         self.timing = {"start": time.monotonic(), "first_tick": math.nan, "end": math.nan}
         self.stepping_cpu = math.nan      # s, this process's CPU over the stepping (see _spin)
         self._gate_since = math.nan
@@ -322,6 +343,7 @@ class GraphRun:
             return
         if not math.isfinite(self._gate_since):
             self._gate_since = now
+            self.timing["matched"] = time.monotonic()
         elif now - self._gate_since > self.GATE_SETTLE:
             if self._streaming:        # from now on the streams bring those topics' messages
                 self.recorder.drop_streamed()
@@ -458,8 +480,8 @@ class GraphRun:
         for n in self.nodes:          # in-process: stop the simulator so the recorder can drain
             if hasattr(n, "stop"):
                 n.stop()
-        for c in self.children:
-            c.stop()
+        stop_all(self.children)
+        self.timing["children_stopped"] = time.monotonic()
         if self.recorder is not None:
             try:
                 drain(self.executor, self.recorder)
@@ -493,8 +515,7 @@ class GraphRun:
                 self._close_recorder()        # idempotent: the bag is finalised whatever happened
             signal.signal(signal.SIGINT, signal.default_int_handler)
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            for c in self.children:
-                c.stop()
+            stop_all(self.children)
             for n in self.nodes:
                 n.destroy_node()
             context.try_shutdown()
@@ -513,8 +534,15 @@ class GraphRun:
     def timing_report(self) -> dict:
         """The ``--timing-json`` content: the marks (:attr:`timing`) and the stepping wall time."""
         marks = {k: v for k, v in self.timing.items() if math.isfinite(v)}
+        nodes = {}
+        folder = self.env.get(ros_env.TIMING_DIR_ENV, "")
+        for c in self.children if folder else ():
+            try:
+                nodes[c.name] = json.loads((Path(folder) / f"{c.name}.timing.json").read_text())
+            except (OSError, ValueError):
+                pass
         return {"clock": "time.monotonic", "in_process": self.in_process, "recorded": self.bag is not None,
-                "marks": marks, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
+                "marks": marks, "node_marks": nodes, "stepping_s": self.wall_time if math.isfinite(self.wall_time) else None,
                 "stepping_cpu_s": self.stepping_cpu if math.isfinite(self.stepping_cpu) else None,
                 "sim_time_s": self.monitor.last_t if self.monitor is not None else None}
 
@@ -571,7 +599,9 @@ class GraphRun:
         lines = list(summary.lines())
         if realtime:
             lines.append(realtime_line(monitor.finished_values))
+        self.timing["summarised"] = time.monotonic()
         bag_complete, check_lines = run_report(bag, model.simulation.control_period)   # header stamps only
+        self.timing["checked"] = time.monotonic()
         lines += check_lines
         if self.recorder is not None:
             lost = {t: c.lost for t, c in self.recorder.session.counters().items() if c.lost}

@@ -58,7 +58,7 @@ from .lockstep import START_TIMEOUT, Lockstep, Pacer
 from revolt_model import Simulation, SimulationDiverged, load_params, warm_up
 from loading_runs.completion import tick_at
 from loading_runs.graph import SEA_STATE_PARAMETERS as _SEA_STATE_PARAMETERS
-from loading_runs.scenario import load_scenario
+from loading_runs.scenario import node_scenario
 from .sim_tick import COMMAND_TOPICS, SimTick
 
 #: Wall time a lockstep tick waits for a command before the tick counts as missed (s).
@@ -81,6 +81,8 @@ class RevoltSimNode(Node):
     def __init__(self, *, context=None, parameter_overrides=None):
         super().__init__("revolt_sim_node", context=context, parameter_overrides=parameter_overrides or [])
         self.declare_parameter("scenario", "integrated")
+        # the launcher's validated copy of the scenario (loading_runs.graph.hand_over_scenarios); "": load `scenario`
+        self.declare_parameter("scenario_json", "")
         self.declare_parameter("model_params", "")
         self.declare_parameter("realtime", False)
         self.declare_parameter("duration", 0.0)
@@ -97,7 +99,7 @@ class RevoltSimNode(Node):
         g = lambda name: self.get_parameter(name).value  # noqa: E731
 
         target = g("target")
-        self.scenario = load_scenario(g("scenario"), target=list(target) if target else None,
+        self.scenario = node_scenario(g("scenario"), g("scenario_json"), target=list(target) if target else None,
                                       duration=g("duration") or None,
                                       sea_state={k: g(name) for k, name in _SEA_STATE_PARAMETERS.items()})
         model_file = g("model_params") or self.scenario.params_file
@@ -208,6 +210,10 @@ class RevoltSimNode(Node):
             missing = []
         if not self._gate_open:
             missing.append("start gate")
+        # the settle counts from the gate's opening, not from this node's own match of its inputs:
+        # it is also the time the other nodes have to match each other (the crane and the winch
+        # the FSM's status, which is not sent again); run beside the launcher's settle, a crane
+        # built last missed the FSM's answer to tick 0 and the run started without it
         if not missing and not math.isfinite(self._ready_since):
             self._ready_since = time.monotonic()
         if not missing and time.monotonic() - self._ready_since < START_SETTLE and not self._absent:
