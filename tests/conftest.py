@@ -97,6 +97,15 @@ def _guard_graph_starts() -> None:
 _guard_graph_starts()
 
 
+@pytest.hookimpl(trylast=True)      # after -m has deselected, after the doc blocks got their markers
+def pytest_collection_modifyitems(config, items):
+    """On workers that take a file each (``-n 2 --dist loadfile``), the heaviest files first
+    (helpers/schedule.py: the two workers then finish together)."""
+    if getattr(config.option, "dist", "no") in ("loadfile", "loadscope"):
+        from helpers.schedule import heaviest_files_first
+        items[:] = heaviest_files_first(items)
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_setup(item):
     _running[0] = item       # fixtures of every scope are set up here: a module's graph too

@@ -52,3 +52,30 @@ def test_helpers_is_the_package_in_tests():
     """pyproject's pythonpath = ["tests"]: the same package from make test, make test-fast,
     pytest tests/test_x.py and a fresh clone, whatever the import mode."""
     assert Path(helpers.__file__).resolve().parent == TESTS / "helpers"
+
+
+class _Item:
+    """The two things helpers.schedule reads of a collected test: its node id and its markers."""
+
+    def __init__(self, nodeid: str, slow: bool = False):
+        self.nodeid, self._slow = nodeid, slow
+
+    def get_closest_marker(self, name: str):
+        return object() if name == "slow" and self._slow else None
+
+
+def test_the_workers_get_the_heaviest_files_first_each_file_whole_and_in_order(monkeypatch):
+    """make test's order: a measured file by its figure, another by its slow tests, ties in the
+    collection order; each file's tests stay together and in their order (a module's shared
+    fixture, a document's blocks that read what the blocks before them wrote)."""
+    from helpers import schedule
+    monkeypatch.setattr(schedule, "MEASURED_S", {"tests/test_long.py": 300.0})
+    items = [_Item("tests/test_a.py::test_1"), _Item("tests/test_long.py::test_1"),
+             _Item("tests/test_a.py::test_2"), _Item("README.md::line:3,column:1", slow=True),
+             _Item("tests/test_b.py::test_1"), _Item("README.md::line:9,column:1"),
+             _Item("tests/test_long.py::test_2[x]")]
+    got = [i.nodeid for i in schedule.heaviest_files_first(items)]
+    assert got == ["tests/test_long.py::test_1", "tests/test_long.py::test_2[x]",
+                   "README.md::line:3,column:1", "README.md::line:9,column:1",
+                   "tests/test_a.py::test_1", "tests/test_a.py::test_2", "tests/test_b.py::test_1"]
+    assert sorted(got) == sorted(i.nodeid for i in items)          # every test, once
