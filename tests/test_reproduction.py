@@ -85,14 +85,14 @@ def test_report_has_every_row_and_the_why(reproduction):
 @pytest.mark.slow
 @pytest.mark.parametrize("run_id", ["sway_y-thesis", "wire_lowering-heave", "wire_lowering-improved-noheave"])
 @pytest.mark.lockstep
-def test_graph_bag_and_headless_bag_give_the_same_metrics(tmp_path, run_id):
+def test_graph_bag_and_headless_bag_give_the_same_metrics(reproduction, tmp_path, run_id):
     """The real recorded path (node graph + recorder) and the headless bag agree — also for
     a thesis-mode winch run, which checks that every node gets the run's controller mode,
     and for --no-heave-comp in improved mode, which both controller nodes must obey (either
-    one ignoring it leaves millimetres of heave instead of 0.5 m).  The headless side is this
-    run's alone (not the session's :func:`reproduction`: make test runs graph tests apart)."""
-    metrics, _, _ = R.reproduce(tmp_path / "headless", engine="headless", only=[run_id],
-                                figures=False, say=lambda *a, **k: None)
+    one ignoring it leaves millimetres of heave instead of 0.5 m).  The headless side is the
+    session's :func:`reproduction` bag of the same run (the graph is in-process lockstep, so
+    make test runs it in this file, on the worker that made those bags)."""
+    _, metrics, _, _ = reproduction
     spec = RUNS[run_id]
     bag = tmp_path / "graph.mcap"
     assert R.run_graph(spec, bag, tmp_path / "graph.log") == 0, (tmp_path / "graph.log").read_text()

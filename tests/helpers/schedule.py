@@ -7,15 +7,27 @@ other has nothing left.  Handed out heaviest first (``--no-loadscope-reorder`` k
 given here), the many quick files fill the gaps at the end and both workers finish together
 (longest-processing-time-first scheduling).
 
-A file's weight is its measured wall time below (seconds, ``make test``'s first half, one file at
-a time on the project's 2-core machine beside other work) where it was measured, else an estimate
-from its markers.  The weights only order the files: a stale or missing figure costs time, never a
-test.
+A file's weight is its wall time below (seconds, ``make test``'s first half on the project's
+2-core machine) where it was measured, else an estimate from its markers.  The weights only order
+the files: a stale or missing figure costs time, never a test.
 """
 from __future__ import annotations
 
-#: measured wall time of a file's tests [s] (pytest --durations=0, the file alone)
+#: a file's wall time in make test's first half [s], rounded: its longest tests' --durations on a
+#: fresh clone (both workers busy) plus the rest of the file's tests; the other files are
+#: estimated from their markers (below)
 MEASURED_S = {
+    "tests/test_job.py": 330.0,              # three whole jobs headless (~82 s each), a one-move graph (78 s)
+    "tests/test_reproduction.py": 300.0,     # every case study headless (160 s), three of them in the graph
+    "tests/test_operability.py": 245.0,      # a 2 x 2 diagram, six runs in waves
+    "tests/test_move_waves.py": 244.0,       # two moves in waves (122 s each)
+    "tests/test_job_graph_load.py": 185.0,   # job_load_3 through the graph
+    "tests/test_job_graph.py": 142.0,        # job_unload_3 through the graph
+    "tests/test_soak.py": 132.0,             # one simulated hour
+    "tests/test_job_waves.py": 93.0,         # job_unload_3 in waves
+    "tests/test_cummins.py": 90.0,           # regular and irregular waves against the RAOs
+    "tests/test_stiction.py": 85.0,          # 900 s in a 200-component sea
+    "tests/test_sweep.py": 80.0,             # a sea-state sweep on one and two workers
 }
 #: the estimate for a file not in MEASURED_S [s per test]: a test marked slow runs ~3 s or more
 SLOW_TEST_S = 10.0
