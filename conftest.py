@@ -34,6 +34,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+# One BLAS thread per process, set before anything loads numpy (every worker, every child a test
+# starts inherits it): make test runs two workers on two cores, each test's runs start more
+# processes, and OpenBLAS' own threads (one per core by default) then wait for a core in a spin:
+# the fluid-memory fit (an SVD and constrained least squares) took 31.8 s of wall and 11.5 s of
+# CPU on this 2-core machine under load with them, 2.6 s and 0.9 s with one.  A value the user
+# set is kept.
+for _blas in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas, "1")
+
 import pytest
 from sybil import Sybil
 from sybil.evaluators.skip import Skipper
