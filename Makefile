@@ -29,6 +29,11 @@ demo: $(STAMP) bytecode
 	$(VENV)/bin/bag_plot $(DEMO_RUN)/integrated.mcap --out $(DEMO_RUN)/figures > /dev/null
 	@echo "figures: $(DEMO_RUN)/figures (the flagship: $(DEMO_RUN)/figures/spreader_vs_container.png)"
 
+# pytest, allowed to keep its assertion-rewritten test modules in tests/__pycache__ (as `bytecode`
+# does for the project): with PYTHONDONTWRITEBYTECODE set it rewrites every test module at every
+# collection, about half of the ~10 s a collection takes, in each worker and in each half
+PYTEST := PYTHONDONTWRITEBYTECODE= $(PY) -m pytest
+
 # the whole suite: the tests that start no ROS graph on two workers (pytest-xdist, a test file
 # to a worker), then, alone, the tests marked `graph` or `serial` (node graphs, real-time pacing,
 # wall-clock waits: another worker's CPU made them late, 2 of 4 fresh-clone runs red when the
@@ -36,13 +41,13 @@ demo: $(STAMP) bytecode
 # to the workers heaviest first (tests/helpers/schedule.py; --no-loadscope-reorder keeps that order
 # instead of xdist's most-tests-first, which left the long single runs for the end)
 test: $(STAMP) bytecode
-	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not graph and not serial"
-	$(PY) -m pytest -q --durations=10 -m "graph or serial"
+	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not graph and not serial"
+	$(PYTEST) -q --durations=10 -m "graph or serial"
 
 # the edit loop: the same split without the tests marked `slow`
 test-fast: $(STAMP) bytecode
-	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not slow and not graph and not serial"
-	$(PY) -m pytest -q --durations=10 -m "(graph or serial) and not slow"
+	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not slow and not graph and not serial"
+	$(PYTEST) -q --durations=10 -m "(graph or serial) and not slow"
 
 bench: $(STAMP) bytecode
 	$(PY) -m bench
