@@ -181,6 +181,7 @@ def test_a_run_beyond_a_berth_limit_warns_once_on_diagnostics_and_says_so_in_its
     assert line.startswith("berth OUT of its limits (1): heave") and "heave p-p" in line
 
 
+@pytest.mark.slow      # a sweep case in waves: ~2.4 s of CPU, among make test-fast's slowest
 def test_a_run_beyond_a_berth_limit_is_a_berth_failure_in_the_sweep(tmp_path):
     """The same run as a sweep case: its outcome is ``berth`` (the berth, not the crane, failed,
     whatever the landing did: here the swinging spreader ends on the flippers' tips, beyond

@@ -46,6 +46,7 @@ def test_thesis_mode_lands_off_centre_and_swinging(results):
     assert 0.05 < s.residual_sway < 0.5
 
 
+@pytest.mark.slow      # a third integrated run, 30 s longer: the slowest of make test-fast's in-process tests
 def test_spreader_stays_down_after_touchdown():
     """Once the container carries the spreader the ship rights itself (~3.5 deg here) and the
     tip rises ~1 m; the winch keeps the wire slack so the spreader is not lifted off again."""
