@@ -99,9 +99,11 @@ _guard_graph_starts()
 
 @pytest.hookimpl(trylast=True)      # after -m has deselected, after the doc blocks got their markers
 def pytest_collection_modifyitems(config, items):
-    """On workers that take a file each (``-n 2 --dist loadfile``), the heaviest files first
-    (helpers/schedule.py: the two workers then finish together)."""
-    if getattr(config.option, "dist", "no") in ("loadfile", "loadscope"):
+    """On pytest-xdist's workers (``-n 2 --dist loadfile``: a file each), the heaviest files first
+    (helpers/schedule.py: the two workers then finish together).  The controller hands the files
+    out in the order its workers collected them (xdist resets a worker's ``dist`` option to
+    "no": being a worker, ``workerinput``, is what tells)."""
+    if hasattr(config, "workerinput"):
         from helpers.schedule import heaviest_files_first
         items[:] = heaviest_files_first(items)
 
