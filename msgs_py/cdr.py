@@ -343,6 +343,21 @@ class Var:
 VAR = Var()
 
 
+class Text:
+    """A variable string of a :class:`Writer` shape: its text is given to every
+    :meth:`Writer.pack` call, in wire order among the variable numbers (a status message,
+    a diagnostic value that changes every tick), so one compiled writer serves every text.
+    The bytes are those of the same string fixed in the shape."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "TEXT"
+
+
+TEXT = Text()
+
+
 def _paths(fields: tuple[Leaf, ...]) -> set[str]:
     """Every leaf path and every prefix of one (the nested messages) of ``fields``."""
     out: set[str] = set()
@@ -369,28 +384,60 @@ def _lookup(spec: Any, path: str) -> Any:
     return _MISSING
 
 
+def _string_bytes(s: Any, where: str) -> bytes:
+    """A CDR string's characters and its NUL (the uint32 length before them is len of this)."""
+    if not isinstance(s, str):
+        raise CdrError(f"{where}: a string field needs a str, got {type(s).__name__}")
+    return s.split("\x00", 1)[0].encode() + b"\x00"     # rclpy (a C string) ends it at the first NUL
+
+
 class _Out:
-    """Canonical CDR being built: template bytes and the variable numbers' places."""
+    """Canonical CDR being built: template bytes and the variable numbers' places.
 
-    __slots__ = ("buf", "places")
+    A variable string (:data:`TEXT`) cuts the template into chunks: after it the offset is
+    known only at pack time, so the next alignment the chunk cannot prove (one to more than
+    the chunk start is known to be aligned to) is a cut too, done when packing.  ``chunks``:
+    (template, places) of each chunk; ``cuts``: between two chunks, ``("text", where)`` or
+    ``("align", n)``.  ``texts_as``: a string instead (the constant shape of the same message,
+    the writer's self-check)."""
 
-    def __init__(self) -> None:
+    __slots__ = ("buf", "places", "base", "known", "chunks", "cuts", "texts_as")
+
+    def __init__(self, texts_as: Union[str, None] = None) -> None:
         self.buf = bytearray(_HEADER_LE)
-        self.places: list[tuple[int, str, int]] = []   # (offset, struct char, count)
+        self.places: list[tuple[int, str, int]] = []   # (offset in buf, struct char, count)
+        self.base = len(_HEADER_LE)      # where the chunk's offsets count from (the body's start)
+        self.known = 8                   # the chunk's start is a multiple of this (the body start: of any)
+        self.chunks: list[tuple[bytes, list]] = []
+        self.cuts: list[tuple] = []
+        self.texts_as = texts_as
 
     def align(self, n: int) -> None:
-        self.buf += bytes((-(len(self.buf) - 4)) % n)
+        if n > self.known:
+            self._cut(("align", n))
+            self.known = n
+            return
+        self.buf += bytes((-(len(self.buf) - self.base)) % n)
 
     def u32(self, n: int) -> None:
         self.align(4)
         self.buf += struct.pack("<I", n)
 
     def string(self, s: Any, where: str) -> None:
-        if not isinstance(s, str):
-            raise CdrError(f"{where}: a string field needs a str, got {type(s).__name__}")
-        data = s.split("\x00", 1)[0].encode()     # rclpy (a C string) ends it at the first NUL
-        self.u32(len(data) + 1)
-        self.buf += data + b"\x00"
+        if isinstance(s, Text):
+            if self.texts_as is None:
+                self._cut(("text", where))
+                self.known = 1           # it ends anywhere
+                return
+            s = self.texts_as
+        data = _string_bytes(s, where)
+        self.u32(len(data))
+        self.buf += data
+
+    def _cut(self, op: tuple) -> None:
+        self.chunks.append((bytes(self.buf), self.places))
+        self.cuts.append(op)
+        self.buf, self.places, self.base = bytearray(), [], 0
 
     def numbers(self, fmt: str, size: int, values: Any, count: int, where: str) -> None:
         if isinstance(values, Var):
@@ -400,6 +447,10 @@ class _Out:
         if len(values) != count:
             raise CdrError(f"{where}: expected {count} values, got {len(values)}")
         self.buf += struct.pack(f"<{count}{fmt}", *values)
+
+    def finish(self) -> tuple[list[tuple[bytes, list]], list[tuple]]:
+        """The chunks (the last one included) and the cuts between them."""
+        return self.chunks + [(bytes(self.buf), self.places)], self.cuts
 
 
 def _write(fields: tuple[Leaf, ...], spec: Any, out: _Out, where: str) -> None:
@@ -417,7 +468,9 @@ def _write(fields: tuple[Leaf, ...], spec: Any, out: _Out, where: str) -> None:
             out.numbers(f.fmt, f.size, v, f.count, name)
         elif f.code in (_STR, _ARR_STR):
             if isinstance(v, Var):
-                raise CdrError(f"{name}: strings are part of the shape, not variable")
+                raise CdrError(f"{name}: strings are part of the shape, not variable (TEXT is a variable string)")
+            if isinstance(v, Text) and f.code == _ARR_STR:
+                raise CdrError(f"{name}: a string array takes one TEXT per element, not one for the array")
             items = ([""] * f.count if v is _MISSING else list(v)) if f.code == _ARR_STR else ["" if v is _MISSING else v]
             if len(items) != f.count:
                 raise CdrError(f"{name}: expected {f.count} strings, got {len(items)}")
@@ -433,7 +486,9 @@ def _write(fields: tuple[Leaf, ...], spec: Any, out: _Out, where: str) -> None:
                 out.numbers(f.fmt, f.size, v, n, name)
         elif f.code == _SEQ_STR:
             if isinstance(v, Var):
-                raise CdrError(f"{name}: strings are part of the shape, not variable")
+                raise CdrError(f"{name}: strings are part of the shape, not variable (TEXT is a variable string)")
+            if isinstance(v, Text):
+                raise CdrError(f"{name}: the count of a string sequence is part of the shape (give its items)")
             items = [] if v is _MISSING else list(v)
             out.u32(len(items))
             for item in items:
@@ -460,20 +515,55 @@ def _check_spec(fields: tuple[Leaf, ...], spec: Any, where: str) -> None:
         raise CdrError(f"{where}: no field(s) {sorted(unknown)}")
 
 
+def _chunk_format(template: bytes, places: list, nvar: int, consts: dict[str, bytes]) -> tuple[str, list[str], int]:
+    """One chunk's ``struct`` format (without the byte order), the pack call's arguments
+    (``v<k>`` variables from ``nvar`` on, ``c<k>`` constants, added to ``consts``) and the
+    next variable's number: the variable numbers in wire order, zero stretches as pad bytes,
+    every other constant stretch as one bytes argument."""
+    fmt: list[str] = []
+    args: list[str] = []
+    at = 0
+    for where, char, count in places + [(len(template), "", 0)]:
+        gap = template[at:where]          # constant bytes before this variable run
+        if gap and not any(gap):
+            fmt.append(f"{len(gap)}x")
+        elif gap:
+            consts[f"c{len(consts)}"] = gap
+            fmt.append(f"{len(gap)}s")
+            args.append(f"c{len(consts) - 1}")
+        if count:
+            fmt.append(f"{count}{char}")
+            args += [f"v{k}" for k in range(nvar, nvar + count)]
+            nvar += count
+            where += count * struct.calcsize("<" + char)
+        at = where
+    return "".join(fmt), args, nvar
+
+
+_ZEROS = tuple(bytes(k) for k in range(8))
+
+
+def _bad_text(value: Any, where: str):
+    raise CdrError(f"{where}: a string field needs a str, got {type(value).__name__}")
+
+
 class Writer:
     """Canonical CDR (little endian, zero padding, no trailing slack) of one message shape.
 
     ``spec`` maps field paths (``"header.frame_id"``, ``"pose.pose"``, ``"position"``) to
     constants (numbers, strings, lists; a list of element specs for a sequence of messages)
-    or to :data:`VAR` / :class:`Var` (n) for the variable numbers; unnamed fields get their
-    ``.msg`` default if it is a number (``Quaternion.w`` 1), else zero, empty or ``""``.
+    or to :data:`VAR` / :class:`Var` (n) for the variable numbers and :data:`TEXT` for a
+    variable string; unnamed fields get their ``.msg`` default if it is a number
+    (``Quaternion.w`` 1), else zero, empty or ``""``.
     The shape is compiled once into one ``struct`` format for the whole message: the
     variable numbers in wire order, zero stretches (padding, zero fields) as pad bytes,
     every other constant stretch (encapsulation header, strings, lengths) as one bytes
-    argument; :meth:`pack` is a single ``struct.pack`` call.
+    argument; :meth:`pack` is a single ``struct.pack`` call.  With variable strings, one
+    such format per stretch between them, joined with each string (its length, characters,
+    NUL) and the padding its length asks for.
     """
 
-    __slots__ = ("type_name", "template", "size", "format", "_pack")
+    __slots__ = ("type_name", "template", "size", "format", "texts", "_pack")
 
     def __init__(self, type_name: str, spec: Mapping[str, Any]) -> None:
         self.type_name = normalize_type_name(type_name)
@@ -481,46 +571,67 @@ class Writer:
         _check_spec(fields, spec, self.type_name)
         out = _Out()
         _write(fields, spec, out, "")
-        self.template = bytes(out.buf)
-        fmt = ["<"]
-        args: list[str] = []           # the pack call's arguments: v<k> variables, c<k> constants
+        chunks, cuts = out.finish()
         consts: dict[str, bytes] = {}
-        at = nvar = 0
-        for where, char, count in out.places + [(len(self.template), "", 0)]:
-            gap = self.template[at:where]          # constant bytes before this variable run
-            if gap and not any(gap):
-                fmt.append(f"{len(gap)}x")
-            elif gap:
-                consts[f"c{len(consts)}"] = gap
-                fmt.append(f"{len(gap)}s")
-                args.append(f"c{len(consts) - 1}")
-            if count:
-                fmt.append(f"{count}{char}")
-                args += [f"v{k}" for k in range(nvar, nvar + count)]
-                nvar += count
-                where += count * struct.calcsize("<" + char)
-            at = where
-        self.format = "".join(fmt)
-        self.size = nvar
-        params = ", ".join(f"v{k}" for k in range(nvar))
-        src = f"def pack({params}):\n    return _pack({', '.join(args)})"
-        ns = {"_pack": struct.Struct(self.format).pack, **consts}
-        exec(src, ns)      # source generated above from the layout (no outside text)
+        if not cuts:
+            self.template = chunks[0][0]
+            fmt, args, nvar = _chunk_format(self.template, chunks[0][1], 0, consts)
+            self.format = "<" + fmt
+            self.size, self.texts = nvar, ()
+            src = [f"def pack({', '.join(f'v{k}' for k in range(nvar))}):", f"    return _pack({', '.join(args)})"]
+            ns = {"_pack": struct.Struct(self.format).pack, **consts}
+        else:
+            ns = {"_z": _ZEROS, "_u32": struct.Struct("<I").pack, "_bad": _bad_text}
+            # the parts in a list, joined at the end; L: the bytes so far (the header's 4 included)
+            body: list[str] = []
+            nvar, texts, formats = 0, [], []
+            for k, (template, places) in enumerate(chunks):
+                if k:
+                    op = cuts[k - 1]
+                    if op[0] == "align":    # offsets count from the body, 4 bytes into the message
+                        body += [f"    p = (4 - L) % {op[1]}", "    o.append(_z[p])", "    L += p"]
+                    else:
+                        v = f"v{nvar}"
+                        texts.append(nvar)
+                        nvar += 1
+                        ns[f"w{v}"] = op[1]
+                        body += [f"    d = ({v} if '\\x00' not in {v} else {v}.split('\\x00', 1)[0]).encode() + b'\\x00'"
+                                 f" if isinstance({v}, str) else _bad({v}, w{v})",
+                                 "    p = (4 - L) % 4", "    n = len(d)", "    o += (_z[p], _u32(n), d)",
+                                 "    L += p + 4 + n"]
+                if not template:
+                    continue
+                fmt, args, nvar = _chunk_format(template, places, nvar, consts)
+                formats.append("<" + fmt)
+                ns[f"_p{k}"] = struct.Struct("<" + fmt).pack
+                if k == 0:
+                    body += [f"    o = [_p0({', '.join(args)})]", f"    L = {len(template)}"]
+                else:
+                    body += [f"    o.append(_p{k}({', '.join(args)}))", f"    L += {len(template)}"]
+            ns.update(consts)
+            self.format = " ".join(formats)
+            self.size, self.texts = nvar, tuple(texts)
+            src = [f"def pack({', '.join(f'v{k}' for k in range(nvar))}):", *body, "    return b''.join(o)"]
+            ref = _Out(texts_as="")      # the same shape, its strings empty
+            _write(fields, spec, ref, "")
+            self.template = bytes(ref.buf)
+        exec("\n".join(src), ns)      # source generated above from the layout (no outside text)
         self._pack = ns["pack"]
-        if self._pack(*([0] * self.size)) != self.template:      # the format is the template
+        zeros = ["" if k in self.texts else 0 for k in range(self.size)]
+        if self._pack(*zeros) != self.template:      # the format is the template
             raise CdrError(f"{self.type_name}: compiled writer disagrees with its template")
 
     def pack(self, *values: Any) -> bytes:
-        """The message with these variable numbers (wire order); ``struct.error`` if their
-        number or types do not fit."""
+        """The message with these variable numbers and strings (wire order); ``struct.error``
+        if their number or the numbers' types do not fit, CdrError for a string that is no str."""
         if len(values) != self.size:
             raise struct.error(f"{self.type_name}: {self.size} variable numbers, got {len(values)}")
         return self._pack(*values)
 
     @property
     def packer(self):
-        """The compiled function itself (positional variable numbers, no count check: the
-        per-tick encoders call it directly)."""
+        """The compiled function itself (positional variable numbers and strings, no count
+        check: the per-tick encoders call it directly)."""
         return self._pack
 
 

@@ -37,7 +37,7 @@ from typing import Any, Callable
 import numpy as np
 
 from msgs_py import records as R
-from msgs_py.cdr import VAR, Reader, Var, Writer
+from msgs_py.cdr import TEXT, VAR, Reader, Var, Writer
 from msgs_py.errors import CodecError, ConversionError
 from msgs_py.timing import NS_PER_S, sec_nanosec
 from msgs_py.topics import (BALLAST_JOINT, CRANE_JOINTS, ROTATOR_JOINT, SHIP_FRAME, TWISTLOCK_JOINT,
@@ -343,42 +343,42 @@ def encode_marker_array(t: float, primitives, frame_id: str = WORLD_FRAME) -> by
     return _markers.get_or_make(key, lambda: _marker_writer(frame_id, key[1]))(*values)
 
 
-_diagnostics, _fsm_statuses = _Shapes(), _Shapes()
+_diagnostics = _Shapes()
 
 
-def _diagnostic_writer(statuses: Iterable[R.StatusOut]) -> Callable:
-    """The (cached) writer of a DiagnosticArray with this content, stamp variable."""
-    content = []
-    for level, name, message, values in statuses:
-        if level not in R.DIAGNOSTIC_LEVELS:
-            raise ConversionError(f"diagnostic level {level!r} not in {list(R.DIAGNOSTIC_LEVELS)}")
-        content.append((R.DIAGNOSTIC_LEVELS[level], name, message,
-                        tuple((str(k), str(v)) for k, v in values.items())))
-    key = tuple(content)
-    return _diagnostics.get_or_make(key, lambda: Writer("diagnostic_msgs/msg/DiagnosticArray", {
+def _diagnostic_writer(shape: tuple[tuple[str, tuple[str, ...]], ...]) -> Callable:
+    """The writer of a DiagnosticArray with one status per entry of ``shape`` (that status'
+    name and value keys); the stamp, and each status' level, message and values, variable."""
+    return Writer("diagnostic_msgs/msg/DiagnosticArray", {
         "header.stamp": VAR, "header.frame_id": "",
-        "status": [{"level": level, "name": name, "message": message,
-                    "values": [{"key": k, "value": v} for k, v in pairs]}
-                   for level, name, message, pairs in content]}).packer)
+        "status": [{"level": VAR, "name": name, "message": TEXT, "values": [{"key": k, "value": TEXT} for k in keys]}
+                   for name, keys in shape]}).packer
 
 
 def encode_diagnostic_array(t: float, statuses: Iterable[R.StatusOut]) -> bytes:
     """``diagnostic_msgs/DiagnosticArray`` from ``(level, name, message, values)`` tuples
     (level one of :data:`msgs_py.records.DIAGNOSTIC_LEVELS`), as
-    :func:`msgs_py.ros.messages.diagnostic_array` builds it."""
-    return _diagnostic_writer(statuses)(*sec_nanosec(t))
+    :func:`msgs_py.ros.messages.diagnostic_array` builds it.  One writer per structure (the
+    statuses' names and value keys): levels, messages and values are its variables, so a
+    status whose text changes every tick (a target, a reason with numbers) reuses it."""
+    shape, variables = [], list(sec_nanosec(t))
+    for level, name, message, values in statuses:
+        if level not in R.DIAGNOSTIC_LEVELS:
+            raise ConversionError(f"diagnostic level {level!r} not in {list(R.DIAGNOSTIC_LEVELS)}")
+        shape.append((name, tuple(str(k) for k in values)))
+        variables += (R.DIAGNOSTIC_LEVELS[level], message)
+        variables += [str(v) for v in values.values()]
+    key = tuple(shape)
+    pack = _diagnostics.get(key) or _diagnostics.get_or_make(key, lambda: _diagnostic_writer(key))
+    return pack(*variables)
 
 
 def encode_fsm_status(t: float, state: str, reason: str, since: float, enabled: Mapping[str, bool],
                       job: Mapping[str, str] | None = None) -> bytes:
-    """``/fsm/status`` (:func:`msgs_py.records.fsm_status_diagnostics`) stamped ``t``; the
-    writer of each distinct decision is kept (a status changes only with the state);
-    ``job``: the loading job's values (a job run)."""
-    key = (state, reason, repr(float(since)), tuple(bool(enabled.get(k, False)) for k in R.FSM_CONTROLLERS),
-           None if not job else tuple(str(job.get(k, "")) for k in R.JOB_VALUES))
-    pack = _fsm_statuses.get(key) or _fsm_statuses.get_or_make(
-        key, lambda: _diagnostic_writer(R.fsm_status_diagnostics(state, reason, since, enabled, job)))
-    return pack(*sec_nanosec(t))
+    """``/fsm/status`` (:func:`msgs_py.records.fsm_status_diagnostics`) stamped ``t``;
+    ``job``: the loading job's values (a job run).  Two structures (with and without a job),
+    so two writers, whatever the state, the reason or the job's targets change to."""
+    return encode_diagnostic_array(t, R.fsm_status_diagnostics(state, reason, since, enabled, job))
 
 
 def encode_command_watchdog(t: float, entries: Iterable[R.WatchdogEntry]) -> bytes:

@@ -233,3 +233,42 @@ def test_writer_and_reader_agree_with_rclpy_for_any_joint_state(joint_names, dat
         assert header == (0, 20_000_000, frame) and list(got_names) == joint_names
         for g, a in zip(got, arrays):
             np.testing.assert_array_equal(g, a)
+
+
+any_text = st.text(st.characters(codec="utf-8"), max_size=9)     # NULs and multi-byte characters too
+
+
+@settings(max_examples=200, deadline=None)
+@given(names, st.data())
+def test_variable_strings_write_the_bytes_of_the_same_strings_fixed(joint_names, data):
+    """A writer with variable strings (TEXT: the frame, every joint name) writes, for any texts,
+    the bytes of the writer with those strings fixed in its shape (rclpy's canonical bytes):
+    the padding after a string of any length, before the float64 arrays, is the same."""
+    n = len(joint_names)
+    arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n))) for _ in range(3)]
+    frame = data.draw(any_text)
+    texts = data.draw(st.lists(any_text, min_size=n, max_size=n))
+    sized = {f: cdr.Var(len(a)) for f, a in zip(("position", "velocity", "effort"), arrays)}
+    variable = cdr.Writer("sensor_msgs/msg/JointState", {"header.stamp": cdr.VAR, "header.frame_id": cdr.TEXT,
+                                                         "name": [cdr.TEXT] * n, **sized})
+    fixed = cdr.Writer("sensor_msgs/msg/JointState", {"header.stamp": cdr.VAR, "header.frame_id": frame,
+                                                      "name": texts, **sized})
+    numbers = [*arrays[0], *arrays[1], *arrays[2]]
+    got = variable.pack(0, 20_000_000, frame, *texts, *numbers)
+    assert got == fixed.pack(0, 20_000_000, *numbers)
+    msg = messages.joint_state(0.02, [t.split("\0")[0] for t in texts], *arrays, frame_id=frame.split("\0")[0])
+    assert got == messages.serialize(msg)
+    # the stamp, then a string, then numbers that need 8-byte alignment
+    point = cdr.Writer("geometry_msgs/msg/PointStamped", {"header.stamp": cdr.VAR, "header.frame_id": cdr.TEXT,
+                                                          "point": cdr.VAR})
+    assert point.pack(1, 2, frame, 0.5, -1.0, 3.0) == messages.serialize(
+        messages.point_stamped(1.000000002, [0.5, -1.0, 3.0], frame_id=frame.split("\0")[0]))
+
+
+def test_a_variable_string_is_a_str_and_is_given_per_element():
+    w = cdr.Writer("geometry_msgs/msg/PointStamped", {"header.frame_id": cdr.TEXT})
+    assert w.size == 1 and w.texts == (0,)
+    with pytest.raises(CdrError, match="header.frame_id: a string field needs a str, got bytes"):
+        w.pack(b"world")
+    with pytest.raises(CdrError, match="count of a string sequence is part of the shape"):
+        cdr.Writer("sensor_msgs/msg/JointState", {"name": cdr.TEXT})

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
-from msgs_py import cdr, topics as T
+from msgs_py import cdr, codecs, topics as T
 from msgs_py.codecs import (decode_diagnostic_array, decode_fsm_status, decode_joint_state, decode_odometry,
                             decode_point_stamped, decode_stamp_ns, encode_clock, encode_crane_joint_state,
                             encode_diagnostic_array, encode_fsm_status, encode_joint_rate_cmd, encode_joint_reference,
@@ -18,7 +18,9 @@ from msgs_py.codecs import (decode_diagnostic_array, decode_fsm_status, decode_j
                             encode_vector3_stamped, encode_winch_length_error, encode_winch_length_ref,
                             encode_winch_speed_cmd, encode_winch_state, encode_wrench_stamped)
 from msgs_py.errors import CodecError, ConversionError
-from msgs_py.records import DIAGNOSTIC_LEVELS, FSM_CONTROLLERS, WatchdogEntry, watchdog_diagnostics
+from msgs_py.records import (DIAGNOSTIC_LEVELS, FSM_CONTROLLERS, JOB_VALUES, WatchdogEntry, fsm_status_diagnostics,
+                             watchdog_diagnostics)
+from msgs_py.timing import sec_nanosec
 from msgs_py.ros import message_class, messages
 
 # finite and non-finite doubles (a diverging controller may publish inf / nan)
@@ -68,6 +70,50 @@ def test_fsm_status_bytes_and_decoding(t, state, reason, since, enabled):
     want = messages.fsm_status_to_numpy(msg)
     assert (got.t, got.state, got.reason, got.enabled) == (want.t, want.state, want.reason, want.enabled)
     assert got.since == want.since or (math.isnan(got.since) and math.isnan(want.since))
+
+
+job_values = st.fixed_dictionaries({k: st.one_of(text, doubles.map(repr)) for k in JOB_VALUES})
+
+
+@settings(max_examples=150, deadline=None)
+@given(times, st.sampled_from(T.FSM_STATES), text, doubles,
+       st.fixed_dictionaries({k: st.booleans() for k in FSM_CONTROLLERS}), job_values)
+def test_job_status_bytes_are_those_of_its_strings_fixed_and_decode_back(t, state, reason, since, enabled, job):
+    """A job's ``/fsm/status`` (values that change every tick: the leg's target, the reason's
+    numbers) is written by one writer per structure; its bytes are rclpy's canonical bytes of
+    the message and those of a writer with every string fixed in its shape (the encoding
+    before), and they decode back to the same state, reason and job values."""
+    data = encode_fsm_status(t, state, reason, since, enabled, job)
+    statuses = fsm_status_diagnostics(state, reason, since, enabled, job)
+    same(data, messages.diagnostic_array(t, statuses))
+    ((_, name, message, values),) = statuses
+    fixed = cdr.Writer("diagnostic_msgs/msg/DiagnosticArray", {
+        "header.stamp": cdr.VAR, "status": [{"level": DIAGNOSTIC_LEVELS["OK"], "name": name, "message": message,
+                                             "values": [{"key": k, "value": v} for k, v in values.items()]}]})
+    assert data == fixed.pack(*sec_nanosec(t))
+    got = decode_fsm_status(data)
+    assert (got.state, got.reason, got.enabled, got.job) == (state, reason, enabled, job)
+
+
+def test_a_status_whose_values_change_every_tick_compiles_one_writer(monkeypatch):
+    """A job over a moving deck: the target and the reason's numbers change every tick.  The
+    encoder compiles one writer for the run's structure, not one per tick, and keeps at most
+    one per structure."""
+    compiled = []
+    writer = codecs.Writer
+    monkeypatch.setattr(codecs, "Writer", lambda *a: compiled.append(a[0]) or writer(*a))
+    codecs._diagnostics.clear()
+    enabled = {k: True for k in FSM_CONTROLLERS}
+    job = dict.fromkeys(JOB_VALUES, "")
+    for k in range(300):
+        t = 60.0 + 0.02 * k
+        job.update(target_x=repr(12.3 + 0.001 * k), target_z=repr(1.5 + 0.3 * math.sin(t)), move=str(k // 100))
+        reason = f"deck {0.3 * math.sin(t):+.3f} m from the landing height, waiting {k * 0.02:.2f} s"
+        data = encode_fsm_status(t, "LANDING", reason, 59.0, enabled, job)
+        assert decode_fsm_status(data).job == job and decode_fsm_status(data).reason == reason
+        encode_fsm_status(t, "TRANSPORT", reason, 59.0, enabled)       # the structure without a job
+    assert compiled == ["diagnostic_msgs/msg/DiagnosticArray"] * 2
+    assert len(codecs._diagnostics) == 2
 
 
 @given(times, st.sampled_from(T.FSM_STATES), st.text(st.characters(codec="utf-8"), max_size=20), doubles)
