@@ -33,6 +33,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from .jit import jit
 from .rotations import rot_zyx
 
 #: The motion criteria: (name, η index, kind) with kind "pp" (peak-to-peak over the window) or
@@ -42,6 +43,59 @@ MOTIONS = (("surge", 0, "pp"), ("sway", 1, "zp"), ("heave", 2, "pp"), ("roll", 3
 #: Units of the limits as they are given (angles in degrees).
 UNITS = {"line_utilisation": "-", "fender_gap": "m", "surge": "m", "sway": "m", "heave": "m", "roll": "deg",
          "pitch": "deg", "yaw": "deg"}
+
+
+@jit
+def _motion(eta, cog_body, x):
+    """x = (x, y, z of the CoG (m, world), φ, θ, ψ (deg)) at pose η: p + R(Θ) r_cog (R r_cog by
+    BLAS, as numpy's ``@`` has it), in place."""
+    g = np.dot(rot_zyx(eta[3], eta[4], eta[5]), cog_body)
+    for k in range(3):
+        x[k] = eta[k] + g[k]
+        x[3 + k] = math.degrees(eta[3 + k])
+    return x
+
+
+@jit
+def _tick(eta, cog_body, tensions, peak_tension, cap, delta, x, lo, hi, window, first):
+    """The per-tick numbers of :meth:`BerthMonitor.update`, in place and without allocating:
+    ``peak_tension`` raised to ``tensions`` (N); in the motions' ``window``, ``x`` = the
+    motions at pose ``eta`` (:func:`_motion`) and ``lo``/``hi`` set to ``x`` (``first``) or
+    widened to it.
+    Returns (a tension above ``cap``, argmax and argmin of ``delta`` (0 if empty), a motion's
+    range grew).  NaN as numpy's ``maximum``/``max``/``argmax``/``minimum`` have it."""
+    top, nan = -math.inf, False
+    for k in range(tensions.size):
+        T = tensions[k]
+        if T > peak_tension[k] or T != T:
+            peak_tension[k] = T
+        if T != T:
+            nan = True
+        elif T > top:
+            top = T
+    over = tensions.size > 0 and not nan and top > cap
+    i = j = 0
+    for k in range(1, delta.size):
+        if delta[i] == delta[i] and (delta[k] > delta[i] or delta[k] != delta[k]):
+            i = k
+        if delta[j] == delta[j] and (delta[k] < delta[j] or delta[k] != delta[k]):
+            j = k
+    if not window:
+        return over, i, j, False
+    _motion(eta, cog_body, x)
+    grew = False
+    for k in range(6):
+        if first:
+            lo[k] = hi[k] = x[k]
+        elif x[k] < lo[k] or x[k] > hi[k]:
+            grew = True
+    if grew:
+        for k in range(6):
+            if x[k] < lo[k] or x[k] != x[k]:
+                lo[k] = x[k]
+            if x[k] > hi[k] or x[k] != x[k]:
+                hi[k] = x[k]
+    return over, i, j, grew
 
 
 class BerthLimitsError(ValueError):
@@ -112,17 +166,16 @@ class BerthMonitor:
     _hi: np.ndarray | None = None
     _ref: np.ndarray | None = None                    # the berthed CoG position and attitude
     _seen: set = field(default_factory=set)
+    _x: np.ndarray = field(default_factory=lambda: np.empty(6))   # this tick's motions (a buffer)
 
     def __post_init__(self):
-        self.cog_body = np.asarray(self.cog_body, float)
+        self.cog_body = np.ascontiguousarray(self.cog_body, float)
         self._ref = self.motion(self.mooring.pose)
         self.peak_tension = np.zeros(self.mooring.n_lines)
 
     def motion(self, eta) -> np.ndarray:
         """(x, y, z of the CoG (m, world), φ, θ, ψ (deg)) at pose η."""
-        eta = np.asarray(eta, float)
-        g = eta[0:3] + rot_zyx(eta[3], eta[4], eta[5]) @ self.cog_body
-        return np.concatenate([g, np.degrees(eta[3:6])])
+        return _motion(np.ascontiguousarray(eta, float), self.cog_body, np.empty(6))
 
     def _exceed(self, key: str, value: float, limit: float, t: float, what: str) -> list:
         if key in self._seen:
@@ -138,41 +191,40 @@ class BerthMonitor:
         returns the limits exceeded for the first time at this tick."""
         lim, m = self.limits, self.mooring
         out = []
+        eta = np.ascontiguousarray(eta, float)
         tensions = np.asarray(tensions, float)
-        np.maximum(self.peak_tension, tensions, out=self.peak_tension)
+        delta = np.asarray(compression, float)
         cap = lim.line_utilisation * m.line_mbl
-        if tensions.size and tensions.max() > cap:
+        window = t + 1e-9 >= self.window_start
+        first = window and self._lo is None
+        if first:
+            self._lo, self._hi = np.empty(6), np.empty(6)
+        lo, hi = (self._lo, self._hi) if window else (self._x, self._x)      # (not touched outside the window)
+        over, i, j, grew = _tick(eta, self.cog_body, tensions, self.peak_tension, cap, delta, self._x, lo, hi, window, first)
+        if over:
             for name, T in zip(m.line_names, tensions):
                 if T > cap:
                     out += self._exceed(f"line:{name}", T, cap, t,
                                         f"{name} tension {T / 1e3:.1f} kN above {cap / 1e3:.1f} kN "
                                         f"({lim.line_utilisation:g} x its MBL {m.line_mbl / 1e3:.1f} kN)")
-        delta = np.asarray(compression, float)
         if delta.size:
-            i, j = int(np.argmax(delta)), int(np.argmin(delta))
-            self.peak_compression = max(self.peak_compression, float(delta[i]))
-            self.peak_gap = max(self.peak_gap, float(-delta[j]))
-            if delta[i] > m.fender_rated_deflection:
-                out += self._exceed("fender_compression", delta[i], m.fender_rated_deflection, t,
-                                    f"fender {i} compressed {delta[i]:.3f} m beyond its rated deflection "
+            di, dj = float(delta[i]), float(delta[j])
+            self.peak_compression = max(self.peak_compression, di)
+            self.peak_gap = max(self.peak_gap, -dj)
+            if di > m.fender_rated_deflection:
+                out += self._exceed("fender_compression", di, m.fender_rated_deflection, t,
+                                    f"fender {i} compressed {di:.3f} m beyond its rated deflection "
                                     f"{m.fender_rated_deflection:.3f} m")
-            if -delta[j] > lim.fender_gap:
-                out += self._exceed("fender_gap", -delta[j], lim.fender_gap, t,
-                                    f"the hull {-delta[j]:.3f} m off fender {j} (tolerance {lim.fender_gap:.3f} m)")
-        if t + 1e-9 >= self.window_start:
-            x = self.motion(eta)
-            if self._lo is None:
-                self._lo, self._hi = x.copy(), x.copy()
-            lo, hi = self._lo, self._hi
-            if (x < lo).any() or (x > hi).any():       # a motion's range grew: check them
-                np.minimum(lo, x, out=lo)
-                np.maximum(hi, x, out=hi)
-                for name, value, limit in self.motions():
-                    if value > limit:
-                        unit = UNITS[name]
-                        kind = "zero-to-peak" if name == "sway" else "peak-to-peak"
-                        out += self._exceed(name, value, limit, t, f"{name} {value:.3f} {unit} {kind} above its "
-                                                                   f"limit {limit:g} {unit}")
+            if -dj > lim.fender_gap:
+                out += self._exceed("fender_gap", -dj, lim.fender_gap, t,
+                                    f"the hull {-dj:.3f} m off fender {j} (tolerance {lim.fender_gap:.3f} m)")
+        if grew:                       # a motion's range grew: check them
+            for name, value, limit in self.motions():
+                if value > limit:
+                    unit = UNITS[name]
+                    kind = "zero-to-peak" if name == "sway" else "peak-to-peak"
+                    out += self._exceed(name, value, limit, t, f"{name} {value:.3f} {unit} {kind} above its "
+                                                               f"limit {limit:g} {unit}")
         return out
 
     def motions(self) -> list[tuple[str, float, float]]:
