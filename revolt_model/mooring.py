@@ -72,6 +72,45 @@ _FACE, _NORMAL, _H, _KF, _CF = 0, 3, 6, 7, 8       # fender
 
 # ---------------------------------------------------------------- compiled (kernel hot path)
 @jit
+def _line_tension(R, eta, nu, lines, a):
+    """The line of record ``a`` at pose η (R = R(Θ)) and body twist ν: its tension
+    T = k (d − L0) + c ḋ (N; 0 when slack, negative when the damping outruns the stretch: the
+    callers clip it) and u (body frame), the unit vector from the fairlead to the bollard."""
+    rx, ry, rz = lines[a], lines[a + 1], lines[a + 2]
+    # b − p_f in the body frame: Rᵀ (b − p) − r_f
+    ex = lines[a + 3] - eta[0]
+    ey = lines[a + 4] - eta[1]
+    ez = lines[a + 5] - eta[2]
+    gx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez - rx
+    gy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez - ry
+    gz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez - rz
+    d = math.sqrt(gx * gx + gy * gy + gz * gz)
+    stretch = d - lines[a + 7]
+    if stretch <= 0.0 or d <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    ux, uy, uz = gx / d, gy / d, gz / d
+    # fairlead velocity in the body frame: v + ω × r_f; ḋ = −u · v_f
+    vx = nu[0] + nu[4] * rz - nu[5] * ry
+    vy = nu[1] + nu[5] * rx - nu[3] * rz
+    vz = nu[2] + nu[3] * ry - nu[4] * rx
+    ddot = -(ux * vx + uy * vy + uz * vz)
+    return lines[a + 6] * stretch + lines[a + 8] * ddot, ux, uy, uz
+
+
+@jit
+def _fender_contact(R, eta, fenders, a):
+    """The fender of record ``a`` at pose η (R = R(Θ)): its compression δ = h − n_bᵀ r_q (m,
+    negative: a gap) and r_q = Rᵀ (q − p), its face point in the body frame."""
+    ex = fenders[a] - eta[0]
+    ey = fenders[a + 1] - eta[1]
+    ez = fenders[a + 2] - eta[2]
+    qx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez
+    qy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez
+    qz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez
+    return fenders[a + 6] - (fenders[a + 3] * qx + fenders[a + 4] * qy + fenders[a + 5] * qz), qx, qy, qz
+
+
+@jit
 def mooring_wrench(eta, nu, lines, n_lines, fenders, n_fenders):
     """Body-frame force (N) and moment about the body origin (N m) of the lines and fenders
     on the ship at pose η with body twist ν = (v_b, ω_b); ``lines``/``fenders``: the packed
@@ -83,27 +122,10 @@ def mooring_wrench(eta, nu, lines, n_lines, fenders, n_fenders):
     w0, w1, w2 = nu[3], nu[4], nu[5]
     for i in range(n_lines):
         a = RECORD * i
-        rx, ry, rz = lines[a], lines[a + 1], lines[a + 2]
-        # b − p_f in the body frame: Rᵀ (b − p) − r_f
-        ex = lines[a + 3] - eta[0]
-        ey = lines[a + 4] - eta[1]
-        ez = lines[a + 5] - eta[2]
-        gx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez - rx
-        gy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez - ry
-        gz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez - rz
-        d = math.sqrt(gx * gx + gy * gy + gz * gz)
-        stretch = d - lines[a + 7]
-        if stretch <= 0.0 or d <= 0.0:
-            continue
-        ux, uy, uz = gx / d, gy / d, gz / d
-        # fairlead velocity in the body frame: v + ω × r_f; ḋ = −u · v_f
-        vx = v0 + w1 * rz - w2 * ry
-        vy = v1 + w2 * rx - w0 * rz
-        vz = v2 + w0 * ry - w1 * rx
-        ddot = -(ux * vx + uy * vy + uz * vz)
-        t = lines[a + 6] * stretch + lines[a + 8] * ddot
+        t, ux, uy, uz = _line_tension(R, eta, nu, lines, a)
         if t <= 0.0:
             continue
+        rx, ry, rz = lines[a], lines[a + 1], lines[a + 2]
         fx, fy, fz = t * ux, t * uy, t * uz
         F[0] += fx
         F[1] += fy
@@ -113,16 +135,10 @@ def mooring_wrench(eta, nu, lines, n_lines, fenders, n_fenders):
         M[2] += rx * fy - ry * fx
     for i in range(n_fenders):
         a = RECORD * i
-        ex = fenders[a] - eta[0]
-        ey = fenders[a + 1] - eta[1]
-        ez = fenders[a + 2] - eta[2]
-        qx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez
-        qy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez
-        qz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez
-        nx, ny, nz = fenders[a + 3], fenders[a + 4], fenders[a + 5]
-        delta = fenders[a + 6] - (nx * qx + ny * qy + nz * qz)
+        delta, qx, qy, qz = _fender_contact(R, eta, fenders, a)
         if delta <= 0.0:
             continue
+        nx, ny, nz = fenders[a + 3], fenders[a + 4], fenders[a + 5]
         vx = v0 + w1 * qz - w2 * qy
         vy = v1 + w2 * qx - w0 * qz
         vz = v2 + w0 * qy - w1 * qx
@@ -142,40 +158,16 @@ def mooring_wrench(eta, nu, lines, n_lines, fenders, n_fenders):
 @jit
 def mooring_loads(eta, nu, lines, n_lines, fenders, n_fenders):
     """Each line's tension (N, ≥ 0) and each fender's compression δ (m, negative: a gap) at pose
-    η and twist ν: the same rules as :func:`mooring_wrench`, per record (the berth's limits,
+    η and twist ν: the numbers :func:`mooring_wrench` applies, per record (the berth's limits,
     :mod:`.berth`, check them every tick)."""
     R = rot_zyx(eta[3], eta[4], eta[5])
     tensions = np.zeros(n_lines)
     compression = np.zeros(n_fenders)
-    v0, v1, v2 = nu[0], nu[1], nu[2]
-    w0, w1, w2 = nu[3], nu[4], nu[5]
     for i in range(n_lines):
-        a = RECORD * i
-        rx, ry, rz = lines[a], lines[a + 1], lines[a + 2]
-        ex = lines[a + 3] - eta[0]
-        ey = lines[a + 4] - eta[1]
-        ez = lines[a + 5] - eta[2]
-        gx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez - rx
-        gy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez - ry
-        gz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez - rz
-        d = math.sqrt(gx * gx + gy * gy + gz * gz)
-        stretch = d - lines[a + 7]
-        if stretch <= 0.0 or d <= 0.0:
-            continue
-        vx = v0 + w1 * rz - w2 * ry
-        vy = v1 + w2 * rx - w0 * rz
-        vz = v2 + w0 * ry - w1 * rx
-        t = lines[a + 6] * stretch - lines[a + 8] * (gx * vx + gy * vy + gz * vz) / d
+        t = _line_tension(R, eta, nu, lines, RECORD * i)[0]
         tensions[i] = t if t > 0.0 else 0.0
     for i in range(n_fenders):
-        a = RECORD * i
-        ex = fenders[a] - eta[0]
-        ey = fenders[a + 1] - eta[1]
-        ez = fenders[a + 2] - eta[2]
-        qx = R[0, 0] * ex + R[1, 0] * ey + R[2, 0] * ez
-        qy = R[0, 1] * ex + R[1, 1] * ey + R[2, 1] * ez
-        qz = R[0, 2] * ex + R[1, 2] * ey + R[2, 2] * ez
-        compression[i] = fenders[a + 6] - (fenders[a + 3] * qx + fenders[a + 4] * qy + fenders[a + 5] * qz)
+        compression[i] = _fender_contact(R, eta, fenders, RECORD * i)[0]
     return tensions, compression
 
 
