@@ -543,8 +543,11 @@ def _chunk_format(template: bytes, places: list, nvar: int, consts: dict[str, by
 _ZEROS = tuple(bytes(k) for k in range(8))
 
 
-def _bad_text(value: Any, where: str):
-    raise CdrError(f"{where}: a string field needs a str, got {type(value).__name__}")
+def _bad_text(values: tuple, wheres: tuple[str, ...]) -> None:
+    """CdrError naming the first variable string that is no str (a writer's pack failed)."""
+    for value, where in zip(values, wheres):
+        if not isinstance(value, str):
+            raise CdrError(f"{where}: a string field needs a str, got {type(value).__name__}")
 
 
 class Writer:
@@ -581,37 +584,62 @@ class Writer:
             src = [f"def pack({', '.join(f'v{k}' for k in range(nvar))}):", f"    return _pack({', '.join(args)})"]
             ns = {"_pack": struct.Struct(self.format).pack, **consts}
         else:
+            # The parts in a list joined at the end, one tuple of them added per string (its
+            # padding, length, characters, NUL, then the stretch after it; each part its own
+            # name); L: the bytes so far (the header's 4 included: the padding of a body offset
+            # to n is (4 - L) % n).
             ns = {"_z": _ZEROS, "_u32": struct.Struct("<I").pack, "_bad": _bad_text}
-            # the parts in a list, joined at the end; L: the bytes so far (the header's 4 included)
             body: list[str] = []
+            parts: list[str] = []
             nvar, texts, formats = 0, [], []
+
+            def pad(n: int) -> str:
+                return f"-L & {n - 1}" if n in (1, 2, 4) else f"(4 - L) % {n}"
+
+            def flush() -> None:
+                if parts:
+                    body.append(f"        o += ({', '.join(parts)},)")
+                    parts.clear()
+
             for k, (template, places) in enumerate(chunks):
                 if k:
                     op = cuts[k - 1]
-                    if op[0] == "align":    # offsets count from the body, 4 bytes into the message
-                        body += [f"    p = (4 - L) % {op[1]}", "    o.append(_z[p])", "    L += p"]
+                    if op[0] == "align":
+                        body += [f"        a{k} = {pad(op[1])}", f"        L += a{k}"]
+                        parts.append(f"_z[a{k}]")
                     else:
+                        flush()
                         v = f"v{nvar}"
                         texts.append(nvar)
                         nvar += 1
-                        ns[f"w{v}"] = op[1]
-                        body += [f"    d = ({v} if '\\x00' not in {v} else {v}.split('\\x00', 1)[0]).encode() + b'\\x00'"
-                                 f" if isinstance({v}, str) else _bad({v}, w{v})",
-                                 "    p = (4 - L) % 4", "    n = len(d)", "    o += (_z[p], _u32(n), d)",
-                                 "    L += p + 4 + n"]
+                        body += [f"        d{k} = ({v} if '\\x00' not in {v} else {v}.split('\\x00', 1)[0]).encode()",
+                                 f"        p{k} = -L & 3", f"        n{k} = len(d{k}) + 1", f"        L += p{k} + 4 + n{k}"]
+                        parts += [f"_z[p{k}]", f"_u32(n{k})", f"d{k}", "b'\\x00'"]
                 if not template:
                     continue
                 fmt, args, nvar = _chunk_format(template, places, nvar, consts)
-                formats.append("<" + fmt)
-                ns[f"_p{k}"] = struct.Struct("<" + fmt).pack
+                if any(c.startswith("v") for c in args):
+                    formats.append("<" + fmt)
+                    ns[f"_p{k}"] = struct.Struct("<" + fmt).pack
+                    part = f"_p{k}({', '.join(args)})"
+                else:                       # constant: the bytes themselves
+                    ns[f"t{k}"] = template
+                    part = f"t{k}"
                 if k == 0:
-                    body += [f"    o = [_p0({', '.join(args)})]", f"    L = {len(template)}"]
+                    body += [f"        o = [{part}]", f"        L = {len(template)}"]
                 else:
-                    body += [f"    o.append(_p{k}({', '.join(args)}))", f"    L += {len(template)}"]
+                    parts.append(part)
+                    body.append(f"        L += {len(template)}")
+            flush()
             ns.update(consts)
             self.format = " ".join(formats)
             self.size, self.texts = nvar, tuple(texts)
-            src = [f"def pack({', '.join(f'v{k}' for k in range(nvar))}):", *body, "    return b''.join(o)"]
+            params = ", ".join(f"v{k}" for k in range(nvar))
+            wheres = [op[1] for op in cuts if op[0] == "text"]
+            ns["_wheres"] = tuple(wheres)
+            src = [f"def pack({params}):", "    try:", *body, "    except (TypeError, AttributeError):",
+                   f"        _bad(({', '.join(f'v{k}' for k in texts)},), _wheres)", "        raise",
+                   "    return b''.join(o)"]
             ref = _Out(texts_as="")      # the same shape, its strings empty
             _write(fields, spec, ref, "")
             self.template = bytes(ref.buf)
