@@ -19,7 +19,9 @@ Nothing here spells a byte offset or an alignment rule: every codec is a
   exactly :func:`msgs_py.cdr.normalize` of rclpy's serialization of the message the
   :mod:`msgs_py.ros.messages` builder of the same name makes from the same arguments), so
   recorded bags are byte for byte what they were with message objects.  Each message shape
-  (type, frames, names, filled fields, strings) is compiled once and kept.
+  (type, frames, names, filled fields, fixed strings) is compiled once and kept; a
+  diagnostic's texts (messages, values) are variables of its shape, so a status whose values
+  change every tick does not make a new one.
 * Decoders read any CDR of the type (any string lengths, either byte order) and return the
   same records as the ``*_to_numpy`` parsers of :mod:`msgs_py.ros.messages` (both go
   through the constructors of :mod:`msgs_py.records`, so the checks, e.g. missing joint
