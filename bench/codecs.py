@@ -33,6 +33,15 @@ def cases() -> list[tuple[str, object]]:
     joints = C.encode_crane_joint_state(1.02, q, qd)
     point = C.encode_point_stamped(1.02, q)
     fsm = C.encode_fsm_status(1.02, "CRANE_TRANSPORT", "target received", 0.04, enabled)
+    from msgs_py.records import JOB_VALUES
+    job, ticks = dict.fromkeys(JOB_VALUES, "1.25"), iter(range(10**9))
+
+    def moving_job_status():
+        """A job's status over a moving deck: the target and the reason's numbers new every tick."""
+        k = next(ticks)
+        job["target_z"] = repr(1.5 + 1e-4 * k)
+        return C.encode_fsm_status(1.02, "LANDING", f"deck {1e-4 * k:.4f} m above the landing height", 0.04,
+                                   enabled, job)
     return [
         ("encode odometry", lambda: C.encode_odometry(1.02, eta[0:3], eta[3:6], nu[0:3], nu[3:6])),
         ("decode odometry", lambda: C.decode_odometry(odom)),
@@ -46,6 +55,7 @@ def cases() -> list[tuple[str, object]]:
         ("encode joint_reference", lambda: C.encode_joint_reference(1.02, q, qd, qd)),
         ("encode fsm_status", lambda: C.encode_fsm_status(1.02, "CRANE_TRANSPORT", "target received", 0.04,
                                                           enabled)),
+        ("encode fsm_status (job, moving deck)", moving_job_status),
         ("decode fsm_status", lambda: C.decode_fsm_status(fsm)),
         ("encode marker_array (5 primitives)", lambda: C.encode_marker_array(1.02, prims)),
         ("encode marker_array (+ sea, 384 points)", lambda: C.encode_marker_array(1.02, sea_prims)),
