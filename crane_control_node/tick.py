@@ -48,6 +48,11 @@ DECK_ACCELERATION_STEP = 0.25
 #: ticks between two of those forecasts (a forecast costs ~13 predictor updates; 0.2 s is 10 deg of the 7 s peak period); the acceleration is
 #: the straight line between the one at the forecast's tick and the one DECK_ACCELERATION_EVERY ticks on
 DECK_ACCELERATION_EVERY = 10
+#: The job's hoists off a target (fsm_node.job): the load rises off the deck point, so its offset
+#: from it is no longer corrected onto it.  Fed back through the shortening pendulum, that
+#: correction drove a slew limit cycle (±0.3 rad/s, 3.7 s) while a box was hoisted 14 -> 5 m off
+#: the rolling deck, and the swing's pull a growing bounce (1.49-1.75 x the hook load)
+HOISTING = ("HOIST", "HOIST_EMPTY")
 
 
 @dataclass(frozen=True)
@@ -246,7 +251,8 @@ class CraneTick:
         setpoint_velocity = self._target_rate(target)
         load_reference = load_error = None
         if target_frame == "ship":
-            load_error = np.asarray(spreader, float) - np.asarray(target, float)
+            if state not in HOISTING:
+                load_error = np.asarray(spreader, float) - np.asarray(target, float)
             setpoint_velocity, load_reference = self._deck_motion(target, eta, nu, tip, spreader,
                                                                   hanging=bool(enabled.get("sway")))
         else:
