@@ -14,12 +14,9 @@ from loading_runs.scenario import load_scenario
 
 from helpers.jobs import IMPACT_MAX, LANDING_MAX, TENSION_FACTOR_MAX, YAW_MAX
 
-pytestmark = pytest.mark.slow          # to the HOLD at ~830 s of sim time: ~2 min of wall time
+pytestmark = pytest.mark.slow          # the whole job, ~940 s of sim time: ~2 min of wall time
 
 
-@pytest.mark.xfail(strict=True, reason="in integrated_waves' sea C1 and C2 are moved (0.9 and 1.7 cm off their "
-                                        "slots) but the loaded wire's bounce grows while C3 is hoisted off the deck "
-                                        "(1.75 x the hook load, then slack) and the supervisor holds")
 def test_job_unload_3_in_integrated_waves_sea_moves_every_box_within_the_jobs_bounds():
     sc = load_scenario("job_unload_3_waves")
     assert sc.sea_state is not None and sc.mooring == "quay" and sc.rotator is not None

@@ -24,7 +24,7 @@ MEASURED_S = {
     "tests/test_job_graph_load.py": 185.0,   # job_load_3 through the graph
     "tests/test_job_graph.py": 142.0,        # job_unload_3 through the graph
     "tests/test_soak.py": 132.0,             # one simulated hour
-    "tests/test_job_waves.py": 150.0,        # job_unload_3 in waves, to its HOLD at ~830 s of sim time
+    "tests/test_job_waves.py": 150.0,        # job_unload_3 in waves, ~940 s of sim time
     "tests/test_cummins.py": 90.0,           # regular and irregular waves against the RAOs
     "tests/test_stiction.py": 85.0,          # 900 s in a 200-component sea
     "tests/test_sweep.py": 80.0,             # a sea-state sweep on one and two workers
