@@ -13,9 +13,5 @@ pytestmark = [pytest.mark.lockstep, pytest.mark.slow]
 
 @pytest.mark.parametrize("name", ["job_load_3"])
 def test_the_whole_job_through_the_node_graph_meets_the_jobs_bounds(tmp_path, name):
-    """Every container within 3 cm and 1 deg of its target, impacts (pick and set-down) ≤ 0.2 m/s,
-    peak tension ≤ 1.5 × the hook's static load, the list within ±5 deg, the clearance kept (1 m in
-    the transports, no contact anywhere, link pairs apart), and, the pumps setting the pace, the
-    mean cycle within 20 % of the shortest the pump allows (computed from the same bag).  The
-    bounds are the job's (tests/helpers/jobs.py); no tolerance is added to them."""
+    """The job's bounds, as for job_unload_3 (tests/test_job_graph.py, tests/helpers/jobs.py)."""
     the_graph_job_meets_the_jobs_bounds(tmp_path, name)
