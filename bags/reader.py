@@ -258,7 +258,8 @@ def _records(path: Path, scan: _Scan, with_messages: bool = True) -> Iterator[_M
     f = _open(path)
     try:
         size = os.fstat(f.fileno()).st_size
-        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
+        buf = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+        try:
             walk = _walk(buf, len(MAGIC), size, scan, chunk=False)
             try:
                 yield from walk
@@ -266,6 +267,13 @@ def _records(path: Path, scan: _Scan, with_messages: bool = True) -> Iterator[_M
                 scan.error = f"{path}: unreadable from offset {exc.args[1]} ({exc.args[0]})"
             finally:
                 walk.close()
+        finally:
+            try:
+                buf.close()
+            except BufferError:
+                # a view of the map is still alive (a frame of the walk kept by a traceback, say):
+                # the map is unmapped when the last view goes; what was read stands
+                pass
     finally:
         f.close()
 

@@ -208,3 +208,23 @@ def test_the_run_report_is_one_line_when_complete_and_names_each_problem_otherwi
     assert not ok and lines == ["bag INCOMPLETE: 1 problem", "  /winch/speed_cmd: 1 of 101 ticks missing: 0.40 s"]
     ok, lines = run_report(tmp_path / "never-written.mcap", DT)
     assert not ok and lines == [f"bag INCOMPLETE: no such bag file: {tmp_path / 'never-written.mcap'}"]
+
+
+def test_a_view_of_the_bag_kept_past_the_read_does_not_fail_the_read(tmp_path, monkeypatch):
+    """The reader walks a memory map of the file; a view of it still alive when the walk ends (a
+    frame kept by a traceback, a caller's slice) made closing the map raise BufferError ("cannot
+    close exported pointers exist"), failing a sweep case that had completed.  The read stands and
+    the map goes with its last view."""
+    import bags.reader as reader
+    bag = _run(tmp_path / "kept.mcap")
+    expected = check_bag(bag)
+    kept, walk = [], reader._walk
+
+    def walk_keeping_a_view(buf, *args, **kw):
+        kept.append(memoryview(buf)[0:8])        # alive after the walk, as a kept frame's would be
+        yield from walk(buf, *args, **kw)
+
+    monkeypatch.setattr(reader, "_walk", walk_keeping_a_view)
+    c = check_bag(bag)
+    assert kept and c.complete and c.closed and c.ticks == expected.ticks == TICKS
+    kept.clear()
