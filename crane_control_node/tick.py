@@ -52,7 +52,7 @@ DECK_ACCELERATION_EVERY = 10
 #: from it is no longer corrected onto it.  Fed back through the shortening pendulum, that
 #: correction drove a slew limit cycle (±0.3 rad/s, 3.7 s) while a box was hoisted 14 -> 5 m off
 #: the rolling deck, and the swing's pull a growing bounce (1.49-1.75 x the hook load)
-HOISTING = ("HOIST", "HOIST_EMPTY")
+HOISTING = T.JOB_HOIST_STATES
 
 
 @dataclass(frozen=True)

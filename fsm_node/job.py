@@ -188,7 +188,8 @@ class JobTick:
             if mv.frame == "ship":
                 bottom = np.asarray(eta[0:3], float) + R @ bottom
         target = bottom + up
-        self._guided = self.leg == PICK or self._stacked(bottom, poses, mv)
+        if self.target is None:             # a new leg: whether its target has guides stays so for the leg
+            self._guided = self.leg == PICK or self._stacked(bottom, poses, mv)
         on_deck = (mv.pick_frame if self.leg == PICK else mv.frame) == "ship"
         self._target_body = R.T @ (target - np.asarray(eta[0:3], float)) if on_deck else None
         return target

@@ -288,6 +288,8 @@ TOPICS[TWISTLOCK_STATE.name] = TWISTLOCK_STATE
 TOPICS[TWISTLOCK_CMD.name] = TWISTLOCK_CMD
 #: The job's phases on ``/fsm/state`` besides FSM_STATES (fsm_node.job).
 JOB_STATES: tuple[str, ...] = ("LOCK", "HOIST", "TRANSPORT_LOADED", "SET_DOWN", "UNLOCK", "HOIST_EMPTY")
+#: The job's phases that haul the wire in off a target: HOIST (a locked box) and HOIST_EMPTY.
+JOB_HOIST_STATES: tuple[str, ...] = (JOB_STATES[1], JOB_STATES[5])
 
 #: Topics with a message at every control tick of a run (when the run publishes them at all): the
 #: simulator's state and truth topics, the lockstep commands, the FSM's status (a bag's
