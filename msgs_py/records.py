@@ -94,7 +94,10 @@ def odometry_arrays(t: float, position, quaternion, linear, angular, frame_id: s
                     child_frame_id: str) -> OdometryArrays:
     """:class:`OdometryArrays` from the fields of an Odometry (rpy from the quaternion)."""
     quat = np.array(quaternion, dtype=float)
-    rpy = np.array(rpy_from_quaternion(*quat.tolist()))       # euler_from_quaternion's scalar path
+    if not any(quat):        # a zero quaternion is no rotation: rpy NaN, the measurement the FSM holds on
+        rpy = np.full(3, np.nan)
+    else:
+        rpy = np.array(rpy_from_quaternion(*quat.tolist()))       # euler_from_quaternion's scalar path
     return OdometryArrays(t, np.array(position, dtype=float), rpy, quat,
                           np.array(linear, dtype=float), np.array(angular, dtype=float),
                           frame_id, child_frame_id)
@@ -186,8 +189,12 @@ def fsm_status_record(t: float, statuses: Sequence[StatusIn]) -> FsmStatus:
     _, message, pairs = statuses[0]
     values = dict(pairs)
     job = {k: values[k] for k in JOB_VALUES if k in values}
-    return FsmStatus(t, message, values.get("reason", ""),
-                     float(values.get("since", "nan")), {k: values.get(k) == "1" for k in FSM_CONTROLLERS}, job)
+    try:
+        since = float(values.get("since", "nan"))
+    except ValueError:         # a foreign or damaged status: named, as any other malformed message
+        raise ConversionError(f"FSM status: 'since' is not a number of seconds: {values['since']!r}") from None
+    return FsmStatus(t, message, values.get("reason", ""), since, {k: values.get(k) == "1" for k in FSM_CONTROLLERS},
+                     job)
 
 
 def status_target(status: FsmStatus, fallback):
