@@ -143,6 +143,12 @@ class Pulse(Block):
 Excitation = Annotated[Union[Sinusoid, Pulse], Field(discriminator="kind")]
 
 
+#: The steepest wave there is, H/λ (Michell 1893, the Stokes limit 0.142), and the gravity of its
+#: wavelength (m/s², model.yaml environment.gravity)
+BREAKING_STEEPNESS = 1.0 / 7.0
+BREAKING_G = 9.81
+
+
 class SeaStateBlock(Block):
     """DESIGN §9's sea state (:class:`revolt_model.waves.SeaState`); spectrum none = calm water."""
     spectrum: Literal[SPECTRA] = F(description="wave spectrum (regular: one regular wave)")
@@ -165,6 +171,14 @@ class SeaStateBlock(Block):
                     raise FieldError((key,), f"is missing (a {self.spectrum} sea needs hs and tp)")
         if self.spectrum == "regular" and self.spreading != 0.0:
             raise FieldError(("spreading",), f"must be 0 for a regular wave, got {self.spreading!r}")
+        if self.spectrum != "none":
+            # no wave is steeper than the breaking limit H/λ = 1/7 (Michell 1893): hs over the
+            # deep-water wavelength of tp, λ = g tp² / 2π, beyond it is no sea (Hs 30 m at Tp 7 s: 0.39)
+            wavelength = BREAKING_G * self.tp ** 2 / (2.0 * math.pi)
+            if self.hs / wavelength > BREAKING_STEEPNESS:
+                raise FieldError(("hs",), f"{self.hs!r} m at tp {self.tp!r} s is steeper than breaking waves "
+                                          f"(hs/λ = {self.hs / wavelength:.3f} > 1/7, λ = {wavelength:.1f} m the "
+                                          f"deep-water wavelength of tp); no sea has it")
         return self
 
 
