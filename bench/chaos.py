@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import signal
 import sys
 import time
 from collections import Counter
@@ -47,6 +48,10 @@ def main(argv=None) -> int:
     root.mkdir(parents=True, exist_ok=True)
     from msgs_py import ros_env
     ros_env.apply_ros_env(ros_env.isolated_ros_env())   # localhost discovery for the listener
+
+    def on_sigterm(signum, frame):     # the running trial's launcher is killed on the way out (run_trial)
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, on_sigterm)
     print(f"chaos: {args.trials} trials, seed {args.seed}, run folders under {root}", flush=True)
     print(chaos.HEADER, flush=True)
     outcomes = []

@@ -285,8 +285,7 @@ def _stop(proc: subprocess.Popen, timeout: float = 90.0) -> tuple[int, str, str]
 
 def launcher_argv(trial: Trial, scenario: str, bag: Path, run_dir: Path, domain_id: int) -> list[str]:
     argv = [sys.executable, "-m", "loading_runs.launcher", "--scenario", scenario, "--bag", str(bag),
-            "--run-dir", str(run_dir), "--domain-id", str(domain_id), "--command-timeout", "1.0",
-            "--duration", "600"]
+            "--run-dir", str(run_dir), "--domain-id", str(domain_id), "--duration", "600"]
     if trial.mode == "realtime":
         argv.append("--realtime")
     if trial.node == "recorder" and trial.recorder == "bag_record":
@@ -331,8 +330,11 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
         else:
             os.kill(pid, signal.SIGKILL)
             outcome.t_kill = lis.t
+            outcome.notes.append(f"killed {time.monotonic() - t0:.1f} s (wall) into the trial")
             _after_kill(trial, outcome, proc, lis, run_dir, alive)
+        t_stop = time.monotonic()
         code, out, err = _stop(proc)
+        outcome.notes.append(f"stopped {t_stop - t0:.1f} s in, exited {time.monotonic() - t0:.1f} s in")
         proc = None
         outcome.exit_code = code
         (folder / "launcher.out").write_text(out)
@@ -361,7 +363,7 @@ def _after_kill(trial: Trial, outcome: Outcome, proc, lis: _Listener, run_dir: P
     if not trial.respawn:
         t_kill = lis.t
         # wall-bounded: with fsm_node dead the controllers (which tick on its status) stop too,
-        # no command input of the simulator is live and every tick waits --command-timeout (1 s)
+        # no command input of the simulator is live and every tick waits its command timeout (2 s)
         lis.until(lambda: lis.t >= t_kill + HELD_AFTER or not alive(), HELD_WALL)
         return
     # respawned: the FSM holds, RESUME is refused until the simulator hears the new node
@@ -406,14 +408,22 @@ def _reported(trial: Trial, out: str, err: str, code: int) -> str:
     return "ok"
 
 
-def _last_tick_ns(c, node: str) -> Optional[int]:
-    """The killed ``node``'s last tick (ns) before its first gap: over its own per-tick topics, the
-    earliest of each topic's last stamp before its first gap (None: it has no such topic)."""
+def _last_tick_ns(bag: Path, node: str, t_kill: float) -> Optional[int]:
+    """The killed ``node``'s last tick (ns) before it died: over its own per-tick topics, the
+    earliest of each topic's last stamp up to 0.5 s of sim time past the listener's kill time
+    (a respawned node's stamps come seconds later; None: the node has no such topic)."""
+    from bags.reader import BagReader
+    from bags.recording import stamp_offset
     from msgs_py import topics as T
+    limit = round((t_kill + 0.5) * 1e9) if t_kill == t_kill else None
     last = []
-    for t in c.topics:
-        if t.kind == "tick" and T.TOPICS.get(t.topic) is not None and T.TOPICS[t.topic].owner == node:
-            last.append(t.gaps[0].first_ns - c.period_ns if t.gaps else c.last_ns)
+    for topic, values in BagReader(bag).header_stamps(stamp_offset).stamps.items():
+        spec = T.TOPICS.get(topic)
+        if spec is None or spec.owner != node or topic not in T.TICK_TOPICS:
+            continue
+        before = [v for v in values if limit is None or v <= limit]
+        if before:
+            last.append(max(before))
     return min(last) if last else None
 
 
@@ -422,6 +432,8 @@ def check_bag_to_kill(trial: Trial, bag: Path, recovered_to: Path, t_kill: float
     from bags.completeness import check_bag
     from bags.errors import BagError
     from bags.reader import BagReader, recover
+    from msgs_py import topics as T
+
     try:
         if trial.node == "recorder":
             if BagReader(bag).summary().complete:
@@ -438,22 +450,33 @@ def check_bag_to_kill(trial: Trial, bag: Path, recovered_to: Path, t_kill: float
     except BagError as exc:
         return f"unreadable: {exc}", None
     problems = []
-    t_dead = c.last_ns if trial.node == "recorder" else _last_tick_ns(c, trial.node)
+    t_dead = c.last_ns if trial.node == "recorder" else _last_tick_ns(bag, trial.node, t_kill)
     if t_dead is None:
         t_dead = c.last_ns
     # the node lived until the kill: its ticks reach the listener's sim time at the kill (0.5 s:
     # the listener hears /clock a few ticks late; a gap of the node's own before that is a loss)
     if trial.node != "recorder" and t_kill == t_kill and t_dead * 1e-9 < t_kill - 0.5:
         problems.append(f"{trial.node}'s ticks stop at {t_dead * 1e-9:.2f} s, before its kill at {t_kill:.2f} s")
+    missed = []
     for t in c.topics:
-        if t.duplicates:
+        if t.duplicates or t.off_grid:
             problems += t.problems()
-        elif t.off_grid:
-            problems += t.problems()
-        elif any(g.first_ns <= t_dead for g in t.gaps):
-            problems.append(f"{t.topic}: a gap before the kill: " + ", ".join(str(g) for g in t.gaps[:3]))
+            continue
+        early = [g for g in t.gaps if g.first_ns <= t_dead]
+        if not early:
+            continue
+        what = f"{t.topic}: a gap before the kill: " + ", ".join(str(g) for g in early[:3])
+        if T.TOPICS.get(t.topic) is not None and T.TOPICS[t.topic].owner == T.CLOCK_TOPIC.owner:
+            problems.append(what)        # the simulator publishes every tick it steps, in both modes
+        else:
+            # a controller's tick missing: in real time a command that came late (the simulator
+            # stepped without it, as designed: the summary's late commands); in lockstep one that
+            # did not come within the simulator's command timeout.  Neither is the recorder's loss
+            missed.append(what)
     if c.lost:
         problems.append("losses recorded: " + ", ".join(f"{tp} {n}" for tp, n in c.lost))
+    if missed and trial.mode == "lockstep" and not problems:
+        return "missed: " + "; ".join(missed[:2]), bag
     return ("ok" if not problems else "; ".join(problems[:3])), bag
 
 
@@ -524,6 +547,11 @@ def check_outcome(trial: Trial, outcome: Outcome, bag: Path, out: str, err: str,
     outcome.reported = _reported(trial, out, err, code)
     outcome.bag, readable = check_bag_to_kill(trial, bag, bag.with_name(bag.stem + "-chaos-recovered.mcap"),
                                               outcome.t_kill)
+    if outcome.bag.startswith("missed: "):
+        # a lockstep controller that missed the command timeout before the kill (an overloaded
+        # machine): the graph held before the fault was injected; the trial did not test the kill
+        outcome.error = "a controller missed ticks before the kill (" + outcome.bag[8:] + ")"
+        outcome.bag = "ok"
     if readable is not None:
         try:
             outcome.load = check_load(trial, readable, outcome.t_kill)

@@ -174,7 +174,7 @@ class SeaStateBlock(Block):
         if self.spectrum != "none":
             # no wave is steeper than the breaking limit H/λ = 1/7 (Michell 1893): hs over the
             # deep-water wavelength of tp, λ = g tp² / 2π, beyond it is no sea (Hs 30 m at Tp 7 s: 0.39)
-            wavelength = BREAKING_G * self.tp ** 2 / (2.0 * math.pi)
+            wavelength = BREAKING_G * self.tp * self.tp / (2.0 * math.pi)     # inf for a huge tp, no overflow
             if self.hs / wavelength > BREAKING_STEEPNESS:
                 raise FieldError(("hs",), f"{self.hs!r} m at tp {self.tp!r} s is steeper than breaking waves "
                                           f"(hs/λ = {self.hs / wavelength:.3f} > 1/7, λ = {wavelength:.1f} m the "

@@ -23,11 +23,12 @@ from loading_runs.sweep import SweepError, SweepSpec, validate
 from helpers.fuzz import FUZZ_DATABASE
 
 #: ~25 ms a refused file, ~50 ms one that loads (a fresh file each): the file in ~10 s of CPU on
-#: this 2-core box; 2 s an example covers a loaded machine
-FUZZ = settings(max_examples=60, deadline=2000, database=FUZZ_DATABASE)
+#: this 2-core box; 5 s an example covers a loaded machine (the first load's caches are warmed below)
+FUZZ = settings(max_examples=60, deadline=5000, database=FUZZ_DATABASE)
 
 #: the richest shipped scenario: containers, a job, ballast, the rotator, sea, wind, current, mooring
 _, BASE = scenario_document("job_unload_3_waves")
+load_scenario("job_unload_3_waves")      # the plant parameters and hydrodynamics checked once: an example costs what it does
 
 #: values of every wrong kind and every absurd size
 BAD = st.one_of(st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 0.0, -1e9, 1e12, 1e308, True, None,
@@ -75,6 +76,17 @@ def _names_the_field(message: str, path) -> bool:
     return (not block or block in message) and leaf in message
 
 
+def _names_a_move_of_the_container(message: str, path, value) -> bool:
+    """A container's id or pose, or a move's slot, changed can leave another move wrong: one that
+    names the container no more (``job[2].container: 'C3' is not in containers (known: C1, C2,
+    0)``), or whose slot is now floating or occupied (``job[1] (C2): 'to' ... is occupied by
+    container(s) C1``): the error names that move and the container."""
+    if path[0] not in ("containers", "job") or len(path) < 3:
+        return False
+    cid = BASE["containers"][path[1]]["id"] if path[0] == "containers" else BASE["job"][path[1]]["container"]
+    return "job[" in message and (cid in message or str(value) in message)
+
+
 def _get(d, path):
     for k in path:
         d = d[k]
@@ -102,7 +114,8 @@ def test_a_damaged_value_loads_or_is_one_error_naming_its_field(tmp_path_factory
     try:
         _load(tmp_path_factory.mktemp("fuzz"), d)
     except ScenarioError as exc:
-        assert _names_the_field(str(exc), path), f"{_dotted(path)} = {value!r}: {exc}"
+        assert _names_the_field(str(exc), path) or _names_a_move_of_the_container(str(exc), path, value), \
+            f"{_dotted(path)} = {value!r}: {exc}"
     else:
         # what loads is valid: no NaN or inf reached the scenario
         assert not (isinstance(value, float) and not math.isfinite(value) and path[-1] not in ("base",)), \
