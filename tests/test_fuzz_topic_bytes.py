@@ -175,3 +175,23 @@ def test_nan_or_huge_commands_reach_the_plant_as_a_reported_issue_never_an_excep
     if bad:
         assert "invalid" in counted, counted
     assert np.all(np.isfinite(sim_tick.sim.state))
+
+
+@settings(FUZZ, max_examples=300)
+@given(data=st.data())
+def test_a_controller_node_ignores_a_malformed_message_and_says_so_never_dies_of_it(data):
+    """The controller nodes' input callback (msgs_py.ros.lockstep_node.input_callback, what
+    crane_control_node, winch_node, fsm_node and ballast_node subscribe with): a message their
+    tick's decoder cannot read is reported with its topic and put nowhere; the tick waits as for
+    a lost message.  Without it one foreign message on the domain ended the node's process."""
+    from msgs_py.ros.lockstep_node import input_callback
+    node, name, topic, decode = data.draw(st.sampled_from(DECODERS[:-6]))      # the controllers' inputs
+    bad = _mutate(data.draw(GOOD[topic]), data.draw)
+    put, said = [], []
+    input_callback(topic, name, decode, lambda *a: put.append(a), lambda *a: said.append(a))(bad)
+    assert len(put) + len(said) == 1
+    if said:
+        t, n, exc = said[0]
+        assert (t, n) == (topic, name) and isinstance(exc, MsgsError) and _names_the_message(exc, topic)
+    else:
+        assert put[0][0] == name and put[0][1] == decode_stamp_ns(bad)

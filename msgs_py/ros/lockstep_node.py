@@ -19,11 +19,30 @@ from rclpy.node import Node
 
 from msgs_py import topics as T
 from msgs_py.codecs import decode_stamp_ns
+from msgs_py.errors import MsgsError
 from msgs_py.ros import message_class, qos_profile
 from msgs_py.ros.messages import point_to_numpy
 from msgs_py.ros.outlets import Outlets
 from msgs_py.sync import StampSync
 from msgs_py.timing import ns_to_seconds
+
+
+def input_callback(topic: str, name: str, decode, put, malformed):
+    """The raw subscription callback of the lockstep input ``name`` on ``topic``: ``put(name,
+    stamp ns, decode(data))``.  A message that cannot be read (a foreign publisher's, a damaged
+    one: :class:`~msgs_py.errors.MsgsError`) is no answer: ``malformed(topic, name, error)``
+    and nothing is put, so the tick waits as for a lost message (the simulator's watchdog and
+    the FSM's HOLD do the rest) — the node does not die of it."""
+    stamp = decode_stamp_ns
+
+    def on_message(data):
+        try:
+            ns, value = stamp(data), decode(data)
+        except MsgsError as exc:
+            malformed(topic, name, exc)
+            return
+        put(name, ns, value)
+    return on_message
 
 
 class LockstepNode(Node):
@@ -55,11 +74,17 @@ class LockstepNode(Node):
 
     def input(self, spec, name: str, decode):
         """Subscribe ``spec`` (raw) as the lockstep input ``name``: ``decode(data)`` of the
-        serialized message is stored, its Header stamp decides the tick."""
-        put = self._put
-        stamp = decode_stamp_ns
-        return self.create_subscription(message_class(spec), spec.name, lambda data: put(name, stamp(data), decode(data)),
+        serialized message is stored, its Header stamp decides the tick.  A message that cannot
+        be read is ignored and said once per input (:func:`input_callback`)."""
+        return self.create_subscription(message_class(spec), spec.name,
+                                        input_callback(spec.name, name, decode, self._put, self._malformed),
                                         qos_profile(spec), raw=True)
+
+    def _malformed(self, topic: str, name: str, exc: Exception) -> None:
+        seen = self.__dict__.setdefault("_malformed_seen", set())
+        if name not in seen:
+            seen.add(name)
+            self.get_logger().warning(f"{topic}: message ignored (input '{name}'): {exc}")
 
     def _on_target(self, msg) -> None:
         xyz = point_to_numpy(msg).xyz
