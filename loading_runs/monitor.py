@@ -246,6 +246,8 @@ class GraphRun:
         self.timing = {"start": time.monotonic(), "first_tick": math.nan, "end": math.nan}
         self.stepping_cpu = math.nan      # s, this process's CPU over the stepping (see _spin)
         self._gate_since = math.nan
+        self._stream_since = math.nan     # when the bag was open and a node's stream still missing
+        self._stream_late = False         # the gate opened without a node's stream (its topics over DDS)
         self._external_since = math.nan
         self._progress = (-1.0, time.monotonic())   # (sim time, wall time it was last seen to change)
         self._probes: dict = {}
@@ -327,12 +329,31 @@ class GraphRun:
                 return False
             if self._streaming:
                 self.recorder.poll_streams(respawning=self.respawn)
-                return all(n in self.recorder.streams for n in self._ours)
+                missing = [n for n in self._ours if n not in self.recorder.streams]
+                return not missing or self._stream_given_up(missing)
             return True
         if not (self.bag is not None and self.recorder_process):
             return True
         return all(any(i.node_name == "bag_recorder" for i in self.monitor.get_subscriptions_info_by_topic(tp))
                    for tp in GATE_TOPICS)
+
+    def _stream_given_up(self, missing: list[str]) -> bool:
+        """Whether the gate may open without the streams of ``missing`` nodes: a node that could
+        not reach the writer's socket (a writer slow to start on a loaded machine: the node
+        tries for 10 s, then publishes to DDS only) is recorded from its DDS topics, which the
+        recorder subscribes to until a stream takes them.  Given up 1.5 x ``start_timeout`` after
+        the bag was open, said once on stderr; waiting for ever stalled the run at tick 0."""
+        now = time.monotonic()
+        if not math.isfinite(self._stream_since):
+            self._stream_since = now
+        if now - self._stream_since < 1.5 * self.start_timeout:
+            return False
+        if not self._stream_late:
+            self._stream_late = True
+            print(f"loading_run: warning: no stream to the bag writer from {', '.join(missing)} after "
+                  f"{1.5 * self.start_timeout:g} s: recording its topics over DDS (a slow subscriber can miss "
+                  f"messages there; bag_info --check tells)", file=sys.stderr, flush=True)
+        return True
 
     def _try_open_gate(self, now: float) -> None:
         counts = self._publisher_counts()

@@ -41,3 +41,28 @@ def test_seeded_kills_drop_no_load_leave_no_unreadable_bag_and_no_silent_loss(tm
     assert s["respawns_failed"] == 0, [(o.trial.describe(), o.respawn) for o in outcomes if o.respawn not in ("ok", "n/a")]
     # the locked box was checked, not skipped: it was locked at the kill
     assert s["locked_at_kill"] >= 1
+
+
+def test_a_node_that_cannot_reach_the_bag_writer_is_recorded_over_dds_not_a_stalled_start(tmp_path, monkeypatch, capfd):
+    """A chaos soak's first trial on a loaded machine: the bag writer (niced) was not listening
+    within the 10 s a node tries its socket, the node fell back to DDS, and the launcher waited
+    for its stream until "no progress for 30 s ... (graph stalled)" at tick 0.  Now the gate
+    opens 1.5 x start_timeout later without that stream, says so, and the bag still holds every
+    tick (the node's topics recorded over DDS).  winch_node here gets a socket nobody listens on."""
+    from loading_runs import launcher, monitor
+    from msgs_py.stream import ENV
+
+    spawn = monitor.Child.__init__
+
+    def child(self, name, argv, run_dir, env):
+        if name == "winch_node":
+            env = dict(env, **{ENV: str(tmp_path / "nobody-listens.sock")})
+        spawn(self, name, argv, run_dir, env)
+    monkeypatch.setattr(monitor.Child, "__init__", child)
+    code = launcher.main(["--scenario", "p2p", "--duration", "3", "--run-dir", str(tmp_path / "run"),
+                          "--bag", str(tmp_path / "run.mcap")])
+    out = capfd.readouterr()
+    assert "no stream to the bag writer from winch_node" in out.err, out.err
+    assert "cannot connect to the bag writer" in (tmp_path / "run" / "winch_node.log").read_text()
+    assert code == 0, out.out + out.err
+    assert "bag complete: 151 ticks on" in out.out          # every tick, the winch's topics too
