@@ -100,6 +100,7 @@ def _set(document, path, value):
     node[path[-1]] = value
 
 
+@pytest.mark.slow       # ~6 s: 120 files written and loaded
 @settings(FUZZ, max_examples=120)
 @given(path=st.sampled_from(PATHS), value=BAD)
 @example(path=("sea_state", "hs"), value=30.0)                  # Hs 30 m at Tp 7 s: beyond breaking waves
