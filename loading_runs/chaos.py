@@ -246,13 +246,14 @@ class Outcome:
     load: str = "n/a"
     respawn: str = "n/a"
     reported: str = "n/a"
+    stop: str = "n/a"                 # the launcher ended (by itself or on SIGINT) within STOP_WAIT
     error: str = ""                   # the trial could not be run as drawn (no kill): not a check
     wall: float = 0.0
     exit_code: Optional[int] = None
     run_dir: str = ""
     notes: list = field(default_factory=list)
 
-    CHECKS = ("bag", "load", "respawn", "reported")
+    CHECKS = ("bag", "load", "respawn", "reported", "stop")
 
     def violations(self) -> list[str]:
         out = [f"{c}: {getattr(self, c)}" for c in self.CHECKS if getattr(self, c) not in ("ok", "n/a")]
@@ -271,15 +272,23 @@ class Outcome:
         return self.reported not in ("ok", "n/a")
 
 
-def _stop(proc: subprocess.Popen, timeout: float = 90.0) -> tuple[int, str, str]:
-    """SIGINT the launcher if it still runs (the bag is finalised), then collect its output."""
+#: wall s the launcher has to end after SIGINT (it stops the nodes, drains and finalises the bag:
+#: measured 1-25 s here) before the trial kills it and says so
+STOP_WAIT = 90.0
+
+
+def _stop(proc: subprocess.Popen, outcome: "Outcome", timeout: float = STOP_WAIT) -> tuple[int, str, str]:
+    """SIGINT the launcher if it still runs (the bag is finalised), then collect its output; a
+    launcher that does not end within ``timeout`` is killed and the trial's ``stop`` says so."""
     if proc.poll() is None:
         proc.send_signal(signal.SIGINT)
     try:
         out, err = proc.communicate(timeout=timeout)
+        outcome.stop = "ok"
     except subprocess.TimeoutExpired:
         proc.kill()
         out, err = proc.communicate()
+        outcome.stop = f"the launcher did not end within {timeout:g} s of SIGINT (killed)"
     return proc.returncode, out, err
 
 
@@ -333,7 +342,7 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
             outcome.notes.append(f"killed {time.monotonic() - t0:.1f} s (wall) into the trial")
             _after_kill(trial, outcome, proc, lis, run_dir, alive)
         t_stop = time.monotonic()
-        code, out, err = _stop(proc)
+        code, out, err = _stop(proc, outcome)
         outcome.notes.append(f"stopped {t_stop - t0:.1f} s in, exited {time.monotonic() - t0:.1f} s in")
         proc = None
         outcome.exit_code = code
@@ -567,7 +576,7 @@ def check_outcome(trial: Trial, outcome: Outcome, bag: Path, out: str, err: str,
 # -- the table ----------------------------------------------------------------------------------
 
 HEADER = f"{'trial':>5} {'seed':>10} {'node':<22} {'mode':<8} {'sea':<5} {'scenario':<18} {'kill':>10} " \
-         f"{'bag':<4} {'load':<4} {'respawn':<7} {'reported':<8} {'wall':>6}"
+         f"{'bag':<4} {'load':<4} {'respawn':<7} {'reported':<8} {'stop':<4} {'wall':>6}"
 
 
 def _mark(v: str) -> str:
@@ -580,7 +589,8 @@ def row(o: Outcome) -> str:
     who += "+respawn" if t.respawn else ""
     kill = f"{o.t_kill:.2f}" if o.t_kill == o.t_kill else "-"
     return (f"{t.index:>5} {t.seed:>10} {who:<22} {t.mode:<8} {t.sea:<5} {t.scenario:<18} {kill:>10} "
-            f"{_mark(o.bag):<4} {_mark(o.load):<4} {_mark(o.respawn):<7} {_mark(o.reported):<8} {o.wall:>6.1f}"
+            f"{_mark(o.bag):<4} {_mark(o.load):<4} {_mark(o.respawn):<7} {_mark(o.reported):<8} {_mark(o.stop):<4} "
+            f"{o.wall:>6.1f}"
             + (f"  ERROR {o.error}" if o.error else ""))
 
 
@@ -590,6 +600,7 @@ def totals(outcomes: list[Outcome]) -> dict:
             "silent_losses": sum(o.silent_loss for o in outcomes),
             "respawns_failed": sum(o.respawn not in ("ok", "n/a") for o in outcomes),
             "errors": sum(bool(o.error) for o in outcomes),
+            "hung_stops": sum(o.stop not in ("ok", "n/a") for o in outcomes),
             "locked_at_kill": sum(o.load != "n/a" for o in outcomes)}
 
 
@@ -598,7 +609,8 @@ def totals_line(outcomes: list[Outcome]) -> str:
     walls = sorted(o.wall for o in outcomes)
     median = walls[len(walls) // 2] if walls else float("nan")
     return (f"totals: {s['trials']} trials, {s['dropped_loads']} dropped loads, {s['unreadable_bags']} unreadable "
-            f"bags, {s['silent_losses']} silent losses, {s['respawns_failed']} failed respawns, {s['errors']} "
+            f"bags, {s['silent_losses']} silent losses, {s['respawns_failed']} failed respawns, {s['hung_stops']} hung "
+            f"stops, {s['errors']} "
             f"trials not run as drawn; {s['locked_at_kill']} killed with a box locked; median wall {median:.1f} s")
 
 
