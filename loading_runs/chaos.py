@@ -277,19 +277,19 @@ class Outcome:
 STOP_WAIT = 90.0
 
 
-def _stop(proc: subprocess.Popen, outcome: "Outcome", timeout: float = STOP_WAIT) -> tuple[int, str, str]:
-    """SIGINT the launcher if it still runs (the bag is finalised), then collect its output; a
-    launcher that does not end within ``timeout`` is killed and the trial's ``stop`` says so."""
+def _stop(proc: subprocess.Popen, outcome: "Outcome", timeout: float = STOP_WAIT) -> int:
+    """SIGINT the launcher if it still runs (the bag is finalised) and wait for it: its exit code;
+    a launcher that does not end within ``timeout`` is killed and the trial's ``stop`` says so."""
     if proc.poll() is None:
         proc.send_signal(signal.SIGINT)
     try:
-        out, err = proc.communicate(timeout=timeout)
+        proc.wait(timeout=timeout)
         outcome.stop = "ok"
     except subprocess.TimeoutExpired:
         proc.kill()
-        out, err = proc.communicate()
+        proc.wait()
         outcome.stop = f"the launcher did not end within {timeout:g} s of SIGINT (killed)"
-    return proc.returncode, out, err
+    return proc.returncode
 
 
 def launcher_argv(trial: Trial, scenario: str, bag: Path, run_dir: Path, domain_id: int) -> list[str]:
@@ -321,8 +321,11 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
     lis = None
     try:
         argv = launcher_argv(trial, scenario_file(trial, folder), bag, run_dir, domain_id)
-        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                env=dict(os.environ, PYTHONUNBUFFERED="1"))
+        # the launcher's output to files, read once it has ended: a pipe nobody reads while the run
+        # goes on would block the launcher once its 64 KiB buffer is full
+        out_file, err_file = folder / "launcher.out", folder / "launcher.err"
+        with open(out_file, "w") as fo, open(err_file, "w") as fe:
+            proc = subprocess.Popen(argv, stdout=fo, stderr=fe, text=True, env=dict(os.environ, PYTHONUNBUFFERED="1"))
         lis = _Listener(domain_id)
         alive = lambda: proc.poll() is None  # noqa: E731
         if trial.locked_load:
@@ -342,12 +345,11 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
             outcome.notes.append(f"killed {time.monotonic() - t0:.1f} s (wall) into the trial")
             _after_kill(trial, outcome, proc, lis, run_dir, alive)
         t_stop = time.monotonic()
-        code, out, err = _stop(proc, outcome)
+        code = _stop(proc, outcome)
         outcome.notes.append(f"stopped {t_stop - t0:.1f} s in, exited {time.monotonic() - t0:.1f} s in")
         proc = None
         outcome.exit_code = code
-        (folder / "launcher.out").write_text(out)
-        (folder / "launcher.err").write_text(err)
+        out, err = out_file.read_text(errors="replace"), err_file.read_text(errors="replace")
         if not outcome.error:
             check_outcome(trial, outcome, bag, out, err, code)
     except Exception as exc:     # the trial's own machinery: reported as the trial's error, not a check
@@ -355,7 +357,7 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
     finally:
         if proc is not None and proc.poll() is None:
             proc.kill()
-            proc.communicate()
+            proc.wait()
         if lis is not None:
             lis.close()
         lock.close()
