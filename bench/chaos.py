@@ -52,6 +52,11 @@ def main(argv=None) -> int:
     def on_sigterm(signum, frame):     # the running trial's launcher is killed on the way out (run_trial)
         raise KeyboardInterrupt
     signal.signal(signal.SIGTERM, on_sigterm)
+    # started in the background (`nohup ... &`), this process inherits SIGINT ignored, and so would
+    # every launcher it starts: the SIGINT that ends a trial's run would be lost (the launcher
+    # runs on until it is killed, its bag unfinished).  SIGINT handled, as a terminal would
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     print(f"chaos: {args.trials} trials, seed {args.seed}, run folders under {root}", flush=True)
     print(chaos.HEADER, flush=True)
     outcomes = []
