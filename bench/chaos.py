@@ -68,7 +68,7 @@ def main(argv=None) -> int:
         for v in o.violations():
             print(f"      {v} (folder {o.run_dir})", flush=True)
         if args.jsonl:
-            rec = dict(asdict(o.trial), t_kill=o.t_kill, bag=o.bag, load=o.load, respawn=o.respawn,
+            rec = dict(asdict(o.trial), respawned=o.trial.respawn, t_kill=o.t_kill, bag=o.bag, load=o.load, respawn=o.respawn,
                        reported=o.reported, stop=o.stop, error=o.error, wall=round(o.wall, 2), exit_code=o.exit_code,
                        notes=o.notes, run_seed=args.seed)
             with open(args.jsonl, "a") as fh:
