@@ -286,14 +286,19 @@ def _stop(proc: subprocess.Popen, outcome: "Outcome", timeout: float = STOP_WAIT
         proc.wait(timeout=timeout)
         outcome.stop = "ok"
     except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-        outcome.stop = f"the launcher did not end within {timeout:g} s of SIGINT (killed)"
+        proc.send_signal(signal.SIGABRT)       # its threads' stacks into launcher.err (faulthandler)
+        try:
+            proc.wait(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        outcome.stop = f"the launcher did not end within {timeout:g} s of SIGINT (stacks in launcher.err)"
     return proc.returncode
 
 
 def launcher_argv(trial: Trial, scenario: str, bag: Path, run_dir: Path, domain_id: int) -> list[str]:
-    argv = [sys.executable, "-m", "loading_runs.launcher", "--scenario", scenario, "--bag", str(bag),
+    # -X faulthandler: a launcher that hangs is sent SIGABRT (_stop), which dumps every thread's stack
+    argv = [sys.executable, "-X", "faulthandler", "-m", "loading_runs.launcher", "--scenario", scenario, "--bag", str(bag),
             "--run-dir", str(run_dir), "--domain-id", str(domain_id), "--duration", "600"]
     if trial.mode == "realtime":
         argv.append("--realtime")
