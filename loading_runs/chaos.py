@@ -478,7 +478,9 @@ def check_bag_to_kill(trial: Trial, bag: Path, recovered_to: Path, t_kill: float
         if t.duplicates or t.off_grid:
             problems += t.problems()
             continue
-        early = [g for g in t.gaps if g.first_ns <= t_dead]
+        # the tick the node died at may lack the others' answers too (the simulator killed after
+        # publishing it, the run stopped before they were recorded): gaps from it on are the kill's
+        early = [g for g in t.gaps if g.first_ns < t_dead]
         if not early:
             continue
         what = f"{t.topic}: a gap before the kill: " + ", ".join(str(g) for g in early[:3])
