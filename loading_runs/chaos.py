@@ -341,7 +341,11 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
         else:
             ok = lis.until(lambda: lis.t >= trial.kill_at or not alive(), 180)
         pid = target_pid(trial, proc.pid, run_dir) if ok and alive() else None
-        if pid is None:
+        if pid is not None and lis.state == "HOLD":
+            # held before the fault: a controller missed the simulator's command timeout (an
+            # overloaded machine; a waves trial's first transport tick, see docs/safety.md)
+            outcome.error = f"the FSM held before the kill (sim time {lis.t:.2f} s): not killed"
+        elif pid is None:
             outcome.error = (f"not killed: the run {'ended' if not alive() else 'did not reach the kill'} "
                              f"(sim time {lis.t:.2f} s, state {lis.state!r})")
         else:
@@ -382,8 +386,10 @@ def _after_kill(trial: Trial, outcome: Outcome, proc, lis: _Listener, run_dir: P
         # no command input of the simulator is live and every tick waits its command timeout (2 s)
         lis.until(lambda: lis.t >= t_kill + HELD_AFTER or not alive(), HELD_WALL)
         return
-    # respawned: the FSM holds, RESUME is refused until the simulator hears the new node
-    if not lis.until(lambda: lis.state == "HOLD" or not alive(), 60):
+    # respawned: the FSM holds (a HOLD entered after the kill), RESUME is refused until the
+    # simulator hears the new node
+    t_kill = lis.t
+    if not lis.until(lambda: any(s == "HOLD" and t >= t_kill - 0.1 for t, s in lis.states) or not alive(), 60):
         outcome.respawn = f"no HOLD after the kill (state {lis.state})"
         return
     heard = lis.resume_until_accepted(RESTART_WAIT, alive)
