@@ -477,9 +477,11 @@ def check_bag_to_kill(trial: Trial, bag: Path, recovered_to: Path, t_kill: float
         t_dead = c.last_ns
     # the node lived until the kill: its ticks reach the listener's sim time at the kill (0.5 s:
     # the listener hears /clock a few ticks late; a gap of the node's own before that is a loss)
-    if trial.node != "recorder" and t_kill == t_kill and t_dead * 1e-9 < t_kill - 0.5:
-        problems.append(f"{trial.node}'s ticks stop at {t_dead * 1e-9:.2f} s, before its kill at {t_kill:.2f} s")
     missed = []
+    if trial.node != "recorder" and t_kill == t_kill and t_dead * 1e-9 < t_kill - 0.5:
+        # it answered no tick for a while before the kill: late (real time) or past the command
+        # timeout (lockstep), as a controller's gap below
+        missed.append(f"{trial.node}'s ticks stop at {t_dead * 1e-9:.2f} s, before its kill at {t_kill:.2f} s")
     for t in c.topics:
         if t.duplicates or t.off_grid:
             problems += t.problems()
