@@ -3,12 +3,13 @@
 then no dropped load, no unreadable bag, no silent loss, and a respawned controller heard and
 its operation completed.
 
-A trial costs 15-70 s of wall time here (2-core box: start-up ~10 s; a job's kill in HOIST
+A trial costs 16-90 s of wall time here (2-core box: start-up ~10 s; a job's kill in HOIST
 comes ~40 s of sim time in; a respawn waits for the new node and the landing), ~30 s median, so
 20 trials would take ~10 min of suite time: the suite runs the 8 trials of run seed
 :data:`RUN_SEED`, chosen because they kill every kind of process — the simulator, fsm_node,
 crane_control_node (respawned), winch_node, ballast_node and both recorders — in both modes and
-both seas, one of them with container C1 locked and hanging in HOIST, in ~4 min."""
+both seas, one of them with container C1 locked and hanging in HOIST, in 4-5 min (250-300 s
+measured, the machine shared)."""
 from __future__ import annotations
 
 import pytest
