@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import fsolve
 
 from control_common.clearance import (Box, BodyBox, CraneGeometry, Load, body_box, box_box_distance,
                                       container_boxes, hull_box, load_clearance_params, obstacles,
@@ -183,6 +182,7 @@ def test_capsule_points_are_the_plants_forward_kinematics():
 def test_link_radii_are_the_thin_walled_sections_of_table_5():
     """clearance.yaml's radii re-derived from model.yaml's inertias (see the YAML's comment):
     each the derived value rounded up to the next cm, so not below it and within 1 cm."""
+    from scipy.optimize import fsolve      # here, not at import: scipy.optimize is ~0.7 s of every collection
     c = PARAMS.crane
     derived = []
     M, (Ix, Iy, Iz) = c.base_mass, c.base_inertia

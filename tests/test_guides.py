@@ -6,6 +6,7 @@ alignment comes from the guides' contact forces (the load moves smoothly, no jum
 the guides the same landing stays off."""
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,7 +22,15 @@ pytestmark = pytest.mark.slow      # each landing is a 55-60 s plant run (~2-5 s
 
 OVER_DECK = (math.pi, 1.2, -2.2)     # rad: the tip over the after deck, 10.3 m behind midship
 P = load_params()
-TIP = ShipCraneModel(P).crane_tip(OVER_DECK)      # body frame, the ship fixed at its design pose
+
+
+@functools.cache
+def _tip() -> np.ndarray:
+    """The tip over the deck in the body frame, the ship fixed at its design pose (computed at the
+    first landing, not at import: the kinematics' numba compile would cost every collection)."""
+    return ShipCraneModel(P).crane_tip(OVER_DECK)
+
+
 TOL = P.twistlocks
 
 
@@ -49,7 +58,7 @@ def _spreader_landing(offset, yaw_deg, seconds=60.0):
     handling, the simulation, the largest tick-to-tick move of the spreader (m) and the largest
     guide yaw moment seen (N m)."""
     sim = Simulation(P, joints=OVER_DECK, wire_length=5.0, fixed_ship=True, rotator=True)
-    yard = ContainerYard.from_poses(P, [("C1", 5000.0, "ship", (float(TIP[0]) + offset[0], float(TIP[1]) + offset[1],
+    yard = ContainerYard.from_poses(P, [("C1", 5000.0, "ship", (float(_tip()[0]) + offset[0], float(_tip()[1]) + offset[1],
                                                                  0.0, math.radians(yaw_deg)))])
     h = LoadHandling(sim, yard)
     state = {"slack": None, "rest": None}
@@ -116,7 +125,7 @@ def _box_on_slot(offset, yaw_deg, guides=True, seconds=65.0):
     sim.attach_payload(5000.0, c.height_20ft, yaw=0.0)
     sim.attach_yaw_payload(5000.0)
     slot_yaw = math.radians(yaw_deg)
-    centre = np.array([float(TIP[0]) + offset[0], float(TIP[1]) + offset[1], 0.0])
+    centre = np.array([float(_tip()[0]) + offset[0], float(_tip()[1]) + offset[1], 0.0])
     sim.set_contact_surface(centre, "ship", size=(c.length_20ft, c.width_20ft), yaw=slot_yaw, guides=guides)
     state = {"slack": None, "rest": None}
     while sim.time < seconds:

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-from scipy.signal import welch
 
 from revolt_model.waves import (BAND_HIGH_TAIL, BAND_LOW_TAIL, SeaState, SeaStateError, WaveField,
                                          force_phasors, frequency_band, jonswap, phasor_sum, pierson_moskowitz,
@@ -114,6 +113,7 @@ def test_tp_of_the_realised_record():
     """The peak of the record's Welch spectrum (8192-sample segments, 20 averaged: Δω =
     0.038 rad/s) is within 2 bins of ω_p = 2π/7: the JONSWAP peak is σ ω_p ≈ 0.06 rad/s wide
     (1.6 bins) and a 20-segment estimate scatters ±25 %, which moves the arg-max by a bin."""
+    from scipy.signal import welch      # here, not at import: scipy.signal alone is ~1 s of every collection
     wp = 2 * math.pi / 7.0
     for seed in (1, 2, 3):
         f = WaveField.realise(SeaState(spectrum="jonswap", hs=1.0, tp=7.0, seed=seed))
