@@ -44,6 +44,7 @@ def test_lint_imports_passes_with_the_layer_contracts():
     ("revolt_sim_node/sim_tick.py", "rclpy"),                            # the simulator's tick -> rclpy
     ("fsm_node/fsm.py", "revolt_sim_node.sim_tick"),                     # a controller -> the simulator's tick
 ])
+@pytest.mark.slow      # a lint-imports run on a scratch copy per case (~2-5 s each): checks the checker; the edit loop keeps the real code's check
 def test_a_wrong_import_breaks_a_contract(tmp_path, module_file, imported):
     """The contracts can fail: a copy of the packages with one forbidden import added to
     an existing module is refused, naming the import."""
@@ -175,6 +176,7 @@ def test_package_inits_import_only_their_lowest_layer():
 DYNAMIC_IMPORTS_ALLOWED = {"loading_runs/graph.py", "msgs_py/ros/__init__.py"}
 
 
+@pytest.mark.slow      # walks every module of the project (~5 s)
 def test_no_dynamic_imports_hide_a_dependency():
     import ast
     found = []

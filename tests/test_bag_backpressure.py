@@ -72,6 +72,7 @@ def _publish(sim, ticks: int) -> float:
     return time.monotonic() - t0
 
 
+@pytest.mark.slow      # a writer process slowed on purpose (~3-8 s)
 def test_lockstep_a_slow_writer_holds_the_sender_and_the_bag_has_every_tick(tmp_path, faulty_env):
     bag = tmp_path / "slow.mcap"
     address, session = _writer(bag, f"delay_s={DELAY_S},read_bytes=4096")
@@ -94,6 +95,7 @@ def test_lockstep_a_slow_writer_holds_the_sender_and_the_bag_has_every_tick(tmp_
 
 
 @pytest.mark.parametrize("where", ["writer", "node"])
+@pytest.mark.slow      # a real-time sender against a slowed writer process (~4-10 s)
 def test_real_time_a_slow_writer_never_holds_the_sender_and_every_loss_is_counted(tmp_path, faulty_env, monkeypatch,
                                                                                    where):
     """``writer``: the writer reads as fast as the node sends and its backlog (2 kB) overflows;

@@ -185,6 +185,7 @@ def test_the_tick_topics_are_published_by_the_table(tmp_path):
 
 
 @pytest.mark.graph
+@pytest.mark.slow      # a whole in-process run through the recorder (~4-9 s)
 def test_a_lockstep_in_process_run_prints_bag_complete_and_its_bag_passes(tmp_path):
     run_dir = tmp_path / "run"
     out = subprocess.run([sys.executable, "-m", "loading_runs.launcher", "--scenario", "p2p", "--duration", "3",

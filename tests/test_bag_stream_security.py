@@ -68,6 +68,7 @@ class _Payload:
 
 # --- the socket ----------------------------------------------------------------------------------
 
+@pytest.mark.slow      # a writer process's socket life (~5-13 s)
 def test_the_socket_is_a_file_in_a_directory_of_mode_0700_removed_at_the_end(tmp_path):
     address, session = _writer(tmp_path)
     directory = Path(address).parent
@@ -119,6 +120,7 @@ def _as_foreign_user(action) -> int:
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="becoming another uid (os.setuid) needs root; "
                                               "test_the_peer_check_refuses_another_uid_and_names_it covers the check")
+@pytest.mark.slow      # processes of another uid against a recording (~3-8 s)
 def test_a_process_of_another_uid_is_kept_out_and_the_bag_is_unchanged(tmp_path):
     """A foreign local user finds the socket (its path is in /proc/net/unix): the directory's
     mode stops its connect; with the directory opened to everyone (a misconfiguration) it
@@ -289,6 +291,7 @@ def test_the_encoder_refuses_what_a_reader_would():
         S.encode_msgs([(0, b"\0" * (S.MAX_MESSAGE_BYTES + 1))])
 
 
+@pytest.mark.slow      # writer processes fed malformed streams (~3-6 s)
 def test_malformed_streams_are_cut_and_the_bag_keeps_exactly_what_the_run_sent(tmp_path, capsys):
     """Through the writer: two streams of garbage (a truncated frame, an unknown topic) between
     the run's own ticks.  Each is reported once with what was wrong; the bag holds the run's
@@ -334,6 +337,7 @@ def test_a_malformed_frame_of_the_recorders_own_pipe_fails_the_writer_with_the_r
     assert [d for _, d in topic_messages(tmp_path / "run.mcap")[T.CRANE_TIP.name]] == [_tip(0)]
 
 
+@pytest.mark.slow      # a headless run's ticks through a writer process (~5-15 s)
 def test_a_stream_of_real_ticks_writes_the_in_process_sessions_file(tmp_path):
     """The plain frames carry every byte: a node's ticks of the headless integrated run through
     a stream give the very file the in-process session writes from the same messages."""

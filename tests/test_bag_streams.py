@@ -54,6 +54,7 @@ def test_streamed_topics_are_the_nodes_own_volatile_ones():
     assert streamed_topics(out) == [T.CRANE_TIP.name, T.CLOCK_TOPIC.name]
 
 
+@pytest.mark.slow      # a writer process and stream processes (~4-11 s)
 def test_two_streams_and_the_parent_make_one_ordered_bag(tmp_path):
     """Two node streams (one publish call per tick each) and the parent's pipe: every message in
     the bag, in log-time order, none late; the writer reports each stream's start and end."""
@@ -189,6 +190,7 @@ def test_multi_process_bag_is_the_in_process_bag(tmp_path):
     assert len(a[T.TIP_SETPOINT.name]) == 601         # a topic only the bag takes: streamed, not DDS
 
 
+@pytest.mark.slow      # node-side streams into a writer process, one killed (~5-13 s)
 def test_a_killed_node_has_lost_nothing_it_published(tmp_path):
     """A node process that is SIGKILLed right after its publish calls: every tick it published is
     in the bag (each publish call is written to the socket at once; the kernel keeps it)."""
@@ -215,6 +217,7 @@ def test_a_killed_node_has_lost_nothing_it_published(tmp_path):
     assert [d for _, d in topic_messages(tmp_path / "run.mcap")[T.CRANE_TIP.name]] == [_tip(0.02 * k) for k in range(250)]
 
 
+@pytest.mark.slow      # a writer process and stream processes (~4-10 s)
 def test_streams_far_out_of_step_are_merged_exactly(tmp_path):
     """One stream 200 ticks (4 s, twenty reorder windows) ahead of the other, then the other
     catching up: the writer holds the first stream's frames until the second has sent as far
@@ -240,6 +243,7 @@ def test_streams_far_out_of_step_are_merged_exactly(tmp_path):
     assert [m.log_time_ns for m in msgs] == sorted(m.log_time_ns for m in msgs)
 
 
+@pytest.mark.slow      # a writer process and stream processes (~3-6 s)
 def test_a_stream_with_no_topics_does_not_hold_the_merge(tmp_path):
     """A node whose topics are all latched or shared has an empty stream: it never sends a
     frame, and the other streams' frames are written as they come, not held to the end."""

@@ -320,6 +320,7 @@ def test_interpolation_of_A_and_B(db):
 # ---------------------------------------------------------------------------------------------
 # retardation functions and the state-space fit
 
+@pytest.mark.slow      # a brute-force quadrature (~3-7 s)
 def test_retardation_closed_form_equals_brute_force_quadrature(db):
     """The segment-exact K(t) equals a brute-force trapezoid of (2/π)∫B(ω)cos ωt dω on a 5e-4
     rad/s grid to 100 rad/s (plus the analytic remainder of the ω⁻² tail beyond at t = 0): the
@@ -583,6 +584,7 @@ def test_results_about_another_point_transform_to_the_body_origin():
     assert np.abs(rP["F_FK"][..., 4] - rO["F_FK"][..., 4]).max() > 1e-2 * np.abs(rO["F_FK"][..., 4]).max()
 
 
+@pytest.mark.slow      # child processes importing the runs (~4-11 s)
 def test_the_generator_is_not_on_the_simulation_path():
     """The database and the fit import no capytaine (the simulation needs only the file)."""
     import subprocess

@@ -16,6 +16,7 @@ def results():
 
 
 @pytest.mark.parametrize("mode", ["thesis", "improved"])
+@pytest.mark.slow      # the module's two whole integrated runs, thesis and improved (~5-13 s)
 def test_visits_the_four_states_in_order_with_the_sway_timer(results, mode):
     summary, trace, sim = results[mode]
     assert trace.fsm_states == ORDER
@@ -25,6 +26,7 @@ def test_visits_the_four_states_in_order_with_the_sway_timer(results, mode):
     np.testing.assert_allclose(start["WIRE_CONTROL"] - start["SWAY_COMPENSATION"], 15.0, atol=0.021)
 
 
+@pytest.mark.slow      # the module's two integrated runs (~5-13 s)
 def test_improved_mode_meets_the_quality_targets(results):
     """Quality targets: touchdown within 2 cm of the container top, overshoot <= 2 cm, residual
     sway at touchdown <= 5 cm, touchdown before 45 s (the thesis: ~45 s, ~10 cm, swinging)."""
@@ -36,6 +38,7 @@ def test_improved_mode_meets_the_quality_targets(results):
     assert s.touchdown_time < 45.0
 
 
+@pytest.mark.slow      # the module's two integrated runs (~5-13 s)
 def test_thesis_mode_lands_off_centre_and_swinging(results):
     """The thesis' law (competing sway and station-keeping integrators, abrupt switch) lands,
     but off-centre and still swinging (§8.5.3 'still oscillates in x and y').  The bounds

@@ -58,6 +58,7 @@ def test_normalized_bytes_are_canonical(msg):
 
 @settings(max_examples=150, deadline=None)
 @given(names, st.data())
+@pytest.mark.slow      # 150 examples through rclpy's serializer (~10-25 s)
 def test_joint_states_any_shape(joint_names, data):
     n = len(joint_names)
     arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n)))
@@ -91,6 +92,7 @@ sys.stdout.write(serialize_message(m).hex() + " " + messages.serialize(m).hex())
 """
 
 
+@pytest.mark.slow      # two child processes with rclpy (~5-15 s)
 def test_canonical_bytes_identical_across_processes():
     outs = [subprocess.run([sys.executable, "-c", _CHILD], capture_output=True, text=True,
                            check=True).stdout.split() for _ in range(2)]
@@ -122,6 +124,7 @@ def _normalize_fresh(type_name, data):
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.tuples(names, st.integers(0, 2), st.binary(min_size=0, max_size=64)), min_size=1, max_size=6))
+@pytest.mark.slow      # 300 examples (~5-13 s)
 def test_replayed_walks_equal_fresh_walks(runs):
     """normalize replays the last walk of data of the same type and length: data whose
     strings/sequences are laid out differently but have the same total length (names 'ab','c'
@@ -217,6 +220,7 @@ def test_writer_specs_are_checked():
 
 @settings(max_examples=150, deadline=None)
 @given(names, st.data())
+@pytest.mark.slow      # 150 examples through rclpy (~3-8 s)
 def test_writer_and_reader_agree_with_rclpy_for_any_joint_state(joint_names, data):
     n = len(joint_names)
     arrays = [data.draw(st.one_of(st.just([]), st.lists(floats, min_size=n, max_size=n))) for _ in range(3)]
@@ -240,6 +244,7 @@ any_text = st.text(st.characters(codec="utf-8"), max_size=9)     # NULs and mult
 
 @settings(max_examples=200, deadline=None)
 @given(names, st.data())
+@pytest.mark.slow      # 200 examples through rclpy (~4-10 s)
 def test_variable_strings_write_the_bytes_of_the_same_strings_fixed(joint_names, data):
     """A writer with variable strings (TEXT: the frame, every joint name) writes, for any texts,
     the bytes of the writer with those strings fixed in its shape (rclpy's canonical bytes):

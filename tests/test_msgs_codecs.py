@@ -78,6 +78,7 @@ job_values = st.fixed_dictionaries({k: st.one_of(text, doubles.map(repr)) for k 
 @settings(max_examples=150, deadline=None)
 @given(times, st.sampled_from(T.FSM_STATES), text, doubles,
        st.fixed_dictionaries({k: st.booleans() for k in FSM_CONTROLLERS}), job_values)
+@pytest.mark.slow      # 150 examples through rclpy (~3-8 s)
 def test_job_status_bytes_are_those_of_its_strings_fixed_and_decode_back(t, state, reason, since, enabled, job):
     """A job's ``/fsm/status`` (values that change every tick: the leg's target, the reason's
     numbers) is written by one writer per structure; its bytes are rclpy's canonical bytes of
@@ -127,6 +128,7 @@ def test_strings_with_a_nul_end_there_as_in_rclpy(t, state, reason, since):
 
 @settings(max_examples=150, deadline=None)
 @given(times, vec3, st.tuples(small, small, small), vec3, vec3, text, text)
+@pytest.mark.slow      # 150 examples, a compiled shape each (~3-7 s)
 def test_encoders_in_any_frame(t, p, rpy, v, w, frame, child):
     """Every frame is its own compiled shape: the bytes are still the builders'."""
     same(encode_odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child),
@@ -226,6 +228,7 @@ def arrays_equal(a, b) -> None:
 
 @settings(max_examples=200, deadline=None)
 @given(times, st.lists(text, max_size=4), st.data(), st.text(max_size=8))
+@pytest.mark.slow      # 200 examples through rclpy (~4-11 s)
 def test_joint_state_decoding_matches_the_converter(t, names, data, frame):
     n = len(names)
     field = lambda: data.draw(st.one_of(st.just([]), st.lists(doubles, min_size=n, max_size=n)))  # noqa: E731
@@ -244,6 +247,7 @@ def test_joint_state_decoding_matches_the_converter(t, names, data, frame):
 
 @settings(max_examples=200, deadline=None)
 @given(times, vec3, st.tuples(small, small, small), vec3, vec3, text, text)
+@pytest.mark.slow      # 200 examples through rclpy (~3-7 s)
 def test_odometry_and_point_decoding_match_the_converters(t, p, rpy, v, w, frame, child):
     msg = messages.odometry(t, p, rpy, v, w, frame_id=frame, child_frame_id=child)
     arrays_equal(decode_odometry(serialize_message(msg)), messages.odometry_to_numpy(msg))

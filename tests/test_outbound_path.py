@@ -45,6 +45,7 @@ def _write(session, messages) -> None:
     session.close()
 
 
+@pytest.mark.slow      # a headless run through the session's writer process (~3-8 s)
 def test_session_process_writes_the_in_process_sessions_file(tmp_path):
     """Same messages, same settings: the child's bag equals the in-process session's byte for
     byte (the file is the session's, only where it runs differs), and the counters agree."""

@@ -323,6 +323,7 @@ def _succeeds(hs, tp, heading, seed_index) -> bool:
     return (hs == 0.5 and seed_index < 3) or hs in (1.0, 1.5)
 
 
+@pytest.mark.slow      # a report's figures drawn (~6-17 s)
 def test_report_on_sea_state_axes_draws_hs_tp_per_heading_and_the_operability_limit(tmp_path):
     """A results table on the sea-state axes written with the sweep's own schema (the runs
     cannot have a sea state yet; the outcomes are made up, :func:`_succeeds`)."""

@@ -109,6 +109,7 @@ def test_realised_hs_of_a_30_minute_record_is_within_3_percent():
     assert r.std() < 0.006
 
 
+@pytest.mark.slow      # three long records and their spectra (~5-12 s)
 def test_tp_of_the_realised_record():
     """The peak of the record's Welch spectrum (8192-sample segments, 20 averaged: Δω =
     0.038 rad/s) is within 2 bins of ω_p = 2π/7: the JONSWAP peak is σ ω_p ≈ 0.06 rad/s wide
@@ -369,6 +370,7 @@ def test_timings_of_elevation_and_force_phasors_for_200_components():
 
 # --- the number of components ---------------------------------------------------------------
 
+@pytest.mark.slow      # records of growing component counts (~4-10 s)
 def test_components_convergence():
     """Why 200 components: the variance of a lightly damped resonant response converges.
 

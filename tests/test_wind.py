@@ -73,6 +73,7 @@ def test_the_realised_variance_is_the_bands():
     assert np.all((field.frequency > edges[:-1]) & (field.frequency < edges[1:]))
 
 
+@pytest.mark.slow      # 30-minute records (~3-8 s)
 def test_30_minute_records_match_the_spectrum():
     """A 30-minute record's mean and σ against U0 and √(∫S df) over the band.
 
@@ -105,6 +106,7 @@ def test_seeds_differ_and_a_seed_repeats_itself():
     assert np.sqrt(np.mean((a - c) ** 2)) > 0.3 * a.std()     # independent records: ~√2 σ apart
 
 
+@pytest.mark.slow      # an hour's record (~3-8 s)
 def test_the_record_does_not_repeat_within_an_hour():
     """The record's time-average autocorrelation R(τ) = Σ (a_j²/2) cos(2π f_j τ) / Σ a_j²/2 (exact
     for the harmonic sum) stays far from 1 (a repeat) for lags 300 s – 1 h: ≤ 0.25, and within
@@ -288,6 +290,7 @@ def test_the_current_enters_the_damping_through_the_relative_velocity(hydrodynam
 @pytest.mark.parametrize("direction", [90.0, 45.0])
 @pytest.mark.parametrize("hydrodynamics, seconds, tol", [
     ("thesis", 300.0, 1e-3), pytest.param("cummins", 600.0, 0.01, marks=pytest.mark.slow)])   # 600 s of cummins: ~2 s each
+@pytest.mark.slow      # 300 s free-ship runs (~3-8 s each)
 def test_a_free_ship_drifts_with_the_current(hydrodynamics, seconds, tol, direction):
     """A free ship in a uniform current (no waves, no wind), started at rest (``ship_twist`` 0;
     by default it starts drifting with the water), takes up the current's velocity, beam (towards
