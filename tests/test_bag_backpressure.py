@@ -165,6 +165,7 @@ def test_real_time_the_recorders_own_pipe_counts_what_it_cannot_send(tmp_path, f
     assert len(topic_messages(bag)[T.CRANE_TIP.name]) == final.received
 
 
+@pytest.mark.slow      # a writer process on a filling disk (~2-6 s)
 def test_a_full_disk_stops_the_writer_naming_the_file_and_keeps_what_was_written(tmp_path, faulty_env):
     bag = tmp_path / "full.mcap"
     # 1 s chunks of 50 ticks: the disk fills after 6 chunks' worth of messages

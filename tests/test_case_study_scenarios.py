@@ -51,6 +51,7 @@ def test_sway_impulse_and_heave_force_are_the_documented_sizes():
     assert w.wire_target_length == 10.0 and w.wire_length == 2.5 and not w.station_keeping
 
 
+@pytest.mark.slow      # a 14 s p2p run to its hold (~2-5 s)
 def test_p2p_stops_after_the_transport_and_holds_the_joints():
     summary, tr, sim = run(load_scenario("p2p", duration=14.0), mode="thesis")
     assert tr.fsm_states == ["CRANE_TRANSPORT", "STANDBY"]

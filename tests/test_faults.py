@@ -232,6 +232,7 @@ def test_unreachable_target_holds_with_the_distance_and_nothing_moves():
     assert loop.fsm.resume()[0] is False            # still unreachable: RESUME refused
 
 
+@pytest.mark.slow      # up to 40 s of the integrated job (~2-5 s)
 def test_a_10_degree_roll_limit_holds_the_nominal_job_on_this_plant():
     """fsm.yaml's choice of 20°: with 10° the nominal integrated job holds as the
     crane swings out and the ship heels (this plant heels 12.6° steady)."""

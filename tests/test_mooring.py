@@ -450,6 +450,7 @@ def test_the_free_ships_first_order_sway_at_the_fenders_already_fills_their_work
     assert need.restraint_force.expected_max >= 3.0 * lines_mbl
 
 
+@pytest.mark.slow      # a 180 s free-ship run in waves (~2-6 s)
 def test_the_time_domain_free_ship_reproduces_the_frequency_domain_sway_at_the_fenders(params):
     """Cross-check: the kernel (Cummins, fluid memory) with ``integrated_waves``' sea (seed 1,
     200 components), the crane parked, no wind, no current, no mooring, 180 s: the sway of the

@@ -181,6 +181,7 @@ def _headless(tmp_path: Path, name: str, *argv: str) -> Path:
     return bag
 
 
+@pytest.mark.slow      # three headless runs in waves (~2-5 s)
 def test_headless_wave_elevation_is_the_model_at_the_probe_and_reproducible(tmp_path):
     a, b, other = _headless(tmp_path, "a"), _headless(tmp_path, "b"), _headless(tmp_path, "c", "--seed", "2")
     msgs = topic_messages(a)

@@ -30,6 +30,7 @@ def _imported(statement: str, names) -> list[str]:
     return out.stdout.split()
 
 
+@pytest.mark.slow      # a child process importing the launcher (~2-5 s)
 def test_the_launcher_imports_no_sweep_plot_or_hydrodynamics_generator_library():
     assert _imported("import loading_runs.launcher", NOT_FOR_A_RUN) == []
 
@@ -40,6 +41,7 @@ def test_a_node_process_imports_neither_the_schema_nor_any_library_a_run_does_no
     assert _imported(statement, NOT_FOR_A_RUN + ("pydantic", "loading_runs.scenario_schema")) == []
 
 
+@pytest.mark.slow      # a child process importing the launcher (~2-5 s)
 def test_reading_the_launchers_validated_scenario_does_not_import_pydantic(tmp_path):
     path = tmp_path / "scenario.json"
     path.write_text(scenario_to_json(load_scenario("integrated_waves")))

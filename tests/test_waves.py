@@ -135,6 +135,7 @@ def test_tp_of_the_realised_record():
     assert 0.005 < full / band_m1_m0 - 1 < 0.02
 
 
+@pytest.mark.slow      # two 10-minute records of the sea (~2-5 s)
 def test_the_frequencies_are_randomised_within_their_bins_so_the_record_does_not_repeat():
     f = WaveField.realise(JONSWAP_1M)
     lo, hi = frequency_band(JONSWAP_1M)
