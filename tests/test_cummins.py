@@ -136,7 +136,7 @@ def test_long_waves_heave_with_the_surface(setup, heading):
     assert abs(abs(td[2]) - 1.0) <= 0.05
 
 
-@pytest.mark.slow      # a long free-ship run (~6-16 s)
+@pytest.mark.slow      # 120 s of a released ship, its energy every step (~6-16 s)
 def test_a_released_ship_in_calm_water_never_gains_energy():
     """Released from a heave, roll and pitch offset with a sway and roll velocity: the mechanical
     energy (kinetic with A(∞), buoyancy, weights, wire) never rises above its start (the fluid
@@ -172,7 +172,7 @@ def test_the_static_equilibrium_is_at_rest(hydrodynamics):
     assert np.all(np.abs(d[0:3]) < 1e-4) and np.all(np.abs(d[3:6]) < 1e-6), d
 
 
-@pytest.mark.slow      # two integrated runs to their end pose (~10-29 s)
+@pytest.mark.slow      # a whole integrated run for its end pose (~10-29 s)
 def test_the_static_heel_of_the_integrated_end_pose_in_both_modes():
     """The integrated case's end pose (crane over the container to port, wire out): Table 4's C44
     holds a GM averaged over crane poses (app. D) while the link weights also act at their
