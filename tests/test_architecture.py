@@ -176,7 +176,7 @@ def test_package_inits_import_only_their_lowest_layer():
 DYNAMIC_IMPORTS_ALLOWED = {"loading_runs/graph.py", "msgs_py/ros/__init__.py"}
 
 
-@pytest.mark.slow      # walks every module of the project (~5 s)
+@pytest.mark.slow      # parses every module of the project (~5-13 s)
 def test_no_dynamic_imports_hide_a_dependency():
     import ast
     found = []

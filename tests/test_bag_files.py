@@ -408,7 +408,7 @@ def test_truncated_bag_gives_prefix_or_one_line_error(bag, tmp_path_factory, fra
     assert fixed.complete and fixed.message_count == len(got)
 
 
-@pytest.mark.slow      # a recording process started and killed (~3-6 s)
+@pytest.mark.slow      # a recording abandoned as a killed one is, its chunks recovered and decoded (~3-6 s)
 def test_killed_recording_keeps_finished_chunks(tmp_path):
     """What SIGKILL leaves: the writer never closed; finished chunks are on disk."""
     path = tmp_path / "killed.mcap"

@@ -120,7 +120,7 @@ def _as_foreign_user(action) -> int:
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="becoming another uid (os.setuid) needs root; "
                                               "test_the_peer_check_refuses_another_uid_and_names_it covers the check")
-@pytest.mark.slow      # processes of another uid against a recording (~3-8 s)
+@pytest.mark.slow      # a process of another uid against the writer process (~3-8 s)
 def test_a_process_of_another_uid_is_kept_out_and_the_bag_is_unchanged(tmp_path):
     """A foreign local user finds the socket (its path is in /proc/net/unix): the directory's
     mode stops its connect; with the directory opened to everyone (a misconfiguration) it

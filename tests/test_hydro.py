@@ -584,7 +584,7 @@ def test_results_about_another_point_transform_to_the_body_origin():
     assert np.abs(rP["F_FK"][..., 4] - rO["F_FK"][..., 4]).max() > 1e-2 * np.abs(rO["F_FK"][..., 4]).max()
 
 
-@pytest.mark.slow      # child processes importing the runs (~4-11 s)
+@pytest.mark.slow      # a child process loading the database (~4-11 s)
 def test_the_generator_is_not_on_the_simulation_path():
     """The database and the fit import no capytaine (the simulation needs only the file)."""
     import subprocess

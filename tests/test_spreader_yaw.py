@@ -87,7 +87,7 @@ def test_yaw_inertia_of_the_spreader_and_a_container():
     assert y.rate == pytest.approx(0.1 * spreader / (spreader + container), rel=1e-12)
 
 
-@pytest.mark.slow      # a fine RK4 reference run (~3-9 s)
+@pytest.mark.slow      # RK4 at 0.1 ms over 4 s as the reference (~3-9 s)
 def test_the_exact_tick_agrees_with_a_fine_rk4():
     """advance() (the augmented system's matrix exponential) against RK4 at h = 0.1 ms on the
     same equations (derivative()): a torque schedule through the limit, the hook turning, a

@@ -35,7 +35,7 @@ def test_the_launcher_imports_no_sweep_plot_or_hydrodynamics_generator_library()
     assert _imported("import loading_runs.launcher", NOT_FOR_A_RUN) == []
 
 
-@pytest.mark.slow      # a node process per node (~3-8 s)
+@pytest.mark.slow      # a child process importing the four nodes (~3-8 s)
 def test_a_node_process_imports_neither_the_schema_nor_any_library_a_run_does_not_use():
     statement = "; ".join(f"import {m}" for m in NODE_MODULES)
     assert _imported(statement, NOT_FOR_A_RUN + ("pydantic", "loading_runs.scenario_schema")) == []

@@ -136,7 +136,7 @@ def test_a_bad_pace_is_refused(params):
                       pace="fast")
 
 
-@pytest.mark.slow      # a job's legs stepped (~3-6 s)
+@pytest.mark.slow      # job_load_3's six legs planned with their time laws (~3-6 s)
 def test_the_crane_plays_a_legs_law_once_and_only_from_the_legs_start():
     """``CraneTick._leg_law``: the leg is 2 × move + (a box on the hook); its law is played by
     the leg's first transport when the joints are within LAW_START_TOLERANCE of the planned
