@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test test-fast bench docs figure clean bytecode
+.PHONY: demo test test-fast bench docs figure clean bytecode kernels
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -20,6 +20,12 @@ $(STAMP): pyproject.toml
 # date it takes ~0.2 s
 bytecode: $(STAMP)
 	@PYTHONDONTWRITEBYTECODE= $(PY) -m compileall -q -x '/(\.venv|node_modules|\.git)/' . > /dev/null
+
+# the plant's and the controllers' numba kernels compiled into their on-disk cache once, before the
+# suite's two workers start: on a fresh clone each worker otherwise compiles them itself, at the
+# same time (41 s of CPU each on this 2-core machine); from the cache it takes ~1.5 s
+kernels: $(STAMP)
+	@$(PY) -c "from revolt_model import warm_up; from control_common import linalg; warm_up(); linalg.warm_up()"
 
 # the flagship run, one process per node, recorded into runs/demo/ (replaced by the next demo),
 # then its figures (the README's picture is runs/demo/figures/spreader_vs_container.png)
@@ -40,12 +46,12 @@ PYTEST := PYTHONDONTWRITEBYTECODE= $(PY) -m pytest
 # whole suite ran on two); tests/conftest.py fails a graph test that is not marked; the files go
 # to the workers heaviest first (tests/helpers/schedule.py; --no-loadscope-reorder keeps that order
 # instead of xdist's most-tests-first, which left the long single runs for the end)
-test: $(STAMP) bytecode
+test: $(STAMP) bytecode kernels
 	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not graph and not serial"
 	$(PYTEST) -q --durations=10 -m "graph or serial"
 
 # the edit loop: the same split without the tests marked `slow`
-test-fast: $(STAMP) bytecode
+test-fast: $(STAMP) bytecode kernels
 	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not slow and not graph and not serial"
 	$(PYTEST) -q --durations=10 -m "(graph or serial) and not slow"
 
