@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-from scipy.signal import welch
 
 from revolt_model.waves import (BAND_HIGH_TAIL, BAND_LOW_TAIL, SeaState, SeaStateError, WaveField,
                                          force_phasors, frequency_band, jonswap, phasor_sum, pierson_moskowitz,
@@ -110,10 +109,12 @@ def test_realised_hs_of_a_30_minute_record_is_within_3_percent():
     assert r.std() < 0.006
 
 
+@pytest.mark.slow      # three long records and their spectra (~5-12 s)
 def test_tp_of_the_realised_record():
     """The peak of the record's Welch spectrum (8192-sample segments, 20 averaged: Δω =
     0.038 rad/s) is within 2 bins of ω_p = 2π/7: the JONSWAP peak is σ ω_p ≈ 0.06 rad/s wide
     (1.6 bins) and a 20-segment estimate scatters ±25 %, which moves the arg-max by a bin."""
+    from scipy.signal import welch      # here, not at import: scipy.signal alone is ~1 s of every collection
     wp = 2 * math.pi / 7.0
     for seed in (1, 2, 3):
         f = WaveField.realise(SeaState(spectrum="jonswap", hs=1.0, tp=7.0, seed=seed))
@@ -134,6 +135,7 @@ def test_tp_of_the_realised_record():
     assert 0.005 < full / band_m1_m0 - 1 < 0.02
 
 
+@pytest.mark.slow      # two 10-minute records of the sea (~2-5 s)
 def test_the_frequencies_are_randomised_within_their_bins_so_the_record_does_not_repeat():
     f = WaveField.realise(JONSWAP_1M)
     lo, hi = frequency_band(JONSWAP_1M)
@@ -369,6 +371,7 @@ def test_timings_of_elevation_and_force_phasors_for_200_components():
 
 # --- the number of components ---------------------------------------------------------------
 
+@pytest.mark.slow      # records of growing component counts (~4-10 s)
 def test_components_convergence():
     """Why 200 components: the variance of a lightly damped resonant response converges.
 
