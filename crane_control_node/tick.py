@@ -19,7 +19,7 @@ from msgs_py.records import (status_duration, status_move, status_payload, statu
 from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
                             encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_model import ModelParams, tip_in_world
-from revolt_model.rotations import rot_zyx
+from revolt_model.rotations import cross, rot_zyx
 
 from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController
@@ -205,7 +205,7 @@ class CraneTick:
         p = np.asarray(target, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
         r = R.T @ (p - eta[0:3])
-        v = R @ (nu[0:3] + np.cross(nu[3:6], r))
+        v = R @ (nu[0:3] + cross(nu[3:6], r))
         last = self._deck
         if last is not None and float(np.linalg.norm(p - last[3])) > self.target_jump:
             last = None                                   # a new leg's target: no rate across the jump

@@ -113,14 +113,19 @@ def joint_state_arrays(t: float, have: list[str], position, velocity, effort,
         except ValueError:
             raise ConversionError(f"joint state has names {have}, wanted {list(names)}") from None
         identity = order == list(range(n))
+    return JointStateArrays(t, tuple(have) if identity else tuple(have[i] for i in order),
+                            _pick(position, order, identity, n), _pick(velocity, order, identity, n),
+                            _pick(effort, order, identity, n))
 
-    def pick(values: Any) -> np.ndarray:
-        arr = np.asarray(values, dtype=float)
-        if not arr.size:
-            return arr
-        return arr.copy() if identity and arr.size == n else arr[order]     # copy: same as arr[order]
 
-    return JointStateArrays(t, tuple(have[i] for i in order), pick(position), pick(velocity), pick(effort))
+def _pick(values: Any, order: list, identity: bool, n: int) -> np.ndarray:
+    """``values`` as a new float array in ``order`` (empty stays empty)."""
+    if identity and type(values) is tuple and len(values) == n:
+        return np.array(values, dtype=float)       # the decoders' tuples: one new array, as arr[order]
+    arr = np.asarray(values, dtype=float)
+    if not arr.size:
+        return arr
+    return arr.copy() if identity and arr.size == n else arr[order]     # copy: same as arr[order]
 
 
 # --- diagnostics -------------------------------------------------------------------------------

@@ -26,6 +26,7 @@ World poses (:meth:`ContainerYard.world_poses`) are exact compositions, tilt inc
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, replace
 from typing import Iterable, Sequence
 
@@ -39,6 +40,9 @@ SHIP, WORLD, STACKED, HOOK = "ship", "world", "stacked", "hook"
 FRAMES = (SHIP, WORLD)
 #: What a slot can rest on besides another container (:meth:`ContainerYard.support_of_slot`).
 DECK, QUAY = "deck", "quay"
+
+
+_F64 = struct.Struct("<d")      # a float's exact bits (signed zeros apart) for the kept poses' key
 
 
 class ContainerError(ValueError):
@@ -129,6 +133,7 @@ class ContainerYard:
         self.tol = c.support_tolerance
         self.overlap_tol = c.overlap_tolerance
         self._items: dict[str, Container] = {}
+        self._poses: tuple[bytes, dict] = (b"", {})     # (the pose's inputs, cid -> world pose)
         for k in containers:
             if k.id in self._items:
                 raise ContainerError(f"duplicate container id {k.id!r}")
@@ -150,6 +155,7 @@ class ContainerYard:
             yard._items[cid] = Container(str(cid), float(mass), yard._resolve(frame, pose, exclude={cid}))
             placed[cid] = i
         yard._items = {entries[i][0]: yard._items[entries[i][0]] for i in range(len(entries))}
+        yard._poses = (b"", {})
         return yard
 
     # -- state ---------------------------------------------------------------------
@@ -215,12 +221,14 @@ class ContainerYard:
         if hooked:
             raise ContainerError(f"container {cid!r} cannot be lifted: {hooked[0]!r} is already on the hook")
         self._items[cid] = replace(self._items[cid], support=Support(HOOK, (0.0, 0.0, 0.0, float(yaw))))
+        self._poses = (b"", {})
 
     def set_down(self, cid: str, frame: str, pose) -> None:
         """``cid`` rests at ``pose`` (x, y, z m, yaw rad) in ``frame`` (ship | world),
         stacked on the box it stands on if any."""
         self.get(cid)
         self._items[cid] = replace(self._items[cid], support=self._resolve(frame, pose, exclude={cid}))
+        self._poses = (b"", {})
 
     def _resolve(self, frame: str, pose, exclude=()) -> Support:
         if frame not in FRAMES:
@@ -240,7 +248,25 @@ class ContainerYard:
         """(bottom-face centre (3,) m, quaternion (x, y, z, w)) of ``cid`` in the world at ship
         pose η (m, rad); ``spreader``: the spreader CoG (world, m), needed for a box on the hook;
         ``spreader_yaw``: the spreader's world yaw (rad; 0 without the rotator), which a box on
-        the hook turns with."""
+        the hook turns with.
+
+        The poses of one (η, spreader, spreader yaw) are kept until the next (or a move): a
+        tick asks for them several times (the poses it publishes, the surface under the load,
+        the boxes under a stack); the kept ones are the same numbers, returned as copies."""
+        eta = np.asarray(eta, float)
+        spreader = None if spreader is None else np.asarray(spreader, float)
+        key = b"".join((eta.tobytes(), b"-" if spreader is None else spreader.tobytes(),
+                        _F64.pack(spreader_yaw)))
+        known, poses = self._poses
+        if key != known:
+            poses = {}
+            self._poses = (key, poses)
+        kept = poses.get(cid)
+        if kept is None:
+            kept = poses[cid] = self._world_pose(cid, eta, spreader, spreader_yaw)
+        return kept[0].copy(), kept[1]
+
+    def _world_pose(self, cid: str, eta, spreader, spreader_yaw: float) -> tuple[np.ndarray, tuple]:
         s = self.get(cid).support
         if s.kind == SHIP:
             eta = np.asarray(eta, float)
