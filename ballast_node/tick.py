@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 
 from msgs_py import topics as T
-from msgs_py.codecs import decode_fsm_status, decode_joint_state, decode_odometry, encode_ballast_pump_cmd
+from msgs_py.codecs import (decode_ballast_joint, decode_crane_joints, decode_fsm_status, decode_odometry,
+                            encode_ballast_pump_cmd)
 from revolt_model import ModelParams
 
 from control_common.anti_heel import clamp_transfer, crane_moments, levelling_transfer
@@ -109,8 +110,8 @@ class BallastTick:
 #: The tick's inputs, name -> (topic, decoder of its CDR bytes).
 INPUTS = {
     "ship": (T.SHIP_ODOM, decode_odometry),
-    "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
-    "ballast": (T.BALLAST_STATE, lambda data: decode_joint_state(data, (T.BALLAST_JOINT,))),
+    "joints": (T.CRANE_JOINT_STATES, decode_crane_joints),
+    "ballast": (T.BALLAST_STATE, decode_ballast_joint),
 }
 
 

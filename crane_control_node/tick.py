@@ -16,7 +16,7 @@ import numpy as np
 from msgs_py import topics as T
 from msgs_py.records import (status_duration, status_move, status_payload, status_slot, status_target,
                               status_target_frame)
-from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_odometry, encode_joint_rate_cmd,
+from msgs_py.codecs import (decode_crane_joints, decode_fsm_status, decode_odometry, encode_joint_rate_cmd,
                             encode_joint_reference, encode_p2p_goal, encode_point_stamped, encode_vector3_stamped)
 from revolt_model import ModelParams, tip_in_world
 from revolt_model.rotations import cross, rot_zyx
@@ -285,7 +285,7 @@ class CraneTick:
 #: bytes with the same decoders, so both feed :meth:`CraneTick.tick_inputs` the same values.
 INPUTS = {
     "ship": (T.SHIP_ODOM, decode_odometry),
-    "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
+    "joints": (T.CRANE_JOINT_STATES, decode_crane_joints),
     "spreader": (T.SPREADER_ODOM, decode_odometry),
     "fsm": (T.FSM_STATUS, decode_fsm_status),
 }

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from msgs_py import topics as T
-from msgs_py.codecs import (decode_joint_state, decode_odometry, decode_point_stamped, encode_diagnostic_array,
-                            encode_fsm_status, encode_string)
+from msgs_py.codecs import (decode_crane_joints, decode_odometry, decode_point_xyz, decode_winch_joint,
+                            encode_diagnostic_array, encode_fsm_status, encode_string)
 from control_common.inverse_kinematics import tip_setpoint_above
 from revolt_model import ModelParams
 
@@ -145,11 +145,11 @@ class FsmTick:
 
 #: The tick's inputs, name -> (topic, decoder of its CDR bytes) (see crane_control_node.tick.INPUTS).
 INPUTS = {
-    "tip": (T.CRANE_TIP, lambda data: decode_point_stamped(data).xyz),
+    "tip": (T.CRANE_TIP, decode_point_xyz),
     "spreader": (T.SPREADER_ODOM, lambda data: decode_odometry(data).position),
-    "winch": (T.WINCH_STATE, lambda data: decode_joint_state(data, (T.WINCH_JOINT,))),
+    "winch": (T.WINCH_STATE, decode_winch_joint),
     "ship": (T.SHIP_ODOM, decode_odometry),
-    "joints": (T.CRANE_JOINT_STATES, lambda data: decode_joint_state(data, T.CRANE_JOINTS)),
+    "joints": (T.CRANE_JOINT_STATES, decode_crane_joints),
 }
 NODE_NAME = "fsm_node"
 

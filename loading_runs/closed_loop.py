@@ -21,6 +21,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
+import numpy as np
+
 from control_common import linalg
 from ballast_node import tick as ballast_io
 from crane_control_node import tick as crane_io
@@ -59,8 +61,36 @@ class Trace:
     ballast: list = field(default_factory=list)     # kg, water moved to port (0 without ballast)
 
 
-def _decode(inputs: dict, data: dict) -> dict:
-    return {name: decode(data[spec.name]) for name, (spec, decode) in inputs.items()}
+def _decode(inputs: dict, data: dict, decoded: dict | None = None) -> dict:
+    """Each input of ``inputs`` decoded from the tick's ``data`` (topic name -> bytes).
+
+    ``decoded`` (the tick's, topic and decoder -> value): what another node's inputs already
+    decoded from the same bytes with the same decoder is not decoded again; each node gets its
+    own copy of the value (new arrays and dicts, the same numbers), as its own decoder gives it
+    in the graph."""
+    if decoded is None:
+        return {name: decode(data[spec.name]) for name, (spec, decode) in inputs.items()}
+    out = {}
+    for name, (spec, decode) in inputs.items():
+        key = (spec.name, decode)
+        value = decoded.get(key)
+        if value is None:
+            value = decoded[key] = decode(data[spec.name])
+        out[name] = _fresh(value)
+    return out
+
+
+def _fresh(value):
+    """A copy of a decoded value whose arrays and dicts are new (numbers, str, tuples shared)."""
+    kind = type(value)
+    if kind is np.ndarray:
+        return value.copy()
+    if kind is dict:
+        return dict(value)
+    if isinstance(value, tuple):
+        items = [_fresh(v) for v in value]
+        return kind._make(items) if hasattr(kind, "_fields") else kind(items)
+    return value
 
 
 class ClosedLoop:
@@ -132,10 +162,11 @@ class ClosedLoop:
         self._emit(state)
         data = {spec.name: d for spec, d in state}
         t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
+        decoded = {}                    # topic and decoder -> value, this tick's (_decode)
         if self.job:
-            d = job_io.job_tick_inputs(self.fsm, t, _decode(job_io.JOB_INPUTS, data))
+            d = job_io.job_tick_inputs(self.fsm, t, _decode(job_io.JOB_INPUTS, data, decoded))
         else:
-            d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data), self.target)
+            d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data, decoded), self.target)
         self.last_decision = d
         if tr is not None and (not tr.fsm_states or d.state != tr.fsm_states[-1]):
             tr.fsm_times.append(d.since)
@@ -145,15 +176,15 @@ class ClosedLoop:
         data.update({spec.name: b for spec, b in fsm_msgs if spec is T.FSM_STATUS})
         if self.completion.update(t, d.state, d.since):       # the launcher's stop request
             self._emit([(T.SIM_STOP, encode_time(self.completion.end_time))])
-        out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data), self.target)
+        out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data, decoded), self.target)
         crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory, self.wanted)
-        winch_inputs = _decode(winch_io.INPUTS, data)
+        winch_inputs = _decode(winch_io.INPUTS, data, decoded)
         rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
         winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
         ballast_msgs = []
         if self.ballast is not None:
             inputs = ballast_io.JOB_INPUTS if self.ballast.legs is not None else ballast_io.INPUTS
-            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(inputs, data)))
+            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(inputs, data, decoded)))
         self._emit(crane_msgs + winch_msgs + ballast_msgs)
         if sim.tick >= self.completion.last_tick(self.period_ns):   # the last tick is answered: the simulator finishes
             self._emit([self.sim_tick.finished_message({name: 0 for name in self.inputs})])

@@ -464,6 +464,29 @@ def decode_joint_state(data: bytes, names: Sequence[str] | None = None) -> R.Joi
                          f"velocities, {len(effort)} efforts") from None
 
 
+# The nodes' joint-state inputs, one function each: several nodes subscribe to one topic with the
+# same decoder, which the headless loop then decodes once per tick (loading_runs.closed_loop).
+
+def decode_crane_joints(data: bytes) -> R.JointStateArrays:
+    """``/crane/joint_states`` bytes -> :class:`~msgs_py.records.JointStateArrays` in ``CRANE_JOINTS`` order."""
+    return decode_joint_state(data, CRANE_JOINTS)
+
+
+def decode_winch_joint(data: bytes) -> R.JointStateArrays:
+    """``/winch/state`` bytes -> :class:`~msgs_py.records.JointStateArrays` of the winch joint."""
+    return decode_joint_state(data, (WINCH_JOINT,))
+
+
+def decode_ballast_joint(data: bytes) -> R.JointStateArrays:
+    """``/ballast/state`` bytes -> :class:`~msgs_py.records.JointStateArrays` of the ballast joint."""
+    return decode_joint_state(data, (BALLAST_JOINT,))
+
+
+def decode_point_xyz(data: bytes) -> np.ndarray:
+    """``PointStamped`` bytes -> its point (3,) (m)."""
+    return decode_point_stamped(data).xyz
+
+
 _diagnostic_array = Reader("diagnostic_msgs/msg/DiagnosticArray", ("header.stamp", "status")).read
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from msgs_py import topics as T
 from msgs_py.records import status_landing, status_target, status_target_frame, status_wire_target
-from msgs_py.codecs import (decode_fsm_status, decode_joint_state, decode_point_stamped, encode_point_stamped,
+from msgs_py.codecs import (decode_fsm_status, decode_point_xyz, decode_winch_joint, encode_point_stamped,
                             encode_vector3_stamped, encode_winch_length_error, encode_winch_length_ref,
                             encode_winch_speed_cmd)
 from revolt_model import ModelParams
@@ -102,8 +102,8 @@ class WinchTick:
 
 #: The tick's inputs, name -> (topic, decoder of its CDR bytes) (see crane_control_node.tick.INPUTS).
 INPUTS = {
-    "winch": (T.WINCH_STATE, lambda data: decode_joint_state(data, (T.WINCH_JOINT,))),
-    "tip": (T.CRANE_TIP, lambda data: decode_point_stamped(data).xyz),
+    "winch": (T.WINCH_STATE, decode_winch_joint),
+    "tip": (T.CRANE_TIP, decode_point_xyz),
     "fsm": (T.FSM_STATUS, decode_fsm_status),
 }
 
