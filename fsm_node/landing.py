@@ -134,6 +134,32 @@ def drop_window(p: LandingParams, t, position, velocity, duration: float):
     return w if w is not None and w.start == float(np.asarray(t, float)[0]) else None
 
 
+class _Recent:
+    """The last ``n`` floats in the order they came, readable as one array without a copy (a
+    minute of the ship's heave, read every tick: a deque's copy cost more than its 4σ)."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self._buf = np.empty(2 * n)
+        self._end = 0            # one past the newest
+        self._len = 0
+
+    def append(self, v: float) -> None:
+        if self._end == self._buf.size:                  # full: the newest n - 1 move to the front
+            self._buf[:self.n - 1] = self._buf[self._end - self.n + 1:self._end]
+            self._end = self.n - 1
+        self._buf[self._end] = v
+        self._end += 1
+        self._len = min(self._len + 1, self.n)
+
+    def __len__(self) -> int:
+        return self._len
+
+    def values(self) -> np.ndarray:
+        """The values, oldest first (a view: valid until the next append)."""
+        return self._buf[self._end - self._len:self._end]
+
+
 class DeckMotion:
     """The target point's motion as the supervisor measures and forecasts it: a
     :class:`ShipMotionPredictor` on ``/revolt/odom``'s pose and a short record of the point's
@@ -144,7 +170,7 @@ class DeckMotion:
         self.dt = float(dt)
         self.predictor = ShipMotionPredictor(self.dt)
         self._record = collections.deque(maxlen=max(2, int(round(max(p.min_history, 60.0) / self.dt))))
-        self._heave = collections.deque(maxlen=max(2, int(round(60.0 / self.dt))))     # the ship's z, m
+        self._heave = _Recent(max(2, int(round(60.0 / self.dt))))     # the ship's z, m
 
     def update(self, t: float, eta, point_world=None) -> None:
         """One tick: the measured ship pose η (m, rad) and, with a deck target, its world position (m)."""
@@ -169,7 +195,7 @@ class DeckMotion:
         and the drop too (in calm water it is lowered onto as before)."""
         if len(self._heave) < int(30.0 / self.dt):
             return False
-        return deck_significant_heave(np.fromiter(self._heave, float)) >= self.p.seaway_heave
+        return deck_significant_heave(self._heave.values()) >= self.p.seaway_heave
 
     def significant_heave(self) -> float:
         return deck_significant_heave(self.history(60.0)[:, 3])
