@@ -42,6 +42,7 @@ FRAMES = (SHIP, WORLD)
 DECK, QUAY = "deck", "quay"
 
 
+_TOP = "top"                    # the kept poses' key of a top-face centre (next to the boxes' ids)
 _F64 = struct.Struct("<d")      # a float's exact bits (signed zeros apart) for the kept poses' key
 
 
@@ -255,16 +256,21 @@ class ContainerYard:
         the boxes under a stack); the kept ones are the same numbers, returned as copies."""
         eta = np.asarray(eta, float)
         spreader = None if spreader is None else np.asarray(spreader, float)
+        poses = self._kept(eta, spreader, spreader_yaw)
+        kept = poses.get(cid)
+        if kept is None:
+            kept = poses[cid] = self._world_pose(cid, eta, spreader, spreader_yaw)
+        return kept[0].copy(), kept[1]
+
+    def _kept(self, eta: np.ndarray, spreader: np.ndarray | None, spreader_yaw: float) -> dict:
+        """The poses kept for these inputs (a new, empty dict for new ones)."""
         key = b"".join((eta.tobytes(), b"-" if spreader is None else spreader.tobytes(),
                         _F64.pack(spreader_yaw)))
         known, poses = self._poses
         if key != known:
             poses = {}
             self._poses = (key, poses)
-        kept = poses.get(cid)
-        if kept is None:
-            kept = poses[cid] = self._world_pose(cid, eta, spreader, spreader_yaw)
-        return kept[0].copy(), kept[1]
+        return poses
 
     def _world_pose(self, cid: str, eta, spreader, spreader_yaw: float) -> tuple[np.ndarray, tuple]:
         s = self.get(cid).support
@@ -302,9 +308,15 @@ class ContainerYard:
 
     def top_centre(self, cid: str, eta, spreader=None, spreader_yaw: float = 0.0) -> tuple[np.ndarray, float]:
         """(top-face centre (3,) m, heading of the box's x axis rad), world: where a spreader lands."""
-        p, q = self.world_pose(cid, eta, spreader, spreader_yaw)
-        R = quaternion_to_matrix(q)
-        return p + R @ np.array([0.0, 0.0, self.size[2]]), math.atan2(R[1, 0], R[0, 0])
+        eta = np.asarray(eta, float)
+        spreader = None if spreader is None else np.asarray(spreader, float)
+        poses = self._kept(eta, spreader, spreader_yaw)
+        kept = poses.get((_TOP, cid))
+        if kept is None:
+            p, q = self.world_pose(cid, eta, spreader, spreader_yaw)
+            R = quaternion_to_matrix(q)
+            kept = poses[(_TOP, cid)] = (p + R @ np.array([0.0, 0.0, self.size[2]]), math.atan2(R[1, 0], R[0, 0]))
+        return kept[0].copy(), kept[1]
 
     # -- slot queries ---------------------------------------------------------------------
     def _others_in(self, frame: str, eta, exclude, same_frame_only: bool = False):
