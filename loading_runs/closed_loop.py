@@ -61,18 +61,19 @@ class Trace:
     ballast: list = field(default_factory=list)     # kg, water moved to port (0 without ballast)
 
 
-def _decode(inputs: dict, data: dict, decoded: dict | None = None) -> dict:
+def _decode(inputs: dict, data: dict, decoded: dict | None = None, shared=frozenset()) -> dict:
     """Each input of ``inputs`` decoded from the tick's ``data`` (topic name -> bytes).
 
-    ``decoded`` (the tick's, topic and decoder -> value): what another node's inputs already
-    decoded from the same bytes with the same decoder is not decoded again; each node gets its
-    own copy of the value (new arrays and dicts, the same numbers), as its own decoder gives it
-    in the graph."""
-    if decoded is None:
-        return {name: decode(data[spec.name]) for name, (spec, decode) in inputs.items()}
+    ``decoded`` (the tick's, (topic, decoder) -> value) and ``shared`` (the (topic, decoder) pairs
+    that several nodes' inputs have): what another node decodes from the same bytes with the same
+    decoder is decoded once a tick, and each node gets its own copy of the value (new arrays and
+    dicts, the same numbers), as its own decoder gives it in the graph."""
     out = {}
     for name, (spec, decode) in inputs.items():
         key = (spec.name, decode)
+        if key not in shared:
+            out[name] = decode(data[spec.name])
+            continue
         value = decoded.get(key)
         if value is None:
             value = decoded[key] = decode(data[spec.name])
@@ -80,17 +81,31 @@ def _decode(inputs: dict, data: dict, decoded: dict | None = None) -> dict:
     return out
 
 
+def _own(v):
+    kind = type(v)
+    return v.copy() if kind is np.ndarray else dict(v) if kind is dict else v
+
+
 def _fresh(value):
-    """A copy of a decoded value whose arrays and dicts are new (numbers, str, tuples shared)."""
+    """A copy of a decoded value whose arrays and dicts (the value, or its fields) are new; the
+    numbers, str and tuples of str in it are shared (immutable)."""
     kind = type(value)
-    if kind is np.ndarray:
-        return value.copy()
-    if kind is dict:
-        return dict(value)
+    if kind is np.ndarray or kind is dict:
+        return _own(value)
     if isinstance(value, tuple):
-        items = [_fresh(v) for v in value]
+        items = [_own(v) for v in value]
         return kind._make(items) if hasattr(kind, "_fields") else kind(items)
     return value
+
+
+def _shared(*inputs: dict) -> frozenset:
+    """The (topic, decoder) pairs that more than one of these nodes' inputs have."""
+    seen, twice = set(), set()
+    for node in inputs:
+        for spec, decode in node.values():
+            key = (spec.name, decode)
+            (twice if key in seen else seen).add(key)
+    return frozenset(twice)
 
 
 class ClosedLoop:
@@ -122,6 +137,10 @@ class ClosedLoop:
         self.ballast = ballast_tick(scenario, self.profile, p, self.dt)     # None without ballast
         self.ballast_out = ballast_io.BallastOutputs()
         self.inputs = self.sim_tick.command_inputs
+        self._ballast_inputs = None if self.ballast is None else (
+            ballast_io.JOB_INPUTS if self.ballast.legs is not None else ballast_io.INPUTS)
+        self._shared = _shared(job_io.JOB_INPUTS if self.job else fsm_io.INPUTS, crane_io.INPUTS, winch_io.INPUTS,
+                               self._ballast_inputs or {})
         self.completion = Completion(scenario.duration, settle)
         self.record = record
         # the optional topics (markers, setpoints, errors) only when someone records them,
@@ -164,9 +183,9 @@ class ClosedLoop:
         t = ns_to_seconds(decode_stamp_ns(data[T.CRANE_TIP.name]))   # the tick's time as the nodes read it
         decoded = {}                    # topic and decoder -> value, this tick's (_decode)
         if self.job:
-            d = job_io.job_tick_inputs(self.fsm, t, _decode(job_io.JOB_INPUTS, data, decoded))
+            d = job_io.job_tick_inputs(self.fsm, t, _decode(job_io.JOB_INPUTS, data, decoded, self._shared))
         else:
-            d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data, decoded), self.target)
+            d = fsm_io.tick_inputs(self.fsm, t, _decode(fsm_io.INPUTS, data, decoded, self._shared), self.target)
         self.last_decision = d
         if tr is not None and (not tr.fsm_states or d.state != tr.fsm_states[-1]):
             tr.fsm_times.append(d.since)
@@ -176,15 +195,15 @@ class ClosedLoop:
         data.update({spec.name: b for spec, b in fsm_msgs if spec is T.FSM_STATUS})
         if self.completion.update(t, d.state, d.since):       # the launcher's stop request
             self._emit([(T.SIM_STOP, encode_time(self.completion.end_time))])
-        out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data, decoded), self.target)
+        out = crane_io.tick_inputs(self.crane, t, _decode(crane_io.INPUTS, data, decoded, self._shared), self.target)
         crane_msgs = self.crane_out.messages(t, out, self.crane.controller.trajectory, self.wanted)
-        winch_inputs = _decode(winch_io.INPUTS, data, decoded)
+        winch_inputs = _decode(winch_io.INPUTS, data, decoded, self._shared)
         rate, cmd = winch_io.tick_inputs(self.winch, t, winch_inputs, self.target)
         winch_msgs = self.winch_out.messages(t, rate, cmd, self.winch, winch_inputs["tip"], self.wanted)
         ballast_msgs = []
         if self.ballast is not None:
-            inputs = ballast_io.JOB_INPUTS if self.ballast.legs is not None else ballast_io.INPUTS
-            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(self.ballast, t, _decode(inputs, data, decoded)))
+            ballast_msgs = self.ballast_out.messages(t, ballast_io.tick_inputs(
+                self.ballast, t, _decode(self._ballast_inputs, data, decoded, self._shared)))
         self._emit(crane_msgs + winch_msgs + ballast_msgs)
         if sim.tick >= self.completion.last_tick(self.period_ns):   # the last tick is answered: the simulator finishes
             self._emit([self.sim_tick.finished_message({name: 0 for name in self.inputs})])
