@@ -54,7 +54,7 @@ def non_finite(values: Mapping[str, object]) -> list[str]:
         except (TypeError, ValueError):
             out.append(f"{name} is not numeric: {v!r}")
             continue
-        if not np.isfinite(arr).all():
+        if not all(map(math.isfinite, arr.ravel().tolist())):     # np.isfinite's test, cheaper on a few numbers
             out.append(f"non-finite {name}: {np.atleast_1d(arr).tolist()}")
     return out
 

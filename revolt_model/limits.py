@@ -44,7 +44,7 @@ def _as_rates(value) -> tuple[np.ndarray | None, str]:
         return None, f"joint-rate command {value!r} is not 3 numbers"
     if arr.shape != (3,):
         return None, f"joint-rate command has shape {arr.shape}, expected (3,)"
-    if not np.isfinite(arr).all():
+    if not all(map(math.isfinite, arr.tolist())):      # np.isfinite's test, cheaper on 3 numbers
         return None, f"joint-rate command is not finite: {arr.tolist()}"
     return arr, ""
 
@@ -123,11 +123,13 @@ def check_command(joint_rates, winch_speed, *, q, wire_length: float, dt: float,
         issues.append(CommandIssue("invalid", f"{why}; winch held (0 m/s)"))
         v = 0.0
 
-    rmax = np.asarray(limits.joint_rate_max, dtype=float)
-    clamped = np.clip(qd, -rmax, rmax)
-    for i in np.flatnonzero(clamped != qd):
-        issues.append(CommandIssue("rate_clamped", f"{JOINTS[i]} rate {qd[i]:.4g} rad/s clamped to {clamped[i]:.4g} rad/s"))
-    qd = clamped
+    # each rate within ±its limit (np.clip's selection, on the 3 floats: no arithmetic, the same numbers)
+    rates = qd.tolist()
+    clamped = [min(max(v, -float(r)), float(r)) for v, r in zip(rates, limits.joint_rate_max)]
+    for i, (v, c) in enumerate(zip(rates, clamped)):
+        if c != v:
+            issues.append(CommandIssue("rate_clamped", f"{JOINTS[i]} rate {v:.4g} rad/s clamped to {c:.4g} rad/s"))
+    qd = np.array(clamped)
 
     for i, (lo, hi) in ((1, limits.luff_range), (2, limits.knuckle_range)):
         low = (lo - q[i]) / dt if q[i] >= lo else 0.0     # outside: may only move back in
