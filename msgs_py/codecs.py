@@ -33,6 +33,7 @@ No rclpy, no generated message classes: usable without a ROS graph.
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Callable
 
@@ -487,7 +488,75 @@ def decode_point_xyz(data: bytes) -> np.ndarray:
     return decode_point_stamped(data).xyz
 
 
-_diagnostic_array = Reader("diagnostic_msgs/msg/DiagnosticArray", ("header.stamp", "status")).read
+_diagnostic_array_reader = Reader("diagnostic_msgs/msg/DiagnosticArray", ("header.stamp", "status")).read
+_LE_STAMP = struct.Struct("<iI").unpack_from
+_LE_U32 = struct.Struct("<I").unpack_from
+
+
+class _Misfit(Exception):
+    """The data does not fit the walk (the Reader then says why)."""
+
+
+def _text(data: bytes, off: int, end: int) -> tuple[str, int]:
+    off += -(off - 4) & 3                   # a length is 4-aligned (from the body's start)
+    if off + 4 > end:
+        raise _Misfit
+    n = _LE_U32(data, off)[0]
+    off += 4
+    if n == 0 or off + n > end:             # n counts the terminating NUL
+        raise _Misfit
+    return data[off:off + n - 1].decode(), off + n
+
+
+def _count(data: bytes, off: int, end: int) -> tuple[int, int]:
+    off += -(off - 4) & 3
+    if off + 4 > end:
+        raise _Misfit
+    n = _LE_U32(data, off)[0]
+    if n > end:                             # every element takes at least one byte
+        raise _Misfit
+    return n, off + 4
+
+
+def _walk_diagnostic_array(data: bytes):
+    """What the Reader reads of a little-endian ``DiagnosticArray``, walked string by string;
+    None where the data does not fit.  Its texts change length with the numbers in them (the
+    job's ``/fsm/status`` over a moving deck: nearly every tick a new length), and the Reader
+    compiles a read plan per shape of lengths, ~1 ms each."""
+    end = len(data)
+    if end < 12 or data[:2] != b"\x00\x01":
+        return None
+    try:
+        stamp = _LE_STAMP(data, 4)
+        _, off = _text(data, 12, end)       # frame_id
+        n, off = _count(data, off, end)
+        statuses = []
+        for _ in range(n):
+            if off + 1 > end:
+                raise _Misfit
+            level = data[off]
+            name, off = _text(data, off + 1, end)
+            message, off = _text(data, off, end)
+            hardware_id, off = _text(data, off, end)
+            m, off = _count(data, off, end)
+            values = []
+            for _ in range(m):
+                key, off = _text(data, off, end)
+                value, off = _text(data, off, end)
+                values.append((key, value))
+            statuses.append((level, name, message, hardware_id, tuple(values)))
+        return stamp, tuple(statuses)
+    except (_Misfit, UnicodeDecodeError):
+        return None
+
+
+def _diagnostic_array(data) -> tuple:
+    """((sec, nanosec), statuses) of ``DiagnosticArray`` bytes (as :class:`~msgs_py.cdr.Reader`
+    reads them; its errors for data that does not fit)."""
+    if type(data) is not bytes:
+        data = bytes(data)
+    out = _walk_diagnostic_array(data)
+    return out if out is not None else _diagnostic_array_reader(data)
 
 
 def decode_diagnostic_array(data: bytes) -> tuple[int, tuple]:
