@@ -149,7 +149,9 @@ def quaternion_to_matrix(q: ArrayLike) -> np.ndarray:
     arr = np.asarray(q, dtype=float)
     if arr.shape != (4,):
         raise RotationError(f"quaternion: expected shape (4,), got {arr.shape}")
-    x, y, z, w = arr / np.linalg.norm(q)
+    # np.linalg.norm's own sum (the dot product) and a correctly rounded sqrt; the products below
+    # on Python floats are the same IEEE operations as on NumPy scalars, without their overhead
+    x, y, z, w = (arr / math.sqrt(arr.dot(arr))).tolist()
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
