@@ -275,9 +275,9 @@ class ContainerYard:
     def _world_pose(self, cid: str, eta, spreader, spreader_yaw: float) -> tuple[np.ndarray, tuple]:
         s = self.get(cid).support
         if s.kind == SHIP:
-            eta = np.asarray(eta, float)
-            R = rot_zyx(eta[3], eta[4], eta[5])
-            q = quaternion_multiply(quaternion_from_rpy(eta[3], eta[4], eta[5]), _yaw_quaternion(s.pose[3]))
+            roll, pitch, yaw = eta[3:6].tolist()     # Python floats: the same numbers, cheaper calls
+            R = rot_zyx(roll, pitch, yaw)
+            q = quaternion_multiply(quaternion_from_rpy(roll, pitch, yaw), _yaw_quaternion(s.pose[3]))
             return eta[0:3] + R @ np.asarray(s.pose[0:3], float), q
         if s.kind == WORLD:
             return np.asarray(s.pose[0:3], float), _yaw_quaternion(s.pose[3])
