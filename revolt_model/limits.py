@@ -125,10 +125,10 @@ def check_command(joint_rates, winch_speed, *, q, wire_length: float, dt: float,
 
     # each rate within ±its limit (np.clip's selection, on the 3 floats: no arithmetic, the same numbers)
     rates = qd.tolist()
-    clamped = [min(max(v, -float(r)), float(r)) for v, r in zip(rates, limits.joint_rate_max)]
-    for i, (v, c) in enumerate(zip(rates, clamped)):
-        if c != v:
-            issues.append(CommandIssue("rate_clamped", f"{JOINTS[i]} rate {v:.4g} rad/s clamped to {c:.4g} rad/s"))
+    clamped = [min(max(rate, -float(r)), float(r)) for rate, r in zip(rates, limits.joint_rate_max)]
+    for i, (rate, c) in enumerate(zip(rates, clamped)):
+        if c != rate:
+            issues.append(CommandIssue("rate_clamped", f"{JOINTS[i]} rate {rate:.4g} rad/s clamped to {c:.4g} rad/s"))
     qd = np.array(clamped)
 
     for i, (lo, hi) in ((1, limits.luff_range), (2, limits.knuckle_range)):
