@@ -155,3 +155,21 @@ def test_unknown_and_duplicate_ids_are_refused():
         yard.get("X")
     with pytest.raises(ContainerError, match="frame must be one of"):
         yard.set_down("C1", "quay", (0, 0, 0, 0))
+
+
+def test_a_move_gives_new_world_poses_at_the_same_ship_pose():
+    """The yard keeps a tick's world poses (one η, spreader): a lift or a set-down at that same
+    pose gives the boxes' new poses, not the kept ones, and the kept ones are copies."""
+    yard = ContainerYard.from_poses(P, [("C1", 5000.0, SHIP, (5.0, -2.0, 0.0, 0.0))])
+    spreader = np.array([9.0, 1.0, 20.0])
+    before, _ = yard.world_pose("C1", ETA, spreader)
+    before[:] = 0.0                                   # the caller's copy: the yard's are untouched
+    np.testing.assert_allclose(yard.world_pose("C1", ETA, spreader)[0], ETA[0:3] + rot_zyx(*ETA[3:6]) @ [5.0, -2.0, 0.0],
+                               atol=1e-12)
+    yard.attach("C1", 0.0)
+    hooked, _ = yard.world_pose("C1", ETA, spreader)
+    np.testing.assert_allclose(hooked, spreader - [0.0, 0.0, 0.5 * P.spreader.height + H], atol=1e-12)
+    yard.set_down("C1", WORLD, (30.0, 4.0, QUAY_Z, 0.0))
+    np.testing.assert_allclose(yard.world_pose("C1", ETA, spreader)[0], [30.0, 4.0, QUAY_Z], atol=1e-12)
+    top, _ = yard.top_centre("C1", ETA, spreader)
+    np.testing.assert_allclose(top, [30.0, 4.0, QUAY_Z + H], atol=1e-12)

@@ -169,6 +169,45 @@ def test_diagnostic_array_bytes_and_decoding(t, sts):
         encode_diagnostic_array(t, [("LOUD", "x", "y", {})])
 
 
+def _spoiled(data: bytes, rng) -> bytes:
+    """``data`` cut short, with a few bytes changed, or with bytes added at its end."""
+    b = bytearray(data)
+    how = rng.random()
+    if how < 0.3:
+        return bytes(b[:rng.randrange(len(b))])
+    if how < 0.7:
+        for _ in range(rng.randint(1, 4)):
+            b[rng.randrange(4, len(b))] = rng.randrange(256)
+        return bytes(b)
+    return bytes(b) + bytes(rng.randrange(256) for _ in range(rng.randint(1, 9)))
+
+
+def test_diagnostic_arrays_decode_as_the_compiled_reader_reads_them():
+    """DiagnosticArray decoding walks its strings (no read plan compiled per length of the
+    status texts) and gives what the compiled Reader gives: job statuses whose texts have many
+    lengths, and the same cut short, changed or extended (the Reader's CodecError where it
+    raises one)."""
+    import random
+    reader = cdr.Reader("diagnostic_msgs/msg/DiagnosticArray", ("header.stamp", "status"))
+    rng = random.Random(7)
+    walked = 0
+    for _ in range(150):
+        job = {name: repr(rng.uniform(-50.0, 50.0)) if rng.random() < 0.7 else "" for name in JOB_VALUES}
+        status = encode_fsm_status(rng.uniform(0.0, 1e4), rng.choice(["STANDBY", "WIRE_CONTROL", "ÆØÅ"]),
+                                   "reason " * rng.randint(0, 5) + "é" * rng.randint(0, 3), rng.uniform(0.0, 900.0),
+                                   {"transport": True}, job if rng.random() < 0.8 else None)
+        for data in [status] + [_spoiled(status, rng) for _ in range(20)]:
+            try:
+                (sec, nanosec), want = reader.read(data)
+            except CodecError:
+                with pytest.raises(CodecError):
+                    decode_diagnostic_array(data)
+                continue
+            assert decode_diagnostic_array(data) == (sec * 10**9 + nanosec, want)
+            walked += codecs._walk_diagnostic_array(data) is not None
+    assert walked > 150          # the statuses themselves and the extended ones were walked
+
+
 @settings(max_examples=100, deadline=None)
 @given(times, st.lists(st.tuples(st.sampled_from(["crane", "winch"]), text, st.booleans(), st.integers(0, 10**6),
                                  doubles), max_size=2))
