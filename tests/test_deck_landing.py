@@ -34,6 +34,7 @@ class FakeDeck:
 errors = st.tuples(st.floats(-0.1, 0.1), st.floats(-0.1, 0.1), st.floats(-0.05, 1.2))
 
 
+@pytest.mark.slow       # 300 examples of up to 80 landing ticks (~5 s); make test runs it
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.tuples(errors, st.booleans()), min_size=1, max_size=80))
 def test_the_final_drop_starts_only_in_a_window_the_forecast_predicted(steps):
@@ -98,6 +99,7 @@ def test_guides_never_narrow_what_a_drop_may_take():
         replace(P, guided_abort_offset=0.5 * P.abort_offset)
 
 
+@pytest.mark.slow       # 500 examples through the twistlocks' rule (~4 s); make test runs it
 @settings(max_examples=500, deadline=None)
 @given(st.sampled_from(["UNLOCKED", "LOCKING", "LOCKED", "UNLOCKING"]), errors, st.floats(0.0, 1e5))
 def test_the_pins_are_never_asked_to_lock_a_misaligned_load_or_release_a_hanging_one(lock_phase, err, tension):

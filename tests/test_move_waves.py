@@ -39,6 +39,8 @@ def _run(name: str, seed: int = 1):
         gap = math.inf if h.surface is None else float(h.load_bottom()[2] - h.surface.top_world[2])
         rows.append((s.time, d.state, math.degrees(s.ship_pose[3]), s.wire_tension, s.hook_mass,
                      float(s.spreader_velocity[2]), vz_t, h.state.phase, h.state.phase == "LOCKED" and gap > 0.1))
+        if d.state == "HOLD":         # the move has failed (check_move asserts no HOLD): no need to step on
+            break
     return loop, rows
 
 
