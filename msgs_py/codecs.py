@@ -251,7 +251,8 @@ def decode_twistlock_cmd(data: bytes) -> str | None:
     for request, code in TWISTLOCK_REQUESTS.items():
         if v == code:
             return request
-    raise ConversionError(f"/spreader/twistlock_cmd: {v!r} is not 1 (lock), -1 (unlock) or 0")
+    raise ConversionError(f"/spreader/twistlock_cmd (JointState of {TWISTLOCK_JOINT!r}): position {v!r} is not "
+                          f"1 (lock), -1 (unlock) or 0")
 
 
 def encode_winch_length_ref(t: float, length: float, rate: float) -> bytes:
