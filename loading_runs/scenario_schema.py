@@ -34,7 +34,7 @@ from pydantic.fields import FieldInfo
 
 from revolt_model.berth import BerthLimits
 from revolt_model.simulation import HYDRODYNAMICS, MOORING
-from revolt_model.waves import SPECTRA, TP_MIN, SeaState
+from revolt_model.waves import GRAVITY, SPECTRA, TP_MIN, SeaState
 from revolt_model.wind import GUSTS, CurrentSpec, WindSpec
 
 # the enumerations, kept where code without pydantic reads them too
@@ -143,10 +143,8 @@ class Pulse(Block):
 Excitation = Annotated[Union[Sinusoid, Pulse], Field(discriminator="kind")]
 
 
-#: The steepest wave there is, H/λ (Michell 1893, the Stokes limit 0.142), and the gravity of its
-#: wavelength (m/s², model.yaml environment.gravity)
+#: The steepest wave there is, H/λ (Michell 1893, the Stokes limit 0.142)
 BREAKING_STEEPNESS = 1.0 / 7.0
-BREAKING_G = 9.81
 
 
 class SeaStateBlock(Block):
@@ -174,7 +172,7 @@ class SeaStateBlock(Block):
         if self.spectrum != "none":
             # no wave is steeper than the breaking limit H/λ = 1/7 (Michell 1893): hs over the
             # deep-water wavelength of tp, λ = g tp² / 2π, beyond it is no sea (Hs 30 m at Tp 7 s: 0.39)
-            wavelength = BREAKING_G * self.tp * self.tp / (2.0 * math.pi)     # inf for a huge tp, no overflow
+            wavelength = GRAVITY * self.tp * self.tp / (2.0 * math.pi)     # inf for a huge tp, no overflow
             if self.hs / wavelength > BREAKING_STEEPNESS:
                 raise FieldError(("hs",), f"{self.hs!r} m at tp {self.tp!r} s is steeper than breaking waves "
                                           f"(hs/λ = {self.hs / wavelength:.3f} > 1/7, λ = {wavelength:.1f} m the "

@@ -678,13 +678,11 @@ class Reader:
     first read walks the layout and compiles one ``struct`` format and one function that
     checks the length fields and builds the result; later reads of data of the same length
     and byte order replay the first of the plans kept for that length whose length fields
-    match (several shapes of one length: one type on several topics).  The values of the last
-    few distinct data read are kept: one message read by several subscribers (the headless loop
-    decodes each node's inputs from the same bytes) is walked once.  Malformed data raises
+    match (several shapes of one length: one type on several topics).  Malformed data raises
     :class:`~msgs_py.errors.CodecError`.
     """
 
-    __slots__ = ("type_name", "wanted", "_fields", "_plans", "_count", "_memo")
+    __slots__ = ("type_name", "wanted", "_fields", "_plans", "_count")
 
     _MAX_PLANS = 256                # data lengths kept: a status whose texts carry numbers (the job's
                                     # /fsm/status over a moving deck) meets ~100 lengths, and a
@@ -694,8 +692,6 @@ class Reader:
                                     # can have one length and different length fields, and texts of
                                     # different lengths can add up to one length
     _MAX_TOTAL = 2048               # plans kept in all (bounds the memory of a stream of new shapes)
-    _MEMO = 16                      # the last distinct data read and their values: the same bytes
-                                    # read again (one message, several subscribers) are not re-read
 
     def __init__(self, type_name: str, wanted: Sequence[str]) -> None:
         self.type_name = normalize_type_name(type_name)
@@ -708,23 +704,11 @@ class Reader:
         self._fields = fields[:max(picked) + 1] if picked else ()
         self._plans: dict[tuple[int, bytes], list] = {}
         self._count = 0                        # plans in self._plans
-        self._memo: dict[bytes, tuple] = {}    # data -> its values (immutable: numbers, str, tuples)
 
     def read(self, data: Union[bytes, bytearray, memoryview]) -> tuple:
         """The wanted values of ``data`` (CDR with its 4-byte encapsulation header)."""
         if not isinstance(data, bytes):
             data = bytes(data)
-        memo = self._memo
-        out = memo.get(data)
-        if out is not None:
-            return out
-        out = self._read(data)
-        if len(memo) >= self._MEMO:
-            memo.clear()
-        memo[data] = out
-        return out
-
-    def _read(self, data: bytes) -> tuple:
         key = (len(data), data[:2])
         plans = self._plans.get(key)
         try:

@@ -51,6 +51,7 @@ class LockstepNode(Node):
         self.target = None
         self.sync = StampSync(inputs)
         self._pending = None
+        self._malformed_seen: set[str] = set()     # the inputs a message could not be read on (said once each)
         self._target_sub = self.subscribe(T.LOADING_TARGET, self._on_target)
 
     def subscribe(self, spec, callback):
@@ -81,9 +82,8 @@ class LockstepNode(Node):
                                         qos_profile(spec), raw=True)
 
     def _malformed(self, topic: str, name: str, exc: Exception) -> None:
-        seen = self.__dict__.setdefault("_malformed_seen", set())
-        if name not in seen:
-            seen.add(name)
+        if name not in self._malformed_seen:
+            self._malformed_seen.add(name)
             self.get_logger().warning(f"{topic}: message ignored (input '{name}'): {exc}")
 
     def _on_target(self, msg) -> None:
