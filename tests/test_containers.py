@@ -159,7 +159,8 @@ def test_unknown_and_duplicate_ids_are_refused():
 
 def test_a_move_gives_new_world_poses_at_the_same_ship_pose():
     """The yard keeps a tick's world poses (one η, spreader): a lift or a set-down at that same
-    pose gives the boxes' new poses, not the kept ones, and the kept ones are copies."""
+    pose gives the boxes' new poses, not the kept ones, and the kept ones are copies.  Tolerance
+    1e-12 m: each pose is the same few products and sums of metre-sized floats (rounding, ~1e-15 m)."""
     yard = ContainerYard.from_poses(P, [("C1", 5000.0, SHIP, (5.0, -2.0, 0.0, 0.0))])
     spreader = np.array([9.0, 1.0, 20.0])
     before, _ = yard.world_pose("C1", ETA, spreader)
