@@ -98,8 +98,11 @@ def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, f
 
 def rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
     """Roll/pitch/yaw (rad) of one quaternion (floats, normalised first): the scalar path of
-    :func:`euler_from_quaternion`, plain ``math``."""
+    :func:`euler_from_quaternion`, plain ``math``.  A zero quaternion is no rotation: its angles
+    are NaN, as NumPy's 0/0 gives on the array path (a foreign publisher's message may carry one)."""
     n = math.sqrt(x * x + y * y + z * z + w * w)
+    if n == 0.0:
+        return (math.nan, math.nan, math.nan)
     x, y, z, w = x / n, y / n, z / n, w / n
     return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
             math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 from loading_runs.scenario import ScenarioError, load_scenario, scenario_document
 from loading_runs.sweep import SweepError, SweepSpec, validate
 
-from helpers.fuzz import FUZZ_DATABASE
+from helpers.fuzz import FUZZ_DATABASE, fuzz_seed
 
 #: ~25 ms a refused file, ~50 ms one that loads (a fresh file each): the file in ~10 s of CPU on
 #: this 2-core box; 5 s an example covers a loaded machine (the first load's caches are warmed below)
@@ -101,6 +101,7 @@ def _set(document, path, value):
 
 
 @pytest.mark.slow       # ~6 s: 120 files written and loaded
+@fuzz_seed
 @settings(FUZZ, max_examples=120)
 @given(path=st.sampled_from(PATHS), value=BAD)
 @example(path=("sea_state", "hs"), value=30.0)                  # Hs 30 m at Tp 7 s: beyond breaking waves
@@ -141,6 +142,7 @@ def test_the_absurd_values_are_refused(tmp_path, path, value, words):
     assert _names_the_field(str(exc.value), path) and words in str(exc.value), str(exc.value)
 
 
+@fuzz_seed
 @settings(FUZZ, max_examples=40)
 @given(path=st.sampled_from([p for p in PATHS if isinstance(p[-1], str)]))
 def test_a_removed_key_loads_with_its_default_or_is_an_error_naming_it(tmp_path_factory, path):
@@ -155,6 +157,7 @@ def test_a_removed_key_loads_with_its_default_or_is_an_error_naming_it(tmp_path_
         assert _names_the_field(str(exc), path) or ("is missing" in str(exc) and path[-1] in str(exc)), str(exc)
 
 
+@fuzz_seed
 @FUZZ
 @given(block=st.sampled_from([()] + [p for p in PATHS if isinstance(_get(BASE, p), dict)]),
        key=st.text(st.characters(codec="ascii", categories=("Ll",)), min_size=1, max_size=8))
@@ -176,6 +179,7 @@ _move = st.fixed_dictionaries({"container": st.sampled_from(["C1", "C2", "C3", "
                               optional={"yaw": BAD})
 
 
+@fuzz_seed
 @FUZZ
 @given(job=st.one_of(st.lists(_move, max_size=4), BAD))
 def test_any_job_list_loads_or_is_one_error_naming_the_move(tmp_path_factory, job):
@@ -198,6 +202,7 @@ _axis_key = st.sampled_from(["sea_state.hs", "sea_state.tp", "sea_state.heading"
                              "initial.wire_length"])
 
 
+@fuzz_seed
 @settings(FUZZ, max_examples=30)
 @given(axes=st.lists(st.tuples(_axis_key, st.lists(_axis_value, min_size=1, max_size=2, unique_by=repr)),
                      min_size=1, max_size=2, unique_by=lambda a: a[0]),

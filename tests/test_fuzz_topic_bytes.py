@@ -29,7 +29,7 @@ from msgs_py.errors import MsgsError
 from msgs_py.ros import messages
 from winch_node.tick import INPUTS as WINCH_INPUTS
 
-from helpers.fuzz import FUZZ_DATABASE
+from helpers.fuzz import FUZZ_DATABASE, fuzz_seed
 
 #: 600 malformations over the ~20 decoders: the file in ~10 s on this 2-core box (most of it
 #: hypothesis' own generation); 1 s an example is far beyond the ~1 ms one takes
@@ -124,6 +124,7 @@ def _names_the_message(exc: MsgsError, topic: str) -> bool:
         or ("joint state" in text and "names" in text)
 
 
+@fuzz_seed
 @FUZZ
 @given(data=st.data())
 def test_a_malformed_message_is_a_value_or_an_error_naming_its_type(data):
@@ -136,6 +137,7 @@ def test_a_malformed_message_is_a_value_or_an_error_naming_its_type(data):
         assert _names_the_message(exc, topic), f"{node}'s {name} input ({topic}): {exc}"
 
 
+@fuzz_seed
 @settings(FUZZ, max_examples=200)
 @given(data=st.data())
 def test_any_numbers_in_a_well_formed_message_decode(data):
@@ -153,6 +155,7 @@ def sim_tick():
     return SimTick(Simulation(load_params()), load_scenario("integrated"))
 
 
+@fuzz_seed
 @settings(FUZZ, max_examples=200)
 @given(rates=vec3, speed=floats)
 def test_nan_or_huge_commands_reach_the_plant_as_a_reported_issue_never_an_exception(sim_tick, rates, speed):
@@ -177,6 +180,7 @@ def test_nan_or_huge_commands_reach_the_plant_as_a_reported_issue_never_an_excep
     assert np.all(np.isfinite(sim_tick.sim.state))
 
 
+@fuzz_seed
 @settings(FUZZ, max_examples=300)
 @given(data=st.data())
 def test_a_controller_node_ignores_a_malformed_message_and_says_so_never_dies_of_it(data):

@@ -59,3 +59,11 @@ def test_scalar_and_array_quaternion_paths_agree():
         np.testing.assert_allclose(quaternion_from_euler(rpy[i]), q[i], atol=1e-16)
         np.testing.assert_allclose(quaternion_from_euler(tuple(rpy[i])), q[i], atol=1e-16)
         np.testing.assert_allclose(euler_from_quaternion(list(q[i])), rpy[i], atol=1e-14)
+
+
+def test_a_zero_quaternion_has_nan_angles_on_both_paths():
+    """A zero quaternion is no rotation (a foreign publisher may send one): NaN angles, on the
+    scalar path as on the array path, never a ZeroDivisionError; the FSM holds on NaN."""
+    assert all(math.isnan(v) for v in euler_from_quaternion([0.0, 0.0, 0.0, 0.0]))
+    with np.errstate(invalid="ignore"):
+        assert np.isnan(euler_from_quaternion(np.zeros((2, 4)))).all()
