@@ -33,6 +33,7 @@ class SwayControlParams:
     min_pendulum_length: float  # m, lower bound on ℓ in ω0 = sqrt(g / ℓ) (bounds the gain)
     ship_feedforward: str       # one of SHIP_FEEDFORWARD: joints cancel the ship-induced tip velocity
     offset_time_constant: float = 0.0   # s, low-pass of the load's hanging offset (improved; 0 = off)
+    deck_velocity_gain: float = 0.0     # 1/s, k_v: the load's velocity relative to a deck target damped in the lean
 
     def __post_init__(self):
         if self.ship_feedforward not in SHIP_FEEDFORWARD:
@@ -46,6 +47,8 @@ class SwayControlParams:
             raise ValueError(f"sway_control.min_pendulum_length must be > 0 m, got {self.min_pendulum_length!r}")
         if not (math.isfinite(self.offset_time_constant) and self.offset_time_constant >= 0.0):
             raise ValueError(f"sway_control.offset_time_constant must be >= 0 s, got {self.offset_time_constant!r}")
+        if not (math.isfinite(self.deck_velocity_gain) and self.deck_velocity_gain >= 0.0):
+            raise ValueError(f"sway_control.deck_velocity_gain must be >= 0 1/s, got {self.deck_velocity_gain!r}")
 
 
 @dataclass(frozen=True)

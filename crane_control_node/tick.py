@@ -128,9 +128,10 @@ class CraneTick:
     def tick(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
              target, payload_mass: float = 0.0, duration: float | None = None, spreader_yaw: float = 0.0,
              spreader_yaw_rate: float = 0.0, slot=None, move: int | None = None,
-             target_frame: str | None = None) -> CraneTickOutput:
+             target_frame: str | None = None, spreader_velocity=None) -> CraneTickOutput:
         """``spreader_yaw`` (rad, world) and ``spreader_yaw_rate`` (rad/s): measured, read only
-        in a run with the rotator; ``payload_mass`` (kg) and ``duration`` (s): a job's locked box and
+        in a run with the rotator; ``spreader_velocity`` (m/s, world, ``/spreader/odom``'s twist;
+        None: not measured): read over a deck target (:meth:`_deck_motion`); ``payload_mass`` (kg) and ``duration`` (s): a job's locked box and
         its leg's paced transport, from ``/fsm/status``; ``slot`` ((yaw rad, frame) or None): a job
         leg's slot yaw, from ``/fsm/status``, instead of the scenario's ``rotator``; ``move``: the
         job's move, from ``/fsm/status`` (picks its leg's time law); ``target_frame`` ('world' |
@@ -143,7 +144,7 @@ class CraneTick:
             self.predictor.update(t, eta)
         out = self._crane(t, state=state, since=since, enabled=enabled, eta=eta, nu=nu, q=q, spreader=spreader,
                           target=target, payload_mass=payload_mass, duration=duration, move=move,
-                          target_frame=target_frame)
+                          target_frame=target_frame, spreader_velocity=spreader_velocity)
         if self.rotator is None:
             return out
         return self._with_rotator(out, state, eta, nu, target, spreader_yaw, spreader_yaw_rate,
@@ -186,7 +187,7 @@ class CraneTick:
             return None
         return step / self.dt
 
-    def _deck_motion(self, target, eta, nu, tip, spreader, hanging: bool):
+    def _deck_motion(self, target, eta, nu, tip, spreader, hanging: bool, spreader_velocity=None):
         """The deck target's motion from the measured ship pose η and twist ν (``/revolt/odom``;
         DESIGN §9: measured signals only): (setpoint velocity m/s, pendulum reference m), world.
 
@@ -199,7 +200,14 @@ class CraneTick:
         small-angle pendulum p̈ = −(g/ℓ)(p − p_tip) solved for the tip: p_tip = p + (ℓ/g) p̈, exact for
         any motion, the flat-output form of the pendulum).  That d is the sway loop's reference (it
         damps the swing about it) and the tip's setpoint moves by −d; the setpoint velocity is
-        v plus the rate of that shift.  Landed or locked (not ``hanging``) the tip just follows v."""
+        v plus the rate of that shift.  Landed or locked (not ``hanging``) the tip just follows v.
+
+        The forecast acceleration is a quarter second late at the sea's peak, and a 14 m pendulum
+        swings near that period: so the lean also damps the load's measured velocity relative to
+        the point, d += (ℓ/g) k_v (v_load − v) (``sway_control.deck_velocity_gain``), the
+        flat-output lean of a load asked to close that velocity at k_v.  The tip's setpoint
+        velocity does not carry this term's rate (measured velocities step at the moored hull's
+        fender knocks: their rate fed forward drove the load a metre off)."""
         eta = np.asarray(eta, float)
         nu = np.asarray(nu, float)
         p = np.asarray(target, float)
@@ -235,11 +243,17 @@ class CraneTick:
             d[0:2] = -smoothstep(weight, 1.0) * (ell / self.model_params.environment.gravity) * a[0:2]
         shift_rate = np.zeros(3) if last is None else (last[2] - d) / self.dt
         self._deck = (v, a, d, p, weight)
+        k_v = self.params.sway_control.deck_velocity_gain
+        if weight > 0.0 and k_v > 0.0 and spreader_velocity is not None:
+            v_rel = np.asarray(spreader_velocity, float) - v
+            if math.isfinite(v_rel[0]) and math.isfinite(v_rel[1]):
+                lean = smoothstep(weight, 1.0) * (ell / self.model_params.environment.gravity) * k_v
+                return v + shift_rate, d + np.array([lean * v_rel[0], lean * v_rel[1], 0.0])
         return v + shift_rate, d
 
     def _crane(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
                target, payload_mass: float = 0.0, duration: float | None = None,
-               move: int | None = None, target_frame: str | None = None) -> CraneTickOutput:
+               move: int | None = None, target_frame: str | None = None, spreader_velocity=None) -> CraneTickOutput:
         eta = np.asarray(eta, float)
         q = np.asarray(q, float)
         R = rot_zyx(eta[3], eta[4], eta[5])
@@ -254,7 +268,8 @@ class CraneTick:
             if state not in HOISTING:
                 load_error = np.asarray(spreader, float) - np.asarray(target, float)
             setpoint_velocity, load_reference = self._deck_motion(target, eta, nu, tip, spreader,
-                                                                  hanging=bool(enabled.get("sway")))
+                                                                  hanging=bool(enabled.get("sway")),
+                                                                  spreader_velocity=spreader_velocity)
         else:
             self._deck = None
         if enabled.get("transport") and since != self._transport_since:
@@ -300,7 +315,8 @@ def tick_inputs(logic: CraneTick, t: float, inputs: dict, target) -> CraneTickOu
                       q=inputs["joints"].position, spreader=spreader.position, target=status_target(fsm, target),
                       payload_mass=status_payload(fsm, logic.spreader_mass), duration=status_duration(fsm),
                       spreader_yaw=float(spreader.rpy[2]), spreader_yaw_rate=float(spreader.angular[2]),
-                      slot=status_slot(fsm), move=status_move(fsm), target_frame=status_target_frame(fsm))
+                      slot=status_slot(fsm), move=status_move(fsm), target_frame=status_target_frame(fsm),
+                      spreader_velocity=spreader.linear)
 
 
 class CraneOutputs:

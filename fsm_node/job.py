@@ -42,6 +42,7 @@ import numpy as np
 from msgs_py import topics as T
 from msgs_py.codecs import (decode_pose_array, decode_twistlock_state, encode_pose_array, encode_twistlock_cmd,
                             encode_vector3_stamped)
+from revolt_model.containers import on_deck as in_deck_slot
 from revolt_model.rotations import quaternion_to_matrix, rot_zyx
 
 from .fsm import State
@@ -140,7 +141,7 @@ class JobTick:
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
         self._target_body: np.ndarray | None = None   # m, ship frame: the same point, for a leg on deck
-        self._guided = False     # this leg's target carries guides (flippers on a box's top, a stack's cones)
+        self._guided = False     # this leg's target carries guides (flippers on a box's top, a stack's or deck slot's cones)
         self.slot: tuple | None = None          # (yaw rad, frame): the leg's slot yaw (latched for the leg)
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
         self._last_offset = None                # (t, load − target xy) of the last tick aligning
@@ -189,7 +190,8 @@ class JobTick:
                 bottom = np.asarray(eta[0:3], float) + R @ bottom
         target = bottom + up
         if self.target is None:             # a new leg: whether its target has guides stays so for the leg
-            self._guided = self.leg == PICK or self._stacked(bottom, poses, mv)
+            self._guided = (self.leg == PICK or self._stacked(bottom, poses, mv)
+                            or in_deck_slot(mv.position, mv.frame))
         on_deck = (mv.pick_frame if self.leg == PICK else mv.frame) == "ship"
         self._target_body = R.T @ (target - np.asarray(eta[0:3], float)) if on_deck else None
         return target
@@ -197,8 +199,9 @@ class JobTick:
     @staticmethod
     def _stacked(bottom, poses, mv: Move) -> bool:
         """The destination's bottom ``bottom`` (world, m) is another container's top: a box set
-        down on a stack is caught by its castings' cones and guides (docs/guides.md); one set on
-        the open deck or the quay is not.  Within 10 cm vertically and 0.5 m horizontally (a
+        down on a stack is caught by its castings' cones and guides (docs/guides.md), as one set
+        in a deck slot is by the deck's (:func:`~revolt_model.containers.on_deck`); one set on
+        the quay is not.  Within 10 cm vertically and 0.5 m horizontally (a
         slot's position, not the landing's accuracy)."""
         for j, pose in enumerate(poses):
             if j == mv.index:

@@ -46,6 +46,44 @@ _TOP = "top"                    # the kept poses' key of a top-face centre (next
 _F64 = struct.Struct("<d")      # a float's exact bits (signed zeros apart) for the kept poses' key
 
 
+#: m: a ship-frame pose whose bottom is this close to the deck (the body frame's z = 0) stands on
+#: the open deck, in one of its slots (a box's height, 2.59 m, puts one on another far beyond it)
+DECK_HEIGHT_TOLERANCE = 0.10
+#: m: two deck places this close (centre to centre) are one slot (a slot's place, not a landing's accuracy)
+SLOT_MERGE_DISTANCE = 0.5
+
+
+@dataclass(frozen=True)
+class DeckSlot:
+    """A container slot on the ship's open deck: its centre ``x``, ``y`` (m) and heading ``yaw``
+    (rad) in the body frame.  Its four corners carry the deck's fittings, a stacking cone in
+    each corner casting's place under a flared landing guide (model.yaml ``guides``, ``slot_*``;
+    docs/guides.md): a locked box lowered onto it is caught and aligned by them."""
+    x: float
+    y: float
+    yaw: float
+
+
+def on_deck(position, frame: str) -> bool:
+    """A bottom-face pose ``position`` (m) in ``frame`` stands on the ship's open deck, in a slot."""
+    return frame == SHIP and abs(float(position[2])) <= DECK_HEIGHT_TOLERANCE
+
+
+def deck_slots(places: Iterable[tuple]) -> tuple[DeckSlot, ...]:
+    """The ship's deck slots: every place of ``places`` — (bottom-face position m, yaw rad,
+    frame) of the run's boxes and of its job's destinations — that is :func:`on_deck`, once.
+    Boxes are stowed on a ship's deck only where it has fittings, so the places its containers
+    stand on and are taken to are its slots (a scenario names no others)."""
+    slots: list[DeckSlot] = []
+    for position, yaw, frame in places:
+        if not on_deck(position, frame):
+            continue
+        x, y = float(position[0]), float(position[1])
+        if all(math.hypot(x - s.x, y - s.y) > SLOT_MERGE_DISTANCE for s in slots):
+            slots.append(DeckSlot(x, y, float(yaw)))
+    return tuple(slots)
+
+
 class ContainerError(ValueError):
     """A container operation that the yard's state does not allow (unknown id, a box under another, ...)."""
 

@@ -31,8 +31,10 @@ axis (0 rad), and a locked box hangs squared to it (yaw 0 in the world), as befo
 
 The kernel's contact box is the surface's box at its heading in its frame.  A container's top
 has corner guides (the empty spreader's flippers catch its corners; a locked box landing on it is
-caught by its castings' cones and guides, model.yaml ``guides``, docs/guides.md); the open deck
-and the quay deck have none.
+caught by its castings' cones and guides, model.yaml ``guides``, docs/guides.md), and so has a
+slot of the ship's deck (:class:`~.containers.DeckSlot`: its cones and landing guides catch a
+locked box lowered within their reach, the capture plus the guide's top); the rest of the open
+deck and the quay deck have none.
 """
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .containers import HOOK, SHIP, WORLD, ContainerError, ContainerYard, wrap_angle as _wrap
+from .containers import HOOK, SHIP, WORLD, ContainerError, ContainerYard, DeckSlot, wrap_angle as _wrap
 from .rotations import rot_zyx
 from .twistlocks import LOCKED, LOCKING, UNLOCKED, UNLOCKING, TwistlockState, Twistlocks, Update, sense
 
@@ -62,15 +64,18 @@ class Surface:
     yaw: float                 # rad, the box's heading in the world (0 for deck and quay)
     size: tuple                # m, (length, width) of the contact box along its own axes
     heading: float = 0.0       # rad, the box's heading in ``frame`` (about its z)
-    guides: bool = False       # its corners carry guides (a container's top)
+    guides: bool = False       # its corners carry guides (a container's top, a deck slot)
 
 
 class LoadHandling:
     """The containers of a run (``yard``) handled by ``sim``'s spreader; see the module docstring."""
 
-    def __init__(self, sim, yard: ContainerYard):
+    def __init__(self, sim, yard: ContainerYard, deck_slots: tuple[DeckSlot, ...] = ()):
+        """``deck_slots``: the ship's deck slots (:func:`~.containers.deck_slots`), whose guides
+        catch a locked box landing on the deck."""
         self.sim = sim
         self.yard = yard
+        self.deck_slots = tuple(deck_slots)
         self.params = sim.params
         self.interlock = Twistlocks(self.params.twistlocks)
         self.state = TwistlockState()
@@ -115,8 +120,14 @@ class LoadHandling:
         body = R.T @ (bottom - eta[0:3])
         ship = self.params.ship
         if abs(body[0]) <= 0.5 * ship.length and abs(body[1]) <= 0.5 * ship.beam:
-            top = np.array([body[0], body[1], 0.0])
-            consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, 0.0, (L, W)))
+            slot = self._slot_under(body)
+            if slot is None:
+                top = np.array([body[0], body[1], 0.0])
+                consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, 0.0, (L, W)))
+            else:
+                top = np.array([slot.x, slot.y, 0.0])
+                consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, _wrap(float(eta[5]) + slot.yaw), (L, W),
+                                 slot.yaw, True))
         c = self.params.containers
         if bottom[1] >= c.quay_edge_y:
             top = np.array([bottom[0], bottom[1], c.quay_deck_height])
@@ -138,6 +149,22 @@ class LoadHandling:
                 top = np.asarray(top_w, float).copy()
                 heading = yaw
             consider(Surface(CONTAINER, k.id, frame, top, np.asarray(top_w, float), yaw, (L, W), heading, True))
+        return best
+
+    def _slot_under(self, body) -> DeckSlot | None:
+        """The deck slot whose guides reach the load's bottom centre at ``body`` (m, the body
+        frame): within the guides' capture plus their top's width of the slot's centre, along and
+        across it (a corner beyond the capture lands on a guide's top, docs/guides.md; further off
+        the box misses the slot and stands on the open deck beside it), the nearest."""
+        g = self.params.guides
+        reach = g.slot_capture + g.slot_tip_width
+        best, best_d = None, math.inf
+        for slot in self.deck_slots:
+            dx, dy = float(body[0]) - slot.x, float(body[1]) - slot.y
+            c, s = math.cos(slot.yaw), math.sin(slot.yaw)
+            u, v = c * dx + s * dy, -s * dx + c * dy
+            if abs(u) <= reach and abs(v) <= reach and math.hypot(u, v) < best_d:
+                best, best_d = slot, math.hypot(u, v)
         return best
 
     # -- the tick ------------------------------------------------------------------------

@@ -42,7 +42,7 @@ from msgs_py.records import WatchdogEntry
 
 from revolt_model import Simulation
 from revolt_model.berth import BerthLimits, BerthMonitor
-from revolt_model.containers import ContainerYard
+from revolt_model.containers import ContainerYard, deck_slots
 from revolt_model.handling import LoadHandling
 from .visualization import container_boxes, scene
 
@@ -108,7 +108,8 @@ class SimTick:
         self.ballast = getattr(sim, "ballast", None) is not None
         self.yard = container_yard(sim.params, getattr(scenario, "containers", ()))
         # the loading job: the plant handles the containers (model/handling.py)
-        self.handling = LoadHandling(sim, self.yard) if getattr(scenario, "job", ()) and self.yard else None
+        self.handling = LoadHandling(sim, self.yard, run_deck_slots(scenario)) \
+            if getattr(scenario, "job", ()) and self.yard else None
         #: the run has the spreader rotator (its yaw in /spreader/odom, its torque in /crane/joint_rate_cmd)
         self.rotator = getattr(sim, "yaw_plant", None) is not None
         #: a moored run's berth limits, checked every tick (None without a mooring)
@@ -253,3 +254,10 @@ def container_yard(params, containers) -> ContainerYard | None:
     if not containers:
         return None
     return ContainerYard.from_poses(params, [(c.id, c.mass, c.frame, (*c.position, c.yaw)) for c in containers])
+
+
+def run_deck_slots(scenario) -> tuple:
+    """The ship's deck slots of a job run (:func:`revolt_model.containers.deck_slots`): where its
+    ``containers`` stand on the deck and where its ``job`` takes boxes onto it."""
+    return deck_slots([(c.position, c.yaw, c.frame) for c in getattr(scenario, "containers", ())]
+                      + [(m.position, m.yaw, m.frame) for m in getattr(scenario, "job", ())])

@@ -154,3 +154,71 @@ def test_without_the_guides_the_same_landing_stays_off():
     # the box hangs under the tip, so it is off the slot by minus the slot's offset
     assert abs(along + 0.05) < 0.01 and abs(across + 0.03) < 0.01, (along, across)
     assert abs(math.degrees(e) + 1.5) < 0.1, math.degrees(e)
+
+
+def _deck_slot_set_down(deck_slots):
+    """Through the load handling (LoadHandling, as a job run's simulator): lock C1 where it stands
+    on the deck under the tip, hoist it 1.5 m (clear of the guides' 0.37 m), lower it back and
+    unlock.  ``deck_slots``: the ship's slots (DeckSlot); returns C1's pose on deck afterwards (x, y m, yaw
+    rad, the body frame) and the handling."""
+    sim = Simulation(P, joints=OVER_DECK, wire_length=5.0, fixed_ship=True, rotator=True)
+    tip = _tip()
+    yard = ContainerYard.from_poses(P, [("C1", 5000.0, "ship", (float(tip[0]), float(tip[1]), 0.0, 0.0))])
+    h = LoadHandling(sim, yard, deck_slots)
+    phase, since = "lower", None
+    while sim.time < 120.0 and phase != "done":
+        t, req, pay = sim.time, None, 0.0
+        if phase == "lower":
+            pay = 0.2
+            if sim.wire_tension < 5000.0:
+                since = since if since is not None else t
+                if t - since > 3.0:
+                    phase = "lock"
+        elif phase == "lock":
+            req = "lock"
+            if h.phase == "LOCKED":
+                phase, since = "hoist", t
+        elif phase == "hoist":
+            pay = -0.2
+            if t - since > 7.5:
+                phase, since = "down", t
+        elif phase == "down":
+            req, pay = None, 0.1
+            if sim.contact_force > 0.5 * float(sim._P[K.P_MS]) * P.environment.gravity and since < t - 20.0:
+                phase = "unlock"
+        elif phase == "unlock":
+            req = "unlock"
+            if h.phase == "UNLOCKED":
+                phase = "done"
+        h.update(t, req)
+        sim.step(winch_speed=pay)
+    frame, pose = yard.pose_in_frame("C1")
+    assert frame == "ship", frame
+    return pose, h
+
+
+def test_a_box_set_down_a_few_centimetres_off_a_deck_slot_is_aligned_by_its_guides():
+    """A deck slot's cones and landing guides (the ship's slots, LoadHandling's ``deck_slots``)
+    catch a locked box lowered 5 and 3 cm and 1 deg off it: it is set down within the twistlocks'
+    ±2 cm / ±1 deg of the slot by the contact forces alone; on the open deck (no slots) the same
+    box stays where it touched down (within 1 cm of the tip's plumb line: the wire's pull)."""
+    from revolt_model.containers import DeckSlot
+    tip = _tip()
+    slot = DeckSlot(float(tip[0]) + 0.05, float(tip[1]) + 0.03, math.radians(1.0))
+    pose, h = _deck_slot_set_down((slot,))
+    assert h.phase == "UNLOCKED" and any("set C1 down on the deck" in e for _, e in h.events), h.events
+    assert abs(pose[0] - slot.x) <= TOL.horizontal_tolerance and abs(pose[1] - slot.y) <= TOL.horizontal_tolerance, pose
+    assert abs(math.degrees(math.remainder(pose[3] - slot.yaw, math.pi))) <= TOL.yaw_tolerance, pose
+    bare, _ = _deck_slot_set_down(())
+    assert abs(bare[0] - float(tip[0])) < 0.01 and abs(bare[1] - float(tip[1])) < 0.01, bare
+
+
+def test_the_deck_slots_are_the_places_boxes_stand_on_and_are_taken_to_on_deck():
+    """``deck_slots``: ship-frame places on the deck, once each; a place on a box (2.59 m up) or on
+    the quay (the world frame) is no deck slot."""
+    from revolt_model.containers import deck_slots, on_deck
+    places = [((-10.0, 0.0, 0.0), 0.0, "ship"), ((-10.2, 0.1, 0.0), 0.0, "ship"),   # one slot, twice
+              ((3.0, 0.0, 0.0), 0.1, "ship"), ((3.0, 0.0, 2.591), 0.0, "ship"), ((-7.0, 10.5, 5.1), 0.0, "world")]
+    slots = deck_slots(places)
+    assert [(s.x, s.y, s.yaw) for s in slots] == [(-10.0, 0.0, 0.0), (3.0, 0.0, 0.1)]
+    assert on_deck((3.0, 0.0, 0.05), "ship") and not on_deck((3.0, 0.0, 0.0), "world")

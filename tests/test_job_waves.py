@@ -1,8 +1,9 @@
-"""The whole unloading job in a real sea: ``job_unload_3_waves`` (job_unload_3's boxes, job,
-ballast and rotator in integrated_waves' JONSWAP Hs 1 m / Tp 7 s beam sea, 8 m/s wind, 0.3 m/s
-current, moored at the quay), headless, against tests/test_job.py's bounds.  Each pick from the
-rolling deck is landed by the hover, the predicted quiet window and the controlled drop
-(fsm_node.landing, docs/landing.md); each set-down is on a fixed quay slot."""
+"""The whole job in a real sea, both ways: ``job_unload_3_waves`` and ``job_load_3_waves``
+(job_unload_3's and job_load_3's boxes, job, ballast and rotator in integrated_waves' JONSWAP
+Hs 1 m / Tp 7 s beam sea, 8 m/s wind, 0.3 m/s current, moored at the quay), headless, against
+tests/test_job.py's bounds.  Each landing on the rolling deck (a pick off it, a set-down in a deck
+slot) is made by the hover, the predicted quiet window and the controlled drop (fsm_node.landing,
+docs/landing.md); each quay end is a fixed slot."""
 from __future__ import annotations
 
 import math
@@ -14,11 +15,12 @@ from loading_runs.scenario import load_scenario
 
 from helpers.jobs import IMPACT_MAX, LANDING_MAX, TENSION_FACTOR_MAX, YAW_MAX
 
-pytestmark = pytest.mark.slow          # the whole job, ~940 s of sim time: ~2 min of wall time
+pytestmark = pytest.mark.slow          # the whole job, ~900-1100 s of sim time: 2-4 min of wall time each
 
 
-def test_job_unload_3_in_integrated_waves_sea_moves_every_box_within_the_jobs_bounds():
-    sc = load_scenario("job_unload_3_waves")
+@pytest.mark.parametrize("name", ["job_unload_3_waves", "job_load_3_waves"])
+def test_the_whole_job_in_integrated_waves_sea_moves_every_box_within_the_jobs_bounds(name):
+    sc = load_scenario(name)
     assert sc.sea_state is not None and sc.mooring == "quay" and sc.rotator is not None
     loop = ClosedLoop(sc)
     held = None

@@ -99,16 +99,7 @@ def check_move(loop, rows, s) -> list[str]:
     return lines
 
 
-#: Not met yet (strict: the suite fails on the day one passes, so its mark comes off).  Measured, seed 1:
-#: the quay pick locks and the loaded box hovers 0.50 m over its deck slot, but the hanging box sways
-#: across the ship about the rolling slot with sigma 11-17 cm (along it 1 cm): each drop starts within
-#: 1 cm of the slot at a turning of that swing and the box is 4 cm off within ~2 s of the 3.3 s drop,
-#: so it lifts back to the hover (the open deck has no guides to catch it) and the third holds.
-NOT_YET = pytest.mark.xfail(strict=True, reason="the loaded box's sway across the ship over its deck slot "
-                                               "(sigma 11-17 cm) takes every drop beyond its 4 cm abort")
-
-
-@pytest.mark.parametrize("name", ["move_unload_waves", pytest.param("move_load_waves", marks=NOT_YET)])
+@pytest.mark.parametrize("name", ["move_unload_waves", "move_load_waves"])
 def test_one_move_between_the_rolling_deck_and_the_quay_lands_within_the_bounds(name):
     """Seed 1: the box within 3 cm and 1 deg of its slot (a deck slot in the ship's frame), the
     touchdowns at most 0.3 m/s relative to the surface, the peak tension within 1.5 x the static
