@@ -34,7 +34,7 @@ from pydantic.fields import FieldInfo
 
 from revolt_model.berth import BerthLimits
 from revolt_model.simulation import HYDRODYNAMICS, MOORING
-from revolt_model.waves import GRAVITY, SPECTRA, TP_MIN, SeaState
+from revolt_model.waves import COMPONENTS_MAX, GRAVITY, SEED_MAX, SPECTRA, TP_MAX, TP_MIN, SeaState
 from revolt_model.wind import GUSTS, CurrentSpec, WindSpec
 
 # the enumerations, kept where code without pydantic reads them too
@@ -65,6 +65,27 @@ Bool = Annotated[bool, Field(strict=True)]
 PosOrInf = Annotated[float, Field(strict=True, allow_inf_nan=True, gt=0)]
 Vec3 = Annotated[list[Num], Field(min_length=3, max_length=3)]
 Vec4 = Annotated[list[Num], Field(min_length=4, max_length=4)]
+
+# --- upper bounds: what a run can build and finish -------------------------------------------
+
+#: s, the longest run (``duration``, ``start_time``): a bag grows ~45 KiB a simulated second
+#: (integrated: 1.8 MiB for 41.5 s) and the summary keeps every tick's series, so a day is
+#: ~3.8 GiB of bag and 4.3 million ticks; the 3-hour short-term sea state of offshore practice
+#: fits eight times, a loading job takes minutes.
+DURATION_MAX = 86_400.0
+#: The most containers: the load-time checks are pairwise (each box against every other, on
+#: its support and for overlaps), 1000 boxes took 6.6 s to load on this 2-core machine and the
+#: time grows as the square (10^4: ~11 min); ReVolt's deck (56.8 × 14.5 m) holds ~55 20 ft
+#: footprints a tier, so 500 is a deck and a quay stacked several high.
+CONTAINERS_MAX = 500
+#: The most moves in a job: a move of job_unload_3 takes ~190 s of sim time (its three ~560 s,
+#: docs/job.md), so ~450 fill :data:`DURATION_MAX`; more could never run.
+MOVES_MAX = 500
+#: The most excitation entries: every tick sums them in Python (~1 µs each), so 100 cost
+#: ~0.1 ms a tick, about the plant's own tick.
+EXCITATIONS_MAX = 100
+#: The bound of each list field, for its error (``containers: at most 500 entries``).
+LIST_MAX = {"containers": CONTAINERS_MAX, "job": MOVES_MAX, "excitation": EXCITATIONS_MAX}
 
 
 def F(default: Any = ..., description: str = "", unit: str | None = None, **kw) -> Any:
@@ -152,13 +173,16 @@ class SeaStateBlock(Block):
     spectrum: Literal[SPECTRA] = F(description="wave spectrum (regular: one regular wave)")
     hs: Num | None = F(None, "significant wave height 4√m0 (regular: the wave height H = 2a); needed unless "
                        "spectrum is none", unit="m", ge=0)
-    tp: Num | None = F(None, "peak period (regular: the period); needed unless spectrum is none", unit="s", ge=TP_MIN)
+    tp: Num | None = F(None, "peak period (regular: the period); needed unless spectrum is none; at most the "
+                       "hull's BEM data's longest period", unit="s", ge=TP_MIN, le=TP_MAX)
     gamma: Num = F(_SEA["gamma"], "JONSWAP peak enhancement γ (ignored by the others)", ge=1)
     heading: Num = F(_SEA["heading"], "direction the waves travel towards, world, from +x counter-clockwise",
                      unit="deg")
     spreading: Num = F(_SEA["spreading"], "cos-2s spreading exponent s; 0 = long-crested (regular: must be 0)", ge=0)
-    components: Int = F(_SEA["components"], "number of wave components", ge=1)
-    seed: Int = F(_SEA["seed"], "seed of every random draw of the realisation", ge=0)
+    components: Int = F(_SEA["components"], "number of wave components (each costs ~50 ns of every plant tick)", ge=1,
+                        le=COMPONENTS_MAX)
+    seed: Int = F(_SEA["seed"], "seed of every random draw of the realisation (a ROS 2 int64 parameter)", ge=0,
+                  le=SEED_MAX)
     depth: Num | None = F(None, "water depth (absent: deep water)", unit="m", gt=0)
 
     @model_validator(mode="after")
@@ -186,7 +210,7 @@ class Wind(Block):
     direction: Num = F(_WIND["direction"], "direction the wind blows towards, world, from +x counter-clockwise",
                        unit="deg")
     gusts: Literal[GUSTS] = F(_WIND["gusts"], "gust model: none (steady) or norsok (Frøya spectrum, NORSOK N-003)")
-    seed: Int = F(_WIND["seed"], "seed of the gust realisation", ge=0)
+    seed: Int = F(_WIND["seed"], "seed of the gust realisation", ge=0, le=SEED_MAX)   # as the sea's
 
 
 class Current(Block):
@@ -260,12 +284,13 @@ class ScenarioFile(Block):
     name: str | None = F(None, "the scenario's name (default: the file's stem)")
     description: str = F("", "what the run sets up (loading_run --list-scenarios prints its first line)")
     thesis: str = F("", "the thesis section or figure the run reproduces")
-    duration: Num = F(description="simulated time limit", unit="s", gt=0)
+    duration: Num = F(description="simulated time limit", unit="s", gt=0, le=DURATION_MAX)
     initial: Initial = F(description="the crane's initial pose and wire")
     target: Vec3 = F(description="container top centre, world frame", unit="m")
     fsm_start: Literal[FSM_START_STATES] = F("CRANE_TRANSPORT", "the FSM state the run starts in (after start_time)")
     fsm_end: Literal[FSM_END_STATES] = F("WIRE_CONTROL", "the last phase: leaving it the FSM goes to STANDBY")
-    start_time: Num = F(0.0, "the FSM stays in STANDBY (crane and winch still) until this sim time", unit="s", ge=0)
+    start_time: Num = F(0.0, "the FSM stays in STANDBY (crane and winch still) until this sim time", unit="s", ge=0,
+                        le=DURATION_MAX)
     sway_time_max: Annotated[float, Field(strict=True)] | None = F(
         None, "time in SWAY_COMPENSATION before wire control; .inf: for the whole run (absent: fsm.yaml's t_max)",
         unit="s", gt=0)
@@ -276,7 +301,7 @@ class ScenarioFile(Block):
                                               "winch, false (= none)")
     station_keeping: Bool = F(True, "false: crane-tip station keeping off in every state (joints still)")
     excitation: list[Excitation] | None = F(None, "external wrenches: sinusoids on the ship, pulses on the ship or "
-                                                  "the spreader")
+                                                  "the spreader", max_length=EXCITATIONS_MAX)
     params: str | None = F(None, "model-parameter override file, relative to the scenario file")
     choices: list[str] | None = F(None, "choices the thesis leaves open and why (printed in the report)")
     controller: Controller | None = F(None, "controller node choices")
@@ -293,8 +318,9 @@ class ScenarioFile(Block):
     ballast: _switch_or(Ballast) | None = F(None, "anti-heeling ballast: true, false/none or {list_limit, pacing}")
     rotator: _switch_or(Rotator) | None = F(
         None, "the spreader's yaw and its rotator: true (the first move's yaw), false/none or {slot_yaw, frame}")
-    containers: list[Container] | None = F(None, "DESIGN §10: every container in the world at the start, in order")
-    job: list[Move] | None = F(None, "DESIGN §10: the moves, in order")
+    containers: list[Container] | None = F(None, "DESIGN §10: every container in the world at the start, in order",
+                                           max_length=CONTAINERS_MAX)
+    job: list[Move] | None = F(None, "DESIGN §10: the moves, in order", max_length=MOVES_MAX)
 
     @model_validator(mode="after")
     def _cross_field(self):
@@ -396,8 +422,11 @@ def _message(e: dict) -> tuple[str, str]:
     if t in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op, bound = {"greater_than": (">", "gt"), "greater_than_equal": (">=", "ge"), "less_than": ("<", "lt"),
                      "less_than_equal": ("<=", "le")}[t]
-        unit = _unit_at(loc)
-        return path, f"must be {op} {ctx[bound]:g}{' ' + unit if unit else ''}, got {got!r}"
+        unit, limit = _unit_at(loc), ctx[bound]
+        limit = f"{limit:g}" if isinstance(limit, float) else str(limit)      # a seed's 2^63 - 1 to the digit
+        return path, f"must be {op} {limit}{' ' + unit if unit else ''}, got {got!r}"
+    if t == "too_long" and loc and loc[-1] in LIST_MAX:
+        return path, f"at most {ctx.get('max_length')} entries, got {ctx.get('actual_length')}"
     if t in ("too_short", "too_long"):
         n = ctx.get("min_length") if t == "too_short" else ctx.get("max_length")
         return path, f"expected {n} numbers, got {ctx.get('actual_length')}"

@@ -73,6 +73,19 @@ GRAVITY = 9.81
 SIGMA_LOW, SIGMA_HIGH = 0.07, 0.09
 #: Smallest peak period accepted (s): below 1 s the waves are ripples (λ < 1.6 m), not a sea state.
 TP_MIN = 1.0
+#: Longest peak period accepted (s): the hull's BEM database (``params/revolt_hydro.npz``) starts
+#: at ω = 0.1 rad/s (62.8 s) and holds the wave loads at that value below it, so a sea peaking
+#: beyond 60 s would be loaded by a held value, not by the hull's response (a wind sea or swell
+#: peaks well inside this).
+TP_MAX = 60.0
+#: Most wave components accepted: each costs ~50 ns of every plant tick on this 2-core machine
+#: (0.12 ms a tick at 200, 0.94 ms at 20 000, 5 ms at 10^5 measured), so 20 000, a hundred times
+#: what converges (tests/test_waves.py, test_components_convergence), keeps a tick under 1 ms, a
+#: twentieth of real time's 20 ms; 10^12 would need 8 TB for each of its arrays.
+COMPONENTS_MAX = 20_000
+#: Largest seed accepted: a seed travels to the simulator as a ROS 2 integer parameter
+#: (``wave_seed``; rcl_interfaces/ParameterValue's integer_value is an int64).
+SEED_MAX = 2 ** 63 - 1
 
 _KEYS = ("spectrum", "hs", "tp", "gamma", "heading", "spreading", "components", "seed", "depth")
 _REQUIRED = ("spectrum", "hs", "tp")
@@ -148,7 +161,7 @@ def _number(d: Mapping, key: str, where: str, default=None) -> float:
     return v
 
 
-def _integer(d: Mapping, key: str, where: str, default: int, minimum: int) -> int:
+def _integer(d: Mapping, key: str, where: str, default: int, minimum: int, maximum: int) -> int:
     v = d.get(key, default)
     ok = isinstance(v, (int, np.integer)) and not isinstance(v, bool)
     if isinstance(v, float) and v.is_integer():     # 200.0 from a ROS double parameter
@@ -157,6 +170,8 @@ def _integer(d: Mapping, key: str, where: str, default: int, minimum: int) -> in
         raise SeaStateError(f"{where}: sea_state: '{key}' must be an integer, got {v!r}")
     if v < minimum:
         raise SeaStateError(f"{where}: sea_state: '{key}' must be >= {minimum}, got {v!r}")
+    if v > maximum:
+        raise SeaStateError(f"{where}: sea_state: '{key}' must be <= {maximum}, got {v!r}")
     return int(v)
 
 
@@ -180,6 +195,8 @@ def _validated(d: Mapping[str, Any], source: str) -> dict:
     tp = _number(d, "tp", source)
     if tp < TP_MIN:
         raise SeaStateError(f"{source}: sea_state: 'tp' must be >= {TP_MIN:g} s, got {tp!r}")
+    if tp > TP_MAX:
+        raise SeaStateError(f"{source}: sea_state: 'tp' must be <= {TP_MAX:g} s, got {tp!r}")
     gamma = _number(d, "gamma", source, 3.3)
     if gamma < 1.0:
         raise SeaStateError(f"{source}: sea_state: 'gamma' must be >= 1, got {gamma!r}")
@@ -189,8 +206,8 @@ def _validated(d: Mapping[str, Any], source: str) -> dict:
         raise SeaStateError(f"{source}: sea_state: 'spreading' must be >= 0, got {spreading!r}")
     if spectrum == "regular" and spreading != 0.0:
         raise SeaStateError(f"{source}: sea_state: 'spreading' must be 0 for a regular wave, got {spreading!r}")
-    components = _integer(d, "components", source, 200, 1)
-    seed = _integer(d, "seed", source, 1, 0)
+    components = _integer(d, "components", source, 200, 1, COMPONENTS_MAX)
+    seed = _integer(d, "seed", source, 1, 0, SEED_MAX)
     depth = d.get("depth")
     if depth is not None:
         depth = _number(d, "depth", source)
@@ -243,9 +260,10 @@ class SeaState:
         Required: ``spectrum``, and ``hs``, ``tp`` unless the spectrum is ``none``.
         Defaults: gamma 3.3, heading 90, spreading 0, components 200, seed 1, depth deep.
         Raises :class:`SeaStateError` (a ``ValueError``) naming the key and ``source``:
-        an unknown key or spectrum, a value that is not a number, Hs < 0, Tp < 1 s,
-        γ < 1, spreading < 0 (or > 0 for regular waves), components < 1, a seed that is
-        not an integer ≥ 0, depth ≤ 0."""
+        an unknown key or spectrum, a value that is not a number, Hs < 0, Tp < 1 s or
+        > :data:`TP_MAX`, γ < 1, spreading < 0 (or > 0 for regular waves), components < 1 or
+        > :data:`COMPONENTS_MAX`, a seed that is not an integer in [0, :data:`SEED_MAX`],
+        depth ≤ 0."""
         return cls(**_validated(d, source))
 
     def __post_init__(self):

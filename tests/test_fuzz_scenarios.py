@@ -110,6 +110,8 @@ def _set(document, path, value):
 @example(path=("job", 0, "to"), value=[-10.0, 0.0, 1.0, 0.0])   # the slot inside C1's own box
 @example(path=("sea_state", "tp"), value=math.nan)
 @example(path=("wind", "speed"), value=math.inf)
+@example(path=("sea_state", "components"), value=10 ** 12)     # 8 TB an array, were it built
+@example(path=("sea_state", "tp"), value=1e308)
 def test_a_damaged_value_loads_or_is_one_error_naming_its_field(tmp_path_factory, path, value):
     d = copy.deepcopy(BASE)
     _set(d, path, value)
@@ -130,10 +132,14 @@ def test_a_damaged_value_loads_or_is_one_error_naming_its_field(tmp_path_factory
     (("containers", 0, "mass"), 1e12, "above the 20ft container's maximum gross mass"),
     # C1's slot 1 m up inside C2's box (C2 stands at ship x = -17 m on the deck)
     (("job", 0, "to"), [-17.0, 0.0, 1.0, 0.0], "occupied by container(s) C2"),
+    (("sea_state", "components"), 10 ** 12, "must be <= 20000"),
+    (("sea_state", "tp"), 1e308, "must be <= 60 s"),
+    (("duration", ), 1e12, "must be <= 86400 s"),
 ])
 def test_the_absurd_values_are_refused(tmp_path, path, value, words):
     """Hs 30 m at Tp 7 s, a negative or an impossible mass, a slot inside another container's
-    box: each refused, naming the field and why."""
+    box, 10^12 wave components, a peak period of 1e308 s, a run of 10^12 s: each refused,
+    naming the field and why."""
     d = copy.deepcopy(BASE)
     d["job"][0]["frame"] = "ship"
     _set(d, path, value)

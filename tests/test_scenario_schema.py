@@ -99,6 +99,36 @@ def test_cross_field_checks_name_the_field(tmp_path, path, value, message):
     assert str(err.value).startswith(f"{f}: {message}"), str(err.value)
 
 
+_PULSE = {"kind": "pulse", "body": "ship", "force": [1.0, 0.0, 0.0], "duration": 1.0}
+
+
+@pytest.mark.parametrize("path, value, message", [
+    ("sea_state.components", 10 ** 12, "sea_state.components: must be <= 20000, got 1000000000000"),
+    ("sea_state.tp", 1e308, "sea_state.tp: must be <= 60 s, got 1e+308"),
+    ("sea_state.seed", 2 ** 64, "sea_state.seed: must be <= 9223372036854775807, got 18446744073709551616"),
+    ("wind.seed", 2 ** 63, "wind.seed: must be <= 9223372036854775807, got 9223372036854775808"),
+    ("duration", 1e12, "duration: must be <= 86400 s, got 1000000000000.0"),
+    ("start_time", 1e308, "start_time: must be <= 86400 s, got 1e+308"),
+    ("containers", [dict(GOOD["containers"][0], id=f"Q{i}") for i in range(501)],
+     "containers: at most 500 entries, got 501"),
+    ("job", [GOOD["job"][0]] * 501, "job: at most 500 entries, got 501"),
+    ("excitation", [_PULSE] * 101, "excitation: at most 100 entries, got 101"),
+])
+def test_absurd_sizes_are_refused_naming_the_field(tmp_path, path, value, message):
+    """Counts and times that would allocate without end or never finish (10^12 wave components,
+    a seed no ROS 2 integer parameter holds, a run of 10^12 s, a yard of thousands of boxes
+    whose pairwise checks take hours): refused by the schema and the loader, before anything is
+    built, naming the field and its bound."""
+    d = _bad(path, value)
+    assert not VALIDATOR.is_valid(d), path
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(d, sort_keys=False))
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(str(f))
+    assert str(err.value).startswith(f"{f}: {message}"), str(err.value)
+    assert len(str(err.value)) < 400, "the error quotes the bound, not the whole list"
+
+
 def test_every_bad_field_is_reported_at_once(tmp_path):
     d = _bad("duration", -1.0)
     d["sea_state"]["hs"] = -2.0
