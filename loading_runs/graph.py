@@ -24,6 +24,12 @@ ALL_NODES = NODES + ("ballast_node",)
 #: the simulator (it is the plant's state) nor fsm_node (it holds the operation's progress: a fresh
 #: one would start the job again), nor ballast_node (its restart mid-job is not checked by a test).
 RESPAWNABLE = ("crane_control_node", "winch_node")
+#: The nodes a run cannot go on without, ``--keep-going`` or not: the simulator (the plant's state)
+#: and fsm_node (the operation's progress; the controllers tick on its status, so without it no
+#: command input of the simulator is live and the plant creeps one tick per ``command_timeout``).
+#: Neither can be restarted into the same run (see :data:`RESPAWNABLE`), so the run ends at the
+#: death instead of stalling until the launcher's "graph stalled" limit.
+ESSENTIAL = ("revolt_sim_node", "fsm_node")
 MODULES = {"revolt_sim_node": "revolt_sim_node.node", "crane_control_node": "crane_control_node.node",
            "winch_node": "winch_node.node", "fsm_node": "fsm_node.node", "ballast_node": "ballast_node.node"}
 #: Each node's class, ``module:Class`` (``--in-process`` constructs them in one process).

@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--domain-id", type=int, default=None,
                     help="ROS domain id (default: a random one reserved against other runs on this machine)")
     ap.add_argument("--keep-going", action="store_true",
-                    help="a dead node is reported but the run goes on (restart it and call /fsm/resume)")
+                    help="a dead controller is reported but the run goes on (restart it and call /fsm/resume); "
+                         "a dead revolt_sim_node or fsm_node still ends the run")
     ap.add_argument("--respawn", action="append", default=[], choices=RESPAWNABLE, metavar="NODE",
                     help="restart NODE when it dies (repeatable; one of " + ", ".join(RESPAWNABLE) +
                          "), then call /fsm/resume; the run still exits non-zero")

@@ -7,7 +7,8 @@ and the wall clock on a timer, and completes a future that the executor spins on
 executor's own loop, not one Python ``spin_once`` per message).
 
 Faults: a child that exits is reported by name with its exit code, the sim time and the
-tail of its log; the run then ends (or, with ``keep_going``, goes on) and exits non-zero;
+tail of its log; the run then ends (or, with ``keep_going``, goes on, unless the node is one
+the run cannot go on without: :data:`~.graph.ESSENTIAL`) and exits non-zero;
 in every case the bag is finalised before the summary is read from it.  A ``bag_record``
 child that dies does not stop the run: its completed chunks are recovered at the end.
 The FSM's state changes are printed with their reasons (HOLD says why).
@@ -34,6 +35,7 @@ from rclpy.node import Node
 from revolt_model import load_params
 from revolt_sim_node.sim_tick import NODE_NAME as SIM_NODE
 from .completion import SETTLE, Completion
+from .graph import ESSENTIAL
 from .summary import SummaryTap, realtime_line, summary_from_bag
 
 #: Topics whose publishers must be matched before the first tick (one per node at least).
@@ -184,6 +186,9 @@ def stop_all(children, timeout: float = 5.0) -> None:
 
 
 RECORDER = "bag_record"
+#: Why a run ends at the death of each :data:`~.graph.ESSENTIAL` node, ``--keep-going`` or not.
+ESSENTIAL_WHY = {SIM_NODE: "the plant's state died with it",
+                 "fsm_node": "the operation's progress died with it, and the controllers tick on its status"}
 
 
 class GraphRun:
@@ -192,7 +197,8 @@ class GraphRun:
     (:attr:`failure`, :attr:`reason`, :attr:`dead`, :attr:`timing`) is what a test or a
     caller inspects afterwards.
 
-    ``keep_going``: a dead node is reported but does not end the run.  ``recorder_process``:
+    ``keep_going``: a dead controller is reported but does not end the run (a dead
+    :data:`~.graph.ESSENTIAL` node, the simulator or fsm_node, still does, at once).  ``recorder_process``:
     record in a ``bag_record`` child (its death does not end the run; the bag is recovered).
     ``external``: nodes the run does not start (``loading_run --without``): the gate waits
     up to ``start_timeout`` s for their topics' publishers, then opens without them (the
@@ -426,11 +432,14 @@ class GraphRun:
                 self._respawn_at[c.name] = now + self.respawn_delay
                 print(f"loading_run: {self.dead[c.name]}\nloading_run: --respawn: restarting it in "
                       f"{self.respawn_delay:g} s (then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
-            elif self.keep_going:
+            elif self.keep_going and c.name not in ESSENTIAL:
                 print(f"loading_run: {self.dead[c.name]}\nloading_run: --keep-going: the run goes on (restart the "
                       f"node, then call {T.FSM_RESUME.name})", file=sys.stderr, flush=True)
             else:
                 self.failure = self.dead[c.name]
+                if self.keep_going:
+                    print(f"loading_run: --keep-going: the run cannot go on without {c.name} "
+                          f"({ESSENTIAL_WHY[c.name]}); it ends", file=sys.stderr, flush=True)
         for c in self.children:
             if c.name in self._respawn_at and now >= self._respawn_at[c.name]:
                 del self._respawn_at[c.name]
