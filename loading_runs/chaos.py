@@ -379,14 +379,15 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
 
 def _after_kill(trial: Trial, outcome: Outcome, proc, lis: _Listener, run_dir: Path, alive) -> None:
     """Run the graph on after the kill until the checks are decidable (the launcher stops it
-    itself for a dead simulator, a dead writer and a dead node without --keep-going)."""
+    itself for a dead simulator, a dead writer, a dead fsm_node and a dead node without
+    --keep-going)."""
     if trial.node == "revolt_sim_node" or (trial.node == "recorder" and trial.recorder == "writer"):
         lis.until(lambda: not alive(), 60)
         return
     if not trial.respawn:
         t_kill = lis.t
-        # wall-bounded: with fsm_node dead the controllers (which tick on its status) stop too,
-        # no command input of the simulator is live and every tick waits its command timeout (2 s)
+        # wall-bounded: a graph whose every command input is gone waits its command timeout
+        # (2 s) each tick (with fsm_node dead the launcher ends the run itself: graph.ESSENTIAL)
         lis.until(lambda: lis.t >= t_kill + HELD_AFTER or not alive(), HELD_WALL)
         return
     # respawned: the FSM holds (a HOLD entered after the kill), RESUME is refused until the
