@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from msgs_py.timing import seconds_to_ns
+
 #: Wall time (s) tick 0 waits for an input that has not answered any tick yet (the
 #: simulator parameter ``start_timeout``; ``loading_run --start-timeout``, which also waits
 #: this long for an external node's topics): a controller's first tick may compile numba
@@ -56,10 +58,13 @@ class Lockstep:
     period_ns : control period in nanoseconds.
     inputs : names of the commands required every tick (e.g. ``("crane", "winch")``).
     watchdog_ticks : consecutive missed ticks after which an input is lost (>= 1).
+    start_tick : the tick the FSM leaves STANDBY at (:func:`standby_end_tick` of the scenario's
+        ``start_time``; 0: at once): it waits as long as tick 0 (:meth:`wait_allowance`).
     """
     period_ns: int
     inputs: tuple[str, ...]
     watchdog_ticks: int = 10
+    start_tick: int = 0
     tick: int = 0
     slots: dict = field(default_factory=dict)
     events: list = field(default_factory=list)   # (input, "lost" | "resumed", tick)
@@ -137,8 +142,34 @@ class Lockstep:
         self.tick += 1
         return values
 
+    def silent(self, absent=()) -> list[str]:
+        """Live inputs that have not answered any tick yet (``absent``: those nobody publishes,
+        which are not waited for)."""
+        return [s.name for s in self.slots.values() if s.stamp_ns < 0 and s.missed == 0 and s.name not in absent]
+
+    def wait_allowance(self, command_timeout: float, start_timeout: float, absent=()) -> float:
+        """Wall s the current lockstep tick waits for its commands before it counts as missed:
+        ``start_timeout`` while a live input has not answered any tick yet (a controller's first
+        tick compiles numba code for seconds on a fresh machine), and at :attr:`start_tick`, the
+        tick the FSM leaves STANDBY at: there the controllers' first active tick plans and
+        compiles what a start at t = 0 does in tick 0 (measured > 2 s on a loaded 2-core
+        machine: with ``command_timeout`` alone the crane was lost there and the FSM held);
+        else ``command_timeout``."""
+        if self.silent(absent) or (self.start_tick > 0 and self.tick == self.start_tick):
+            return max(command_timeout, start_timeout)
+        return command_timeout
+
     def late_counts(self) -> dict:
         return {n: s.late for n, s in self.slots.items()}
+
+
+def standby_end_tick(start_time: float, period_ns: int) -> int:
+    """The first tick the FSM is out of STANDBY at, for a scenario ``start_time`` (s): the
+    first k with k·period >= start_time − 1 ns (fsm_node.tick: the target is not taken while
+    t < start_time − 1e-9 s), in integer nanoseconds."""
+    if not (math.isfinite(start_time) and start_time >= 0.0):
+        raise ValueError(f"start_time must be a finite number of seconds >= 0, got {start_time!r}")
+    return max(0, -(-(seconds_to_ns(start_time) - 1) // period_ns))
 
 
 class Pacer:

@@ -54,7 +54,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .lockstep import START_TIMEOUT, Lockstep, Pacer
+from .lockstep import START_TIMEOUT, Lockstep, Pacer, standby_end_tick
 from revolt_model import Simulation, SimulationDiverged, load_params, warm_up
 from loading_runs.completion import tick_at
 from loading_runs.graph import SEA_STATE_PARAMETERS as _SEA_STATE_PARAMETERS
@@ -127,7 +127,8 @@ class RevoltSimNode(Node):
         self.clock_every = int(g("clock_every"))
         if self.clock_every < 1:
             raise ValueError(f"clock_every must be >= 1 tick, got {self.clock_every}")
-        self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")))
+        self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")),
+                                 start_tick=standby_end_tick(self.scenario.start_time, self.period_ns))
         self.end_tick = tick_at(self.scenario.duration, self.period_ns)
         self.finished = False
         self.exit_code = 0
@@ -296,11 +297,11 @@ class RevoltSimNode(Node):
 
     def _on_watch(self) -> None:
         """Lockstep timeout: step without the commands that did not come in time.  Until
-        every input has answered once the wait is ``start_timeout`` (start-up grace)."""
-        timeout = self.command_timeout
+        every input has answered once, and at the tick the FSM leaves STANDBY at (a scenario's
+        ``start_time``), the wait is ``start_timeout`` (:meth:`Lockstep.wait_allowance`)."""
+        timeout = self.lockstep.wait_allowance(self.command_timeout, self.start_timeout, self._absent)
         now = time.monotonic()
-        if any(s.stamp_ns < 0 and s.missed == 0 and s.name not in self._absent for s in self.lockstep.slots.values()):
-            timeout = max(timeout, self.start_timeout)    # only the first wait of a silent input
+        if self.lockstep.silent(self._absent):
             # a node whose subscriptions matched only after the state went out (discovery is
             # not symmetric) never saw it: send this tick's state again; nodes that already
             # answered it drop the repeat (StampSync ignores stamps they have completed)
