@@ -63,9 +63,8 @@ INTEGRATED_KILL = (1.0, 9.0)
 #: a trial keeps to its first seconds, so the sea is still fading in: the ship and the hanging
 #: spreader move, the point of the trial).  0: the crane controller's first transport tick is
 #: tick 0, which the simulator waits for up to start_timeout (10 s).  A later start's first
-#: transport tick is waited for as long in lockstep (revolt_sim_node.lockstep.Lockstep.wait_allowance),
-#: but in real time it gets one period, and at ~2 s of wall on a loaded machine the crane is
-#: lost and the FSM holds before the kill
+#: transport tick is waited for as long (revolt_sim_node.lockstep.Lockstep.wait_allowance); 0
+#: keeps the trials' draws and kill times as the soak of docs/safety.md had them
 WAVES_START = 0.0
 WIRE_TAUT_N = 0.0            # N, a wire under tension carries its load
 

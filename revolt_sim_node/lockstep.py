@@ -5,7 +5,9 @@ integrates to t_{k+1} only when every required command stamped t_k has arrived; 
 commands are held over the tick (zero-order hold).  Real-time: tick 0 is waited for as in
 lockstep (every input answers it, or the start timeout passes); from then on tick k is due
 at wall time t0 + k·Δt (:class:`Pacer`); a command that has not arrived by then is counted
-late and the last one is held.
+late and the last one is held.  The tick a late start leaves STANDBY at
+(:attr:`Lockstep.start_tick`) is waited for as tick 0 is, in both modes (real time holds its
+schedule meanwhile: :meth:`Pacer.pause`).
 
 Watchdog (both modes): a tick stepped without an input's command counts as missed for it.
 While an input is missing the simulator stops waiting for it (so the graph keeps ticking
@@ -184,6 +186,9 @@ class Pacer:
     catch up by stepping the missed ticks back to back (the controllers could not have
     answered states that never went out); the schedule *slips* by the whole periods
     missed instead, so the run stays one tick per period and the pace drops below 1.
+    :meth:`pause` and :meth:`resume` hold the schedule while one tick is waited for as in
+    lockstep (the tick a late start leaves STANDBY at, :meth:`Lockstep.wait_allowance`): the
+    wait counts neither in the pace nor as lateness, and the schedule goes on from the resume.
     """
 
     def __init__(self, period: float):
@@ -196,6 +201,23 @@ class Pacer:
         self.slipped = 0             # periods skipped by slips
         self.lateness: list[float] = []   # s, per step after the first (>= 0; before any slip)
         self.last = math.nan         # wall time of the last step
+        self.paused = 0.0            # s of wall time held by pause() ... resume()
+        self._paused_at = math.nan
+
+    def pause(self, now: float) -> None:
+        """Hold the schedule from ``now`` (the tick just stepped is waited for as in lockstep)."""
+        self._paused_at = float(now)
+
+    def resume(self, now: float) -> None:
+        """The waited-for tick is stepped at ``now``: count the step, not its wait beyond the
+        period it was due in, and go on one period later."""
+        if not math.isfinite(self._paused_at):
+            raise RuntimeError("Pacer.resume without pause")
+        self.paused += max(0.0, float(now) - (self._paused_at + self.period))
+        self._paused_at = math.nan
+        self.next_due = float(now) + self.period
+        self.steps += 1
+        self.last = float(now)
 
     def start(self, now: float) -> None:
         self.started = self.last = float(now)
@@ -221,9 +243,10 @@ class Pacer:
     def stats(self) -> dict:
         """Pace (sim time per wall time over the steps so far: the ticks stepped in
         real time over the wall time from the first step to the last), tick lateness
-        (median, 99th percentile, max, in s) and the periods slipped."""
+        (median, 99th percentile, max, in s) and the periods slipped; a :meth:`pause`'s wait is
+        not wall time of the pace."""
         lat = sorted(self.lateness)
-        wall = self.last - self.started
+        wall = self.last - self.started - self.paused
         return {"pace": (self.steps - 1) * self.period / wall if wall > 0.0 else math.nan,
                 "lateness_median": _quantile(lat, 0.5), "lateness_p99": _quantile(lat, 0.99),
                 "lateness_max": lat[-1] if lat else math.nan, "slipped": self.slipped,

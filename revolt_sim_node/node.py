@@ -6,7 +6,8 @@ tick with them held, repeat.  The same scenario gives the same run twice.  Real-
 (``realtime:=true``): tick 0 is waited for exactly as in lockstep (every command input
 answers it, or ``start_timeout`` passes and the node that did not answer is named on
 ``/diagnostics``); then the real-time clock starts and a wall-clock timer steps every
-control period with the latest commands (:class:`~revolt_sim_node.lockstep.Pacer`);
+control period with the latest commands (:class:`~revolt_sim_node.lockstep.Pacer`; held
+while the tick a late start leaves STANDBY at is waited for as tick 0 is);
 commands that miss their tick are counted, and the pace and the ticks' lateness go into
 the ``finished`` diagnostic.
 
@@ -178,6 +179,7 @@ class RevoltSimNode(Node):
         self._malformed_seen: set[str] = set()
         self._absent: set[str] = set()      # inputs nobody published when the run started
         self.pacer: Pacer | None = None     # real-time mode, from the step of tick 0 on
+        self._paused = False                # real time, a late start's first active tick: waited for as in lockstep
         # start-up only: has the FSM answered tick 0 (to name the node that did not answer)
         self._fsm_t0 = False
         self._fsm_probe = self.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name,
@@ -246,6 +248,23 @@ class RevoltSimNode(Node):
         self.pacer.start(time.monotonic())
         self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
 
+    def _pause_clock(self) -> None:
+        """Real time, the state of the tick a late start leaves STANDBY at is out: wait for its
+        answers as tick 0 is waited for (:meth:`Lockstep.wait_allowance`), the clock held."""
+        self.destroy_timer(self._tick_timer)
+        self._tick_timer = None
+        self._paused = True
+        self.pacer.pause(time.monotonic())
+        self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
+
+    def _resume_clock(self) -> None:
+        """That tick is stepped: one tick per control period again from now."""
+        self.destroy_timer(self._watch_timer)
+        self._watch_timer = None
+        self._paused = False
+        self.pacer.resume(time.monotonic())
+        self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
+
     # -- commands ------------------------------------------------------------------
     def _on_crane_cmd(self, data: bytes) -> None:
         try:
@@ -292,7 +311,8 @@ class RevoltSimNode(Node):
         except ValueError as exc:
             self._diagnose("WARN", str(exc))
             return
-        if self.pacer is None and self.lockstep.ready():     # lockstep, or real time's tick 0
+        # lockstep, or real time's tick 0 and a late start's first active tick
+        if (self.pacer is None or self._paused) and self.lockstep.ready():
             self._step()
 
     def _on_watch(self) -> None:
@@ -375,6 +395,10 @@ class RevoltSimNode(Node):
             self._fsm_probe = None
             if self.realtime:
                 self._start_clock()
+        if self._paused:
+            self._resume_clock()
+        elif self.pacer is not None and self.sim.tick == self.lockstep.start_tick:
+            self._pause_clock()
 
     def _report_watchdog(self) -> None:
         events, self.lockstep.events[:] = list(self.lockstep.events), []

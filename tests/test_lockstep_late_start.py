@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from msgs_py.timing import seconds_to_ns
-from revolt_sim_node.lockstep import Lockstep, standby_end_tick
+from revolt_sim_node.lockstep import Lockstep, Pacer, standby_end_tick
 
 PERIOD = seconds_to_ns(0.02)          # ns, the control period
 COMMAND, START = 2.0, 10.0            # s, revolt_sim_node's command_timeout and start_timeout
@@ -54,6 +54,22 @@ def test_a_silent_input_keeps_the_start_allowance_until_it_answers():
     assert ls.silent(absent={"crane"}) == [] and ls.wait_allowance(COMMAND, START, absent={"crane"}) == COMMAND
 
 
+def test_a_paused_real_time_schedule_counts_the_step_not_the_wait():
+    """Real time: the late start's tick is waited for with the clock held; the pace and the
+    lateness are those of the ticks stepped on the schedule."""
+    p = Pacer(0.02)
+    p.start(0.0)
+    assert p.due(0.02) and p.due(0.04)
+    p.pause(0.04)
+    p.resume(1.54)                       # 1.5 s waited for the start tick's answers
+    assert not p.due(1.55) and p.due(1.56) and p.due(1.58)
+    st = p.stats()
+    assert st["steps"] == 6 and st["slipped"] == 0 and st["lateness_max"] == pytest.approx(0.0, abs=1e-12)
+    assert st["pace"] == pytest.approx(1.0, rel=1e-9)    # 5 periods in 0.1 s of scheduled wall time
+    with pytest.raises(RuntimeError):
+        Pacer(0.02).resume(1.0)
+
+
 #: s, the lockstep command timeout of the graph run below: the crane controller's first
 #: CRANE_TRANSPORT tick took 0.6-1.0 s here (warm caches; > 2 s on a loaded machine, beyond the
 #: default 2 s), its other ticks ~1 ms, so only that first tick can miss 0.5 s
@@ -62,16 +78,18 @@ SHORT_COMMAND_TIMEOUT = 0.5
 
 @pytest.mark.slow
 @pytest.mark.graph
-def test_a_late_start_does_not_lose_the_crane_on_its_first_transport_tick(tmp_path, domain_id):
+@pytest.mark.parametrize("mode", [[], ["--realtime"]], ids=["lockstep", "realtime"])
+def test_a_late_start_does_not_lose_the_crane_on_its_first_transport_tick(tmp_path, domain_id, mode):
     """integrated with ``start_time: 1.0``: the FSM leaves STANDBY at 1 s and the crane's first
-    transport tick, longer than the command timeout, is waited for; the FSM does not hold."""
+    transport tick, longer than the command timeout (real time: than a period), is waited for;
+    the FSM does not hold."""
     import subprocess
     import sys
 
     scenario = tmp_path / "late.yaml"
     scenario.write_text("base: integrated\nname: integrated_late_start\nstart_time: 1.0\n")
     run = subprocess.run([sys.executable, "-m", "loading_runs.launcher", "--scenario", str(scenario), "--no-bag",
-                          "--command-timeout", str(SHORT_COMMAND_TIMEOUT), "--duration", "3",
+                          "--command-timeout", str(SHORT_COMMAND_TIMEOUT), "--duration", "3", *mode,
                           "--run-dir", str(tmp_path / "run"), "--domain-id", str(domain_id)],
                          capture_output=True, text=True, timeout=240)
     print(run.stdout, run.stderr)
