@@ -78,6 +78,7 @@ SHORT_COMMAND_TIMEOUT = 0.5
 
 @pytest.mark.slow
 @pytest.mark.graph
+@pytest.mark.serial     # a 0.5 s command timeout, real-time pacing: no other test's CPU beside it
 @pytest.mark.parametrize("mode", [[], ["--realtime"]], ids=["lockstep", "realtime"])
 def test_a_late_start_does_not_lose_the_crane_on_its_first_transport_tick(tmp_path, domain_id, mode):
     """integrated with ``start_time: 1.0``: the FSM leaves STANDBY at 1 s and the crane's first
