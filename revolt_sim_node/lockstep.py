@@ -205,7 +205,7 @@ class Pacer:
         self._paused_at = math.nan
 
     def pause(self, now: float) -> None:
-        """Hold the schedule from ``now`` (the tick just stepped is waited for as in lockstep)."""
+        """Hold the schedule from ``now``: the state just published is answered as in lockstep."""
         self._paused_at = float(now)
 
     def resume(self, now: float) -> None:
