@@ -62,9 +62,9 @@ INTEGRATED_KILL = (1.0, 9.0)
 #: s: the FSM's start in a waves trial (integrated_waves starts at 60 s to let the sea build up;
 #: a trial keeps to its first seconds, so the sea is still fading in: the ship and the hanging
 #: spreader move, the point of the trial).  0: the crane controller's first transport tick is
-#: tick 0, which the simulator waits for up to start_timeout (10 s); a later start (2 s, as the
-#: soak of docs/safety.md ran) exposes that tick (~2 s of wall on a loaded machine) to the 2 s
-#: command timeout, and the FSM held before the kill
+#: tick 0, which the simulator waits for up to start_timeout (10 s).  A later start's first
+#: transport tick is waited for as long (revolt_sim_node.lockstep.Lockstep.wait_allowance); 0
+#: keeps the trials' draws and kill times as the soak of docs/safety.md had them
 WAVES_START = 0.0
 WIRE_TAUT_N = 0.0            # N, a wire under tension carries its load
 
@@ -379,14 +379,15 @@ def run_trial(trial: Trial, root: Path, say=lambda *a: None) -> Outcome:
 
 def _after_kill(trial: Trial, outcome: Outcome, proc, lis: _Listener, run_dir: Path, alive) -> None:
     """Run the graph on after the kill until the checks are decidable (the launcher stops it
-    itself for a dead simulator, a dead writer and a dead node without --keep-going)."""
+    itself for a dead simulator, a dead writer, a dead fsm_node and a dead node without
+    --keep-going)."""
     if trial.node == "revolt_sim_node" or (trial.node == "recorder" and trial.recorder == "writer"):
         lis.until(lambda: not alive(), 60)
         return
     if not trial.respawn:
         t_kill = lis.t
-        # wall-bounded: with fsm_node dead the controllers (which tick on its status) stop too,
-        # no command input of the simulator is live and every tick waits its command timeout (2 s)
+        # wall-bounded: a graph whose every command input is gone waits its command timeout
+        # (2 s) each tick (with fsm_node dead the launcher ends the run itself: graph.ESSENTIAL)
         lis.until(lambda: lis.t >= t_kill + HELD_AFTER or not alive(), HELD_WALL)
         return
     # respawned: the FSM holds (a HOLD entered after the kill), RESUME is refused until the

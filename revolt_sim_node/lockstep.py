@@ -5,7 +5,9 @@ integrates to t_{k+1} only when every required command stamped t_k has arrived; 
 commands are held over the tick (zero-order hold).  Real-time: tick 0 is waited for as in
 lockstep (every input answers it, or the start timeout passes); from then on tick k is due
 at wall time t0 + k·Δt (:class:`Pacer`); a command that has not arrived by then is counted
-late and the last one is held.
+late and the last one is held.  The tick a late start leaves STANDBY at
+(:attr:`Lockstep.start_tick`) is waited for as tick 0 is, in both modes (real time holds its
+schedule meanwhile: :meth:`Pacer.pause`).
 
 Watchdog (both modes): a tick stepped without an input's command counts as missed for it.
 While an input is missing the simulator stops waiting for it (so the graph keeps ticking
@@ -23,6 +25,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+from msgs_py.timing import seconds_to_ns
 
 #: Wall time (s) tick 0 waits for an input that has not answered any tick yet (the
 #: simulator parameter ``start_timeout``; ``loading_run --start-timeout``, which also waits
@@ -56,10 +60,13 @@ class Lockstep:
     period_ns : control period in nanoseconds.
     inputs : names of the commands required every tick (e.g. ``("crane", "winch")``).
     watchdog_ticks : consecutive missed ticks after which an input is lost (>= 1).
+    start_tick : the tick the FSM leaves STANDBY at (:func:`standby_end_tick` of the scenario's
+        ``start_time``; 0: at once): it waits as long as tick 0 (:meth:`wait_allowance`).
     """
     period_ns: int
     inputs: tuple[str, ...]
     watchdog_ticks: int = 10
+    start_tick: int = 0
     tick: int = 0
     slots: dict = field(default_factory=dict)
     events: list = field(default_factory=list)   # (input, "lost" | "resumed", tick)
@@ -137,8 +144,34 @@ class Lockstep:
         self.tick += 1
         return values
 
+    def silent(self, absent=()) -> list[str]:
+        """Live inputs that have not answered any tick yet (``absent``: those nobody publishes,
+        which are not waited for)."""
+        return [s.name for s in self.slots.values() if s.stamp_ns < 0 and s.missed == 0 and s.name not in absent]
+
+    def wait_allowance(self, command_timeout: float, start_timeout: float, absent=()) -> float:
+        """Wall s the current lockstep tick waits for its commands before it counts as missed:
+        ``start_timeout`` while a live input has not answered any tick yet (a controller's first
+        tick compiles numba code for seconds on a fresh machine), and at :attr:`start_tick`, the
+        tick the FSM leaves STANDBY at: there the controllers' first active tick plans and
+        compiles what a start at t = 0 does in tick 0 (measured > 2 s on a loaded 2-core
+        machine: with ``command_timeout`` alone the crane was lost there and the FSM held);
+        else ``command_timeout``."""
+        if self.silent(absent) or (self.start_tick > 0 and self.tick == self.start_tick):
+            return max(command_timeout, start_timeout)
+        return command_timeout
+
     def late_counts(self) -> dict:
         return {n: s.late for n, s in self.slots.items()}
+
+
+def standby_end_tick(start_time: float, period_ns: int) -> int:
+    """The first tick the FSM is out of STANDBY at, for a scenario ``start_time`` (s): the
+    first k with k·period >= start_time − 1 ns (fsm_node.tick: the target is not taken while
+    t < start_time − 1e-9 s), in integer nanoseconds."""
+    if not (math.isfinite(start_time) and start_time >= 0.0):
+        raise ValueError(f"start_time must be a finite number of seconds >= 0, got {start_time!r}")
+    return max(0, -(-(seconds_to_ns(start_time) - 1) // period_ns))
 
 
 class Pacer:
@@ -153,6 +186,9 @@ class Pacer:
     catch up by stepping the missed ticks back to back (the controllers could not have
     answered states that never went out); the schedule *slips* by the whole periods
     missed instead, so the run stays one tick per period and the pace drops below 1.
+    :meth:`pause` and :meth:`resume` hold the schedule while one tick is waited for as in
+    lockstep (the tick a late start leaves STANDBY at, :meth:`Lockstep.wait_allowance`): the
+    wait counts neither in the pace nor as lateness, and the schedule goes on from the resume.
     """
 
     def __init__(self, period: float):
@@ -165,6 +201,23 @@ class Pacer:
         self.slipped = 0             # periods skipped by slips
         self.lateness: list[float] = []   # s, per step after the first (>= 0; before any slip)
         self.last = math.nan         # wall time of the last step
+        self.paused = 0.0            # s of wall time held by pause() ... resume()
+        self._paused_at = math.nan
+
+    def pause(self, now: float) -> None:
+        """Hold the schedule from ``now``: the state just published is answered as in lockstep."""
+        self._paused_at = float(now)
+
+    def resume(self, now: float) -> None:
+        """The waited-for tick is stepped at ``now``: count the step, not its wait beyond the
+        period it was due in, and go on one period later."""
+        if not math.isfinite(self._paused_at):
+            raise RuntimeError("Pacer.resume without pause")
+        self.paused += max(0.0, float(now) - (self._paused_at + self.period))
+        self._paused_at = math.nan
+        self.next_due = float(now) + self.period
+        self.steps += 1
+        self.last = float(now)
 
     def start(self, now: float) -> None:
         self.started = self.last = float(now)
@@ -190,9 +243,10 @@ class Pacer:
     def stats(self) -> dict:
         """Pace (sim time per wall time over the steps so far: the ticks stepped in
         real time over the wall time from the first step to the last), tick lateness
-        (median, 99th percentile, max, in s) and the periods slipped."""
+        (median, 99th percentile, max, in s) and the periods slipped; a :meth:`pause`'s wait is
+        not wall time of the pace."""
         lat = sorted(self.lateness)
-        wall = self.last - self.started
+        wall = self.last - self.started - self.paused
         return {"pace": (self.steps - 1) * self.period / wall if wall > 0.0 else math.nan,
                 "lateness_median": _quantile(lat, 0.5), "lateness_p99": _quantile(lat, 0.99),
                 "lateness_max": lat[-1] if lat else math.nan, "slipped": self.slipped,

@@ -6,7 +6,8 @@ tick with them held, repeat.  The same scenario gives the same run twice.  Real-
 (``realtime:=true``): tick 0 is waited for exactly as in lockstep (every command input
 answers it, or ``start_timeout`` passes and the node that did not answer is named on
 ``/diagnostics``); then the real-time clock starts and a wall-clock timer steps every
-control period with the latest commands (:class:`~revolt_sim_node.lockstep.Pacer`);
+control period with the latest commands (:class:`~revolt_sim_node.lockstep.Pacer`; held
+while the tick a late start leaves STANDBY at is waited for as tick 0 is);
 commands that miss their tick are counted, and the pace and the ticks' lateness go into
 the ``finished`` diagnostic.
 
@@ -54,7 +55,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .lockstep import START_TIMEOUT, Lockstep, Pacer
+from .lockstep import START_TIMEOUT, Lockstep, Pacer, standby_end_tick
 from revolt_model import Simulation, SimulationDiverged, load_params, warm_up
 from loading_runs.completion import tick_at
 from loading_runs.graph import SEA_STATE_PARAMETERS as _SEA_STATE_PARAMETERS
@@ -127,7 +128,8 @@ class RevoltSimNode(Node):
         self.clock_every = int(g("clock_every"))
         if self.clock_every < 1:
             raise ValueError(f"clock_every must be >= 1 tick, got {self.clock_every}")
-        self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")))
+        self.lockstep = Lockstep(self.period_ns, inputs, watchdog_ticks=int(g("watchdog_ticks")),
+                                 start_tick=standby_end_tick(self.scenario.start_time, self.period_ns))
         self.end_tick = tick_at(self.scenario.duration, self.period_ns)
         self.finished = False
         self.exit_code = 0
@@ -177,6 +179,7 @@ class RevoltSimNode(Node):
         self._malformed_seen: set[str] = set()
         self._absent: set[str] = set()      # inputs nobody published when the run started
         self.pacer: Pacer | None = None     # real-time mode, from the step of tick 0 on
+        self._paused = False                # real time, a late start's first active tick: waited for as in lockstep
         # start-up only: has the FSM answered tick 0 (to name the node that did not answer)
         self._fsm_t0 = False
         self._fsm_probe = self.create_subscription(message_class(T.FSM_STATUS), T.FSM_STATUS.name,
@@ -245,6 +248,23 @@ class RevoltSimNode(Node):
         self.pacer.start(time.monotonic())
         self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
 
+    def _pause_clock(self) -> None:
+        """Real time, the state of the tick a late start leaves STANDBY at is out: wait for its
+        answers as tick 0 is waited for (:meth:`Lockstep.wait_allowance`), the clock held."""
+        self.destroy_timer(self._tick_timer)
+        self._tick_timer = None
+        self._paused = True
+        self.pacer.pause(time.monotonic())
+        self._watch_timer = self.create_timer(min(0.05, self.command_timeout / 4), self._on_watch)
+
+    def _resume_clock(self) -> None:
+        """That tick is stepped: one tick per control period again from now."""
+        self.destroy_timer(self._watch_timer)
+        self._watch_timer = None
+        self._paused = False
+        self.pacer.resume(time.monotonic())
+        self._tick_timer = self.create_timer(self.sim.control_period, self._on_realtime_tick)
+
     # -- commands ------------------------------------------------------------------
     def _on_crane_cmd(self, data: bytes) -> None:
         try:
@@ -291,16 +311,17 @@ class RevoltSimNode(Node):
         except ValueError as exc:
             self._diagnose("WARN", str(exc))
             return
-        if self.pacer is None and self.lockstep.ready():     # lockstep, or real time's tick 0
+        # lockstep, or real time's tick 0 and a late start's first active tick
+        if (self.pacer is None or self._paused) and self.lockstep.ready():
             self._step()
 
     def _on_watch(self) -> None:
         """Lockstep timeout: step without the commands that did not come in time.  Until
-        every input has answered once the wait is ``start_timeout`` (start-up grace)."""
-        timeout = self.command_timeout
+        every input has answered once, and at the tick the FSM leaves STANDBY at (a scenario's
+        ``start_time``), the wait is ``start_timeout`` (:meth:`Lockstep.wait_allowance`)."""
+        timeout = self.lockstep.wait_allowance(self.command_timeout, self.start_timeout, self._absent)
         now = time.monotonic()
-        if any(s.stamp_ns < 0 and s.missed == 0 and s.name not in self._absent for s in self.lockstep.slots.values()):
-            timeout = max(timeout, self.start_timeout)    # only the first wait of a silent input
+        if self.lockstep.silent(self._absent):
             # a node whose subscriptions matched only after the state went out (discovery is
             # not symmetric) never saw it: send this tick's state again; nodes that already
             # answered it drop the repeat (StampSync ignores stamps they have completed)
@@ -374,6 +395,10 @@ class RevoltSimNode(Node):
             self._fsm_probe = None
             if self.realtime:
                 self._start_clock()
+        if self._paused:
+            self._resume_clock()
+        elif self.pacer is not None and self.sim.tick == self.lockstep.start_tick:
+            self._pause_clock()
 
     def _report_watchdog(self) -> None:
         events, self.lockstep.events[:] = list(self.lockstep.events), []
