@@ -145,7 +145,7 @@ class CraneController:
 
     def update(self, t: float, *, q_c, R, tip, spreader, tip_setpoint, transport: bool, sway: bool,
                station_keeping: bool, ship_twist=None, sway_damping: bool = True,
-               setpoint_velocity=None, load_reference=None, load_error=None) -> CraneCommand:
+               setpoint_velocity=None, load_reference=None, load_error=None, carry_velocity=None) -> CraneCommand:
         """Joint-rate command for sim time ``t`` (s) from the FSM's enable flags and the
         measurements: joints q_c (rad), R = R_world_body, and in the world frame the tip,
         the spreader CoG and the tip setpoint (m).  ``ship_twist`` ν (body frame, m/s and
@@ -155,6 +155,9 @@ class CraneController:
         feedback (station keeping, the ship feed-forward): the switch removes the damping only.
         ``setpoint_velocity`` (m/s, world): the setpoint's own motion off the transport path (a
         job's target on deck moves with the ship), fed forward; None = a still setpoint.
+        ``carry_velocity`` (m/s, world): a velocity the tip keeps on top of all that, the path's
+        included (the deck point's, fading out as a leg leaves a deck target, :meth:`.tick.CraneTick._carried_velocity`);
+        None = 0.
         ``load_reference`` (m, world, horizontal): the offset spreader − tip the load must hang at
         to follow a moving target (the pendulum's lag, :meth:`.tick.CraneTick._deck_motion`); the sway
         term damps the swing about it and the tip's setpoint moves by minus it (after the transport
@@ -195,6 +198,8 @@ class CraneController:
             ell = max(float(np.linalg.norm(np.asarray(spreader, dtype=float) - tip)),
                       self.params.sway_control.min_pendulum_length)
             d_ref = -(ell / self.tip_controller.gravity) * a_path
+        if carry_velocity is not None:
+            v_ff = v_ff + np.asarray(carry_velocity, dtype=float)
         tau = self.params.sway_control.offset_time_constant
         if self.mode == "improved" and tau > 0.0 and feedback_on and not on_path:
             # a steady side load (wind on the load) holds the spreader off the tip: estimate that

@@ -120,6 +120,7 @@ class CraneTick:
         #: the ship's motion forecast from /revolt/odom (control_common.ship_motion_prediction), fed every tick
         self.predictor = ShipMotionPredictor(self.dt)
         self._acc = None           # (a now m/s², a DECK_ACCELERATION_EVERY ticks on, ticks since) of the deck target
+        self._handover = None      # (t s, v m/s world): the deck point's velocity the tip rode with when it left it
 
     @property
     def transport_duration(self) -> float:
@@ -251,6 +252,22 @@ class CraneTick:
                 return v + shift_rate, d + np.array([lean * v_rel[0], lean * v_rel[1], 0.0])
         return v + shift_rate, d
 
+    def _carried_velocity(self, t: float):
+        """m/s, world: the deck point's velocity the tip still carries ``t`` s into the leg after
+        a deck target (None: none).  Over a deck target the tip rides with the point; the next
+        leg's transport starts from rest in the world, and that step in the tip's velocity (the
+        deck heaves at up to ~0.5 m/s here) jerked the empty spreader's slack-taut wire to 1.8 ×
+        its weight.  The velocity fades out over ``sway_control.engage_time`` (a quintic: no step
+        in the tip's rate or acceleration)."""
+        if self._handover is None:
+            return None
+        t0, v0 = self._handover
+        fade = 1.0 - smoothstep(max(0.0, t - t0), self.params.sway_control.engage_time)
+        if fade <= 0.0:
+            self._handover = None
+            return None
+        return fade * v0
+
     def _crane(self, t: float, *, state: str, since: float, enabled: dict, eta, nu, q, spreader,
                target, payload_mass: float = 0.0, duration: float | None = None,
                move: int | None = None, target_frame: str | None = None, spreader_velocity=None) -> CraneTickOutput:
@@ -271,7 +288,10 @@ class CraneTick:
                                                                   hanging=bool(enabled.get("sway")),
                                                                   spreader_velocity=spreader_velocity)
         else:
+            if self._deck is not None:      # the tip leaves the deck point it rode with: hand over its velocity
+                self._handover = (t, self._deck[0])
             self._deck = None
+        carry = self._carried_velocity(t)
         if enabled.get("transport") and since != self._transport_since:
             self._transport_since = since
             try:       # the FSM checks reach before it starts; this keeps the joints still if it could not
@@ -286,7 +306,8 @@ class CraneTick:
                                      sway=bool(enabled.get("sway")), sway_damping=self.sway_compensation,
                                      station_keeping=bool(enabled.get("station_keeping")) and self.station_keeping,
                                      ship_twist=np.asarray(nu, float), setpoint_velocity=setpoint_velocity,
-                                     load_reference=load_reference, load_error=load_error)
+                                     load_reference=load_reference, load_error=load_error,
+                                     carry_velocity=carry)
         q_ref = qd_ref = qdd_ref = None
         if self.controller.trajectory is not None:
             q_ref, qd_ref, qdd_ref = self.controller.trajectory.evaluate(max(0.0, t - self.controller.t_transport))

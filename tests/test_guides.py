@@ -222,3 +222,20 @@ def test_the_deck_slots_are_the_places_boxes_stand_on_and_are_taken_to_on_deck()
     slots = deck_slots(places)
     assert [(s.x, s.y, s.yaw) for s in slots] == [(-10.0, 0.0, 0.0), (3.0, 0.0, 0.1)]
     assert on_deck((3.0, 0.0, 0.05), "ship") and not on_deck((3.0, 0.0, 0.0), "world")
+
+
+def test_a_corner_past_the_capture_below_the_guides_tops_meets_their_face_not_their_top():
+    """An empty spreader's flippers still reaching below the box's roof, its corner pushed 20 cm
+    out (past the 15 cm capture): the flipper's face pushes it back (the face law, a force against
+    the displacement), and the load is not put on the flippers' tops 0.30 m above it (which threw
+    a lifting spreader up at 6.7 m/s).  Within the tops' contact band the corner rests on them."""
+    sim = Simulation(P, joints=OVER_DECK, wire_length=5.0, fixed_ship=True, rotator=True)
+    c = P.containers
+    sim.set_contact_surface(np.zeros(3), "ship", size=(c.length_20ft, c.width_20ft), yaw=0.0, guides=True)
+    g = P.guides
+    top = g.flipper_straight + g.flipper_lead_in
+    fu, _, _, _, _, _, tips = K._guides(0.20, 0.0, 0.0, 0.0, 0.0, 0.05, 0.0, P.spreader.mass, sim._P)
+    assert tips == 0.0 and fu < 0.0, (fu, tips)
+    _, _, _, _, _, _, tips = K._guides(0.20, 0.0, 0.0, 0.0, 0.0, top - 0.5 * K.TIP_CONTACT_BAND, 0.0,
+                                       P.spreader.mass, sim._P)
+    assert tips == top
