@@ -284,7 +284,8 @@ class JobTick:
                              State.WIRE_CONTROL.value: SET_DOWN}.get(state, state)
                 if self.fsm.fsm.state is State.HOLD:
                     state, reason = State.HOLD.value, self.fsm.fsm.reason
-                    enabled, landing = {k: False for k in enabled}, {}
+                    enabled = {k: False for k in enabled}
+                    landing = self._hold_clear(enabled)
                 return self._decision(state, reason, d.since, enabled, **landing)
         if self.done:
             return self._decision(State.STANDBY.value, self.reason, self.since, _enabled(False, False))
@@ -317,6 +318,22 @@ class JobTick:
             return enabled, cmd.hold, {}
         return enabled, f"{reason}; {cmd.phase}: {cmd.reason}", {"standoff": cmd.standoff,
                                                                  "winch_speed": cmd.winch_speed}
+
+    def _hold_clear(self, enabled: dict) -> dict:
+        """A HOLD entered while lowering onto a deck target in a seaway (no window came, the drops
+        did not lock, a fault) leaves no load braked at the hover over a rolling deck: the winch
+        hauls the spreader's bottom to ``hold_clearance`` above the target at the lift-off's
+        EN 13852-1 speed and keeps it there relative to the deck (its heave compensation), the
+        crane holding still.  Sets ``enabled`` (wire control on) and returns the winch's status
+        values; {} (everything held) otherwise."""
+        fsm = self.fsm.fsm
+        err = self.relative_error()
+        if (fsm.resume_to is not State.WIRE_CONTROL or self._target_body is None or self.deck is None
+                or not self.deck.in_seaway() or err is None):
+            return {}
+        lp = self.landing_params
+        enabled["wire_control"] = True
+        return {"standoff": lp.hold_clearance, "winch_speed": -liftoff_speed(lp, self.deck.significant_heave())}
 
     def _publish_forecast(self, f) -> None:
         """Keep this tick's forecast (a DeckPointForecast at 0.25 s steps) at the topic's horizons."""

@@ -69,13 +69,14 @@ class LandingParams:
     liftoff_speed_min: float    # m/s, the hoist off a deck never slower than this
     liftoff_duration: float     # s, the window a lift-off waits for (the load clear of the deck)
     seaway_heave: float         # m, the ship's measured significant heave from which every target is landed so
+    hold_clearance: float = 2.0  # m, a HOLD while lowering onto a deck target hoists the load's bottom this far above it
 
     def __post_init__(self):
         for name in ("standoff", "hover_tolerance", "drop_speed", "land_offset", "land_offset_rate", "abort_offset",
                      "guided_abort_offset",
                      "window_heave_rate", "window_heave", "window_sway_rate", "window_sway", "max_wait",
                      "bounce_clearance", "bounce_time", "relock_time", "lock_offset", "forecast_interval", "min_history",
-                     "liftoff_factor", "liftoff_speed_min", "liftoff_duration", "seaway_heave"):
+                     "liftoff_factor", "liftoff_speed_min", "liftoff_duration", "seaway_heave", "hold_clearance"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
                 raise ValueError(f"landing.{name} must be a finite number > 0, got {v!r}")
