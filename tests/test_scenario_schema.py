@@ -74,6 +74,12 @@ def _bad(path: str, value):
     ("excitation", [{"kind": "wobble"}], "excitation[0].kind: must be one of sinusoid, pulse, got 'wobble'"),
 ])
 def test_the_schema_and_the_loader_refuse_the_same_values_naming_the_field(tmp_path, path, value, message):
+    _refused_by_both(tmp_path, path, value, message)
+
+
+def _refused_by_both(tmp_path, path, value, message) -> str:
+    """The scenario with ``path`` set to ``value`` fails the JSON Schema and the loader, whose
+    error starts with the file and ``message``; returns that error."""
     d = _bad(path, value)
     assert not VALIDATOR.is_valid(d), path
     f = tmp_path / "bad.yaml"
@@ -81,6 +87,7 @@ def test_the_schema_and_the_loader_refuse_the_same_values_naming_the_field(tmp_p
     with pytest.raises(ScenarioError) as err:
         load_scenario(str(f))
     assert str(err.value).startswith(f"{f}: {message}"), str(err.value)
+    return str(err.value)
 
 
 @pytest.mark.parametrize("path, value, message", [
@@ -119,14 +126,8 @@ def test_absurd_sizes_are_refused_naming_the_field(tmp_path, path, value, messag
     a seed no ROS 2 integer parameter holds, a run of 10^12 s, a yard of thousands of boxes
     whose pairwise checks take hours): refused by the schema and the loader, before anything is
     built, naming the field and its bound."""
-    d = _bad(path, value)
-    assert not VALIDATOR.is_valid(d), path
-    f = tmp_path / "bad.yaml"
-    f.write_text(yaml.safe_dump(d, sort_keys=False))
-    with pytest.raises(ScenarioError) as err:
-        load_scenario(str(f))
-    assert str(err.value).startswith(f"{f}: {message}"), str(err.value)
-    assert len(str(err.value)) < 400, "the error quotes the bound, not the whole list"
+    error = _refused_by_both(tmp_path, path, value, message)
+    assert len(error) < 400, "the error quotes the bound, not the whole list"
 
 
 def test_every_bad_field_is_reported_at_once(tmp_path):
