@@ -41,18 +41,18 @@ demo: $(STAMP) bytecode
 PYTEST := PYTHONDONTWRITEBYTECODE= $(PY) -m pytest
 
 # the whole suite: the tests that start no ROS graph on two workers (pytest-xdist, a test file
-# to a worker), then, alone, the tests marked `graph` or `serial` (node graphs, real-time pacing,
+# to a worker, or a group of files that share one run: tests/conftest.py), then, alone, the tests marked `graph` or `serial` (node graphs, real-time pacing,
 # wall-clock waits: another worker's CPU made them late, 2 of 4 fresh-clone runs red when the
 # whole suite ran on two); tests/conftest.py fails a graph test that is not marked; the files go
 # to the workers heaviest first (tests/helpers/schedule.py; --no-loadscope-reorder keeps that order
 # instead of xdist's most-tests-first, which left the long single runs for the end)
 test: $(STAMP) bytecode kernels
-	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not graph and not serial"
+	$(PYTEST) -q -n 2 --dist loadgroup --no-loadscope-reorder --durations=10 -m "not graph and not serial"
 	$(PYTEST) -q --durations=10 -m "graph or serial"
 
 # the edit loop: the same split without the tests marked `slow`
 test-fast: $(STAMP) bytecode kernels
-	$(PYTEST) -q -n 2 --dist loadfile --no-loadscope-reorder --durations=10 -m "not slow and not graph and not serial"
+	$(PYTEST) -q -n 2 --dist loadgroup --no-loadscope-reorder --durations=10 -m "not slow and not graph and not serial"
 	$(PYTEST) -q --durations=10 -m "(graph or serial) and not slow"
 
 bench: $(STAMP) bytecode

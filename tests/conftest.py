@@ -99,12 +99,17 @@ _guard_graph_starts()
 
 @pytest.hookimpl(trylast=True)      # after -m has deselected, after the doc blocks got their markers
 def pytest_collection_modifyitems(config, items):
-    """On pytest-xdist's workers (``-n 2 --dist loadfile``: a file each), the heaviest files first
-    (helpers/schedule.py: the two workers then finish together).  The controller hands the files
-    out in the order its workers collected them (xdist resets a worker's ``dist`` option to
-    "no": being a worker, ``workerinput``, is what tells)."""
+    """On pytest-xdist's workers (``-n 2 --dist loadgroup``: a group each), every test in its
+    file's group unless it names its own ``xdist_group`` (tests of several files that share one
+    run), and the heaviest groups first (helpers/schedule.py: the two workers then finish
+    together).  The controller hands the groups out in the order its workers collected them
+    (xdist resets a worker's ``dist`` option to "no": being a worker, ``workerinput``, is what
+    tells; it reads the groups after this hook)."""
     if hasattr(config, "workerinput"):
-        from helpers.schedule import heaviest_files_first
+        from helpers.schedule import file_of, heaviest_files_first
+        for item in items:
+            if item.get_closest_marker("xdist_group") is None:
+                item.add_marker(pytest.mark.xdist_group(file_of(item.nodeid)))
         items[:] = heaviest_files_first(items)
 
 

@@ -3,7 +3,6 @@
 locked container, RESUME, and the job's refusals before anything moves."""
 from __future__ import annotations
 
-import functools
 import math
 from pathlib import Path
 
@@ -13,26 +12,16 @@ import pytest
 from loading_runs.closed_loop import ClosedLoop
 from loading_runs.scenario import ScenarioError, load_scenario
 
-from helpers.jobs import CYCLE_OVER_PUMP_MAX, IMPACT_MAX, LANDING_MAX, LIST_MAX, TENSION_FACTOR_MAX, YAW_MAX, one_move
+from helpers.jobs import (CYCLE_OVER_PUMP_MAX, IMPACT_MAX, LANDING_MAX, LIST_MAX, TENSION_FACTOR_MAX, YAW_MAX,
+                          headless_job, one_move, run_rows)
 
 pytestmark = pytest.mark.slow          # whole jobs: 190-730 s of sim time each
 
 #: Boxes and slots 5-10 deg off the ship's axis (the rotator turns the spreader onto each).
 YAWED = str(Path(__file__).resolve().parent / "data" / "job_yawed_slots.yaml")
-
-
-def _run(scenario, hook=None):
-    """Step a headless loop; per tick (t, state, list deg, tension N, hook mass kg, spreader vz m/s,
-    twistlocks); ``hook(loop)`` may act between ticks."""
-    loop = ClosedLoop(scenario)
-    rows = []
-    while loop.step():
-        s = loop.sim
-        rows.append((s.time, loop.last_decision.state, math.degrees(s.ship_pose[3]), s.wire_tension, s.hook_mass,
-                     float(s.spreader_velocity[2]), loop.sim_tick.handling.state.phase))
-        if hook is not None:
-            hook(loop)
-    return loop, rows
+#: job_unload_3's tests share its headless run with tests/test_job_graph.py's comparison of the
+#: graph's run with it: one xdist group, so one worker runs it once
+UNLOAD = pytest.param("job_unload_3", marks=pytest.mark.xdist_group("job_unload_3"), id="job_unload_3")
 
 
 def _set_down_impacts(rows):
@@ -63,34 +52,14 @@ def _summary_is_the_plants(s, impacts, ratio, done) -> None:
     assert s.winch_energy_hoist > 0.0 and s.winch_energy_lower > 0.0
 
 
-def _lock_offsets(store):
-    """A ``_run`` hook: the yaw (deg) each box was locked at relative to the spreader (modulo a
-    half turn: the twistlocks' ±1° rule on the spreader's actual yaw), by container."""
-    def hook(loop):
-        h = loop.sim_tick.handling
-        cid = h.hooked
-        if cid is not None and cid not in store:
-            store[cid] = math.degrees(math.remainder(h.yard.get(cid).support.pose[3], math.pi))
-    return hook
-
-
-@functools.lru_cache(maxsize=3)
-def _job(name):
-    """One headless run of a whole job (~40-80 s), shared by the tests below: the loop, its rows,
-    its summary and the yaw each box was locked at (:func:`_lock_offsets`)."""
-    offsets = {}
-    loop, rows = _run(load_scenario(name), _lock_offsets(offsets))
-    return loop, rows, loop.summary(), offsets
-
-
-@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3", YAWED], ids=["job_unload_3", "job_load_3", "yawed"])
+@pytest.mark.parametrize("name", [UNLOAD, "job_load_3", pytest.param(YAWED, id="yawed")])
 def test_the_job_moves_every_container_onto_its_target_within_the_jobs_bounds(name):
     """The job's bounds per container (within 3 cm and 1 deg of its target, impact <= 0.2
     m/s, peak tension <= 1.5 x the static load) and per job (the list within +-5 deg), headless
-    (the graph runs the same ticks: the one-move test below), with the spreader rotator turning
+    (the graph runs the same ticks: tests/test_job_graph.py), with the spreader rotator turning
     each load onto its slot's yaw (``yawed``: boxes and slots 5-10 deg off the ship's axis, in the
     world and in the ship's frame); each box locked within the twistlocks' 1 deg of the spreader."""
-    loop, rows, s, offsets = _job(name)
+    loop, rows, s, offsets = headless_job(name)
     assert loop.sim.yaw_plant is not None                          # the rotator is in the run
     impacts = _set_down_impacts(rows)
     rows_a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
@@ -121,7 +90,7 @@ def test_the_job_moves_every_container_onto_its_target_within_the_jobs_bounds(na
     assert cycles.mean() <= (1.0 + CYCLE_OVER_PUMP_MAX) * shortest
 
 
-@pytest.mark.parametrize("name", ["job_unload_3", "job_load_3"])
+@pytest.mark.parametrize("name", [UNLOAD, "job_load_3"])
 def test_the_job_keeps_its_clearance_from_every_obstacle_and_from_itself(name):
     """Paths that clear obstacles and no collision (the minimum clearance printed),
     measured at every tick from the run's signals (runs.clearance_report): in the transports
@@ -133,12 +102,12 @@ def test_the_job_keeps_its_clearance_from_every_obstacle_and_from_itself(name):
     touch.  Tolerance: none on the bound; the sampled minimum less the allowance for the motion
     between ticks (half the largest step of any point, printed) must keep it."""
     from control_common.clearance import load_clearance_params
-    _, _, s, _ = _job(name)
+    _, _, s, _ = headless_job(name)
     c = s.clearance
     print("\n".join(c.lines()))
     required = load_clearance_params()["clearance"].clearance
     assert required == 1.0                       # clearance.yaml's figure
-    assert c.samples >= len(_job(name)[1])       # every tick checked (the last one too)
+    assert c.samples >= len(headless_job(name)[1])       # every tick checked (the last one too)
     assert c.transport.distance - c.allowance >= required, c.transport
     assert c.landing.distance - c.allowance > 0.0, c.landing
     assert c.self_pair.distance - c.step > c.self_required, c.self_pair
@@ -186,7 +155,7 @@ def test_a_hold_in_the_loaded_transport_keeps_the_box_locked_and_the_crane_still
                 ok, why = loop.fsm.resume()
                 assert ok, why
                 state["resumed"] = True
-    loop, rows = _run(load_scenario(str(one_move(tmp_path))), hook)
+    loop, rows = run_rows(load_scenario(str(one_move(tmp_path))), hook)
     assert state["held_at"] is not None and state["resumed"]
     assert all(r < 1e-3 and phase == "LOCKED" and m > 6000.0 for r, phase, m in state["rates"])
     s = loop.summary()
@@ -213,36 +182,6 @@ def test_a_bad_job_is_refused_before_anything_moves_with_the_reason(tmp_path, ed
         load_scenario(str(path))
     print(exc.value)
     assert words in str(exc.value) and str(path) in str(exc.value)
-
-
-@pytest.mark.lockstep
-def test_a_one_move_job_through_the_node_graph_is_the_headless_job(tmp_path, capsys):
-    """The job's plumbing in the graph (the twistlocks' request a lockstep input of the simulator,
-    the FSM and the ballast node on the job's inputs): one move in-process gives the job's
-    summary lines the headless loop gives (the same tick of every phase, the same end poses), and
-    ``metrics BAG --scenario`` prints them from the graph's bag."""
-    import subprocess
-    import sys
-
-    from loading_runs.closed_loop import run
-    path = one_move(tmp_path)
-    bag = tmp_path / "one.mcap"
-    out = subprocess.run([sys.executable, "-m", "loading_runs.launcher", "--output-root", str(tmp_path), "--in-process", "--quiet",
-                          "--scenario", str(path), "--bag", str(bag)], capture_output=True, text=True, timeout=900)
-    assert out.returncode == 0, out.stdout + out.stderr
-    headless, _, _ = run(load_scenario(str(path)))
-    want = [line for line in headless.lines() if line.startswith(("phase start", "C1", "job", "clearance"))]
-    print("\n".join(want))
-    for line in want:
-        assert line in out.stdout, (line, out.stdout)
-    # the bag tool prints the same run summary from the graph's bag (every figure from the topics)
-    from loading_runs import metrics
-    assert metrics.main([str(bag), "--scenario", str(path)]) == 0
-    from_bag = [line.strip() for line in capsys.readouterr().out.splitlines()]
-    for line in want:
-        assert line in from_bag, (line, from_bag)
-    assert metrics.main([str(bag), "--scenario", "no_such_scenario"]) == 2
-    assert "no_such_scenario" in capsys.readouterr().err
 
 
 def test_a_controller_lost_mid_hoist_holds_with_the_box_locked_and_resume_continues_the_hoist(tmp_path):

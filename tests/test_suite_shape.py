@@ -55,12 +55,15 @@ def test_helpers_is_the_package_in_tests():
 
 
 class _Item:
-    """The two things helpers.schedule reads of a collected test: its node id and its markers."""
+    """The two things helpers.schedule reads of a collected test: its node id and its markers
+    (``slow``, ``xdist_group``)."""
 
-    def __init__(self, nodeid: str, slow: bool = False):
-        self.nodeid, self._slow = nodeid, slow
+    def __init__(self, nodeid: str, slow: bool = False, group: str | None = None):
+        self.nodeid, self._slow, self._group = nodeid, slow, group
 
     def get_closest_marker(self, name: str):
+        if name == "xdist_group":
+            return None if self._group is None else pytest.mark.xdist_group(self._group).mark
         return object() if name == "slow" and self._slow else None
 
 
@@ -79,3 +82,18 @@ def test_the_workers_get_the_heaviest_files_first_each_file_whole_and_in_order(m
                    "README.md::line:3,column:1", "README.md::line:9,column:1",
                    "tests/test_a.py::test_1", "tests/test_a.py::test_2", "tests/test_b.py::test_1"]
     assert sorted(got) == sorted(i.nodeid for i in items)          # every test, once
+
+
+def test_tests_of_several_files_that_share_a_run_go_to_the_workers_as_one_group(monkeypatch):
+    """A named ``xdist_group`` (tests of two files sharing one expensive run) is one unit, weighed
+    by its figure; the rest of each file stays in the file's own group."""
+    from helpers import schedule
+    monkeypatch.setattr(schedule, "MEASURED_S", {"run": 300.0, "tests/test_b.py": 100.0})
+    items = [_Item("tests/test_a.py::test_1"), _Item("tests/test_a.py::test_2[run]", group="run"),
+             _Item("tests/test_b.py::test_1"), _Item("tests/test_c.py::test_1", group="run"),
+             _Item("tests/test_c.py::test_2")]
+    got = [i.nodeid for i in schedule.heaviest_files_first(items)]
+    assert got == ["tests/test_a.py::test_2[run]", "tests/test_c.py::test_1", "tests/test_b.py::test_1",
+                   "tests/test_a.py::test_1", "tests/test_c.py::test_2"]
+    assert [schedule.group_of(i) for i in items] == ["tests/test_a.py", "run", "tests/test_b.py", "run",
+                                                     "tests/test_c.py"]

@@ -1,28 +1,31 @@
 """The order in which ``make test`` hands test files to its two workers: the heaviest first.
 
-``pytest -n 2 --dist loadfile`` gives a whole file to one worker; by default pytest-xdist hands
-the files out by their number of tests, most first, which puts the files of one or two long runs
-(a whole job through the graph, the soak hour) last: one worker then steps them alone while the
-other has nothing left.  Handed out heaviest first (``--no-loadscope-reorder`` keeps the order
-given here), the many quick files fill the gaps at the end and both workers finish together
+``pytest -n 2 --dist loadgroup`` gives a whole group to one worker: a file (tests/conftest.py
+puts each test in its file's group), or the tests of several files that name one
+``xdist_group`` because they share one expensive run (the headless ``job_unload_3`` of
+tests/test_job.py and tests/test_job_graph.py).  By default pytest-xdist hands the groups out
+by their number of tests, most first, which puts the files of one or two long runs (a whole job
+through the graph, the soak hour) last: one worker then steps them alone while the other has
+nothing left.  Handed out heaviest first (``--no-loadscope-reorder`` keeps the order given
+here), the many quick files fill the gaps at the end and both workers finish together
 (longest-processing-time-first scheduling).
 
-A file's weight is its wall time below (seconds, ``make test``'s first half on the project's
+A group's weight is its wall time below (seconds, ``make test``'s first half on the project's
 2-core machine) where it was measured, else an estimate from its markers.  The weights only order
-the files: a stale or missing figure costs time, never a test.
+the groups: a stale or missing figure costs time, never a test.
 """
 from __future__ import annotations
 
-#: a file's wall time in make test's first half [s], rounded: its longest tests' --durations on a
-#: fresh clone (both workers busy) plus the rest of the file's tests; the other files are
+#: a group's wall time in make test's first half [s], rounded: its longest tests' --durations on a
+#: fresh clone (both workers busy) plus the rest of its tests; the other groups (files) are
 #: estimated from their markers (below)
 MEASURED_S = {
-    "tests/test_job.py": 330.0,              # three whole jobs headless (~82 s each), a one-move graph (78 s)
+    "job_unload_3": 260.0,                   # job_unload_3 headless (~80 s) and through the graph (~175 s)
+    "tests/test_job.py": 170.0,              # job_load_3 and the yawed job headless (~65 s, ~37 s), a held move
     "tests/test_reproduction.py": 300.0,     # every case study headless (160 s), three of them in the graph
     "tests/test_operability.py": 245.0,      # a 2 x 2 diagram, six runs in waves
     "tests/test_move_waves.py": 180.0,       # two moves in waves (the unload ~55 s, the load to its 700 s end)
     "tests/test_job_graph_load.py": 185.0,   # job_load_3 through the graph
-    "tests/test_job_graph.py": 142.0,        # job_unload_3 through the graph
     "tests/test_soak.py": 132.0,             # one simulated hour
     "tests/test_job_waves.py": 150.0,        # job_unload_3 in waves, ~940 s of sim time
     "tests/test_cummins.py": 90.0,           # regular and irregular waves against the RAOs
@@ -35,23 +38,32 @@ QUICK_TEST_S = 0.1
 
 
 def file_of(nodeid: str) -> str:
-    """The file part of a test's node id (``tests/test_x.py``, ``README.md``): xdist's
-    ``loadfile`` scope."""
+    """The file part of a test's node id (``tests/test_x.py``, ``README.md``): a test's group
+    unless it names another."""
     return nodeid.split("::", 1)[0]
 
 
-def heaviest_files_first(items: list) -> list:
-    """``items`` with their files in descending weight, each file's tests kept together and in
-    their own order (a document's blocks, a module's shared fixture)."""
-    by_file: dict[str, list] = {}
-    for item in items:
-        by_file.setdefault(file_of(item.nodeid), []).append(item)
+def group_of(item) -> str:
+    """The test's ``xdist_group`` (the name its marker gives), else its file."""
+    mark = item.get_closest_marker("xdist_group")
+    if mark is None:
+        return file_of(item.nodeid)
+    return str(mark.args[0] if mark.args else mark.kwargs.get("name", "default"))
 
-    def weight(path: str) -> float:
-        tests = by_file[path]
-        if path in MEASURED_S:
-            return MEASURED_S[path]
+
+def heaviest_files_first(items: list) -> list:
+    """``items`` with their groups (files, or the named groups) in descending weight, each
+    group's tests kept together and in their own order (a document's blocks, a module's shared
+    fixture)."""
+    by_group: dict[str, list] = {}
+    for item in items:
+        by_group.setdefault(group_of(item), []).append(item)
+
+    def weight(group: str) -> float:
+        tests = by_group[group]
+        if group in MEASURED_S:
+            return MEASURED_S[group]
         return sum(SLOW_TEST_S if t.get_closest_marker("slow") else QUICK_TEST_S for t in tests)
 
-    order = sorted(by_file, key=weight, reverse=True)       # stable: ties keep the collection order
-    return [item for path in order for item in by_file[path]]
+    order = sorted(by_group, key=weight, reverse=True)      # stable: ties keep the collection order
+    return [item for group in order for item in by_group[group]]
