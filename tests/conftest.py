@@ -166,6 +166,18 @@ def params():
 
 
 @pytest.fixture(scope="session")
+def reproduction(tmp_path_factory):
+    """Every run of ``reproduction.yaml`` headless, once per session: (the folder with
+    ``bags/<run>.mcap``, the metrics of each run computed from its bag, the per-run results, the
+    exit code).  tests/test_reproduction.py checks the case studies on it; tests/test_engines.py
+    compares its bags of the reference runs with the graph's (both files in one xdist group)."""
+    from loading_runs import reproduce as R
+    out = tmp_path_factory.mktemp("reproduction")
+    metrics, results, code = R.reproduce(out, engine="headless", figures=False, say=lambda *a, **k: None)
+    return out, metrics, results, code
+
+
+@pytest.fixture(scope="session")
 def synthetic_bag(tmp_path_factory) -> Path:
     """A bag of 1 s of the synthetic run (every topic), recorded once per session; read-only."""
     from bags.synthetic import synthetic_run

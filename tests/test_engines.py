@@ -21,12 +21,31 @@ import pytest
 from bags.compare import compare_bags
 from helpers.digests import REFERENCE, RUNS, digests, headless_bag, machine
 
-pytestmark = [pytest.mark.slow, pytest.mark.lockstep]  # four in-process graph runs and four headless runs: ~1 min
+#: four in-process graph runs and four headless runs: ~1 min.  The headless bags are the session's
+#: reproduction's when the session runs tests/test_reproduction.py (the same runs: one xdist group)
+pytestmark = [pytest.mark.slow, pytest.mark.lockstep, pytest.mark.xdist_group("reproduction")]
+
+
+def _reproduction_bags(request) -> dict:
+    """run id -> the session's reproduction bag of that reference run (tests/conftest.py's
+    ``reproduction``), if this session runs the reproduction anyway, else empty (this file alone
+    makes its own four).  Only a run the reproduction makes with the same scenario, controller
+    mode and switches (none) is taken."""
+    if not any("reproduction" in getattr(item, "fixturenames", ()) for item in request.session.items):
+        return {}
+    from loading_runs import reproduce as R
+    specs = R.load_reproduction()[0]
+    out = request.getfixturevalue("reproduction")[0]
+    same = {run_id for run_id, (scenario, mode) in RUNS.items()
+            if run_id in specs and (specs[run_id].scenario, specs[run_id].controller) == (scenario, mode)
+            and specs[run_id].switches() == []}
+    return {run_id: out / "bags" / f"{run_id}.mcap" for run_id in same}
 
 
 @pytest.fixture(scope="module")
-def bags(tmp_path_factory):
+def bags(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("engines")
+    shared = _reproduction_bags(request)
     made = {}
     for run_id, (scenario, mode) in RUNS.items():
         graph = out / f"graph-{run_id}.mcap"
@@ -34,7 +53,7 @@ def bags(tmp_path_factory):
                             "--controller", mode, "--in-process", "--quiet", "--bag", str(graph)],
                            capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stdout + r.stderr
-        made[run_id] = (graph, headless_bag(run_id, out / f"headless-{run_id}.mcap"))
+        made[run_id] = (graph, shared[run_id] if run_id in shared else headless_bag(run_id, out / f"headless-{run_id}.mcap"))
     return made
 
 

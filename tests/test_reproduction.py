@@ -16,13 +16,9 @@ from loading_runs.metrics import bag_metrics
 
 RUNS, ROWS = R.load_reproduction()
 
-
-@pytest.fixture(scope="session")
-def reproduction(tmp_path_factory):
-    """Metrics of every run, computed from its headless bag."""
-    out = tmp_path_factory.mktemp("reproduction")
-    metrics, results, code = R.reproduce(out, engine="headless", figures=False, say=lambda *a, **k: None)
-    return out, metrics, results, code
+#: the session's ``reproduction`` (tests/conftest.py) also gives tests/test_engines.py its headless
+#: bags: one xdist group, so the worker that makes them runs both files
+pytestmark = pytest.mark.xdist_group("reproduction")
 
 
 @pytest.mark.slow

@@ -22,7 +22,8 @@ from __future__ import annotations
 MEASURED_S = {
     "job_unload_3": 260.0,                   # job_unload_3 headless (~80 s) and through the graph (~175 s)
     "tests/test_job.py": 170.0,              # job_load_3 and the yawed job headless (~65 s, ~37 s), a held move
-    "tests/test_reproduction.py": 300.0,     # every case study headless (160 s), three of them in the graph
+    "reproduction": 370.0,                   # every case study headless (160 s), three of them in the graph;
+                                             # tests/test_engines.py's four graph runs beside its bags
     "tests/test_operability.py": 245.0,      # a 2 x 2 diagram, six runs in waves
     "tests/test_move_waves.py": 180.0,       # two moves in waves (the unload ~55 s, the load to its 700 s end)
     "tests/test_job_graph_load.py": 185.0,   # job_load_3 through the graph
