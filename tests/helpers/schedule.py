@@ -32,6 +32,7 @@ MEASURED_S = {
     "tests/test_cummins.py": 90.0,           # regular and irregular waves against the RAOs
     "tests/test_stiction.py": 85.0,          # 900 s in a 200-component sea
     "tests/test_sweep.py": 80.0,             # a sea-state sweep on one and two workers
+    "tests/test_warm_up.py": 11.0,           # a child process's closed loops: make test-fast's longest file (no slow test)
 }
 #: the estimate for a file not in MEASURED_S [s per test]: a test marked slow runs ~3 s or more
 SLOW_TEST_S = 10.0
