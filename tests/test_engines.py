@@ -28,7 +28,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.lockstep, pytest.mark.xdist_group("r
 
 def _reproduction_bags(request) -> dict:
     """run id -> the session's reproduction bag of that reference run (tests/conftest.py's
-    ``reproduction``), if this session runs the reproduction anyway, else empty (this file alone
+    ``reproduction``), if the pytest run runs the reproduction anyway, else empty (this file alone
     makes its own four).  Only a run the reproduction makes with the same scenario, controller
     mode and switches (none) is taken."""
     if not any("reproduction" in getattr(item, "fixturenames", ()) for item in request.session.items):
