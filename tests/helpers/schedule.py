@@ -25,10 +25,10 @@ MEASURED_S = {
     "reproduction": 370.0,                   # every case study headless (160 s), three of them in the graph;
                                              # tests/test_engines.py's four graph runs beside its bags
     "tests/test_operability.py": 245.0,      # a 2 x 2 diagram, six runs in waves
-    "tests/test_move_waves.py": 180.0,       # two moves in waves (the unload ~55 s, the load to its 700 s end)
+    "tests/test_move_waves.py": 170.0,       # two moves in waves (~60 s, ~70 s) and a HOLD over the deck (~30 s)
     "tests/test_job_graph_load.py": 185.0,   # job_load_3 through the graph
     "tests/test_soak.py": 132.0,             # one simulated hour
-    "tests/test_job_waves.py": 150.0,        # job_unload_3 in waves, ~940 s of sim time
+    "tests/test_job_waves.py": 260.0,        # job_unload_3 and job_load_3 in waves, ~880 s of sim time each
     "tests/test_cummins.py": 90.0,           # regular and irregular waves against the RAOs
     "tests/test_stiction.py": 85.0,          # 900 s in a 200-component sea
     "tests/test_sweep.py": 80.0,             # a sea-state sweep on one and two workers
