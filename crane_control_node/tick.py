@@ -252,6 +252,13 @@ class CraneTick:
                 return v + shift_rate, d + np.array([lean * v_rel[0], lean * v_rel[1], 0.0])
         return v + shift_rate, d
 
+    def _hand_over(self, t: float) -> None:
+        """The tip leaves the deck point it rode with (a target off the deck, or none): keep the
+        point's last velocity to fade out (:meth:`_carried_velocity`), if it was a number."""
+        if self._deck is not None and np.all(np.isfinite(self._deck[0])):
+            self._handover = (t, self._deck[0])
+        self._deck = None
+
     def _carried_velocity(self, t: float):
         """m/s, world: the deck point's velocity the tip still carries ``t`` s into the leg after
         a deck target (None: none).  Over a deck target the tip rides with the point; the next
@@ -276,7 +283,8 @@ class CraneTick:
         R = rot_zyx(eta[3], eta[4], eta[5])
         tip = tip_in_world(eta, q, self.model.P)
         if target is None:
-            self._deck = self._acc = None
+            self._hand_over(t)
+            self._acc = None
             return CraneTickOutput(np.zeros(3), tip, None, None, None, None, None)
         tip_sp = tip_setpoint_above(target, self.params.setpoint.tip_clearance)
         setpoint_velocity = self._target_rate(target)
@@ -288,9 +296,7 @@ class CraneTick:
                                                                   hanging=bool(enabled.get("sway")),
                                                                   spreader_velocity=spreader_velocity)
         else:
-            if self._deck is not None:      # the tip leaves the deck point it rode with: hand over its velocity
-                self._handover = (t, self._deck[0])
-            self._deck = None
+            self._hand_over(t)
         carry = self._carried_velocity(t)
         if enabled.get("transport") and since != self._transport_since:
             self._transport_since = since

@@ -27,7 +27,8 @@
   decides, the reason says so) or ``hold``.
 * HOLD, the fallback state (thesis §2.2, §9 "include fallback states"): entered on
   :meth:`request_hold` with a reason (the faults of :mod:`fsm_node.safety`); every
-  controller is off — joints stopped, winch holding, no station keeping.
+  controller is off — joints stopped, winch holding, no station keeping (the loading job's
+  landing hoists a load clear of a rolling deck first, :mod:`fsm_node.job`).
   :meth:`resume` continues from a safe state once no fault persists: transport is planned
   anew from the joints where they stopped, sway compensation and wire control restart.
 * ABORTED (:meth:`abort`): everything off and stays so; only a new target (``start``)

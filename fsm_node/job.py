@@ -30,7 +30,8 @@ load handling between them:
   wire length) and end within ``hoist_tolerance`` m of it.
 * HOLD from any phase keeps the twistlocks as they are (a locked container stays locked:
   the plant never unlocks a hanging load anyway); RESUME continues the phase (a leg resumes
-  its FSM state, as without a job).
+  its FSM state, as without a job).  The landing's own HOLD over a deck target in a seaway
+  (no window, no lock; no fault) first hoists the hanging load clear (:meth:`JobTick._hold_clear`).
 """
 from __future__ import annotations
 
@@ -141,6 +142,8 @@ class JobTick:
         self.events: list[tuple[float, str]] = []
         self.target: np.ndarray | None = None   # m, world: the leg's landing point (live: a deck slot moves)
         self._target_body: np.ndarray | None = None   # m, ship frame: the same point, for a leg on deck
+        self._held_clear: dict | None = None     # the winch's values in this HOLD (None: not decided yet)
+        self._landing_held = False               # the HOLD is the landing's own (no window, no lock)
         self._guided = False     # this leg's target carries guides (flippers on a box's top, a stack's or deck slot's cones)
         self.slot: tuple | None = None          # (yaw rad, frame): the leg's slot yaw (latched for the leg)
         self._aligned_since = None              # (t, aligned) of the leg's lowering (see _align)
@@ -286,6 +289,8 @@ class JobTick:
                     state, reason = State.HOLD.value, self.fsm.fsm.reason
                     enabled = {k: False for k in enabled}
                     landing = self._hold_clear(enabled)
+                else:
+                    self._held_clear, self._landing_held = None, False
                 return self._decision(state, reason, d.since, enabled, **landing)
         if self.done:
             return self._decision(State.STANDBY.value, self.reason, self.since, _enabled(False, False))
@@ -314,26 +319,32 @@ class JobTick:
         if cmd.hold is not None:
             self.events.append((t, f"hold: {cmd.hold}"))
             self.fsm.fsm.request_hold(t, cmd.hold)
+            self._landing_held = True
             self._landing = None
             return enabled, cmd.hold, {}
         return enabled, f"{reason}; {cmd.phase}: {cmd.reason}", {"standoff": cmd.standoff,
                                                                  "winch_speed": cmd.winch_speed}
 
     def _hold_clear(self, enabled: dict) -> dict:
-        """A HOLD entered while lowering onto a deck target in a seaway (no window came, the drops
-        did not lock, a fault) leaves no load braked at the hover over a rolling deck: the winch
-        hauls the spreader's bottom to ``hold_clearance`` above the target at the lift-off's
-        EN 13852-1 speed and keeps it there relative to the deck (its heave compensation), the
-        crane holding still.  Sets ``enabled`` (wire control on) and returns the winch's status
-        values; {} (everything held) otherwise."""
-        fsm = self.fsm.fsm
-        err = self.relative_error()
-        if (fsm.resume_to is not State.WIRE_CONTROL or self._target_body is None or self.deck is None
-                or not self.deck.in_seaway() or err is None):
-            return {}
-        lp = self.landing_params
-        enabled["wire_control"] = True
-        return {"standoff": lp.hold_clearance, "winch_speed": -liftoff_speed(lp, self.deck.significant_heave())}
+        """The landing's own HOLD over a deck target in a seaway (no window came, the drops did not
+        lock; no fault present) leaves no load braked at the hover over a rolling deck: the winch
+        hauls the spreader's bottom to ``hold_clearance`` above the target (or keeps it where it
+        is if higher: it never lowers) at the lift-off's EN 13852-1 speed and keeps it there
+        relative to the deck (its heave compensation), the crane holding still.  Decided once, at
+        the HOLD's first tick, for the whole HOLD.  Sets ``enabled`` (wire control on) and returns
+        the winch's status values; {} (everything held: a fault's HOLD, a quay target, calm water)
+        otherwise."""
+        if self._held_clear is None:
+            err = self.relative_error()
+            lp = self.landing_params
+            self._held_clear = {}
+            if (self._landing_held and not self.fsm.faults and self._target_body is not None
+                    and self.deck is not None and self.deck.in_seaway() and err is not None):
+                self._held_clear = {"standoff": max(lp.hold_clearance, float(err[2])),
+                                    "winch_speed": -liftoff_speed(lp, self.deck.significant_heave())}
+        if self._held_clear:
+            enabled["wire_control"] = True
+        return dict(self._held_clear)
 
     def _publish_forecast(self, f) -> None:
         """Keep this tick's forecast (a DeckPointForecast at 0.25 s steps) at the topic's horizons."""

@@ -69,7 +69,7 @@ class LandingParams:
     liftoff_speed_min: float    # m/s, the hoist off a deck never slower than this
     liftoff_duration: float     # s, the window a lift-off waits for (the load clear of the deck)
     seaway_heave: float         # m, the ship's measured significant heave from which every target is landed so
-    hold_clearance: float = 2.0  # m, a HOLD while lowering onto a deck target hoists the load's bottom this far above it
+    hold_clearance: float       # m, the landing's HOLD over a deck target hoists the load's bottom this far above it
 
     def __post_init__(self):
         for name in ("standoff", "hover_tolerance", "drop_speed", "land_offset", "land_offset_rate", "abort_offset",

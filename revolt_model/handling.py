@@ -126,8 +126,9 @@ class LoadHandling:
                 consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, 0.0, (L, W)))
             else:
                 top = np.array([slot.x, slot.y, 0.0])
+                # the slot's guides catch a locked box; over an empty slot the empty spreader has no box to guide it
                 consider(Surface(DECK, None, SHIP, top, eta[0:3] + R @ top, _wrap(float(eta[5]) + slot.yaw), (L, W),
-                                 slot.yaw, True))
+                                 slot.yaw, self.hooked is not None))
         c = self.params.containers
         if bottom[1] >= c.quay_edge_y:
             top = np.array([bottom[0], bottom[1], c.quay_deck_height])

@@ -694,10 +694,11 @@ def _friction(vt0, vt1, z0, z1, fn, P, m, dz):
     return -fn * sigma0 * z0 - ct * dz[0], -fn * sigma0 * z1 - ct * dz[1]
 
 
-#: m: a corner beyond the guides' capture rests on the guide's top only while the load's bottom is
-#: within this of the top's height (a 6.5 t box resting on the slot guides' tops compresses the
-#: contact by 1.3 cm).  Lower down the guide's face stands between the corner and the top: the face
-#: law holds it (continuous in the displacement).  Without this bound a corner pushed out past the
+#: m: a corner beyond the guides' capture rests on the guide's top while the load's bottom is
+#: within this of the top's height (the crane's hook load, a 5 t box and the 1.5 t spreader,
+#: resting on the slot guides' tops compresses the contact by 1.3 cm), or wherever the face would
+#: be pressed deeper than the top.  Otherwise the guide's face stands between the corner and the
+#: top: the face law holds it (continuous in the displacement).  Without this bound a corner pushed out past the
 #: capture while the flippers still reached below the roof (an empty spreader lifting off a rolling
 #: deck box) was put on the tops 0.25 m above it at once: 1.2 MN of contact, the spreader thrown up
 #: at 6.7 m/s and the wire snatched to 7 x its weight.
@@ -727,9 +728,9 @@ def _guides(u, v, wu, wv, e_yaw, zeta, vz, m, P):
     c(ζ) the face pushes with N = k (d − c) cos β + damping, horizontally N cos β back toward
     alignment and N sin β up (the slope carries the load).  A corner beyond the capture
     (capture < d < capture + tip width) with the load's bottom within :data:`TIP_CONTACT_BAND` of
-    the tips sits on the guide's tip, h = straight + lead-in above the top:
-    :func:`_surface_loads` lets the load rest there as on the top (the same normal law and
-    friction), raised by h; lower down the face's law holds such a corner.  Friction on the guides' faces is not modelled."""
+    the tips, or with the face pressed deeper than the top, sits on the guide's tip, h = straight
+    + lead-in above the top: :func:`_surface_loads` lets the load rest there as on the top (the
+    same normal law and friction), raised by h; otherwise the face's law holds such a corner.  Friction on the guides' faces is not modelled."""
     g0 = P_SLOT if P[P_PAYH] > 0.0 else P_FLIP
     side = 1.0 if P[P_PAYH] > 0.0 else -1.0       # slot guides on the box (+), flippers on the load (−)
     c0, hs, hl, cap, tip, k = P[g0], P[g0 + 1], P[g0 + 2], P[g0 + 3], P[g0 + 4], P[g0 + 5]
@@ -772,11 +773,12 @@ def _guides(u, v, wu, wv, e_yaw, zeta, vz, m, P):
             e = ex if axis == 0 else ey
             ed = wu if axis == 0 else wv
             d = side * s_ * e                     # toward the face
-            if d > cap and zeta >= htot - TIP_CONTACT_BAND:
+            pen = (d - c) * cosb
+            if d > cap and (zeta >= htot - TIP_CONTACT_BAND or pen >= htot - zeta):
+                # on the guide's top (or past it): of the face and the top the shallower contact holds
                 if d - cap < tip and d - cap > over:
                     over = d - cap
                 continue
-            pen = (d - c) * cosb
             if pen <= 0.0:
                 continue
             rate = (side * s_ * ed - dcdz * vz) * cosb

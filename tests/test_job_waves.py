@@ -14,8 +14,9 @@ from helpers.sea_moves import check_move, run_in_sea
 pytestmark = pytest.mark.slow          # the whole job, ~900-1100 s of sim time: 2-4 min of wall time each
 
 #: -, the job's mean cycle in a sea over the shortest cycle the ballast pump allows (each leg's
-#: crane motion at the pump's bound, the summary's ``pump_cycle``): waiting for quiet windows may
-#: cost 30 % over the calm job, whose own cycle is no shorter than that bound
+#: crane motion at the pump's bound, the summary's ``pump_cycle``).  Waiting for quiet windows
+#: may cost 30 % over the same job's cycle in calm water; that cycle is no shorter than the pump's
+#: bound, so 1.3 x the bound is the stricter check of the two (and needs no calm run beside)
 CYCLE_OVER_PUMP_IN_A_SEA_MAX = 1.3
 
 

@@ -62,4 +62,4 @@ def test_a_hold_over_the_rolling_deck_hoists_the_hanging_load_clear_and_keeps_it
     # and beyond the deck point's significant heave (~1 m); and no runaway haul to the tip
     assert len(after) and after.min() >= lp.hold_clearance - 0.5 and after.max() <= lp.hold_clearance + 2.0, \
         (after.min(), after.max())
-    assert max(rates[50:]) < 1e-3                                # rad/s: at rest after the first second
+    assert max(rates[int(1.0 / loop.dt):]) < 1e-3                # rad/s: at rest after the first second

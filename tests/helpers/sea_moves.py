@@ -61,7 +61,8 @@ def check_move(loop, rows, s) -> list[str]:
     lines = list(s.lines())
     impacts = relative_impacts(rows)
     a = np.array([(r[0], r[2], r[3], r[4]) for r in rows])
-    ratio = max(a[a[:, 3] == m, 2].max() / (m * 9.81) for m in np.unique(a[:, 3]))
+    g = loop.model_params.environment.gravity
+    ratio = max(a[a[:, 3] == m, 2].max() / (m * g) for m in np.unique(a[:, 3]))
     n = int(round(LIST_WINDOW / loop.dt))
     list_mean = np.convolve(a[:, 1], np.ones(n) / n, mode="valid")
     hanging = [r[3] for r in rows if r[8]]
@@ -82,7 +83,8 @@ def check_move(loop, rows, s) -> list[str]:
     assert s.job_done
     for c, kind, d, yaw in offsets:
         assert d <= LANDING_MAX and abs(yaw) <= YAW_MAX, (c, d, yaw)
-    assert len(impacts) == 2 * len(sc.job) and max(v for _, v in impacts) <= RELATIVE_IMPACT_MAX, impacts
+    # every leg touches down at least once (a drop lifted back after its contact touches again)
+    assert len(impacts) >= 2 * len(sc.job) and max(v for _, v in impacts) <= RELATIVE_IMPACT_MAX, impacts
     assert ratio <= TENSION_FACTOR_MAX
     assert hanging and min(hanging) > 0.0                  # the wire never slack under a hanging load
     assert np.abs(list_mean).max() <= LIST_MAX
