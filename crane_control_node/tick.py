@@ -23,7 +23,7 @@ from revolt_model.rotations import cross, rot_zyx
 
 from .config import CraneControlParams
 from .crane_controller import CraneCommand, CraneController
-from .sway_control import smoothstep
+from .sway_control import ship_induced_tip_velocity, smoothstep
 from .spreader_yaw_control import SpreaderYawController, YawCommand, load_inertia, slot_world_yaw
 from control_common.inverse_kinematics import UnreachableTarget, tip_setpoint_above
 from control_common.ship_motion_prediction import ShipMotionPredictor
@@ -121,6 +121,7 @@ class CraneTick:
         self.predictor = ShipMotionPredictor(self.dt)
         self._acc = None           # (a now m/s², a DECK_ACCELERATION_EVERY ticks on, ticks since) of the deck target
         self._handover = None      # (t s, v m/s world): the deck point's velocity the tip rode with when it left it
+        self._idle = True          # the last tick's crane ran no loop (STANDBY, HOLD): its tip rode with the ship
 
     @property
     def transport_duration(self) -> float:
@@ -252,6 +253,23 @@ class CraneTick:
                 return v + shift_rate, d + np.array([lean * v_rel[0], lean * v_rel[1], 0.0])
         return v + shift_rate, d
 
+    def _start_from_the_ship(self, t: float, enabled: dict, nu, q, R, target_frame) -> None:
+        """A job's crane starting its loops (STANDBY or HOLD left): until now its joints stood
+        still and the tip rode with the ship, at 15 m above the deck by up to ~0.6 m/s in a sea.
+        The ship feed-forward would hold the tip still in the world from this tick on: that step
+        jerked the hanging empty spreader's wire to 1.8 × its weight.  The tip keeps the velocity
+        it had to fade out (:meth:`_carried_velocity`).  A job run only (its status names a target
+        frame): the thesis' case studies keep their plant and their bags."""
+        active = bool(enabled.get("transport") or enabled.get("sway") or enabled.get("station_keeping"))
+        start, self._idle = active and self._idle, not active
+        ff = self.params.sway_control.ship_feedforward
+        if not start or target_frame is None or ff == "off" or not np.all(np.isfinite(nu)):
+            return
+        v = ship_induced_tip_velocity(nu, R, self.model.crane_tip(q))
+        if ff == "horizontal":           # the tip rides the ship's vertical motion anyway
+            v = np.array([v[0], v[1], 0.0])
+        self._handover = (t, v)
+
     def _hand_over(self, t: float) -> None:
         """The tip leaves the deck point it rode with (a target off the deck, or none): keep the
         point's last velocity to fade out (:meth:`_carried_velocity`), if it was a number."""
@@ -297,6 +315,7 @@ class CraneTick:
                                                                   spreader_velocity=spreader_velocity)
         else:
             self._hand_over(t)
+        self._start_from_the_ship(t, enabled, nu, q, R, target_frame)
         carry = self._carried_velocity(t)
         if enabled.get("transport") and since != self._transport_since:
             self._transport_since = since

@@ -51,6 +51,8 @@ _F64 = struct.Struct("<d")      # a float's exact bits (signed zeros apart) for 
 DECK_HEIGHT_TOLERANCE = 0.10
 #: m: two deck places this close (centre to centre) are one slot (a slot's place, not a landing's accuracy)
 SLOT_MERGE_DISTANCE = 0.5
+#: rad: two uses of one deck place this close in heading are one slot (the twistlocks' ±1°)
+SLOT_YAW_TOLERANCE = math.radians(1.0)
 
 
 @dataclass(frozen=True)
@@ -73,14 +75,23 @@ def deck_slots(places: Iterable[tuple]) -> tuple[DeckSlot, ...]:
     """The ship's deck slots: every place of ``places`` — (bottom-face position m, yaw rad,
     frame) of the run's boxes and of its job's destinations — that is :func:`on_deck`, once.
     Boxes are stowed on a ship's deck only where it has fittings, so the places its containers
-    stand on and are taken to are its slots (a scenario names no others)."""
+    stand on and are taken to are its slots (a scenario names no others).  A slot's fittings
+    have one heading: a place used at headings more than :data:`SLOT_YAW_TOLERANCE` apart
+    (modulo a half turn) has none, and is open deck."""
     slots: list[DeckSlot] = []
+    unfitted: list[tuple[float, float]] = []
     for position, yaw, frame in places:
         if not on_deck(position, frame):
             continue
         x, y = float(position[0]), float(position[1])
-        if all(math.hypot(x - s.x, y - s.y) > SLOT_MERGE_DISTANCE for s in slots):
+        if any(math.hypot(x - ux, y - uy) <= SLOT_MERGE_DISTANCE for ux, uy in unfitted):
+            continue
+        same = [s for s in slots if math.hypot(x - s.x, y - s.y) <= SLOT_MERGE_DISTANCE]
+        if not same:
             slots.append(DeckSlot(x, y, float(yaw)))
+        elif abs(math.remainder(float(yaw) - same[0].yaw, math.pi)) > SLOT_YAW_TOLERANCE:
+            slots.remove(same[0])
+            unfitted.append((same[0].x, same[0].y))
     return tuple(slots)
 
 

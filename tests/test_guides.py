@@ -215,13 +215,17 @@ def test_a_box_set_down_a_few_centimetres_off_a_deck_slot_is_aligned_by_its_guid
 
 def test_the_deck_slots_are_the_places_boxes_stand_on_and_are_taken_to_on_deck():
     """``deck_slots``: ship-frame places on the deck, once each; a place on a box (2.59 m up) or on
-    the quay (the world frame) is no deck slot."""
+    the quay (the world frame) is no deck slot, nor one used at two headings."""
     from revolt_model.containers import deck_slots, on_deck
     places = [((-10.0, 0.0, 0.0), 0.0, "ship"), ((-10.2, 0.1, 0.0), 0.0, "ship"),   # one slot, twice
               ((3.0, 0.0, 0.0), 0.1, "ship"), ((3.0, 0.0, 2.591), 0.0, "ship"), ((-7.0, 10.5, 5.1), 0.0, "world")]
     slots = deck_slots(places)
     assert [(s.x, s.y, s.yaw) for s in slots] == [(-10.0, 0.0, 0.0), (3.0, 0.0, 0.1)]
     assert on_deck((3.0, 0.0, 0.05), "ship") and not on_deck((3.0, 0.0, 0.0), "world")
+    # a place used turned 6 deg and 10 deg has no fittings of one heading: open deck
+    turned = [((-10.0, 0.0, 0.0), math.radians(6.0), "ship"), ((-10.0, 0.0, 0.0), math.radians(10.0), "ship"),
+              ((-10.0, 0.0, 0.0), math.radians(6.0), "ship")]
+    assert deck_slots(turned) == ()
 
 
 def test_a_corner_past_the_capture_below_the_guides_tops_meets_their_face_not_their_top():
