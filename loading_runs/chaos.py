@@ -436,20 +436,29 @@ def _reported(trial: Trial, out: str, err: str, code: int) -> str:
 
 def _last_tick_ns(bag: Path, node: str, t_kill: float) -> Optional[int]:
     """The killed ``node``'s last tick (ns) before it died: over its own per-tick topics, the
-    earliest of each topic's last stamp up to 0.5 s of sim time past the listener's kill time
-    (a respawned node's stamps come seconds later; None: the node has no such topic)."""
+    earliest of each topic's last stamp up to 0.5 s of sim time past the listener's kill time,
+    cut at the topic's first gap from 0.5 s before that time on (a respawned node's stamps
+    resume after its gap: in lockstep a quick respawn misses only a few ticks; None: the node
+    has no such topic)."""
     from bags.reader import BagReader
     from bags.recording import stamp_offset
     from msgs_py import topics as T
-    limit = round((t_kill + 0.5) * 1e9) if t_kill == t_kill else None
+    known = t_kill == t_kill
+    limit = round((t_kill + 0.5) * 1e9) if known else None
+    since = round((t_kill - 0.5) * 1e9) if known else None
+    gap = 1.5 * DT * 1e9
     last = []
     for topic, values in BagReader(bag).header_stamps(stamp_offset).stamps.items():
         spec = T.TOPICS.get(topic)
         if spec is None or spec.owner != node or topic not in T.TICK_TOPICS:
             continue
-        before = [v for v in values if limit is None or v <= limit]
-        if before:
-            last.append(max(before))
+        before = sorted(v for v in values if limit is None or v <= limit)
+        if not before:
+            continue
+        cut = before[-1]
+        if since is not None:
+            cut = next((a for a, b in zip(before, before[1:]) if a >= since and b - a > gap), cut)
+        last.append(cut)
     return min(last) if last else None
 
 
